@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.25)
+project(dilatancy VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+add_compile_options(-Wall -Wextra)
+# sqrt and friends set errno only with math-errno; without it gcc may vectorise the pair loop.
+# No -ffast-math: NaN checks and bit-for-bit reproducibility depend on IEEE semantics.
+add_compile_options(-fno-math-errno)
+
+option(DILATANCY_NATIVE "Tune for the build machine (-march=native); the default build runs on any x86-64" OFF)
+if(DILATANCY_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.11 REQUIRED)
+
+# Provenance baked into the binaries (issue 4 stores it with every result).
+find_package(Git QUIET)
+set(DILATANCY_GIT_COMMIT "unknown")
+if(GIT_FOUND AND EXISTS ${CMAKE_SOURCE_DIR}/.git)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD
+                  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                  OUTPUT_VARIABLE DILATANCY_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
+                  ERROR_QUIET RESULT_VARIABLE git_rc)
+  if(NOT git_rc EQUAL 0)
+    set(DILATANCY_GIT_COMMIT "unknown")
+  endif()
+endif()
+
+add_subdirectory(engine)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

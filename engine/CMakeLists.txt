@@ -1,0 +1,30 @@
+# The physics: Eigen and the standard library only.
+add_library(dilatancy_engine
+  src/neighbor_list.cpp
+  src/placement.cpp
+  src/simulation.cpp
+  src/params.cpp
+  src/protocol.cpp
+  src/scene.cpp
+  src/moduli.cpp
+  src/stability.cpp
+  src/version.cpp
+  src/effects.cpp
+  src/observables.cpp
+  src/contacts.cpp
+
+)
+target_include_directories(dilatancy_engine PUBLIC include)
+target_link_libraries(dilatancy_engine PUBLIC Eigen3::Eigen)
+target_compile_definitions(dilatancy_engine PRIVATE
+  DILATANCY_VERSION="${PROJECT_VERSION}"
+  DILATANCY_GIT_COMMIT="${DILATANCY_GIT_COMMIT}"
+  DILATANCY_BUILD_TYPE="${CMAKE_BUILD_TYPE}$<$<BOOL:${DILATANCY_NATIVE}>:-native>")
+
+# The one adapter between engine types and JSON.
+add_library(dilatancy_json json/engine_json.cpp)
+target_include_directories(dilatancy_json PUBLIC json)
+target_link_libraries(dilatancy_json PUBLIC dilatancy_engine nlohmann_json::nlohmann_json)
+
+add_executable(dilatancy-run cli/dilatancy_run.cpp cli/progress.cpp cli/flags.cpp)
+target_link_libraries(dilatancy-run PRIVATE dilatancy_json)

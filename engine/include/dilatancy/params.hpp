@@ -1,0 +1,51 @@
+#pragma once
+// Parameters of the paper's protocol (section 2), with their defaults and allowed ranges.
+// The keys are the JSON keys and the CLI flag names (`--pressure 2e-3`), and every door into
+// the engine validates through `validate` once, up front.
+#include <span>
+#include <string>
+#include <string_view>
+
+namespace dilatancy {
+
+struct ProtocolParams {
+  int n = 4000;                  // bulk disks, a multiple of 4 (N/4 of each diameter)
+  double pressure = 2e-3;        // P̂ = P/kn
+  double gamma = 1e-2;           // γ0,eff = 2A/L0; 0 runs without the drive
+  double frequency = 1e-4;       // Ω/2π in units of sqrt(kn/m0)
+  double mu = 1.0;               // Coulomb friction coefficient
+  double dt = 0.05;              // time step in units of sqrt(m0/kn)
+  int transient_cycles = 10;     // N_ini
+  int measured_cycles = 10;      // N_meas
+  double phi_ini = 0.82;         // area fraction reached by growth
+  long long seed = 1;
+  double skin = 0.15;            // Verlet skin, in d0
+  int samples_per_cycle = 100;   // series resolution during shear
+  long long growth_steps = 20000;
+  long long relax_max_steps = 2000000;
+};
+
+struct ParamSpec {
+  const char* key;
+  const char* description;
+  double min, max;      // allowed range, inclusive unless min_exclusive
+  bool min_exclusive;
+  bool integer;
+  double (*get)(const ProtocolParams&);
+  void (*set)(ProtocolParams&, double);
+};
+
+std::span<const ParamSpec> protocol_param_specs();
+const ParamSpec* find_param(std::string_view key);
+
+// Sets one parameter by key; throws InvalidParameter for an unknown key, a non-finite value,
+// a fraction where an integer is needed, or a value outside the range.
+void set_param(ProtocolParams& p, std::string_view key, double value);
+
+// Checks every range and the constraints between fields (dt below the stability limit, enough
+// steps per cycle for the requested samples). Throws InvalidParameter naming the field.
+void validate(const ProtocolParams& p);
+
+std::string format_range(const ParamSpec& spec);  // "[2e-05, 0.1]"
+
+}  // namespace dilatancy

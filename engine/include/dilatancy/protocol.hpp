@@ -1,0 +1,78 @@
+#pragma once
+// The paper's protocol (section 2): random placement at 0.6 of the final diameters, growth to
+// φ_ini between fixed walls, relaxation under the pressure P to a steady state (φ0), N_ini
+// transient cycles of oscillatory shear, then N_meas measured cycles.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "dilatancy/effects.hpp"
+#include "dilatancy/params.hpp"
+#include "dilatancy/simulation.hpp"
+#include "dilatancy/state.hpp"
+
+namespace dilatancy {
+
+struct ProtocolProgress {
+  std::string phase;     // "growth", "relaxation", "shear"
+  double cycle = 0;      // shear cycles done (fractional)
+  int cycles_total = 0;  // transient + measured
+  double fraction = 0;   // of the whole run, by steps (relaxation counted at its limit)
+  double phi = 0;
+  std::vector<double> phi_cycles;  // φ at the end of each cycle so far
+};
+
+// Return false to stop the run (it then throws Cancelled).
+using ProgressFn = std::function<bool(const ProtocolProgress&)>;
+
+// Sampled during shear; each value but `phi`, `coordination`, `sliding_fraction` and
+// `kinetic_energy` (read at the sample) is a mean over the interval ending at `time`.
+struct Series {
+  std::vector<double> time;  // since the start of shear
+  std::vector<double> strain;  // γ0,eff sin Ωt at `time`
+  std::vector<double> phi, pressure_top, pressure_bottom, shear_stress;
+  std::vector<double> coordination, sliding_fraction, kinetic_energy;
+};
+
+struct Relaxation {
+  long long steps = 0;
+  bool converged = false;
+  double phi0 = 0;
+  double pressure_top = 0, pressure_bottom = 0;  // means over the last window
+  double kinetic_energy = 0;                     // per disk, at the end
+};
+
+struct ProtocolResult {
+  ProtocolParams params;
+  double l0 = 0;             // box width (periodic in x)
+  int wall_disks = 0;        // N_w per wall
+  EffectSet shear_effects;   // the specialisation that ran the shear
+  Relaxation relaxation;
+  double phi0 = 0;
+  std::vector<double> transient_phi_cycles;  // φ at Ωt = 2nπ during the transient cycles
+  std::vector<double> phi_cycles;            // φ at Ωt = 2nπ, n = 1 … N_meas
+  double delta_phi = 0, delta_phi_err = 0;   // mean − φ0, standard error of the mean
+  double storage_modulus = 0, loss_modulus = 0;  // NaN without shear
+  Series series;
+  long long steps = 0;
+  double wall_time_s = 0;
+  State final_state;
+  StepSettings final_settings;
+};
+
+ProtocolResult run_protocol(const ProtocolParams& params, const ProgressFn& progress = {});
+
+// The state after placement (before growth): sizes, box, walls. Exposed for tests.
+State make_protocol_state(const ProtocolParams& params);
+
+// The step count of the relaxation window, and the criterion used on consecutive windows:
+// |Δφ̄| < 1e-5, both mean wall pressures within 1 % of P, kinetic energy per disk below
+// 1e-4 P̂² (that is, well below the elastic energy per contact, ~P̂²/2).
+struct RelaxationCriterion {
+  long long window_steps = 2000;
+  double phi_change = 1e-5;
+  double pressure_tolerance = 0.01;
+  double kinetic_per_disk_over_p2 = 1e-4;
+};
+
+}  // namespace dilatancy

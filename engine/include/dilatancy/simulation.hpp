@@ -1,0 +1,28 @@
+#pragma once
+// Advancing a state: the run-level entry point. It picks the compiled stepper for the given
+// effect set once, then runs `steps` symplectic-Euler steps of length dt.
+#include "dilatancy/drivers/drive_params.hpp"
+#include "dilatancy/effects.hpp"
+#include "dilatancy/laws/contact_params.hpp"
+#include "dilatancy/observables.hpp"
+#include "dilatancy/state.hpp"
+
+namespace dilatancy {
+
+struct StepSettings {
+  ContactParams contact;
+  DriveParams drive;
+  double dt = 0.05;
+  double max_overlap = 0.25;  // δ/d_ij beyond this is reported as unstable
+};
+
+// Runs `steps` steps. Wall readings of every step are added to `sums`; when `observe` is given
+// the last step also fills it from the pair loop. Throws UnstableRun when the state stops being
+// finite or an overlap passes settings.max_overlap (checked after the chunk).
+void advance(State& s, const EffectSet& effects, const StepSettings& settings, long long steps,
+             StepSums& sums, ContactObservation* observe = nullptr);
+
+// Puts wall disks where the walls are (after changing wall fields by hand).
+void place_wall_disks(State& s);
+
+}  // namespace dilatancy

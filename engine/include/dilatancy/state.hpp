@@ -1,0 +1,70 @@
+#pragma once
+// The simulation state as plain data. Hot per-particle fields are flat arrays (structure of
+// arrays) so the pair and integration loops stream through memory; cold data sits apart.
+//
+// Particle indices: [0, n_bulk) are the mobile disks; [n_bulk, n_bulk + n_wall) the bottom
+// wall's disks, then [.., n_total) the top wall's. Wall disks sit in the same arrays so the
+// pair loop treats every contact alike; only the integrator tells them apart.
+#include <cstdint>
+#include <vector>
+
+namespace dilatancy {
+
+struct Particles {
+  std::vector<double> x, y, vx, vy, spin;  // spin: z-component of the angular velocity
+  // Velocities at the time of the positions (see stepper.hpp): what the damping sees.
+  std::vector<double> ux, uy, uspin;
+  std::vector<double> fx, fy, torque;
+  std::vector<double> radius;
+  std::vector<double> inv_mass, inv_inertia;  // 0 for wall disks (never integrated)
+  std::vector<double> x_at_build, y_at_build;  // positions at the last neighbour-list build
+
+  std::size_t size() const { return x.size(); }
+  void resize(std::size_t n);
+};
+
+// Rigid walls made of disk rows (the paper's section 2). The walls' own dynamics live here.
+struct Walls {
+  bool present = false;
+  int disks_per_wall = 0;       // N_w
+  double diameter = 1.0;        // d0
+  double mass = 0.0;            // m_w = N_w m0
+  double damping = 1.0;         // ξ_d
+  double y_bottom = 0, y_top = 0;    // heights of the rows, ±L_y/2 in the paper
+  double v_bottom = 0, v_top = 0;    // their y velocities
+  double x_shift_bottom = 0, x_shift_top = 0;  // x_G^∓(t)
+  double vx_bottom = 0, vx_top = 0;
+  std::vector<double> base_x;   // x of each disk of a row at zero shift
+  // Forces the bulk exerted on each wall in the last step (summed over its disks).
+  double fx_bottom = 0, fy_bottom = 0, fx_top = 0, fy_top = 0;
+};
+
+// Periodic box: x always periodic with length lx; y periodic only without walls.
+struct Box {
+  double lx = 0, ly = 0;
+  bool periodic_y = false;
+};
+
+// Verlet list with skin, compressed by first index (pairs i < j). Tangential history is kept
+// beside the pairs, one scalar per pair, and carried across rebuilds.
+struct PairList {
+  std::vector<std::uint32_t> first, second;
+  std::vector<double> history;   // stored tangential spring ξ_t, along the current tangent
+  std::vector<std::uint32_t> begin;  // pairs of particle i are [begin[i], begin[i+1])
+  double skin = 0.15;
+  long long builds = 0;
+  std::size_t size() const { return first.size(); }
+};
+
+struct State {
+  Particles particles;
+  Walls walls;
+  Box box;
+  PairList pairs;
+  std::size_t n_bulk = 0;
+  double time = 0;
+  long long step = 0;
+  std::size_t n_total() const { return particles.size(); }
+};
+
+}  // namespace dilatancy

@@ -1,0 +1,204 @@
+#pragma once
+// The compiled stepper: one specialisation per effect set (effects.hpp). Symplectic Euler,
+// as in the paper: v ← v + Δt F(x(t), ·)/m, then x(t+Δt) = x(t) + Δt v.
+//
+// Velocity-dependent forces (the dashpots, and the tangential spring's growth) are evaluated
+// with the velocity *at the time of the positions*, u(t) = v + (Δt/2) a(t−Δt), not with the
+// stored v. In symplectic Euler v is the velocity over the step just taken, i.e. at t − Δt/2
+// (x(t) − x(t−Δt) = Δt v); using it for the damping makes the dissipation first order in Δt
+// and, for the strongly damped contacts of the paper (πβ/ω ≈ 6 for a 0.8–0.8 pair), moves the
+// restitution coefficient by −78 % at Δt = 0.05 and −2 % at Δt = 0.001. With u the errors are
+// +2 % and < 0.1 % (tests/test_collision.cpp). Conservative forces and the update of x and v
+// are unchanged, so the scheme stays symplectic for the undamped system; u costs one extra
+// multiply-add per disk and the pair loop reads u in place of v.
+//
+// Included by simulation.cpp only; the benchmark may include it to time one specialisation.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "dilatancy/drivers/body_force_constant.hpp"
+#include "dilatancy/drivers/body_force_none.hpp"
+#include "dilatancy/drivers/oscillation_none.hpp"
+#include "dilatancy/drivers/oscillation_sine.hpp"
+#include "dilatancy/drivers/pressure_control.hpp"
+#include "dilatancy/drivers/pressure_none.hpp"
+#include "dilatancy/laws/normal_linear_dashpot.hpp"
+#include "dilatancy/laws/tangential_cundall_strack.hpp"
+#include "dilatancy/laws/tangential_none.hpp"
+#include "dilatancy/neighbor_list.hpp"
+#include "dilatancy/observables.hpp"
+#include "dilatancy/simulation.hpp"
+
+namespace dilatancy {
+
+template <class Tangential, bool HasWalls, class Pressure, class Oscillation, class BodyForce>
+struct Stepper {
+  using Normal = NormalLinearDashpot;
+  static constexpr bool friction = Tangential::history_size > 0;
+  static constexpr bool spin = Tangential::needs_spin;
+
+  static void run(State& s, const StepSettings& set, long long steps, StepSums& sums,
+                  ContactObservation* observe) {
+    for (long long n = 0; n < steps; ++n) {
+      if (needs_rebuild(s)) build_pairs(s);
+      clear_forces(s);
+      if (observe && n == steps - 1) {
+        *observe = ContactObservation{};
+        pair_forces<true>(s, set, observe);
+      } else {
+        pair_forces<false>(s, set, nullptr);
+      }
+      integrate_bulk(s, set);
+      if constexpr (HasWalls) move_walls(s, set, sums);
+      s.time += set.dt;
+      ++s.step;
+    }
+  }
+
+  static void clear_forces(State& s) {
+    auto& p = s.particles;
+    std::fill(p.fx.begin(), p.fx.end(), 0.0);
+    std::fill(p.fy.begin(), p.fy.end(), 0.0);
+    if constexpr (spin) std::fill(p.torque.begin(), p.torque.end(), 0.0);
+  }
+
+  // One flat loop over the pair list. No branch on "touching" or "sliding": both are masks,
+  // since in a sheared packing they change unpredictably from pair to pair.
+  template <bool Observe>
+  static void pair_forces(State& s, const StepSettings& set, ContactObservation* obs) {
+    auto& p = s.particles;
+    const ContactParams c = set.contact;
+    const double dt = set.dt;
+    const double lx = s.box.lx, inv_lx = 1.0 / s.box.lx;
+    const double ly = s.box.ly, inv_ly = s.box.ly > 0 ? 1.0 / s.box.ly : 0.0;
+    const std::uint32_t* first = s.pairs.first.data();
+    const std::uint32_t* second = s.pairs.second.data();
+    double* history = s.pairs.history.data();
+    const double* x = p.x.data();
+    const double* y = p.y.data();
+    const double* vx = p.ux.data();  // velocities at the time of the positions
+    const double* vy = p.uy.data();
+    const double* w = p.uspin.data();
+    const double* rad = p.radius.data();
+    double* fx = p.fx.data();
+    double* fy = p.fy.data();
+    double* tq = p.torque.data();
+    const std::size_t n_pairs = s.pairs.size();
+    const std::uint32_t n_bulk = static_cast<std::uint32_t>(s.n_bulk);
+
+    for (std::size_t k = 0; k < n_pairs; ++k) {
+      const std::uint32_t i = first[k], j = second[k];
+      double dx = x[i] - x[j];
+      dx -= lx * std::nearbyint(dx * inv_lx);  // minimum image across the periodic x boundary
+      double dy = y[i] - y[j];
+      if constexpr (!HasWalls) dy -= ly * std::nearbyint(dy * inv_ly);
+      const double r2 = dx * dx + dy * dy;
+      const double rsum = rad[i] + rad[j];
+      const bool touching = r2 <= rsum * rsum;  // Θ(d_ij − r_ij), Θ(0) = 1
+      const double r = std::sqrt(r2);
+      const double inv_r = 1.0 / (r > 0.0 ? r : 1.0);
+      const double nx = dx * inv_r, ny = dy * inv_r;  // n_ij, from j to i
+      const double overlap = rsum - r;
+      const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j];
+      const double fn = touching ? Normal::force(c, overlap, dvx * nx + dvy * ny) : 0.0;
+      double force_x = fn * nx, force_y = fn * ny;
+      if constexpr (friction) {
+        const double tx = -ny, ty = nx;  // t_ij = ẑ × n_ij
+        // Velocity of i's surface relative to j's at the contact, along t (the paper's c_ij).
+        const double ct = dvx * tx + dvy * ty - (rad[i] * w[i] + rad[j] * w[j]);
+        const auto t = Tangential::force(c, history[k], ct, fn, dt);
+        const double ft = touching ? t.force : 0.0;
+        history[k] = touching ? t.spring : 0.0;  // a contact that opens forgets its spring
+        force_x += ft * tx;
+        force_y += ft * ty;
+        tq[i] -= rad[i] * ft;  // T_ij = −(d_i/2) f_ij·t_ij, eq. (6)
+        tq[j] -= rad[j] * ft;
+        if constexpr (Observe) {
+          obs->sliding += (touching && t.sliding) ? 1 : 0;
+          obs->elastic_energy += touching ? Tangential::elastic_energy(c, t.spring) : 0.0;
+          if (touching)
+            obs->max_coulomb_excess =
+                std::max(obs->max_coulomb_excess, std::fabs(ft) - c.mu * std::fabs(fn));
+        }
+      }
+      fx[i] += force_x;
+      fy[i] += force_y;
+      fx[j] -= force_x;
+      fy[j] -= force_y;
+      if constexpr (Observe) {
+        if (touching) {
+          ++obs->contacts;
+          obs->bulk_contacts += (j < n_bulk) ? 1 : 0;
+          obs->elastic_energy += Normal::elastic_energy(c, overlap);
+          obs->max_overlap = std::max(obs->max_overlap, overlap / rsum);
+        }
+      }
+    }
+  }
+
+  static void integrate_bulk(State& s, const StepSettings& set) {
+    auto& p = s.particles;
+    const double dt = set.dt;
+    const double ax = BodyForce::ax(set.drive), ay = BodyForce::ay(set.drive);
+    const std::size_t n = s.n_bulk;
+    double* x = p.x.data();
+    double* y = p.y.data();
+    double* vx = p.vx.data();
+    double* vy = p.vy.data();
+    double* ux = p.ux.data();
+    double* uy = p.uy.data();
+    const double* fx = p.fx.data();
+    const double* fy = p.fy.data();
+    const double* inv_m = p.inv_mass.data();
+    const double half = 0.5 * dt;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double accel_x = fx[i] * inv_m[i] + ax, accel_y = fy[i] * inv_m[i] + ay;
+      vx[i] += dt * accel_x;
+      vy[i] += dt * accel_y;
+      ux[i] = vx[i] + half * accel_x;  // u(t+Δt) = v + (Δt/2) a(t)
+      uy[i] = vy[i] + half * accel_y;
+      x[i] += dt * vx[i];
+      y[i] += dt * vy[i];
+    }
+    if constexpr (spin) {
+      double* w = p.spin.data();
+      double* uw = p.uspin.data();
+      const double* tq = p.torque.data();
+      const double* inv_i = p.inv_inertia.data();
+      for (std::size_t i = 0; i < n; ++i) {
+        const double alpha = tq[i] * inv_i[i];
+        w[i] += dt * alpha;
+        uw[i] = w[i] + half * alpha;
+      }
+    }
+  }
+
+  static void move_walls(State& s, const StepSettings& set, StepSums& sums) {
+    auto& p = s.particles;
+    Walls& wl = s.walls;
+    const std::size_t nb = s.n_bulk, nw = static_cast<std::size_t>(wl.disks_per_wall);
+    double fxb = 0, fyb = 0, fxt = 0, fyt = 0;
+    for (std::size_t k = 0; k < nw; ++k) {
+      fxb += p.fx[nb + k];
+      fyb += p.fy[nb + k];
+      fxt += p.fx[nb + nw + k];
+      fyt += p.fy[nb + nw + k];
+    }
+    wl.fx_bottom = fxb;
+    wl.fy_bottom = fyb;
+    wl.fx_top = fxt;
+    wl.fy_top = fyt;
+    const double l0 = s.box.lx;
+    ++sums.steps;
+    sums.pressure_top += fyt / l0;
+    sums.pressure_bottom += -fyb / l0;
+    sums.shear_stress += (fxb - fxt) / (2.0 * l0);
+
+    Pressure::advance(wl, s.box, set.drive, set.dt);
+    Oscillation::advance(wl, set.drive, s.time + set.dt);
+    place_wall_disks(s);
+  }
+};
+
+}  // namespace dilatancy

@@ -1,0 +1,505 @@
+#include "engine_json.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <initializer_list>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "dilatancy/contacts.hpp"
+#include "dilatancy/errors.hpp"
+#include "dilatancy/observables.hpp"
+#include "dilatancy/version.hpp"
+
+namespace dilatancy::json {
+
+using Json = nlohmann::json;
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Parsing: a DOM builder on nlohmann's SAX interface, so that limits and duplicate keys are
+// checked while reading (the default parser keeps the last of duplicate keys silently).
+
+std::string after_nlohmann_prefix(const std::string& what) {
+  // "[json.exception.parse_error.101] parse error at line 1, ..." → "parse error at line 1, ..."
+  const auto end = what.find("] ");
+  return what.rfind("[json.exception.", 0) == 0 && end != std::string::npos ? what.substr(end + 2)
+                                                                           : what;
+}
+
+class StrictBuilder final : public nlohmann::json_sax<Json> {
+ public:
+  explicit StrictBuilder(std::string_view field) : field_(field) {}
+  Json take() { return std::move(root_); }
+
+  bool null() override { return put(Json(nullptr)); }
+  bool boolean(bool v) override { return put(Json(v)); }
+  bool number_integer(number_integer_t v) override { return put(Json(v)); }
+  bool number_unsigned(number_unsigned_t v) override { return put(Json(v)); }
+  bool number_float(number_float_t v, const string_t& text) override {
+    // nlohmann turns an out-of-range literal such as 1e999 into inf; JSON has no such number.
+    if (!std::isfinite(v)) fail(path(), "number " + text + " is out of the range of a double");
+    return put(Json(v));
+  }
+  bool string(string_t& v) override { return put(Json(std::move(v))); }
+  bool binary(binary_t& v) override { return put(Json::binary(std::move(v))); }
+  bool start_object(std::size_t) override { return open(Json::object()); }
+  bool start_array(std::size_t) override { return open(Json::array()); }
+  bool end_object() override { return close(); }
+  bool end_array() override { return close(); }
+  bool key(string_t& k) override {
+    Frame& top = frames_.back();
+    top.key = std::move(k);
+    if (top.node->contains(top.key)) fail(path(), "duplicate key");
+    return true;
+  }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::json::exception& ex) override {
+    throw InvalidParameter(field_, "not valid JSON: " + after_nlohmann_prefix(ex.what()));
+  }
+
+ private:
+  struct Frame {
+    Json* node;
+    std::string key;  // objects: the key of the value being read
+  };
+
+  bool put(Json v) {
+    slot() = std::move(v);
+    return true;
+  }
+  bool open(Json container) {
+    if (frames_.size() >= static_cast<std::size_t>(kMaxDepth))
+      fail("", "nested deeper than " + std::to_string(kMaxDepth) + " levels");
+    Json& s = slot();
+    s = std::move(container);
+    frames_.push_back({&s, {}});
+    return true;
+  }
+  bool close() {
+    frames_.pop_back();
+    return true;
+  }
+  // Where the next value goes. Frames point at containers only; a container is not modified
+  // while one of its children is open, so the pointers stay valid.
+  Json& slot() {
+    if (frames_.empty()) return root_;
+    Frame& top = frames_.back();
+    if (top.node->is_array()) {
+      top.node->push_back(nullptr);
+      return top.node->back();
+    }
+    return (*top.node)[top.key];
+  }
+  // Dotted path of the value being read, e.g. "particles[2].x".
+  std::string path() const {
+    std::string out;
+    for (std::size_t k = 0; k < frames_.size(); ++k) {
+      const Json& node = *frames_[k].node;
+      if (node.is_object()) {
+        out += (out.empty() ? "" : ".") + frames_[k].key;
+      } else {
+        // An enclosing array's open child is its last element; the top array's next is new.
+        const std::size_t index = node.size() - (k + 1 < frames_.size() ? 1 : 0);
+        out += "[" + std::to_string(index) + "]";
+      }
+    }
+    return out;
+  }
+  [[noreturn]] void fail(const std::string& at, const std::string& message) const {
+    throw InvalidParameter(at.empty() ? field_ : at, message);
+  }
+
+  std::string field_;
+  Json root_;
+  std::vector<Frame> frames_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Reading values strictly, with the dotted path in every error.
+
+std::string describe_value(const Json& v) {
+  if (v.is_string()) {
+    std::string s = v.get<std::string>();
+    if (s.size() > 40) {
+      std::size_t cut = 40;
+      while (cut > 0 && (static_cast<unsigned char>(s[cut]) & 0xC0) == 0x80) --cut;  // UTF-8
+      s = s.substr(0, cut) + "...";
+    }
+    return "the string " + Json(s).dump();
+  }
+  if (v.is_array()) return "an array";
+  if (v.is_object()) return "an object";
+  return v.type_name();  // "boolean", "null"
+}
+
+std::string join(std::string_view path, std::string_view key) {
+  return path.empty() ? std::string(key) : std::string(path) + "." + std::string(key);
+}
+
+double as_number(const Json& v, const std::string& path) {
+  if (!v.is_number()) throw InvalidParameter(path, "must be a number, got " + describe_value(v));
+  return v.get<double>();
+}
+
+// Counts (steps, sample_every) are integers; their ranges are prepare_scene's to check, but the
+// conversion to long long must not overflow.
+long long as_count(const Json& v, const std::string& path) {
+  const double d = as_number(v, path);
+  if (d != std::floor(d) || std::fabs(d) > 1e18)
+    throw InvalidParameter(path, "must be a whole number, got " + v.dump());
+  return static_cast<long long>(d);
+}
+
+// One JSON object whose keys must all be known.
+class Fields {
+ public:
+  Fields(const Json& j, std::string path, std::initializer_list<std::string_view> known)
+      : j_(j), path_(std::move(path)) {
+    const std::string name = path_.empty() ? "scene" : path_;
+    if (!j.is_object()) throw InvalidParameter(name, "must be an object, got " + describe_value(j));
+    for (const auto& item : j.items()) {
+      bool ok = false;
+      for (std::string_view k : known) ok = ok || item.key() == k;
+      if (!ok) {
+        std::string list;
+        for (std::string_view k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+        throw InvalidParameter(join(path_, item.key()), "unknown key; known: " + list);
+      }
+    }
+  }
+
+  bool has(std::string_view key) const { return j_.contains(key); }
+  std::string path(std::string_view key) const { return join(path_, key); }
+
+  const Json& required(std::string_view key, const char* why = "is required") const {
+    if (!has(key)) throw InvalidParameter(path(key), why);
+    return j_.at(std::string(key));
+  }
+  double number(std::string_view key) const { return as_number(required(key), path(key)); }
+  void read(std::string_view key, double& out) const {
+    if (has(key)) out = as_number(j_.at(std::string(key)), path(key));
+  }
+  void read_count(std::string_view key, long long& out) const {
+    if (has(key)) out = as_count(j_.at(std::string(key)), path(key));
+  }
+  void check_description() const {
+    if (has("description") && !j_.at("description").is_string())
+      throw InvalidParameter(path("description"),
+                             "must be a string, got " + describe_value(j_.at("description")));
+  }
+
+ private:
+  const Json& j_;
+  std::string path_;
+};
+
+DiskSpec disk_from_json(const Json& j, const std::string& path) {
+  const Fields f(j, path, {"x", "y", "vx", "vy", "spin", "diameter"});
+  DiskSpec d;
+  d.x = f.number("x");
+  d.y = f.number("y");
+  d.diameter = f.number("diameter");
+  f.read("vx", d.vx);
+  f.read("vy", d.vy);
+  f.read("spin", d.spin);
+  return d;
+}
+
+WallsSpec walls_from_json(const Json& j) {
+  const Fields f(j, "walls", {"diameter", "y_bottom", "y_top", "damping", "pressure"});
+  WallsSpec w;
+  f.read("diameter", w.diameter);
+  w.y_bottom = f.number("y_bottom");
+  w.y_top = f.number("y_top");
+  f.read("damping", w.damping);
+  if (f.has("pressure")) w.pressure = f.number("pressure");
+  return w;
+}
+
+// InvalidParameter's what() is "field: message"; this is the message alone.
+std::string message_of(const InvalidParameter& e) {
+  const std::string what = e.what();
+  return what.substr(std::min(what.size(), e.field().size() + 2));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Writing.
+
+Json number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+Json numbers(const std::vector<double>& v) {
+  Json out = Json::array();
+  for (double x : v) out.push_back(number(x));
+  return out;
+}
+
+// 7 significant digits: the shortest round-trip form of the rounded double is then short.
+double compact(double v) {
+  if (!std::isfinite(v)) return v;
+  char buf[32];
+  const auto written = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 7);
+  double out = v;
+  std::from_chars(buf, written.ptr, out);
+  return out;
+}
+
+Json compact_number(double v) { return number(compact(v)); }
+
+double wrap(double v, double length) { return v - length * std::floor(v / length); }
+
+}  // namespace
+
+Json parse(std::string_view text, std::string_view field) {
+  if (text.size() > kMaxTextBytes)
+    throw InvalidParameter(std::string(field), "larger than " + std::to_string(kMaxTextBytes >> 20) + " MiB");
+  StrictBuilder builder(field);
+  Json::sax_parse(text, &builder);
+  return builder.take();
+}
+
+ProtocolParams protocol_params_from_json(const Json& j) {
+  if (!j.is_object())
+    throw InvalidParameter("protocol", "must be an object of parameters, got " + describe_value(j));
+  ProtocolParams p;
+  for (const auto& item : j.items()) {
+    const std::string& key = item.key();
+    if (!find_param(key)) {
+      std::string known;
+      for (const ParamSpec& spec : protocol_param_specs())
+        known += (known.empty() ? "" : ", ") + std::string(spec.key);
+      throw InvalidParameter(key, "unknown parameter; known: " + known);
+    }
+    set_param(p, key, as_number(item.value(), key));
+  }
+  validate(p);
+  return p;
+}
+
+Json to_json(const ProtocolParams& p) {
+  Json out = Json::object();
+  for (const ParamSpec& spec : protocol_param_specs()) {
+    const double v = spec.get(p);
+    out[spec.key] = spec.integer ? Json(static_cast<long long>(v)) : number(v);
+  }
+  return out;
+}
+
+Scene scene_from_json(const Json& j) {
+  const Fields top(j, "", {"description", "box", "particles", "contact", "walls", "shear",
+                           "gravity", "dt", "steps", "sample_every", "skin"});
+  top.check_description();
+  Scene sc;
+  const bool has_walls = top.has("walls");
+
+  const Fields box(top.required("box"), "box", {"lx", "ly"});
+  sc.lx = box.number("lx");
+  if (has_walls) {
+    if (box.has("ly"))
+      throw InvalidParameter("box.ly", "must be left out with walls (walls.y_bottom and "
+                                       "walls.y_top set the height)");
+  } else {
+    sc.ly = as_number(box.required("ly", "is required without walls (the box is periodic in y)"),
+                      "box.ly");
+  }
+
+  const Json& particles = top.required("particles");
+  if (!particles.is_array())
+    throw InvalidParameter("particles", "must be an array of disks, got " + describe_value(particles));
+  sc.particles.reserve(particles.size());
+  for (std::size_t i = 0; i < particles.size(); ++i)
+    sc.particles.push_back(disk_from_json(particles[i], "particles[" + std::to_string(i) + "]"));
+
+  if (top.has("contact")) {
+    const Fields c(j.at("contact"), "contact", {"mu", "kt", "xi_n", "xi_t"});
+    c.read("mu", sc.contact.mu);
+    c.read("kt", sc.contact.kt);
+    c.read("xi_n", sc.contact.xi_n);
+    c.read("xi_t", sc.contact.xi_t);
+  }
+  if (has_walls) sc.walls = walls_from_json(j.at("walls"));
+  if (top.has("shear")) {
+    const Fields s(j.at("shear"), "shear", {"gamma", "frequency"});
+    s.read("gamma", sc.gamma);
+    s.read("frequency", sc.frequency);
+  }
+  if (top.has("gravity")) {
+    const Json& g = j.at("gravity");
+    if (!g.is_array() || g.size() != 2)
+      throw InvalidParameter("gravity", "must be an array of two numbers [gx, gy], got " + g.dump());
+    sc.gravity_x = as_number(g[0], "gravity[0]");
+    sc.gravity_y = as_number(g[1], "gravity[1]");
+  }
+  top.read("dt", sc.dt);
+  sc.steps = as_count(top.required("steps"), "steps");
+  top.read_count("sample_every", sc.sample_every);
+  top.read("skin", sc.skin);
+
+  prepare_scene(sc);  // every range and consistency check, once, while the file is at hand
+  return sc;
+}
+
+SceneFile scene_file_from_json(const Json& j) {
+  if (!j.is_object() || !j.contains("protocol")) return scene_from_json(j);
+  const Fields top(j, "", {"protocol", "description"});
+  top.check_description();
+  try {
+    return protocol_params_from_json(j.at("protocol"));
+  } catch (const InvalidParameter& e) {
+    if (e.field() == "protocol") throw;
+    throw InvalidParameter("protocol." + e.field(), message_of(e));
+  }
+}
+
+Json engine_json() {
+  const BuildInfo& b = build_info();
+  return {{"version", b.version}, {"git_commit", b.git_commit}, {"build_type", b.build_type}};
+}
+
+Json to_json(const ProtocolResult& r) {
+  const Series& s = r.series;
+  const Relaxation& rx = r.relaxation;
+  Json out = Json::object();
+  out["kind"] = "protocol";
+  out["delta_phi"] = number(r.delta_phi);
+  out["delta_phi_err"] = number(r.delta_phi_err);
+  out["phi0"] = number(r.phi0);
+  out["phi_cycles"] = numbers(r.phi_cycles);
+  out["transient_phi_cycles"] = numbers(r.transient_phi_cycles);
+  out["storage_modulus"] = number(r.storage_modulus);
+  out["loss_modulus"] = number(r.loss_modulus);
+  out["params"] = to_json(r.params);
+  out["l0"] = number(r.l0);
+  out["wall_disks"] = r.wall_disks;
+  out["effects"] = describe(r.shear_effects);
+  out["relaxation"] = {{"steps", rx.steps},
+                       {"converged", rx.converged},
+                       {"phi0", number(rx.phi0)},
+                       {"pressure_top", number(rx.pressure_top)},
+                       {"pressure_bottom", number(rx.pressure_bottom)},
+                       {"kinetic_energy", number(rx.kinetic_energy)}};
+  out["series"] = {{"time", numbers(s.time)},
+                   {"strain", numbers(s.strain)},
+                   {"phi", numbers(s.phi)},
+                   {"pressure_top", numbers(s.pressure_top)},
+                   {"pressure_bottom", numbers(s.pressure_bottom)},
+                   {"shear_stress", numbers(s.shear_stress)},
+                   {"coordination", numbers(s.coordination)},
+                   {"sliding_fraction", numbers(s.sliding_fraction)},
+                   {"kinetic_energy", numbers(s.kinetic_energy)}};
+  out["steps"] = r.steps;
+  out["wall_time_s"] = number(r.wall_time_s);
+  out["engine"] = engine_json();
+  return out;
+}
+
+Json to_json(const SceneResult& r) {
+  Json samples = Json::array();
+  for (const SceneSample& m : r.samples) {
+    samples.push_back({{"step", m.step},
+                       {"time", number(m.time)},
+                       {"phi", number(m.phi)},
+                       {"kinetic_energy", number(m.kinetic_energy)},
+                       {"elastic_energy", number(m.elastic_energy)},
+                       {"momentum_x", number(m.momentum_x)},
+                       {"momentum_y", number(m.momentum_y)},
+                       {"contacts", m.contacts},
+                       {"sliding", m.sliding},
+                       {"pressure_top", number(m.pressure_top)},
+                       {"pressure_bottom", number(m.pressure_bottom)},
+                       {"shear_stress", number(m.shear_stress)}});
+  }
+  const State& s = r.final.state;
+  Json final_state = {{"time", number(s.time)},
+                      {"step", s.step},
+                      {"phi", number(area_fraction(s))},
+                      {"kinetic_energy", number(kinetic_energy(s))},
+                      {"n_bulk", s.n_bulk}};
+  if (s.walls.present) {
+    final_state["y_bottom"] = number(s.walls.y_bottom);
+    final_state["y_top"] = number(s.walls.y_top);
+  }
+  Json out = Json::object();
+  out["kind"] = "scene";
+  out["samples"] = std::move(samples);
+  out["final"] = std::move(final_state);
+  out["effects"] = describe(r.final.effects);
+  out["wall_time_s"] = number(r.wall_time_s);
+  out["engine"] = engine_json();
+  return out;
+}
+
+Json dump_json(const State& s, const EffectSet& e, const StepSettings& settings) {
+  const auto& p = s.particles;
+  const double lx = s.box.lx;
+  const std::size_t nb = s.n_bulk;
+  const std::size_t nw = s.walls.present ? static_cast<std::size_t>(s.walls.disks_per_wall) : 0;
+
+  Json x = Json::array(), y = Json::array(), d = Json::array();
+  for (std::size_t i = 0; i < nb; ++i) {
+    x.push_back(compact_number(wrap(p.x[i], lx)));
+    y.push_back(compact_number(s.box.periodic_y ? wrap(p.y[i], s.box.ly) : p.y[i]));
+    d.push_back(compact_number(2 * p.radius[i]));
+  }
+  Json out = Json::object();
+  // With walls the box's height is the walls' current separation (they may have moved).
+  const double ly = s.walls.present ? s.walls.y_top - s.walls.y_bottom : s.box.ly;
+  out["box"] = {{"lx", number(lx)}, {"ly", number(ly)}, {"periodic_y", s.box.periodic_y}};
+  out["particles"] = {{"x", std::move(x)}, {"y", std::move(y)}, {"diameter", std::move(d)}};
+
+  if (s.walls.present) {
+    auto row = [&](std::size_t first) {
+      Json rx = Json::array(), ry = Json::array();
+      for (std::size_t k = 0; k < nw; ++k) {
+        rx.push_back(compact_number(wrap(p.x[first + k], lx)));
+        ry.push_back(compact_number(p.y[first + k]));
+      }
+      return Json{{"x", std::move(rx)}, {"y", std::move(ry)}};
+    };
+    out["walls"] = {{"diameter", number(s.walls.diameter)},
+                    {"y_bottom", number(s.walls.y_bottom)},
+                    {"y_top", number(s.walls.y_top)},
+                    {"bottom", row(nb)},
+                    {"top", row(nb + nw)}};
+  }
+
+  Json contacts = Json::array();
+  for (const ContactForce& c : contact_forces(s, e, settings)) {
+    Json item = {{"i", c.i},
+                 {"j", c.j},
+                 {"normal", compact_number(c.normal)},
+                 {"tangential", compact_number(c.tangential)},
+                 {"sliding", c.sliding},
+                 {"wall", c.j >= nb}};
+    if (c.j >= nb) {
+      const std::size_t w = c.j - nb;
+      item["row"] = w < nw ? "bottom" : "top";
+      item["k"] = w % nw;
+    }
+    contacts.push_back(std::move(item));
+  }
+  out["contacts"] = std::move(contacts);
+  return out;
+}
+
+Json error_json(const std::exception& e) {
+  Json out = {{"error", e.what()}};
+  if (const auto* ip = dynamic_cast<const InvalidParameter*>(&e)) {
+    out["kind"] = "invalid_parameter";
+    out["field"] = ip->field().empty() ? Json(nullptr) : Json(ip->field());
+  } else if (const auto* un = dynamic_cast<const UnstableRun*>(&e)) {
+    out["kind"] = "unstable";
+    out["step"] = un->step();
+  } else if (dynamic_cast<const Cancelled*>(&e)) {
+    out["kind"] = "cancelled";
+  } else {
+    out["kind"] = "error";
+  }
+  return out;
+}
+
+}  // namespace dilatancy::json

@@ -1,0 +1,58 @@
+#include "dilatancy/observables.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "dilatancy/errors.hpp"
+
+namespace dilatancy {
+
+double area_fraction(const State& s) {
+  const auto& p = s.particles;
+  double area = 0;  // Σ π d²/4 = Σ π r²
+  for (std::size_t i = 0; i < s.n_bulk; ++i) area += std::numbers::pi * p.radius[i] * p.radius[i];
+  if (!s.walls.present) return area / (s.box.lx * s.box.ly);
+  // Half of each wall disk lies between the two rows: N_w π d0²/4 in all (eq. (10)).
+  const double d0 = s.walls.diameter;
+  area += s.walls.disks_per_wall * std::numbers::pi * d0 * d0 / 4.0;
+  return area / (s.box.lx * (s.walls.y_top - s.walls.y_bottom));
+}
+
+double kinetic_energy(const State& s) {
+  const auto& p = s.particles;
+  double e = 0;
+  for (std::size_t i = 0; i < s.n_bulk; ++i) {
+    // u: the velocity at the time of the positions, so kinetic and elastic energy match.
+    e += 0.5 * (p.ux[i] * p.ux[i] + p.uy[i] * p.uy[i]) / p.inv_mass[i];
+    e += 0.5 * p.uspin[i] * p.uspin[i] / p.inv_inertia[i];
+  }
+  return e;
+}
+
+double bulk_momentum_x(const State& s) {
+  double m = 0;
+  for (std::size_t i = 0; i < s.n_bulk; ++i) m += s.particles.vx[i] / s.particles.inv_mass[i];
+  return m;
+}
+
+double bulk_momentum_y(const State& s) {
+  double m = 0;
+  for (std::size_t i = 0; i < s.n_bulk; ++i) m += s.particles.vy[i] / s.particles.inv_mass[i];
+  return m;
+}
+
+void check_finite(const State& s) {
+  const auto& p = s.particles;
+  for (std::size_t i = 0; i < s.n_bulk; ++i) {
+    const double sum = p.x[i] + p.y[i] + p.vx[i] + p.vy[i] + p.spin[i] + p.fx[i] + p.fy[i];
+    if (!std::isfinite(sum))
+      throw UnstableRun("non-finite position, velocity or force of disk " + std::to_string(i),
+                        s.step);
+  }
+  if (s.walls.present && !std::isfinite(s.walls.y_top + s.walls.y_bottom + s.walls.v_top +
+                                         s.walls.v_bottom))
+    throw UnstableRun("non-finite wall position or velocity", s.step);
+}
+
+}  // namespace dilatancy

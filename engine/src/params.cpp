@@ -1,0 +1,116 @@
+#include "dilatancy/params.hpp"
+
+#include <array>
+#include <cmath>
+#include <sstream>
+
+#include "dilatancy/errors.hpp"
+#include "dilatancy/stability.hpp"
+
+namespace dilatancy {
+
+namespace {
+
+#define DILATANCY_FIELD(name)                                                 \
+  [](const ProtocolParams& p) { return static_cast<double>(p.name); },        \
+      [](ProtocolParams& p, double v) { p.name = static_cast<decltype(p.name)>(v); }
+
+const std::array<ParamSpec, 14> kSpecs{{
+    {"n", "number of bulk disks, a multiple of 4", 4, 1000000, false, true, DILATANCY_FIELD(n)},
+    {"pressure", "confining pressure P/kn (paper: 2e-5 to 2e-3)", 1e-7, 0.1, false, false,
+     DILATANCY_FIELD(pressure)},
+    {"gamma", "strain amplitude gamma_0,eff = 2A/L0 (paper: 1e-6 to 1; 0: no shear)", 0, 1,
+     false, false, DILATANCY_FIELD(gamma)},
+    {"frequency", "oscillation frequency Omega/(2 pi) in units of sqrt(kn/m0) (paper: 1e-4)",
+     1e-7, 0.1, false, false, DILATANCY_FIELD(frequency)},
+    {"mu", "Coulomb friction coefficient (paper: 0 to 1)", 0, 10, false, false,
+     DILATANCY_FIELD(mu)},
+    {"dt", "time step in units of sqrt(m0/kn), below the stability limit", 0, 1, true, false,
+     DILATANCY_FIELD(dt)},
+    {"transient_cycles", "shear cycles before measuring (N_ini)", 0, 100000, false, true,
+     DILATANCY_FIELD(transient_cycles)},
+    {"measured_cycles", "measured shear cycles", 1, 100000, false, true,
+     DILATANCY_FIELD(measured_cycles)},
+    {"phi_ini", "area fraction reached by growth before the pressure acts", 0.3, 0.9, false,
+     false, DILATANCY_FIELD(phi_ini)},
+    {"seed", "random seed of the placement", 0, 9007199254740992.0, false, true,
+     DILATANCY_FIELD(seed)},
+    {"skin", "Verlet-list skin in units of d0", 0.01, 1, false, false, DILATANCY_FIELD(skin)},
+    {"samples_per_cycle", "samples of the series per shear cycle", 1, 100000, false, true,
+     DILATANCY_FIELD(samples_per_cycle)},
+    {"growth_steps", "steps over which the disks grow to their final diameters", 100, 1e9,
+     false, true, DILATANCY_FIELD(growth_steps)},
+    {"relax_max_steps", "most steps the relaxation under pressure may take", 1000, 1e10, false,
+     true, DILATANCY_FIELD(relax_max_steps)},
+}};
+
+#undef DILATANCY_FIELD
+
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  return s.str();
+}
+
+void check_value(const ParamSpec& spec, double v) {
+  if (!std::isfinite(v)) throw InvalidParameter(spec.key, "must be a finite number, in " + format_range(spec));
+  if (spec.integer && v != std::floor(v))
+    throw InvalidParameter(spec.key, "must be an integer in " + format_range(spec) + ", got " + num(v));
+  const bool low = spec.min_exclusive ? v <= spec.min : v < spec.min;
+  if (low || v > spec.max)
+    throw InvalidParameter(spec.key, "must be in " + format_range(spec) + ", got " + num(v));
+}
+
+}  // namespace
+
+std::span<const ParamSpec> protocol_param_specs() { return kSpecs; }
+
+const ParamSpec* find_param(std::string_view key) {
+  for (const auto& s : kSpecs)
+    if (key == s.key) return &s;
+  return nullptr;
+}
+
+std::string format_range(const ParamSpec& spec) {
+  return std::string(spec.min_exclusive ? "(" : "[") + num(spec.min) + ", " + num(spec.max) + "]";
+}
+
+void set_param(ProtocolParams& p, std::string_view key, double value) {
+  const ParamSpec* spec = find_param(key);
+  if (!spec) {
+    std::string known;
+    for (const auto& s : kSpecs) known += (known.empty() ? "" : ", ") + std::string(s.key);
+    throw InvalidParameter(std::string(key), "unknown parameter; known: " + known);
+  }
+  check_value(*spec, value);
+  spec->set(p, value);
+}
+
+void validate(const ProtocolParams& p) {
+  for (const auto& s : kSpecs) check_value(s, s.get(p));
+  if (p.n % 4 != 0)
+    throw InvalidParameter("n", "must be a multiple of 4 (N/4 disks of each size), got " + num(p.n));
+  ContactParams contact;
+  contact.mu = p.mu;
+  const double limit = stable_dt_limit(contact, 0.7, p.mu > 0);
+  if (p.dt >= limit)
+    throw InvalidParameter("dt", "must be below the stability limit " + num(limit) +
+                                     " of the stiffest contact (0.7-0.7 pair" +
+                                     (p.mu > 0 ? ", tangential mode" : "") + "), got " + num(p.dt));
+  // Cycles set the duration even without shear (gamma = 0), so these hold for every run.
+  const double steps_per_cycle = 1.0 / (p.frequency * p.dt);
+  if (steps_per_cycle < 20)
+    throw InvalidParameter("frequency", "a cycle must span at least 20 steps; 1/(frequency*dt) = " +
+                                            num(steps_per_cycle));
+  if (p.samples_per_cycle > steps_per_cycle)
+    throw InvalidParameter("samples_per_cycle", "must not exceed the steps per cycle (" +
+                                                    num(std::floor(steps_per_cycle)) + "), got " +
+                                                    num(p.samples_per_cycle));
+  const double total_steps = steps_per_cycle * (p.transient_cycles + p.measured_cycles);
+  if (total_steps > 1e13)
+    throw InvalidParameter("measured_cycles", "the shear would take " + num(total_steps) +
+                                                  " steps, more than 1e13");
+}
+
+}  // namespace dilatancy

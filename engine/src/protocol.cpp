@@ -1,0 +1,245 @@
+#include "dilatancy/protocol.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "dilatancy/errors.hpp"
+#include "dilatancy/moduli.hpp"
+#include "dilatancy/neighbor_list.hpp"
+#include "dilatancy/placement.hpp"
+
+namespace dilatancy {
+
+namespace {
+
+constexpr double kDiameters[4] = {1.0, 0.9, 0.8, 0.7};  // d0, 0.9 d0, 0.8 d0, 0.7 d0
+constexpr int kGrowthIncrements = 100;
+
+// The paper places disks at 0.6, 0.5, 0.4 and 0.3 d0 — the final sizes minus 0.4 d0 — and
+// grows them to 1, 0.9, 0.8, 0.7 d0. Growth is linear in that offset.
+double placement_diameter(double final_d, double progress) {
+  return final_d - 0.4 * (1.0 - progress);
+}
+
+void set_growth(State& s, const std::vector<double>& final_d, double progress) {
+  for (std::size_t i = 0; i < s.n_bulk; ++i)
+    s.particles.radius[i] = 0.5 * placement_diameter(final_d[i], progress);
+}
+
+void call_progress(const ProgressFn& progress, const ProtocolProgress& p) {
+  if (progress && !progress(p)) throw Cancelled();
+}
+
+}  // namespace
+
+State make_protocol_state(const ProtocolParams& prm) {
+  validate(prm);
+  State s;
+  const std::size_t n = static_cast<std::size_t>(prm.n);
+  s.n_bulk = n;
+  double area = 0;
+  std::vector<double> d(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    d[i] = kDiameters[(4 * i) / n];  // N/4 disks of each size
+    area += std::numbers::pi * d[i] * d[i] / 4.0;
+  }
+  // L0 = N_w d0: the wall disks touch, giving a rough wall; N_w is chosen so the box is about
+  // square at φ_ini (L_y ≈ L0), and at least 4 so the periodic cell list has room.
+  const double d0 = 1.0;
+  const int n_wall = std::max(4, static_cast<int>(std::lround(std::sqrt(area / prm.phi_ini) / d0)));
+  const double l0 = n_wall * d0;
+  const double ly = (area + n_wall * std::numbers::pi * d0 * d0 / 4.0) / (prm.phi_ini * l0);
+
+  s.box.lx = l0;
+  s.box.ly = ly;
+  s.box.periodic_y = false;
+  Walls& w = s.walls;
+  w.present = true;
+  w.disks_per_wall = n_wall;
+  w.diameter = d0;
+  w.mass = n_wall * 1.0;  // m_w = N_w m0
+  w.damping = 1.0;        // ξ_d = ξ_n
+  w.y_bottom = -ly / 2;
+  w.y_top = ly / 2;
+  w.base_x.resize(n_wall);
+  for (int k = 0; k < n_wall; ++k) w.base_x[k] = (k + 0.5) * d0;
+
+  auto& p = s.particles;
+  p.resize(n + 2 * static_cast<std::size_t>(n_wall));
+  for (std::size_t i = 0; i < n; ++i) {
+    const double m = d[i] * d[i];  // mass ∝ d², m0 = 1
+    p.inv_mass[i] = 1.0 / m;
+    p.inv_inertia[i] = 8.0 / (m * d[i] * d[i]);  // I = m d²/8
+  }
+  for (std::size_t k = n; k < p.size(); ++k) p.radius[k] = d0 / 2;
+
+  std::vector<double> start_r(n);
+  for (std::size_t i = 0; i < n; ++i) start_r[i] = 0.5 * placement_diameter(d[i], 0.0);
+  Random rng(static_cast<std::uint64_t>(prm.seed));
+  std::vector<double> x, y;
+  place_random(start_r, l0, w.y_bottom + d0 / 2, w.y_top - d0 / 2, rng, x, y);
+  for (std::size_t i = 0; i < n; ++i) {
+    p.x[i] = x[i];
+    p.y[i] = y[i];
+    p.radius[i] = start_r[i];
+  }
+  s.pairs.skin = prm.skin;
+  place_wall_disks(s);
+  return s;
+}
+
+ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progress) {
+  const auto t_start = std::chrono::steady_clock::now();
+  validate(prm);
+  ProtocolResult res;
+  res.params = prm;
+  State s = make_protocol_state(prm);
+  res.l0 = s.box.lx;
+  res.wall_disks = s.walls.disks_per_wall;
+  std::vector<double> final_d(s.n_bulk);
+  for (std::size_t i = 0; i < s.n_bulk; ++i)
+    final_d[i] = kDiameters[(4 * i) / s.n_bulk];
+
+  StepSettings set;
+  set.dt = prm.dt;
+  set.contact.mu = prm.mu;
+  set.drive.pressure = prm.pressure;
+  StepSums sums;
+
+  const double omega = 2 * std::numbers::pi * prm.frequency;
+  const double steps_per_cycle = 2 * std::numbers::pi / (omega * prm.dt);
+  const int cycles_total = prm.transient_cycles + prm.measured_cycles;
+  const double shear_steps = steps_per_cycle * cycles_total;
+  ProtocolProgress pg;
+  pg.cycles_total = cycles_total;
+
+  // 1. Growth between fixed walls, frictionless (friction would freeze a loose structure in).
+  {
+    StepSettings grow = set;
+    grow.contact.mu = 0;
+    const EffectSet e = minimal_effects(grow.contact, grow.drive, true, false);
+    const long long per = std::max<long long>(1, prm.growth_steps / kGrowthIncrements);
+    for (int k = 1; k <= kGrowthIncrements; ++k) {
+      set_growth(s, final_d, static_cast<double>(k) / kGrowthIncrements);
+      build_pairs(s);  // radii changed: the list's reach must follow
+      advance(s, e, grow, per, sums);
+    }
+    pg.phase = "growth";
+    pg.phi = area_fraction(s);
+    pg.fraction = prm.growth_steps / (prm.growth_steps + shear_steps);
+    call_progress(progress, pg);
+  }
+
+  // 2. Relaxation under P until consecutive windows agree (RelaxationCriterion).
+  {
+    const RelaxationCriterion crit;
+    const EffectSet e = minimal_effects(set.contact, set.drive, true, true);
+    double phi_prev = std::numeric_limits<double>::quiet_NaN();
+    pg.phase = "relaxation";
+    while (res.relaxation.steps < prm.relax_max_steps) {
+      sums.clear();
+      double phi_sum = 0;
+      const long long sub = crit.window_steps / 10;
+      for (int k = 0; k < 10; ++k) {
+        advance(s, e, set, sub, sums);
+        phi_sum += area_fraction(s);
+      }
+      res.relaxation.steps += 10 * sub;
+      const double phi_mean = phi_sum / 10;
+      const double pt = sums.pressure_top / sums.steps, pb = sums.pressure_bottom / sums.steps;
+      const double ke = kinetic_energy(s) / s.n_bulk;
+      res.relaxation.pressure_top = pt;
+      res.relaxation.pressure_bottom = pb;
+      res.relaxation.kinetic_energy = ke;
+      const bool converged =
+          std::fabs(phi_mean - phi_prev) < crit.phi_change &&
+          std::fabs(pt - prm.pressure) < crit.pressure_tolerance * prm.pressure &&
+          std::fabs(pb - prm.pressure) < crit.pressure_tolerance * prm.pressure &&
+          ke < crit.kinetic_per_disk_over_p2 * prm.pressure * prm.pressure;
+      phi_prev = phi_mean;
+      pg.phi = area_fraction(s);
+      const double relax_estimate = std::max<double>(res.relaxation.steps, 20 * crit.window_steps);
+      pg.fraction = (prm.growth_steps + res.relaxation.steps) /
+                    (prm.growth_steps + relax_estimate + shear_steps);
+      call_progress(progress, pg);
+      if (converged) {
+        res.relaxation.converged = true;
+        break;
+      }
+    }
+    res.phi0 = res.relaxation.phi0 = area_fraction(s);
+  }
+
+  // 3. Oscillatory shear: N_ini transient cycles, then N_meas measured ones. t = 0 here.
+  set.drive.amplitude = prm.gamma * s.box.lx / 2;  // γ0,eff = 2A/L0
+  set.drive.omega = omega;
+  set.drive.time_origin = s.time;
+  const EffectSet e = minimal_effects(set.contact, set.drive, true, true);
+  res.shear_effects = e;
+  const long long samples_total = static_cast<long long>(prm.samples_per_cycle) * cycles_total;
+  const double steps_per_sample = steps_per_cycle / prm.samples_per_cycle;
+  long long done = 0;
+  std::vector<double> fit_t, fit_stress;
+  pg.phase = "shear";
+  for (long long k = 1; k <= samples_total; ++k) {
+    const long long target = std::llround(k * steps_per_sample);
+    sums.clear();
+    ContactObservation obs;
+    const double t_begin = s.time - set.drive.time_origin;
+    advance(s, e, set, target - done, sums, &obs);
+    done = target;
+    const double t = s.time - set.drive.time_origin;
+    Series& sr = res.series;
+    const double phi = area_fraction(s);
+    const double stress = sums.shear_stress / sums.steps;
+    sr.time.push_back(t);
+    sr.strain.push_back(prm.gamma * std::sin(omega * t));
+    sr.phi.push_back(phi);
+    sr.pressure_top.push_back(sums.pressure_top / sums.steps);
+    sr.pressure_bottom.push_back(sums.pressure_bottom / sums.steps);
+    sr.shear_stress.push_back(stress);
+    sr.coordination.push_back(static_cast<double>(obs.bulk_contacts + obs.contacts) / s.n_bulk);
+    sr.sliding_fraction.push_back(obs.contacts ? static_cast<double>(obs.sliding) / obs.contacts : 0.0);
+    sr.kinetic_energy.push_back(kinetic_energy(s));
+    const bool measuring = k > static_cast<long long>(prm.samples_per_cycle) * prm.transient_cycles;
+    if (measuring) {
+      fit_t.push_back(0.5 * (t_begin + t));
+      fit_stress.push_back(stress);
+    }
+    if (k % prm.samples_per_cycle == 0) {
+      (measuring ? res.phi_cycles : res.transient_phi_cycles).push_back(phi);
+      pg.phi_cycles.push_back(phi);
+    }
+    pg.cycle = static_cast<double>(k) / prm.samples_per_cycle;
+    pg.phi = phi;
+    pg.fraction = (prm.growth_steps + res.relaxation.steps + done) /
+                  (prm.growth_steps + res.relaxation.steps + shear_steps);
+    call_progress(progress, pg);
+  }
+
+  // δφ = ⟨φ(Ωt = 2nπ)⟩ − φ0 (eq. (11)), with the standard error of that mean.
+  const double nm = static_cast<double>(res.phi_cycles.size());
+  double mean = 0;
+  for (double v : res.phi_cycles) mean += v;
+  mean /= nm;
+  double var = 0;
+  for (double v : res.phi_cycles) var += (v - mean) * (v - mean);
+  res.delta_phi = mean - res.phi0;
+  res.delta_phi_err = nm > 1 ? std::sqrt(var / (nm - 1) / nm) : std::numeric_limits<double>::quiet_NaN();
+
+  const Moduli mod = fit_moduli(fit_t, fit_stress, omega, prm.gamma, steps_per_sample * prm.dt);
+  res.storage_modulus = mod.storage;
+  res.loss_modulus = mod.loss;
+
+  res.steps = s.step;
+  res.final_settings = set;
+  res.final_state = std::move(s);
+  res.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return res;
+}
+
+}  // namespace dilatancy

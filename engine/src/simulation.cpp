@@ -1,0 +1,79 @@
+#include "dilatancy/simulation.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "dilatancy/errors.hpp"
+#include "dilatancy/stepper.hpp"
+
+namespace dilatancy {
+
+void Particles::resize(std::size_t n) {
+  for (auto* v : {&x, &y, &vx, &vy, &spin, &ux, &uy, &uspin, &fx, &fy, &torque, &radius, &inv_mass, &inv_inertia,
+                  &x_at_build, &y_at_build})
+    v->assign(n, 0.0);
+}
+
+void place_wall_disks(State& s) {
+  auto& p = s.particles;
+  const Walls& w = s.walls;
+  const std::size_t nb = s.n_bulk, nw = static_cast<std::size_t>(w.disks_per_wall);
+  for (std::size_t k = 0; k < nw; ++k) {
+    const std::size_t b = nb + k, t = nb + nw + k;
+    p.x[b] = w.base_x[k] + w.x_shift_bottom;
+    p.y[b] = w.y_bottom;
+    p.vx[b] = p.ux[b] = w.vx_bottom;
+    p.vy[b] = p.uy[b] = w.v_bottom;
+    p.x[t] = w.base_x[k] + w.x_shift_top;
+    p.y[t] = w.y_top;
+    p.vx[t] = p.ux[t] = w.vx_top;
+    p.vy[t] = p.uy[t] = w.v_top;
+  }
+}
+
+namespace {
+
+using RunFn = void (*)(State&, const StepSettings&, long long, StepSums&, ContactObservation*);
+
+template <class Tangential, bool Walls, class Pressure, class Oscillation>
+RunFn pick_body(bool body_force) {
+  return body_force ? &Stepper<Tangential, Walls, Pressure, Oscillation, BodyForceConstant>::run
+                    : &Stepper<Tangential, Walls, Pressure, Oscillation, BodyForceNone>::run;
+}
+
+template <class Tangential>
+RunFn pick_walls(const EffectSet& e) {
+  if (!e.walls) return pick_body<Tangential, false, PressureNone, OscillationNone>(e.body_force);
+  if (e.pressure) {
+    return e.oscillation
+               ? pick_body<Tangential, true, PressureControl, OscillationSine>(e.body_force)
+               : pick_body<Tangential, true, PressureControl, OscillationNone>(e.body_force);
+  }
+  return e.oscillation ? pick_body<Tangential, true, PressureNone, OscillationSine>(e.body_force)
+                       : pick_body<Tangential, true, PressureNone, OscillationNone>(e.body_force);
+}
+
+RunFn pick(const EffectSet& e) {
+  return e.tangential == TangentialLaw::cundall_strack ? pick_walls<TangentialCundallStrack>(e)
+                                                       : pick_walls<TangentialNone>(e);
+}
+
+}  // namespace
+
+void advance(State& s, const EffectSet& effects, const StepSettings& settings, long long steps,
+             StepSums& sums, ContactObservation* observe) {
+  if (effects.walls != s.walls.present)
+    throw InvalidParameter("walls", "the effect set and the state disagree about walls");
+  if (!effects.walls && (effects.pressure || effects.oscillation))
+    throw InvalidParameter("walls", "pressure control and oscillation need walls");
+  if (steps <= 0) return;
+  pick(effects)(s, settings, steps, sums, observe);
+  check_finite(s);
+  if (observe && observe->max_overlap > settings.max_overlap)
+    throw UnstableRun("overlap " + std::to_string(observe->max_overlap) +
+                          " of the contact diameter exceeds the bound " +
+                          std::to_string(settings.max_overlap),
+                      s.step);
+}
+
+}  // namespace dilatancy

@@ -1,0 +1,22 @@
+find_package(GTest 1.12 REQUIRED)
+include(GoogleTest)
+
+add_library(dilatancy_test_support STATIC support/scenes.cpp)
+target_include_directories(dilatancy_test_support PUBLIC support)
+target_link_libraries(dilatancy_test_support PUBLIC dilatancy_engine GTest::gtest)
+
+set(ENGINE_TESTS
+  test_collision
+  test_friction
+  test_conservation
+  test_protocol
+  test_params
+  test_moduli
+  test_neighbor_list
+)
+foreach(t ${ENGINE_TESTS})
+  add_executable(${t} ${t}.cpp)
+  target_link_libraries(${t} PRIVATE dilatancy_test_support GTest::gtest_main)
+  set_target_properties(${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()

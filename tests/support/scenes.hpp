@@ -1,0 +1,22 @@
+#pragma once
+// Small scenes the engine tests share.
+#include <dilatancy/engine.hpp>
+
+namespace dilatancy::testing {
+
+// Two disks approaching head-on along x at relative speed 2·speed, `gap` apart, in a large
+// periodic box, frictionless.
+Scene head_on_pair(double diameter, double dt, double gap = 0.1, double speed = 0.05);
+
+// A flat floor: one bottom wall disk so large (lx = its diameter) that a unit disk on it sees
+// a plane; the top wall far above. The floor's surface is at y = 0.
+Scene disk_on_floor(double mu, double gravity, double dt);
+
+// A random dense packing of `n` disks (the four sizes) in a fully periodic square box at area
+// fraction `phi`, with random velocities of scale `speed`; no walls.
+Scene periodic_packing(int n, double phi, double speed, double mu, std::uint64_t seed);
+
+// Advances one step and returns what the pair loop saw in it.
+ContactObservation step_once(SceneSetup& s);
+
+}  // namespace dilatancy::testing
