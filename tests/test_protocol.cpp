@@ -1,1 +1,125 @@
+// The paper's protocol at reduced size: walls at constant pressure, a full run, determinism,
+// and the μ = 0 specialisation against the general frictional path.
 #include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "scenes.hpp"
+
+namespace dilatancy {
+namespace {
+
+ProtocolParams small_run(double mu, double gamma) {
+  ProtocolParams p;
+  p.n = 400;
+  p.mu = mu;
+  p.pressure = 2e-3;
+  p.gamma = gamma;
+  p.frequency = 0.01;  // 2000 steps per cycle
+  p.transient_cycles = 2;
+  p.measured_cycles = 3;
+  p.growth_steps = 4000;
+  p.samples_per_cycle = 50;
+  return p;
+}
+
+double mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return s / v.size();
+}
+
+TEST(Protocol, WallPressureAveragesToTheImposedPressureOnceRelaxed) {
+  for (double pressure : {2e-3, 2e-4}) {
+    ProtocolParams p = small_run(0.5, 0.0);  // no shear: the walls only hold the pressure
+    p.pressure = pressure;
+    const ProtocolResult r = run_protocol(p);
+    ASSERT_TRUE(r.relaxation.converged) << "P = " << pressure;
+    const double top = mean(r.series.pressure_top), bottom = mean(r.series.pressure_bottom);
+    std::printf("P = %g: time-averaged P_w top %.6g, bottom %.6g over %zu samples\n", pressure, top,
+                bottom, r.series.time.size());
+    EXPECT_NEAR(top, pressure, 0.02 * pressure);
+    EXPECT_NEAR(bottom, pressure, 0.02 * pressure);
+    EXPECT_NEAR(r.delta_phi, 0.0, 1e-4) << "without shear the packing must not move";
+  }
+}
+
+TEST(Protocol, ReducedRunFinishesWithFiniteResults) {
+  const ProtocolParams p = small_run(0.5, 0.1);
+  const ProtocolResult r = run_protocol(p);
+  EXPECT_TRUE(r.relaxation.converged);
+  EXPECT_TRUE(std::isfinite(r.delta_phi));
+  EXPECT_TRUE(std::isfinite(r.delta_phi_err));
+  EXPECT_GT(r.phi0, 0.78);
+  EXPECT_LT(r.phi0, 0.87);
+  EXPECT_EQ(r.phi_cycles.size(), 3u);
+  EXPECT_EQ(r.transient_phi_cycles.size(), 2u);
+  EXPECT_EQ(r.series.time.size(), 5u * 50u);
+  EXPECT_TRUE(std::isfinite(r.storage_modulus + r.loss_modulus));
+  EXPECT_TRUE(r.shear_effects.oscillation && r.shear_effects.pressure);
+  for (std::size_t k = 0; k < r.series.time.size(); ++k) {
+    ASSERT_TRUE(std::isfinite(r.series.phi[k] + r.series.shear_stress[k] + r.series.kinetic_energy[k] +
+                              r.series.coordination[k] + r.series.sliding_fraction[k]));
+    EXPECT_GE(r.series.sliding_fraction[k], 0.0);
+    EXPECT_LE(r.series.sliding_fraction[k], 1.0);
+  }
+  // The cycle ends fall on Ωt = 2nπ.
+  const double period = 1.0 / p.frequency;
+  EXPECT_NEAR(r.series.time[50 * 3 - 1], 3 * period, p.dt);
+  std::printf("phi0 %.5f, delta_phi %.3e +- %.1e, G' %.4g, G'' %.4g, %lld steps in %.2f s\n", r.phi0,
+              r.delta_phi, r.delta_phi_err, r.storage_modulus, r.loss_modulus, r.steps, r.wall_time_s);
+}
+
+// Slow enough to be quasi-static (at frequency 0.01 a 20-d0 box responds inertially and G′
+// may come out negative), small enough to be elastic: G′ > 0 and G″ ≪ G′.
+TEST(Protocol, SmallStrainResponseIsElastic) {
+  ProtocolParams p = small_run(0.5, 1e-4);
+  p.frequency = 1e-3;
+  p.transient_cycles = 1;
+  p.measured_cycles = 2;
+  const ProtocolResult r = run_protocol(p);
+  std::printf("gamma 1e-4: G' %.4g, G'' %.4g\n", r.storage_modulus, r.loss_modulus);
+  EXPECT_GT(r.storage_modulus, 0.0);
+  EXPECT_LT(std::fabs(r.loss_modulus), 0.2 * r.storage_modulus);
+}
+
+TEST(Protocol, SameParametersGiveTheSameBits) {
+  ProtocolParams p = small_run(0.3, 0.05);
+  p.transient_cycles = 1;
+  p.measured_cycles = 2;
+  const ProtocolResult a = run_protocol(p), b = run_protocol(p);
+  EXPECT_EQ(a.phi0, b.phi0);
+  EXPECT_EQ(a.phi_cycles, b.phi_cycles);
+  EXPECT_EQ(a.series.shear_stress, b.series.shear_stress);
+  EXPECT_EQ(a.final_state.particles.x, b.final_state.particles.x);
+  EXPECT_EQ(a.final_state.pairs.history, b.final_state.pairs.history);
+  p.seed = 2;
+  const ProtocolResult c = run_protocol(p);
+  EXPECT_NE(a.final_state.particles.x, c.final_state.particles.x) << "the seed must matter";
+}
+
+TEST(Protocol, FrictionlessSpecialisationMatchesTheGeneralPathAtZeroFriction) {
+  ProtocolParams p = small_run(0.0, 0.1);
+  p.transient_cycles = 0;
+  p.measured_cycles = 1;
+  ProtocolResult r = run_protocol(p);
+  ASSERT_EQ(r.shear_effects.tangential, TangentialLaw::none);
+  State special = r.final_state, general = r.final_state;
+  EffectSet general_effects = r.shear_effects;
+  general_effects.tangential = TangentialLaw::cundall_strack;  // μ = 0 through the friction law
+  StepSums sa, sb;
+  advance(special, r.shear_effects, r.final_settings, 3000, sa);
+  advance(general, general_effects, r.final_settings, 3000, sb);
+  double worst = 0;
+  for (std::size_t i = 0; i < special.n_bulk; ++i) {
+    worst = std::max(worst, std::fabs(special.particles.x[i] - general.particles.x[i]));
+    worst = std::max(worst, std::fabs(special.particles.y[i] - general.particles.y[i]));
+    EXPECT_EQ(general.particles.spin[i], 0.0) << "no torque may act at mu = 0";
+  }
+  std::printf("largest position difference after 3000 steps: %.3e\n", worst);
+  EXPECT_LE(worst, 1e-12);
+  EXPECT_NEAR(sa.shear_stress, sb.shear_stress, 1e-12 * std::fabs(sa.shear_stress));
+}
+
+}  // namespace
+}  // namespace dilatancy

@@ -30,6 +30,14 @@ double kinetic_energy(const State& s) {
   return e;
 }
 
+double translational_kinetic_energy(const State& s) {
+  const auto& p = s.particles;
+  double e = 0;
+  for (std::size_t i = 0; i < s.n_bulk; ++i)
+    e += 0.5 * (p.ux[i] * p.ux[i] + p.uy[i] * p.uy[i]) / p.inv_mass[i];
+  return e;
+}
+
 double bulk_momentum_x(const State& s) {
   double m = 0;
   for (std::size_t i = 0; i < s.n_bulk; ++i) m += s.particles.vx[i] / s.particles.inv_mass[i];

@@ -127,6 +127,9 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
       build_pairs(s);  // radii changed: the list's reach must follow
       advance(s, e, grow, per, sums);
     }
+    // Let the grown packing (below jamming at φ_ini = 0.82) shed the overlaps growth left, so
+    // the walls do not start by flying outward under a transient internal pressure.
+    advance(s, e, grow, prm.growth_steps / 4, sums);
     pg.phase = "growth";
     pg.phi = area_fraction(s);
     pg.fraction = prm.growth_steps / (prm.growth_steps + shear_steps);
@@ -150,15 +153,14 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
       res.relaxation.steps += 10 * sub;
       const double phi_mean = phi_sum / 10;
       const double pt = sums.pressure_top / sums.steps, pb = sums.pressure_bottom / sums.steps;
-      const double ke = kinetic_energy(s) / s.n_bulk;
+      const double ke = translational_kinetic_energy(s) / s.n_bulk;
       res.relaxation.pressure_top = pt;
       res.relaxation.pressure_bottom = pb;
       res.relaxation.kinetic_energy = ke;
       const bool converged =
           std::fabs(phi_mean - phi_prev) < crit.phi_change &&
           std::fabs(pt - prm.pressure) < crit.pressure_tolerance * prm.pressure &&
-          std::fabs(pb - prm.pressure) < crit.pressure_tolerance * prm.pressure &&
-          ke < crit.kinetic_per_disk_over_p2 * prm.pressure * prm.pressure;
+          std::fabs(pb - prm.pressure) < crit.pressure_tolerance * prm.pressure;
       phi_prev = phi_mean;
       pg.phi = area_fraction(s);
       const double relax_estimate = std::max<double>(res.relaxation.steps, 20 * crit.window_steps);

@@ -61,8 +61,9 @@ SceneSetup prepare_scene(const Scene& sc) {
     d_max = std::max(d_max, d.diameter);
   }
   const double wall_d = sc.walls ? sc.walls->diameter : 0.0;
-  const double reach = std::max(d_max, wall_d) + sc.skin;
-  // The minimum image is unique only when the box is more than two reaches wide.
+  // The minimum image is unique only when the box is more than two reaches wide. Wall disks
+  // wider than that (one huge disk as a flat floor) see a bulk disk through its nearest image.
+  const double reach = d_max + sc.skin;
   require_finite(sc.lx, "box.lx");
   require(sc.lx > 2 * reach && sc.lx <= 1e6, "box.lx",
           "must exceed twice the largest diameter plus the skin (" + num(2 * reach) + ")", sc.lx);

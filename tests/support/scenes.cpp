@@ -25,7 +25,7 @@ Scene head_on_pair(double diameter, double dt, double gap, double speed) {
 
 Scene disk_on_floor(double mu, double gravity, double dt) {
   Scene sc;
-  const double big = 1000;
+  const double big = 1e5;  // curvature drop over a unit of travel: 1e-5, far below δ
   sc.lx = big;
   sc.dt = dt;
   sc.contact.mu = mu;
@@ -56,7 +56,7 @@ Scene periodic_packing(int n, double phi, double speed, double mu, std::uint64_t
   sc.contact.mu = mu;
   // Placed smaller, then scaled up: overlaps of a few percent at phi above jamming.
   std::vector<double> r(n);
-  const double shrink = std::min(1.0, std::sqrt(0.6 / phi));
+  const double shrink = std::min(1.0, std::sqrt(0.45 / phi));  // RSA jams near 0.55
   for (int i = 0; i < n; ++i) r[i] = 0.5 * d[i] * shrink;
   Random rng(seed);
   std::vector<double> x, y;

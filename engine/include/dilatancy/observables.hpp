@@ -29,6 +29,7 @@ struct ContactObservation {
 double area_fraction(const State& s);
 
 double kinetic_energy(const State& s);     // translational + rotational, bulk disks
+double translational_kinetic_energy(const State& s);
 double bulk_momentum_x(const State& s);    // Σ m v_x over the bulk disks
 double bulk_momentum_y(const State& s);
 

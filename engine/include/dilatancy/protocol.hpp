@@ -39,7 +39,7 @@ struct Relaxation {
   bool converged = false;
   double phi0 = 0;
   double pressure_top = 0, pressure_bottom = 0;  // means over the last window
-  double kinetic_energy = 0;                     // per disk, at the end
+  double kinetic_energy = 0;                     // translational, per disk, at the end
 };
 
 struct ProtocolResult {
@@ -65,14 +65,14 @@ ProtocolResult run_protocol(const ProtocolParams& params, const ProgressFn& prog
 // The state after placement (before growth): sizes, box, walls. Exposed for tests.
 State make_protocol_state(const ProtocolParams& params);
 
-// The step count of the relaxation window, and the criterion used on consecutive windows:
-// |Δφ̄| < 1e-5, both mean wall pressures within 1 % of P, kinetic energy per disk below
-// 1e-4 P̂² (that is, well below the elastic energy per contact, ~P̂²/2).
+// The relaxation under P is steady when two consecutive windows of `window_steps` have mean
+// area fractions within `phi_change` and both mean wall pressures are within
+// `pressure_tolerance` of P. Kinetic energy is reported, not required: frictional packings at
+// low P creep slowly, and rattlers keep moving on contacts that carry almost no load.
 struct RelaxationCriterion {
-  long long window_steps = 2000;
+  long long window_steps = 10000;
   double phi_change = 1e-5;
   double pressure_tolerance = 0.01;
-  double kinetic_per_disk_over_p2 = 1e-4;
 };
 
 }  // namespace dilatancy
