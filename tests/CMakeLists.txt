@@ -20,3 +20,10 @@ foreach(t ${ENGINE_TESTS})
   set_target_properties(${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# The command line, driven as a user would.
+foreach(c two_disks protocol_scene flags_run bad_flags bad_scenes)
+  add_test(NAME cli.${c}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} ${c})
+  set_tests_properties(cli.${c} PROPERTIES TIMEOUT 300)
+endforeach()

@@ -17,7 +17,7 @@ constexpr double kG = 1e-3;
 // point relative to the (resting) floor is  c_t = −v_x − R ω.
 double contact_slip(const State& s) {
   const auto& p = s.particles;
-  return -p.ux[0] - p.radius[0] * p.uspin[0];
+  return -p.ux[0] - p.radius[0] * p.spin[0];
 }
 
 ContactForce floor_contact(const SceneSetup& s) {
@@ -50,6 +50,43 @@ TEST(Friction, CoulombBoundHoldsAtEveryStepOfAShearedPacking) {
   EXPECT_GT(sliding_seen, 0) << "the check is empty if nothing slides";
   std::printf("contacts seen %lld, sliding %lld (%.1f %%)\n", contacts_seen, sliding_seen,
               100.0 * sliding_seen / contacts_seen);
+}
+
+// At the paper's Δt the friction of a relaxed packing must settle, not chatter: with the spin
+// extrapolated like the translation (see stepper.hpp) 85 % of contacts flipped the sign of
+// f_t every step and the disks kept a rotational energy as large as the elastic one.
+TEST(Friction, RelaxedPackingAtThePapersStepDoesNotChatter) {
+  ProtocolParams p;
+  p.n = 400;
+  p.mu = 0.5;
+  p.pressure = 2e-3;
+  p.gamma = 0;
+  p.frequency = 0.01;
+  p.transient_cycles = 0;
+  p.measured_cycles = 1;
+  p.growth_steps = 4000;
+  p.samples_per_cycle = 10;
+  ProtocolResult r = run_protocol(p);
+  State& s = r.final_state;
+  const auto before = contact_forces(s, r.shear_effects, r.final_settings);
+  StepSums sums;
+  advance(s, r.shear_effects, r.final_settings, 1, sums);
+  const auto after = contact_forces(s, r.shear_effects, r.final_settings);
+  std::size_t compared = 0, flips = 0;
+  for (std::size_t k = 0; k < std::min(before.size(), after.size()); ++k) {
+    if (before[k].i != after[k].i || before[k].j != after[k].j) continue;
+    ++compared;
+    flips += before[k].tangential * after[k].tangential < 0;
+  }
+  double rotational = 0;
+  for (std::size_t i = 0; i < s.n_bulk; ++i)
+    rotational += 0.5 * s.particles.spin[i] * s.particles.spin[i] / s.particles.inv_inertia[i];
+  rotational /= s.n_bulk;
+  std::printf("%zu contacts compared, %zu flipped sign; rotational energy per disk %.3g\n", compared,
+              flips, rotational);
+  ASSERT_GT(compared, 300u);
+  EXPECT_LT(flips, compared / 20);
+  EXPECT_LT(rotational, 1e-4 * p.pressure * p.pressure);
 }
 
 // A horizontal body force F on a disk resting on a floor (weight m g): rolling without

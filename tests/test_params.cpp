@@ -22,16 +22,16 @@ std::string field_of(const std::function<void()>& f) {
 
 Scene testing_floor() {
   Scene sc;
-  sc.lx = 1000;
+  sc.lx = 1e5;  // one floor disk of diameter 1e5: a plane, locally
   sc.contact.xi_n = sc.contact.xi_t = 0;
   WallsSpec w;
-  w.diameter = 1000;
-  w.y_bottom = -500;
-  w.y_top = 520;
+  w.diameter = 1e5;
+  w.y_bottom = -5e4;
+  w.y_top = 5e4 + 20;
   sc.walls = w;
   sc.gravity_y = -0.1;
   DiskSpec d;
-  d.x = 500;
+  d.x = 5e4;
   d.y = 0.5 - 0.12;  // rest overlap m g / kn = 0.1, started 0.02 deeper
   sc.particles = {d};
   sc.dt = 0.05;
@@ -74,9 +74,9 @@ TEST(Params, CrossFieldConstraints) {
   p.n = 402;
   EXPECT_EQ(field_of([&] { validate(p); }), "n");
   p = ProtocolParams{};
-  p.dt = 0.3;  // above the tangential limit 0.158 of a 0.7–0.7 pair
+  p.dt = 0.2;  // above the tangential limit 0.119 of a 0.7–0.7 pair
   EXPECT_EQ(field_of([&] { validate(p); }), "dt");
-  p.mu = 0;  // the normal limit alone is 0.407
+  p.mu = 0;  // the normal limit alone is 0.232
   EXPECT_NO_THROW(validate(p));
   p = ProtocolParams{};
   p.frequency = 0.05;  // 20 steps per cycle at dt 0.05... minus a hair
@@ -90,34 +90,67 @@ TEST(Params, CrossFieldConstraints) {
 
 TEST(Stability, LimitsOfTheStiffestContact) {
   const ContactParams c;  // kn = 1, kt = 0.5, ξ = 1
-  // Normal mode of a 0.7–0.7 pair: m_eff = 0.245, ω0² = 4.08, β = 2.04.
-  EXPECT_NEAR(stable_dt_limit(c, 0.7, false), 0.4071, 1e-3);
-  EXPECT_NEAR(stable_dt_limit(c, 0.7, true), 0.1581, 1e-3);
+  EXPECT_NEAR(stable_dt_limit(c, 0.7, false), 0.2316, 1e-3);
+  EXPECT_NEAR(stable_dt_limit(c, 0.7, true), 0.1190, 1e-3);
+  EXPECT_GT(stable_dt_limit(c, 0.7, true), 2 * 0.05) << "the paper's dt must have a margin";
   ContactParams undamped = c;
   undamped.xi_n = undamped.xi_t = 0;
-  // Without damping: 2/ω0 = 2 sqrt(m_eff/kn).
-  EXPECT_NEAR(stable_dt_limit(undamped, 1.0, false), 2 * std::sqrt(0.5), 1e-12);
+  // Without damping the extrapolation does nothing: symplectic Euler's 2/ω0 = 2 sqrt(m_eff/kn).
+  EXPECT_NEAR(stable_dt_limit(undamped, 1.0, false), 2 * std::sqrt(0.5), 1e-9);
 }
 
-TEST(Stability, TheBoundIsSharpForAnUndampedContact) {
-  // A unit disk on a rigid floor, undamped, held on it by gravity: one mode with ω0 = 1, so
-  // symplectic Euler is stable for Δt < 2 (mode_dt_limit) and grows without bound above it.
-  EXPECT_NEAR(mode_dt_limit(1.0, 0.0, 1.0), 2.0, 1e-12);
-  for (double factor : {0.98, 1.02}) {
-    Scene sc = testing_floor();
-    SceneSetup s = prepare_scene(sc);
-    s.settings.dt = factor * 2.0;  // past the pair bound that prepare_scene enforces
-    StepSums sums;
-    bool blew_up = false;
-    try {
-      for (int k = 0; k < 2000; ++k) {
-        ContactObservation obs;
-        advance(s.state, s.effects, s.settings, 1, sums, &obs);
+// A disk on a rigid floor, held on it by gravity, perturbed by 1e-6 from rest: small enough
+// that the contact stays closed and linear. Just below the bound computed for the scheme the
+// perturbation must die out, just above it must grow — in the real stepper, for the normal
+// mode (frictionless) and the sticking tangential mode (μ = 10, a kick along the floor). On a
+// rigid floor the reduced mass is m itself.
+double perturbation_growth(double d, double xi, bool tangential, double dt) {
+  Scene sc = testing_floor();
+  const double g = 0.1, m = d * d;
+  sc.gravity_y = -g;
+  sc.particles[0].diameter = d;
+  sc.particles[0].y = d / 2 - m * g;  // at rest: overlap m g / kn
+  sc.contact.xi_n = sc.contact.xi_t = xi;
+  sc.contact.mu = tangential ? 10.0 : 0.0;
+  const double kick = 1e-6;
+  if (tangential) sc.particles[0].vx = kick;
+  else sc.particles[0].y -= kick;
+  SceneSetup s = prepare_scene(sc);
+  s.settings.dt = dt;  // past the pair bound that prepare_scene enforces
+  StepSums sums;
+  double late = 0;
+  // Long enough for a 1.03x instability to grow a thousandfold, short enough that the disk,
+  // kicked along the floor, does not roll off the floor disk's crown (a real instability).
+  const int steps = 1500;
+  for (int k = 0; k < steps; ++k) {
+    advance(s.state, s.effects, s.settings, 1, sums);
+    const auto& p = s.state.particles;
+    // Tangentially, rolling is a free (zero-frequency) mode: watch the slip, not the position.
+    const double dev = tangential ? std::fabs(p.vx[0] + 0.5 * d * p.spin[0])
+                                  : std::fabs(p.y[0] - (d / 2 - m * g));
+    if (dev > 1e-3) return dev / kick;  // grew a thousandfold: unstable, stop while linear
+    if (k >= steps - 100) late = std::max(late, dev);
+  }
+  return late / kick;
+}
+
+TEST(Stability, TheBoundIsSharpInTheStepper) {
+  for (bool tangential : {false, true}) {
+    for (double xi : {0.0, 1.0}) {
+      for (double d : {1.0, 0.7}) {
+        if (tangential && xi == 0.0) continue;  // undamped sticking springs never settle
+        const double m = d * d;
+        const double limit = tangential ? tangential_mode_dt_limit(0.5, xi, m)
+                                        : normal_mode_dt_limit(1.0, xi, m);
+        const double below = perturbation_growth(d, xi, tangential, 0.97 * limit);
+        const double above = perturbation_growth(d, xi, tangential, 1.03 * limit);
+        std::printf("%s xi %.0f d %.1f: limit %.4f, growth at 0.97x %.3g, at 1.03x %.3g\n",
+                    tangential ? "tangential" : "normal", xi, d, limit, below, above);
+        if (xi > 0) EXPECT_LT(below, 1.0);
+        else EXPECT_LT(below, 10.0);  // undamped: bounded oscillation
+        EXPECT_GT(above, 100.0);
       }
-    } catch (const UnstableRun&) {
-      blew_up = true;
     }
-    EXPECT_EQ(blew_up, factor > 1) << "dt = " << factor << " x limit";
   }
   Scene sc = testing_floor();
   sc.dt = 1.5;  // above the pair limit 2 sqrt(1/2) = 1.414 that the scene is checked against

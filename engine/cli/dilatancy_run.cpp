@@ -1,0 +1,226 @@
+// dilatancy-run: runs the paper's protocol (parameters from flags or a protocol scene file) or
+// an explicit scene, and prints the result as one JSON document on stdout.
+//
+// Exit codes: 0 done; 2 bad input (flags, parameters, unreadable or malformed scene file);
+// 3 unstable run; 130 interrupted (Ctrl-C during a protocol run); 1 anything else.
+// On failure nothing is written to --output or --dump.
+#include <signal.h>
+
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <new>
+#include <optional>
+#include <string>
+#include <variant>
+
+#include <nlohmann/json.hpp>
+
+#include "dilatancy/engine.hpp"
+#include "engine_json.hpp"
+#include "flags.hpp"
+#include "progress.hpp"
+
+namespace {
+
+using dilatancy::InvalidParameter;
+namespace cli = dilatancy::cli;
+namespace dj = dilatancy::json;
+
+volatile std::sig_atomic_t g_interrupted = 0;
+
+extern "C" void on_interrupt(int) { g_interrupted = 1; }
+
+// The first Ctrl-C asks the protocol to stop at its next progress report (so no partial file
+// is left); SA_RESETHAND makes a second one kill the process at once.
+void catch_first_interrupt() {
+  struct sigaction sa {};
+  sa.sa_handler = on_interrupt;
+  sa.sa_flags = SA_RESETHAND;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+}
+
+struct FileCloser {
+  void operator()(std::FILE* f) const { std::fclose(f); }
+};
+using File = std::unique_ptr<std::FILE, FileCloser>;
+
+std::string read_scene_text(const std::string& path) {
+  File f(std::fopen(path.c_str(), "rb"));
+  if (!f) throw InvalidParameter("scene", "cannot open '" + path + "': " + std::strerror(errno));
+  std::string text;
+  char buf[1 << 16];
+  std::size_t got;
+  while ((got = std::fread(buf, 1, sizeof buf, f.get())) > 0) {
+    text.append(buf, got);
+    if (text.size() > dj::kMaxTextBytes)  // read no further than the limit: it may be a pipe
+      throw InvalidParameter("scene", "'" + path + "' is larger than 256 MiB");
+  }
+  if (std::ferror(f.get()))  // e.g. a directory: EISDIR
+    throw InvalidParameter("scene", "cannot read '" + path + "': " + std::strerror(errno));
+  return text;
+}
+
+// A file written whole or not at all: the text goes to PATH.tmp, which is renamed to PATH.
+// The path is tried when the flag is read, so a typo fails before a long run, not after it.
+class StagedFile {
+ public:
+  StagedFile(std::string path, std::string flag)
+      : path_(std::move(path)), tmp_(path_ + ".tmp"), flag_(std::move(flag)) {
+    File probe(std::fopen(tmp_.c_str(), "wb"));
+    if (!probe) throw cli::UsageError(flag_ + ": cannot write '" + tmp_ + "': " + std::strerror(errno));
+    probe.reset();
+    std::remove(tmp_.c_str());
+  }
+  ~StagedFile() {
+    if (written_ && !committed_) std::remove(tmp_.c_str());
+  }
+  StagedFile(const StagedFile&) = delete;
+  StagedFile& operator=(const StagedFile&) = delete;
+
+  void write(const std::string& text) {
+    File f(std::fopen(tmp_.c_str(), "wb"));
+    if (!f) fail("cannot write '" + tmp_ + "'");
+    written_ = true;
+    const bool ok = std::fwrite(text.data(), 1, text.size(), f.get()) == text.size() &&
+                    std::fflush(f.get()) == 0;
+    const int err = errno;
+    if (std::fclose(f.release()) != 0 || !ok) {
+      errno = ok ? errno : err;
+      fail("cannot write '" + tmp_ + "'");
+    }
+  }
+  void commit() {
+    if (std::rename(tmp_.c_str(), path_.c_str()) != 0) fail("cannot rename '" + tmp_ + "' to '" + path_ + "'");
+    committed_ = true;
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& what) const {
+    throw std::runtime_error(flag_ + ": " + what + ": " + std::strerror(errno));
+  }
+  std::string path_, tmp_, flag_;
+  bool written_ = false, committed_ = false;
+};
+
+void write_stdout(const std::string& text) {
+  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0)
+    throw std::runtime_error(std::string("cannot write the result to stdout: ") + std::strerror(errno));
+}
+
+std::string seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g s", s);
+  return buf;
+}
+
+struct RunOutput {
+  nlohmann::json result, dump;
+};
+
+RunOutput run_protocol(const dilatancy::ProtocolParams& params, bool want_dump,
+                       cli::ProgressReporter& progress) {
+  progress.note("protocol: n=" + std::to_string(params.n) + ", " +
+                std::to_string(params.transient_cycles + params.measured_cycles) +
+                " cycles; growth...");
+  catch_first_interrupt();
+  const dilatancy::ProtocolResult r =
+      dilatancy::run_protocol(params, [&](const dilatancy::ProtocolProgress& p) {
+        progress.update(p);
+        return g_interrupted == 0;
+      });
+  std::signal(SIGINT, SIG_DFL);
+  progress.note("done: " + std::to_string(r.steps) + " steps in " + seconds(r.wall_time_s));
+  RunOutput out{dj::to_json(r), nullptr};
+  if (want_dump) out.dump = dj::dump_json(r.final_state, r.shear_effects, r.final_settings);
+  return out;
+}
+
+RunOutput run_scene(const dilatancy::Scene& scene, bool want_dump, cli::ProgressReporter& progress) {
+  progress.note("scene: " + std::to_string(scene.particles.size()) + " disks, " +
+                std::to_string(scene.steps) + " steps...");
+  const dilatancy::SceneResult r = dilatancy::run_scene(scene);
+  progress.note("done: " + std::to_string(r.final.state.step) + " steps in " + seconds(r.wall_time_s));
+  RunOutput out{dj::to_json(r), nullptr};
+  if (want_dump) out.dump = dj::dump_json(r.final.state, r.final.effects, r.final.settings);
+  return out;
+}
+
+int run(int argc, char** argv) {
+  const cli::Options opt = cli::parse_flags(argc, argv);
+  if (opt.help) {
+    write_stdout(cli::help_text());
+    return 0;
+  }
+  if (opt.version) {
+    const dilatancy::BuildInfo& b = dilatancy::build_info();
+    write_stdout("dilatancy-run " + b.version + " (git " + b.git_commit + ", " + b.build_type + ")\n");
+    return 0;
+  }
+
+  std::optional<dj::SceneFile> scene;
+  if (opt.scene) scene = dj::scene_file_from_json(dj::parse(read_scene_text(*opt.scene), "scene"));
+  std::optional<StagedFile> output, dump;
+  if (opt.output) output.emplace(*opt.output, "--output");
+  if (opt.dump) dump.emplace(*opt.dump, "--dump");
+
+  RunOutput out;
+  {
+    cli::ProgressReporter progress(!opt.quiet);
+    if (!scene) out = run_protocol(opt.params, dump.has_value(), progress);
+    else if (const auto* p = std::get_if<dilatancy::ProtocolParams>(&*scene))
+      out = run_protocol(*p, dump.has_value(), progress);
+    else
+      out = run_scene(std::get<dilatancy::Scene>(*scene), dump.has_value(), progress);
+  }
+
+  // Everything is written before anything is renamed, so a failure leaves no result behind.
+  const std::string text = out.result.dump() + "\n";
+  if (dump) dump->write(out.dump.dump() + "\n");
+  if (output) output->write(text);
+  else write_stdout(text);
+  if (dump) dump->commit();
+  if (output) output->commit();
+  return 0;
+}
+
+// Messages may quote a scene file's keys; control characters must not reach the terminal.
+void report(const std::string& message) {
+  std::string clean = message;
+  for (char& c : clean)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  std::fprintf(stderr, "dilatancy-run: %s\n", clean.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::signal(SIGPIPE, SIG_IGN);  // a closed stdout is reported as a write error, not a kill
+  try {
+    return run(argc, argv);
+  } catch (const cli::UsageError& e) {
+    report(e.what());
+    return 2;
+  } catch (const InvalidParameter& e) {
+    report(e.what());
+    return 2;
+  } catch (const dilatancy::UnstableRun& e) {
+    report(e.what());  // "unstable: … at step N"
+    return 3;
+  } catch (const dilatancy::Cancelled&) {
+    report("interrupted");
+    return 130;
+  } catch (const std::bad_alloc&) {
+    report("out of memory");
+    return 1;
+  } catch (const std::exception& e) {
+    report(e.what());
+    return 1;
+  } catch (...) {
+    report("unknown error");
+    return 1;
+  }
+}

@@ -1,0 +1,162 @@
+#include "flags.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+#include "dilatancy/errors.hpp"
+
+namespace dilatancy::cli {
+
+namespace {
+
+enum class FlagKind { parameter, file, toggle };
+
+struct Flag {
+  std::string name;   // canonical: underscores, no leading dashes
+  std::string typed;  // as given, for messages: "--transient-cycles"
+  std::optional<std::string> inline_value;  // from --key=VALUE
+};
+
+Flag split_flag(std::string_view arg) {
+  Flag f;
+  const std::string_view body = arg.substr(2);
+  const auto eq = body.find('=');
+  const std::string_view name = body.substr(0, eq);
+  f.typed = "--" + std::string(name);
+  f.name = std::string(name);
+  std::replace(f.name.begin(), f.name.end(), '-', '_');
+  if (eq != std::string_view::npos) f.inline_value = std::string(body.substr(eq + 1));
+  return f;
+}
+
+std::optional<FlagKind> kind_of(const std::string& name) {
+  if (find_param(name)) return FlagKind::parameter;
+  if (name == "scene" || name == "dump" || name == "output") return FlagKind::file;
+  if (name == "quiet" || name == "help" || name == "version") return FlagKind::toggle;
+  return std::nullopt;
+}
+
+// InvalidParameter's what() is "field: message"; this is the message alone.
+std::string message_of(const InvalidParameter& e) {
+  const std::string what = e.what();
+  return what.substr(std::min(what.size(), e.field().size() + 2));
+}
+
+std::string format_default(const ParamSpec& spec) {
+  char buf[64];
+  const double v = spec.get(ProtocolParams{});
+  std::snprintf(buf, sizeof buf, spec.integer ? "%.0f" : "%g", v);
+  return buf;
+}
+
+}  // namespace
+
+std::optional<double> parse_finite_number(std::string_view text) {
+  double value = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (text.empty() || ec != std::errc{} || ptr != end || !std::isfinite(value)) return std::nullopt;
+  return value;
+}
+
+Options parse_flags(int argc, const char* const* argv) {
+  Options opt;
+  // --help and --version answer whatever else is on the line.
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view a = argv[i];
+    if (a == "--help" || a == "-h") opt.help = true;
+    if (a == "--version") opt.version = true;
+  }
+  if (opt.help || opt.version) return opt;
+
+  std::set<std::string> seen;
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view arg = argv[i];
+    if (arg.size() < 3 || arg.substr(0, 2) != "--")
+      throw UsageError("unexpected argument '" + std::string(arg) + "'; see --help");
+    const Flag flag = split_flag(arg);
+    const auto kind = kind_of(flag.name);
+    if (!kind) throw UsageError("unknown flag " + flag.typed + "; see --help");
+    if (!seen.insert(flag.name).second) throw UsageError(flag.typed + ": given more than once");
+
+    if (*kind == FlagKind::toggle) {
+      if (flag.inline_value) throw UsageError(flag.typed + ": takes no value");
+      opt.quiet = true;  // the only toggle left once --help and --version are handled
+      continue;
+    }
+    std::string value;
+    if (flag.inline_value) {
+      value = *flag.inline_value;
+    } else if (i + 1 < argc) {
+      value = argv[++i];
+    } else {
+      throw UsageError(flag.typed + ": needs a value");
+    }
+
+    if (*kind == FlagKind::file) {
+      // "--output --quiet" is a forgotten file name far more often than a file called --quiet.
+      if (value.empty() || value.rfind("--", 0) == 0)
+        throw UsageError(flag.typed + ": needs a file name, got '" + value + "'");
+      (flag.name == "scene" ? opt.scene : flag.name == "dump" ? opt.dump : opt.output) = value;
+      continue;
+    }
+    const auto number = parse_finite_number(value);
+    if (!number) throw InvalidParameter(flag.typed, "must be a finite number, got '" + value + "'");
+    try {
+      set_param(opt.params, flag.name, *number);
+    } catch (const InvalidParameter& e) {
+      throw InvalidParameter(flag.typed, message_of(e));
+    }
+    opt.params_given.push_back(flag.name);
+  }
+
+  if (opt.scene && !opt.params_given.empty())
+    throw UsageError("--scene cannot be combined with parameter flags (--" + opt.params_given.front() +
+                     "); put the parameters in the scene file");
+  if (opt.dump && opt.output && *opt.dump == *opt.output)
+    throw UsageError("--dump and --output must name different files");
+  if (!opt.scene) {
+    try {
+      validate(opt.params);
+    } catch (const InvalidParameter& e) {
+      throw InvalidParameter("--" + e.field(), message_of(e));
+    }
+  }
+  return opt;
+}
+
+std::string help_text() {
+  std::string out =
+      "usage: dilatancy-run [--KEY VALUE ...] [--dump FILE] [--output FILE] [--quiet]\n"
+      "       dilatancy-run --scene FILE [--dump FILE] [--output FILE] [--quiet]\n"
+      "\n"
+      "Runs the protocol of Ishima & Hayakawa (2021): 2D frictional disks between particle\n"
+      "walls at constant pressure under oscillatory shear, and prints the result as JSON on\n"
+      "stdout. Units: d0 = m0 = kn = 1.\n"
+      "\n"
+      "Protocol parameters (--KEY VALUE or --KEY=VALUE; '-' and '_' are interchangeable):\n";
+  for (const ParamSpec& spec : protocol_param_specs()) {
+    out += "  --" + std::string(spec.key) + (spec.integer ? " N" : " X") + "\n      " +
+           spec.description + "\n      default " + format_default(spec) + ", " +
+           (spec.integer ? "integer in " : "in ") + format_range(spec) + "\n";
+  }
+  out +=
+      "\n"
+      "Other flags:\n"
+      "  --scene FILE   run a scene file: {\"protocol\": {...parameters...}} or an explicit\n"
+      "                 scene (see engine/json/engine_json.hpp); not combined with the above\n"
+      "  --dump FILE    write the final configuration and contact forces as JSON\n"
+      "  --output FILE  write the result to FILE instead of stdout (nothing on failure)\n"
+      "  --quiet        no progress on stderr\n"
+      "  --help         this text\n"
+      "  --version      engine version, git commit and build type\n"
+      "\n"
+      "Exit codes: 0 done; 1 other error; 2 bad input (flags, parameters, scene file);\n"
+      "3 unstable run; 130 interrupted.\n";
+  return out;
+}
+
+}  // namespace dilatancy::cli

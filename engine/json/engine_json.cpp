@@ -25,11 +25,18 @@ namespace {
 // Parsing: a DOM builder on nlohmann's SAX interface, so that limits and duplicate keys are
 // checked while reading (the default parser keeps the last of duplicate keys silently).
 
-std::string after_nlohmann_prefix(const std::string& what) {
-  // "[json.exception.parse_error.101] parse error at line 1, ..." → "parse error at line 1, ..."
-  const auto end = what.find("] ");
-  return what.rfind("[json.exception.", 0) == 0 && end != std::string::npos ? what.substr(end + 2)
-                                                                           : what;
+// nlohmann's message without its "[json.exception.parse_error.101] " tag, cut short (its
+// "last read" may quote a whole string) and ASCII only (it may quote broken UTF-8).
+std::string parse_message(const nlohmann::json::exception& ex) {
+  std::string what = ex.what();
+  const auto tag_end = what.find("] ");
+  if (what.rfind("[json.exception.", 0) == 0 && tag_end != std::string::npos)
+    what = what.substr(tag_end + 2);
+  if (what.size() > 200) what = what.substr(0, 200) + "...";
+  for (char& c : what)
+    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = '?';
+  // Out-of-range numbers (ids 4xx) are well-formed JSON that a double cannot hold.
+  return ex.id >= 400 && ex.id < 500 ? what : "not valid JSON: " + what;
 }
 
 class StrictBuilder final : public nlohmann::json_sax<Json> {
@@ -42,7 +49,8 @@ class StrictBuilder final : public nlohmann::json_sax<Json> {
   bool number_integer(number_integer_t v) override { return put(Json(v)); }
   bool number_unsigned(number_unsigned_t v) override { return put(Json(v)); }
   bool number_float(number_float_t v, const string_t& text) override {
-    // nlohmann turns an out-of-range literal such as 1e999 into inf; JSON has no such number.
+    // nlohmann 3.11 already refuses 1e999 (out_of_range 406, via parse_error); this keeps any
+    // non-finite double out should another version hand one over.
     if (!std::isfinite(v)) fail(path(), "number " + text + " is out of the range of a double");
     return put(Json(v));
   }
@@ -59,7 +67,7 @@ class StrictBuilder final : public nlohmann::json_sax<Json> {
     return true;
   }
   bool parse_error(std::size_t, const std::string&, const nlohmann::json::exception& ex) override {
-    throw InvalidParameter(field_, "not valid JSON: " + after_nlohmann_prefix(ex.what()));
+    throw InvalidParameter(field_, parse_message(ex));
   }
 
  private:
@@ -105,7 +113,10 @@ class StrictBuilder final : public nlohmann::json_sax<Json> {
       } else {
         // An enclosing array's open child is its last element; the top array's next is new.
         const std::size_t index = node.size() - (k + 1 < frames_.size() ? 1 : 0);
-        out += "[" + std::to_string(index) + "]";
+        // Appended piecewise: "[" + to_string(…) trips a false -Wrestrict in GCC 12.
+        out += '[';
+        out += std::to_string(index);
+        out += ']';
       }
     }
     return out;

@@ -60,7 +60,7 @@ nlohmann::json to_json(const ProtocolResult& r);
 nlohmann::json to_json(const SceneResult& r);
 
 // The configuration of a state, for pictures (floats rounded to 7 significant digits):
-//   {"box": {"lx", "ly", "periodic_y"},
+//   {"box": {"lx", "ly", "periodic_y"},                              ly: wall separation with walls
 //    "particles": {"x": [...], "y": [...], "diameter": [...]},      bulk disks, x in [0, lx)
 //    "walls": {"diameter", "y_bottom", "y_top",                       only with walls
 //              "bottom": {"x": [...], "y": [...]}, "top": {"x": [...], "y": [...]}},

@@ -26,7 +26,7 @@ std::vector<ContactForce> contact_forces(const State& s, const EffectSet& e,
     ContactForce c{i, j, NormalLinearDashpot::force(settings.contact, rsum - r, dvx * nx + dvy * ny),
                    0.0, false};
     if (e.tangential == TangentialLaw::cundall_strack) {
-      const double ct = -dvx * ny + dvy * nx - (p.radius[i] * p.uspin[i] + p.radius[j] * p.uspin[j]);
+      const double ct = -dvx * ny + dvy * nx - (p.radius[i] * p.spin[i] + p.radius[j] * p.spin[j]);
       const auto t = TangentialCundallStrack::force(settings.contact, s.pairs.history[k], ct,
                                                     c.normal, settings.dt);
       c.tangential = t.force;

@@ -25,7 +25,7 @@ double kinetic_energy(const State& s) {
   for (std::size_t i = 0; i < s.n_bulk; ++i) {
     // u: the velocity at the time of the positions, so kinetic and elastic energy match.
     e += 0.5 * (p.ux[i] * p.ux[i] + p.uy[i] * p.uy[i]) / p.inv_mass[i];
-    e += 0.5 * p.uspin[i] * p.uspin[i] / p.inv_inertia[i];
+    e += 0.5 * p.spin[i] * p.spin[i] / p.inv_inertia[i];
   }
   return e;
 }
@@ -58,9 +58,15 @@ void check_finite(const State& s) {
       throw UnstableRun("non-finite position, velocity or force of disk " + std::to_string(i),
                         s.step);
   }
-  if (s.walls.present && !std::isfinite(s.walls.y_top + s.walls.y_bottom + s.walls.v_top +
-                                         s.walls.v_bottom))
+  if (!s.walls.present) return;
+  if (!std::isfinite(s.walls.y_top + s.walls.y_bottom + s.walls.v_top + s.walls.v_bottom))
     throw UnstableRun("non-finite wall position or velocity", s.step);
+  // A disk whose centre is beyond a wall row's centres has gone through that wall.
+  for (std::size_t i = 0; i < s.n_bulk; ++i)
+    if (p.y[i] <= s.walls.y_bottom || p.y[i] >= s.walls.y_top)
+      throw UnstableRun("disk " + std::to_string(i) + " left the space between the walls (y = " +
+                            std::to_string(p.y[i]) + ")",
+                        s.step);
 }
 
 }  // namespace dilatancy

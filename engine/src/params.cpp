@@ -99,7 +99,8 @@ void validate(const ProtocolParams& p) {
                                      " of the stiffest contact (0.7-0.7 pair" +
                                      (p.mu > 0 ? ", tangential mode" : "") + "), got " + num(p.dt));
   // Cycles set the duration even without shear (gamma = 0), so these hold for every run.
-  const double steps_per_cycle = 1.0 / (p.frequency * p.dt);
+  // The small allowance keeps 1/(0.1 × 0.05) = 199.99999… at 200.
+  const double steps_per_cycle = 1.0 / (p.frequency * p.dt) * (1 + 1e-12);
   if (steps_per_cycle < 20)
     throw InvalidParameter("frequency", "a cycle must span at least 20 steps; 1/(frequency*dt) = " +
                                             num(steps_per_cycle));

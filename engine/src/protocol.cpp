@@ -115,6 +115,15 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
   const double shear_steps = steps_per_cycle * cycles_total;
   ProtocolProgress pg;
   pg.cycles_total = cycles_total;
+  // Steps done over steps expected: the relaxation is expected to take at least 20 windows
+  // (its real length is known only at its end); the fraction reported never decreases.
+  const double relax_expected = 20.0 * RelaxationCriterion{}.window_steps;
+  auto progress_fraction = [&, last = 0.0](double done_steps) mutable {
+    const double relax = std::max<double>(relax_expected, res.relaxation.steps);
+    const double total = 1.25 * prm.growth_steps + relax + shear_steps;
+    last = std::max(last, std::min(1.0, done_steps / total));
+    return last;
+  };
 
   // 1. Growth between fixed walls, frictionless (friction would freeze a loose structure in).
   {
@@ -125,14 +134,16 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
     for (int k = 1; k <= kGrowthIncrements; ++k) {
       set_growth(s, final_d, static_cast<double>(k) / kGrowthIncrements);
       build_pairs(s);  // radii changed: the list's reach must follow
-      advance(s, e, grow, per, sums);
+      ContactObservation obs;  // observed so the overlap bound is checked during growth too
+      advance(s, e, grow, per, sums, &obs);
     }
     // Let the grown packing (below jamming at φ_ini = 0.82) shed the overlaps growth left, so
     // the walls do not start by flying outward under a transient internal pressure.
-    advance(s, e, grow, prm.growth_steps / 4, sums);
+    ContactObservation obs;
+    advance(s, e, grow, prm.growth_steps / 4, sums, &obs);
     pg.phase = "growth";
     pg.phi = area_fraction(s);
-    pg.fraction = prm.growth_steps / (prm.growth_steps + shear_steps);
+    pg.fraction = progress_fraction(1.25 * prm.growth_steps);
     call_progress(progress, pg);
   }
 
@@ -147,7 +158,8 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
       double phi_sum = 0;
       const long long sub = crit.window_steps / 10;
       for (int k = 0; k < 10; ++k) {
-        advance(s, e, set, sub, sums);
+        ContactObservation obs;
+        advance(s, e, set, sub, sums, &obs);
         phi_sum += area_fraction(s);
       }
       res.relaxation.steps += 10 * sub;
@@ -163,9 +175,7 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
           std::fabs(pb - prm.pressure) < crit.pressure_tolerance * prm.pressure;
       phi_prev = phi_mean;
       pg.phi = area_fraction(s);
-      const double relax_estimate = std::max<double>(res.relaxation.steps, 20 * crit.window_steps);
-      pg.fraction = (prm.growth_steps + res.relaxation.steps) /
-                    (prm.growth_steps + relax_estimate + shear_steps);
+      pg.fraction = progress_fraction(1.25 * prm.growth_steps + res.relaxation.steps);
       call_progress(progress, pg);
       if (converged) {
         res.relaxation.converged = true;
@@ -217,8 +227,7 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
     }
     pg.cycle = static_cast<double>(k) / prm.samples_per_cycle;
     pg.phi = phi;
-    pg.fraction = (prm.growth_steps + res.relaxation.steps + done) /
-                  (prm.growth_steps + res.relaxation.steps + shear_steps);
+    pg.fraction = progress_fraction(1.25 * prm.growth_steps + res.relaxation.steps + done);
     call_progress(progress, pg);
   }
 

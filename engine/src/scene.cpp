@@ -131,7 +131,7 @@ SceneSetup prepare_scene(const Scene& sc) {
     p.y[i] = d.y;
     p.vx[i] = p.ux[i] = d.vx;
     p.vy[i] = p.uy[i] = d.vy;
-    p.spin[i] = p.uspin[i] = d.spin;  // kept without friction too: nothing then changes it
+    p.spin[i] = d.spin;  // kept without friction too: nothing then changes it
     p.radius[i] = d.diameter / 2;
     p.inv_mass[i] = 1.0 / m;
     p.inv_inertia[i] = 8.0 / (m * d.diameter * d.diameter);  // I = m d²/8

@@ -33,7 +33,8 @@ double translational_kinetic_energy(const State& s);
 double bulk_momentum_x(const State& s);    // Σ m v_x over the bulk disks
 double bulk_momentum_y(const State& s);
 
-// Finite positions, velocities, forces, spins of every bulk disk; throws UnstableRun otherwise.
+// Finite positions, velocities, forces, spins of every bulk disk, and every disk between the
+// walls; throws UnstableRun otherwise.
 void check_finite(const State& s);
 
 }  // namespace dilatancy

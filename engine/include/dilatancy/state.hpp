@@ -12,8 +12,9 @@ namespace dilatancy {
 
 struct Particles {
   std::vector<double> x, y, vx, vy, spin;  // spin: z-component of the angular velocity
-  // Velocities at the time of the positions (see stepper.hpp): what the damping sees.
-  std::vector<double> ux, uy, uspin;
+  // Translational velocities at the time of the positions (see stepper.hpp): what the
+  // dashpots see.
+  std::vector<double> ux, uy;
   std::vector<double> fx, fy, torque;
   std::vector<double> radius;
   std::vector<double> inv_mass, inv_inertia;  // 0 for wall disks (never integrated)

@@ -2,15 +2,22 @@
 // The compiled stepper: one specialisation per effect set (effects.hpp). Symplectic Euler,
 // as in the paper: v ← v + Δt F(x(t), ·)/m, then x(t+Δt) = x(t) + Δt v.
 //
-// Velocity-dependent forces (the dashpots, and the tangential spring's growth) are evaluated
-// with the velocity *at the time of the positions*, u(t) = v + (Δt/2) a(t−Δt), not with the
-// stored v. In symplectic Euler v is the velocity over the step just taken, i.e. at t − Δt/2
-// (x(t) − x(t−Δt) = Δt v); using it for the damping makes the dissipation first order in Δt
-// and, for the strongly damped contacts of the paper (πβ/ω ≈ 6 for a 0.8–0.8 pair), moves the
-// restitution coefficient by −78 % at Δt = 0.05 and −2 % at Δt = 0.001. With u the errors are
-// +2 % and < 0.1 % (tests/test_collision.cpp). Conservative forces and the update of x and v
-// are unchanged, so the scheme stays symplectic for the undamped system; u costs one extra
-// multiply-add per disk and the pair loop reads u in place of v.
+// Translational velocity-dependent forces (the dashpots, and the tangential spring's growth)
+// are evaluated with the velocity *at the time of the positions*, u(t) = v + (Δt/2) a(t−Δt),
+// not with the stored v. In symplectic Euler v is the velocity over the step just taken, i.e.
+// at t − Δt/2 (x(t) − x(t−Δt) = Δt v); using it for the damping makes the dissipation first
+// order in Δt and, for the strongly damped contacts of the paper (πβ/ω ≈ 6 for a 0.8–0.8
+// pair), moves the restitution coefficient by −78 % at Δt = 0.05 and −2 % at Δt = 0.001; with
+// u the mean error over entry phases is +3 % and < 0.01 % (tests/test_collision.cpp).
+// Conservative forces and the update of x and v are unchanged, so the scheme stays symplectic
+// for the undamped system.
+//
+// Spins are NOT extrapolated. u = v + (Δt/2)a makes the damping a two-step (Adams–Bashforth-2
+// like) scheme whose bound for a purely dissipative mode is γΔt < 1 instead of explicit
+// Euler's 2. The rotational damping of a small disk is stiff (ξt R²/I = 2ξt/m per contact,
+// 4.1 for d = 0.7), and with the spin extrapolated at the paper's Δt = 0.05 most frictional
+// contacts of a relaxed packing flipped the sign of f_t every step, held at ±μ|f_n| by the
+// Coulomb cap (85 % of 745 contacts at N = 400, μ = 0.5); with the stored spin none did.
 //
 // Included by simulation.cpp only; the benchmark may include it to time one specialisation.
 #include <algorithm>
@@ -79,7 +86,7 @@ struct Stepper {
     const double* y = p.y.data();
     const double* vx = p.ux.data();  // velocities at the time of the positions
     const double* vy = p.uy.data();
-    const double* w = p.uspin.data();
+    const double* w = p.spin.data();  // spins as stored: see the note at the top
     const double* rad = p.radius.data();
     double* fx = p.fx.data();
     double* fy = p.fy.data();
@@ -163,14 +170,9 @@ struct Stepper {
     }
     if constexpr (spin) {
       double* w = p.spin.data();
-      double* uw = p.uspin.data();
       const double* tq = p.torque.data();
       const double* inv_i = p.inv_inertia.data();
-      for (std::size_t i = 0; i < n; ++i) {
-        const double alpha = tq[i] * inv_i[i];
-        w[i] += dt * alpha;
-        uw[i] = w[i] + half * alpha;
-      }
+      for (std::size_t i = 0; i < n; ++i) w[i] += dt * tq[i] * inv_i[i];
     }
   }
 

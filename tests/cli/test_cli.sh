@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# Drives the real dilatancy-run: example scenes run, bad input is refused with exit code 2 and
+# a message naming the field, and nothing is written on failure.
+# Usage: test_cli.sh BIN_DIR SOURCE_DIR CASE
+set -uo pipefail
+bin="$1/dilatancy-run"
+src="$2"
+case_name="$3"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+fail() { echo "FAIL: $*"; exit 1; }
+
+# expect_refused FIELD ARGS...: exit code 2, stderr names FIELD, no output file written.
+expect_refused() {
+  local field="$1"; shift
+  "$bin" --quiet --output "$tmp/out.json" "$@" >"$tmp/stdout" 2>"$tmp/stderr"
+  local rc=$?
+  [ "$rc" = 2 ] || fail "$* exited $rc, expected 2; stderr: $(cat "$tmp/stderr")"
+  grep -q -- "$field" "$tmp/stderr" || fail "$*: message does not name $field: $(cat "$tmp/stderr")"
+  [ ! -e "$tmp/out.json" ] || fail "$*: wrote an output file despite the error"
+  echo "refused as expected: $* -> $(head -c 200 "$tmp/stderr")"
+}
+
+json_get() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))" "$@"; }
+
+case "$case_name" in
+  two_disks)
+    "$bin" --quiet --scene "$src/examples/scenes/two_disks.json" --output "$tmp/r.json" || fail "exit $?"
+    n=$(json_get "$tmp/r.json" "len(d['samples'])")
+    [ "$n" -gt 0 ] || fail "no samples"
+    ;;
+  protocol_scene)
+    "$bin" --quiet --scene "$src/examples/scenes/protocol_small.json" --output "$tmp/r.json" \
+      --dump "$tmp/dump.json" || fail "exit $?"
+    json_get "$tmp/r.json" "d['delta_phi'] is not None and abs(d['delta_phi']) < 0.1" | grep -q True || fail "delta_phi"
+    json_get "$tmp/r.json" "len(d['phi_cycles']) == d['params']['measured_cycles']" | grep -q True || fail "phi_cycles"
+    json_get "$tmp/dump.json" "len(d['contacts']) > 0 and len(d['particles']['x']) == 100" | grep -q True || fail "dump"
+    ;;
+  flags_run)
+    "$bin" --n 100 --frequency 0.01 --transient-cycles 1 --measured_cycles 1 --growth_steps 1000 \
+      --samples_per_cycle=10 >"$tmp/r.json" 2>"$tmp/progress" || fail "exit $?"
+    json_get "$tmp/r.json" "d['params']['transient_cycles'] == 1 and d['params']['samples_per_cycle'] == 10" | grep -q True || fail "flags not applied"
+    [ -s "$tmp/progress" ] || fail "no progress on stderr"
+    ;;
+  bad_flags)
+    expect_refused pressure --pressure nan
+    expect_refused pressure --pressure inf
+    expect_refused pressure --pressure 1e5x
+    expect_refused pressure --pressure -2e-3
+    expect_refused n --n 5
+    expect_refused n --n 2e9
+    expect_refused mu --mu -1
+    expect_refused dt --dt 1
+    expect_refused gamma --gamma 3
+    expect_refused bogus --bogus 1
+    expect_refused mu --mu 1 --mu 2
+    expect_refused pressure --pressure
+    ;;
+  bad_scenes)
+    expect_refused nonexistent --scene "$tmp/nonexistent.json"
+    echo '{"box": {"lx": 20, "ly": 20}, "particles": [{"x": 1, "y": 1, "diameter": 1, "colour": 3}], "steps": 10}' >"$tmp/unknown.json"
+    expect_refused "particles\[0\].colour" --scene "$tmp/unknown.json"
+    echo '{"box": {"lx": 20, "ly": 20}, "particles": [{"x": 1, "y": 1, "diameter": -1}], "steps": 10}' >"$tmp/neg.json"
+    expect_refused "particles\[0\].diameter" --scene "$tmp/neg.json"
+    echo '{"box": {"lx": 20, "ly": 20}, "particles": [{"x": 1, "y": 1, "diameter": 1}], "steps": 10, "dt": 0.9}' >"$tmp/dt.json"
+    expect_refused dt --scene "$tmp/dt.json"
+    echo '{"protocol": {"n": 100, "mu": "NaN"}}' >"$tmp/str.json"
+    expect_refused mu --scene "$tmp/str.json"
+    head -c 40 "$src/examples/scenes/two_disks.json" >"$tmp/truncated.json"
+    expect_refused "scene: not valid JSON" --scene "$tmp/truncated.json"
+    python3 -c "print('[' * 100000 + ']' * 100000)" >"$tmp/deep.json"
+    expect_refused "scene" --scene "$tmp/deep.json"
+    ;;
+  *) fail "unknown case $case_name" ;;
+esac
+echo "PASS: $case_name"
