@@ -28,3 +28,6 @@ target_link_libraries(dilatancy_json PUBLIC dilatancy_engine nlohmann_json::nloh
 
 add_executable(dilatancy-run cli/dilatancy_run.cpp cli/progress.cpp cli/flags.cpp)
 target_link_libraries(dilatancy-run PRIVATE dilatancy_json)
+
+add_executable(dilatancy-bench bench/dilatancy_bench.cpp)
+target_link_libraries(dilatancy-bench PRIVATE dilatancy_json)

@@ -1,0 +1,153 @@
+// dilatancy-bench: how fast the engine steps a dense sheared packing.
+//
+// For each case (μ), it prepares N disks of the four sizes under P̂ = 2e-3 between the walls
+// by the paper's protocol (shortened: fast growth, one fast shear cycle at γ0,eff = 0.1), then
+// switches the drive to the paper's Ω/2π = 1e-4 at the same γ0,eff, warms up and times a fixed
+// number of steps on one core, `repeats` times. It prints JSON; times are medians.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "dilatancy/engine.hpp"
+#include "engine_json.hpp"
+
+namespace {
+
+struct Options {
+  int n = 4000;
+  long long steps = 20000;
+  long long warmup = 2000;
+  int repeats = 3;
+  std::vector<double> mus{1.0, 0.0};
+};
+
+[[noreturn]] void usage(const std::string& why) {
+  std::fprintf(stderr,
+               "dilatancy-bench: %s\n"
+               "usage: dilatancy-bench [--quick] [--n N] [--steps S] [--warmup W] [--repeats R] [--mu M]...\n"
+               "  --quick   N = 1000, 2000 steps, 1 repeat: seconds, for a smoke test\n",
+               why.c_str());
+  std::exit(2);
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  bool mu_given = false;
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    auto value = [&]() -> double {
+      if (k + 1 >= argc) usage(a + " needs a value");
+      char* end = nullptr;
+      const double v = std::strtod(argv[++k], &end);
+      if (*end != '\0' || !(v == v)) usage(a + ": not a number: " + argv[k]);
+      return v;
+    };
+    if (a == "--quick") {
+      o.n = 1000;
+      o.steps = 2000;
+      o.warmup = 200;
+      o.repeats = 1;
+    } else if (a == "--n") {
+      o.n = static_cast<int>(value());
+    } else if (a == "--steps") {
+      o.steps = static_cast<long long>(value());
+    } else if (a == "--warmup") {
+      o.warmup = static_cast<long long>(value());
+    } else if (a == "--repeats") {
+      o.repeats = static_cast<int>(value());
+    } else if (a == "--mu") {
+      if (!mu_given) o.mus.clear();
+      mu_given = true;
+      o.mus.push_back(value());
+    } else {
+      usage("unknown flag " + a);
+    }
+  }
+  if (o.n < 40 || o.n % 4 != 0) usage("--n must be a multiple of 4, at least 40");
+  if (o.steps < 1 || o.warmup < 0 || o.repeats < 1) usage("--steps, --warmup, --repeats must be positive");
+  return o;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+nlohmann::json run_case(const Options& o, double mu) {
+  using namespace dilatancy;
+  ProtocolParams p;
+  p.n = o.n;
+  p.mu = mu;
+  p.pressure = 2e-3;
+  p.gamma = 0.1;
+  p.frequency = 1e-2;  // preparation only: one fast cycle
+  p.transient_cycles = 0;
+  p.measured_cycles = 1;
+  p.growth_steps = 4000;
+  p.samples_per_cycle = 4;
+  p.relax_max_steps = 100000;
+  ProtocolResult prep = run_protocol(p);
+  State s = std::move(prep.final_state);
+  StepSettings set = prep.final_settings;
+  set.drive.omega = 2 * std::numbers::pi * 1e-4;  // the paper's frequency for the timed steps
+  const EffectSet e = prep.shear_effects;
+
+  StepSums sums;
+  advance(s, e, set, o.warmup, sums);
+  std::vector<double> ns, sps;
+  long long rebuilds = 0;
+  for (int r = 0; r < o.repeats; ++r) {
+    const long long builds0 = s.pairs.builds;
+    const auto t0 = std::chrono::steady_clock::now();
+    advance(s, e, set, o.steps, sums);
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ns.push_back(sec * 1e9 / (static_cast<double>(o.steps) * s.n_bulk));
+    sps.push_back(o.steps / sec);
+    rebuilds = s.pairs.builds - builds0;
+  }
+  ContactObservation obs;
+  advance(s, e, set, 1, sums, &obs);
+  nlohmann::json c;
+  c["mu"] = mu;
+  c["n"] = o.n;
+  c["wall_disks_per_row"] = s.walls.disks_per_wall;
+  c["steps"] = o.steps;
+  c["repeats"] = o.repeats;
+  c["ns_per_particle_step"] = median(ns);
+  c["ns_per_particle_step_all"] = ns;
+  c["steps_per_s"] = median(sps);
+  c["contacts_per_particle"] = static_cast<double>(obs.contacts) / s.n_bulk;
+  c["pairs_per_particle"] = static_cast<double>(s.pairs.size()) / s.n_bulk;
+  c["neighbor_rebuilds"] = rebuilds;
+  c["phi"] = area_fraction(s);
+  c["effects"] = describe(e);
+  return c;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options o = parse(argc, argv);
+  nlohmann::json out;
+  out["engine"] = dilatancy::json::engine_json();
+  out["workload"] = "sheared packing, P=2e-3, gamma_0,eff=0.1, Omega/2pi=1e-4, dt=0.05, skin=0.15, one core";
+  out["cases"] = nlohmann::json::array();
+  try {
+    for (double mu : o.mus) {
+      std::fprintf(stderr, "dilatancy-bench: preparing N = %d, mu = %g ...\n", o.n, mu);
+      out["cases"].push_back(run_case(o, mu));
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "dilatancy-bench: %s\n", e.what());
+    return 1;
+  }
+  std::printf("%s\n", out.dump(1).c_str());
+  return 0;
+}
