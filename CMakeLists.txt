@@ -14,6 +14,8 @@ add_compile_options(-Wall -Wextra)
 # sqrt and friends set errno only with math-errno; without it gcc may vectorise the pair loop.
 # No -ffast-math: NaN checks and bit-for-bit reproducibility depend on IEEE semantics.
 add_compile_options(-fno-math-errno)
+# `#pragma omp simd` on the pair loop, without OpenMP's runtime.
+add_compile_options(-fopenmp-simd)
 
 option(DILATANCY_NATIVE "Tune for the build machine (-march=native); the default build runs on any x86-64" OFF)
 if(DILATANCY_NATIVE)

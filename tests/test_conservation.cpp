@@ -41,7 +41,12 @@ TEST(Conservation, MomentumOfAPeriodicBoxIsConservedToRoundOff) {
 }
 
 TEST(Conservation, EnergyWithoutDissipationShowsNoDrift) {
-  SceneSetup s = agitated_packing(0.0, 0.0, 1e-2);  // contacts open and close
+  // Contacts open and close at this agitation. The measured energy fluctuates by O((ω0 Δt)²)
+  // about the conserved shadow energy of symplectic Euler — ±0.3 % at Δt = 0.05, enough to
+  // move a 1000-step mean by 1e-3 — so the step is 0.02 here, where a systematic drift would
+  // still show and the fluctuation does not.
+  SceneSetup s = agitated_packing(0.0, 0.0, 1e-2);
+  s.settings.dt = 0.02;
   ASSERT_EQ(s.effects.tangential, TangentialLaw::none);
   const int steps = 100000, window = 1000;
   double first = 0, last = 0;
@@ -56,6 +61,34 @@ TEST(Conservation, EnergyWithoutDissipationShowsNoDrift) {
   std::printf("mean energy, first 1000 steps %.9e, last 1000 %.9e, relative change %.2e\n", first,
               last, (last - first) / first);
   EXPECT_LT(std::fabs(last - first) / first, 1e-3);
+}
+
+}  // namespace
+}  // namespace dilatancy
+
+namespace dilatancy {
+namespace {
+
+// The stepper has two pair loops: the vectorised one for ordinary steps and a scalar one that
+// also observes (the last step of a chunk). They must agree.
+TEST(PairLoops, ObservedAndFastLoopsGiveTheSameStep) {
+  for (double mu : {0.0, 0.5}) {
+    SceneSetup a = agitated_packing(mu, 1.0, 1e-2);
+    SceneSetup b = a;
+    StepSums sums;
+    for (int k = 0; k < 50; ++k) {
+      advance(a.state, a.effects, a.settings, 1, sums);  // fast loop
+      ContactObservation obs;
+      advance(b.state, b.effects, b.settings, 1, sums, &obs);  // observed loop
+    }
+    double worst = 0, scale = 0;
+    for (std::size_t i = 0; i < a.state.n_bulk; ++i) {
+      worst = std::max(worst, std::fabs(a.state.particles.vx[i] - b.state.particles.vx[i]));
+      worst = std::max(worst, std::fabs(a.state.particles.spin[i] - b.state.particles.spin[i]));
+      scale = std::max(scale, std::fabs(a.state.particles.vx[i]));
+    }
+    EXPECT_LT(worst, 1e-12 * scale) << "mu = " << mu;
+  }
 }
 
 }  // namespace

@@ -42,9 +42,13 @@ bool needs_rebuild(const State& s) {
   const std::size_t n = p.size();
   if (s.pairs.begin.size() != n + 1) return true;
   const double limit2 = 0.25 * s.pairs.skin * s.pairs.skin;
+  const double lx = s.box.lx, half_lx = 0.5 * lx;
   double max2 = 0;
+  // Wall disks are wrapped into the box as they move, so displacements are minimum images.
   for (std::size_t i = 0; i < n; ++i) {
-    const double dx = p.x[i] - p.x_at_build[i], dy = p.y[i] - p.y_at_build[i];
+    double dx = p.x[i] - p.x_at_build[i];
+    dx = dx > half_lx ? dx - lx : (dx < -half_lx ? dx + lx : dx);
+    const double dy = p.y[i] - p.y_at_build[i];
     max2 = std::max(max2, dx * dx + dy * dy);
   }
   return max2 > limit2;

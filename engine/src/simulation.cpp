@@ -12,7 +12,12 @@ void Particles::resize(std::size_t n) {
   for (auto* v : {&x, &y, &vx, &vy, &spin, &ux, &uy, &fx, &fy, &torque, &radius, &inv_mass, &inv_inertia,
                   &x_at_build, &y_at_build})
     v->assign(n, 0.0);
+  hot.assign(n, HotRow{});
 }
+
+namespace {
+double wrap_periodic(double v, double length) { return v - length * std::floor(v / length); }
+}  // namespace
 
 void place_wall_disks(State& s) {
   auto& p = s.particles;
@@ -20,11 +25,12 @@ void place_wall_disks(State& s) {
   const std::size_t nb = s.n_bulk, nw = static_cast<std::size_t>(w.disks_per_wall);
   for (std::size_t k = 0; k < nw; ++k) {
     const std::size_t b = nb + k, t = nb + nw + k;
-    p.x[b] = w.base_x[k] + w.x_shift_bottom;
+    // Wrapped into [0, lx): the pair loop's minimum image needs |Δx| < 1.5 lx.
+    p.x[b] = wrap_periodic(w.base_x[k] + w.x_shift_bottom, s.box.lx);
     p.y[b] = w.y_bottom;
     p.vx[b] = p.ux[b] = w.vx_bottom;
     p.vy[b] = p.uy[b] = w.v_bottom;
-    p.x[t] = w.base_x[k] + w.x_shift_top;
+    p.x[t] = wrap_periodic(w.base_x[k] + w.x_shift_top, s.box.lx);
     p.y[t] = w.y_top;
     p.vx[t] = p.ux[t] = w.vx_top;
     p.vy[t] = p.uy[t] = w.v_top;

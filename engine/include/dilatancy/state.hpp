@@ -10,6 +10,13 @@
 
 namespace dilatancy {
 
+// What the pair loop reads of a particle, packed in one 64-byte row so that a pair costs two
+// cache-line gathers instead of twelve scattered loads. A copy of the arrays below, refreshed
+// by the stepper; nothing else need keep it.
+struct alignas(64) HotRow {
+  double x, y, ux, uy, spin, radius, unused0, unused1;
+};
+
 struct Particles {
   std::vector<double> x, y, vx, vy, spin;  // spin: z-component of the angular velocity
   // Translational velocities at the time of the positions (see stepper.hpp): what the
@@ -19,6 +26,7 @@ struct Particles {
   std::vector<double> radius;
   std::vector<double> inv_mass, inv_inertia;  // 0 for wall disks (never integrated)
   std::vector<double> x_at_build, y_at_build;  // positions at the last neighbour-list build
+  std::vector<HotRow> hot;  // see HotRow
 
   std::size_t size() const { return x.size(); }
   void resize(std::size_t n);
@@ -51,6 +59,7 @@ struct Box {
 struct PairList {
   std::vector<std::uint32_t> first, second;
   std::vector<double> history;   // stored tangential spring ξ_t, along the current tangent
+  std::vector<double> force_x, force_y, force_t;  // per-pair results of the last step (scratch)
   std::vector<std::uint32_t> begin;  // pairs of particle i are [begin[i], begin[i+1])
   double skin = 0.15;
   long long builds = 0;

@@ -47,19 +47,114 @@ struct Stepper {
 
   static void run(State& s, const StepSettings& set, long long steps, StepSums& sums,
                   ContactObservation* observe) {
+    refresh_hot(s, 0, s.n_total());  // callers may have changed the arrays
     for (long long n = 0; n < steps; ++n) {
-      if (needs_rebuild(s)) build_pairs(s);
+      if (needs_rebuild(s)) {
+        build_pairs(s);
+        refresh_hot(s, 0, s.n_total());  // the build wraps positions into the box
+      }
       clear_forces(s);
       if (observe && n == steps - 1) {
         *observe = ContactObservation{};
         pair_forces<true>(s, set, observe);
       } else {
-        pair_forces<false>(s, set, nullptr);
+        pair_forces_fast(s, set);
       }
       integrate_bulk(s, set);
       if constexpr (HasWalls) move_walls(s, set, sums);
       s.time += set.dt;
       ++s.step;
+    }
+  }
+
+  static void refresh_hot(State& s, std::size_t from, std::size_t to) {
+    auto& p = s.particles;
+    for (std::size_t i = from; i < to; ++i)
+      p.hot[i] = HotRow{p.x[i], p.y[i], p.ux[i], p.uy[i], p.spin[i], p.radius[i], 0.0, 0.0};
+  }
+
+  // The minimum image as two selects (vectorisable without SSE4.1's round): exact while
+  // |d| < 1.5 L, which holds because bulk positions are wrapped at each rebuild and move less
+  // than half the skin between rebuilds, and wall disks are wrapped as they are placed.
+  static inline double minimum_image(double d, double length, double half) {
+    d = d > half ? d - length : d;
+    return d < -half ? d + length : d;
+  }
+
+  // The hot loop, in two passes. First a flat, branch-free loop over the pairs that gathers two
+  // packed rows, computes the force and updates the spring, and stores the pair's result: it
+  // has no dependence between iterations, so the compiler vectorises it (with gathers where
+  // the target has them). Then a scalar pass adds the results to the disks (Newton's third
+  // law); pairs come grouped by their first disk, whose sums stay in registers.
+  static void pair_forces_fast(State& s, const StepSettings& set) {
+    PairList& pl = s.pairs;
+    const std::size_t n_pairs = pl.size();
+    pl.force_x.resize(n_pairs);  // no-ops unless the list was rebuilt
+    pl.force_y.resize(n_pairs);
+    if constexpr (friction) pl.force_t.resize(n_pairs);
+    const ContactParams c = set.contact;
+    const double dt = set.dt;
+    const double lx = s.box.lx, half_lx = 0.5 * lx, ly = s.box.ly, half_ly = 0.5 * ly;
+    const HotRow* __restrict row = s.particles.hot.data();
+    const std::uint32_t* __restrict first = pl.first.data();
+    const std::uint32_t* __restrict second = pl.second.data();
+    double* __restrict history = pl.history.data();
+    double* __restrict out_x = pl.force_x.data();
+    double* __restrict out_y = pl.force_y.data();
+    double* __restrict out_t = pl.force_t.data();
+
+#pragma omp simd
+    for (std::size_t k = 0; k < n_pairs; ++k) {
+      const HotRow& a = row[first[k]];
+      const HotRow& b = row[second[k]];
+      const double dx = minimum_image(a.x - b.x, lx, half_lx);
+      double dy = a.y - b.y;
+      if constexpr (!HasWalls) dy = minimum_image(dy, ly, half_ly);
+      const double r2 = dx * dx + dy * dy;
+      const double rsum = a.radius + b.radius;
+      const bool touching = r2 <= rsum * rsum;  // Θ(d_ij − r_ij), Θ(0) = 1
+      const double r = std::sqrt(r2);
+      const double inv_r = 1.0 / (r > 0.0 ? r : 1.0);
+      const double nx = dx * inv_r, ny = dy * inv_r;
+      const double dvx = a.ux - b.ux, dvy = a.uy - b.uy;
+      const double fn = touching ? Normal::force(c, rsum - r, dvx * nx + dvy * ny) : 0.0;
+      double force_x = fn * nx, force_y = fn * ny;
+      if constexpr (friction) {
+        const double tx = -ny, ty = nx;
+        const double ct = dvx * tx + dvy * ty - (a.radius * a.spin + b.radius * b.spin);
+        const auto t = Tangential::force(c, history[k], ct, fn, dt);
+        const double ft = touching ? t.force : 0.0;
+        history[k] = touching ? t.spring : 0.0;
+        force_x += ft * tx;
+        force_y += ft * ty;
+        out_t[k] = ft;
+      }
+      out_x[k] = force_x;
+      out_y[k] = force_y;
+    }
+
+    auto& p = s.particles;
+    double* __restrict fx = p.fx.data();
+    double* __restrict fy = p.fy.data();
+    double* __restrict tq = p.torque.data();
+    const std::uint32_t* begin = pl.begin.data();
+    const std::size_t n = s.n_total();
+    for (std::size_t i = 0; i < n; ++i) {
+      double sx = 0, sy = 0, st = 0;
+      for (std::uint32_t k = begin[i]; k < begin[i + 1]; ++k) {
+        const std::uint32_t j = second[k];
+        sx += out_x[k];
+        sy += out_y[k];
+        fx[j] -= out_x[k];
+        fy[j] -= out_y[k];
+        if constexpr (friction) {
+          st += out_t[k];
+          tq[j] -= row[j].radius * out_t[k];
+        }
+      }
+      fx[i] += sx;
+      fy[i] += sy;
+      if constexpr (friction) tq[i] -= row[i].radius * st;  // T_ij = −(d_i/2) f_ij·t_ij
     }
   }
 
@@ -174,6 +269,14 @@ struct Stepper {
       const double* inv_i = p.inv_inertia.data();
       for (std::size_t i = 0; i < n; ++i) w[i] += dt * tq[i] * inv_i[i];
     }
+    HotRow* hot = p.hot.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      hot[i].x = x[i];
+      hot[i].y = y[i];
+      hot[i].ux = ux[i];
+      hot[i].uy = uy[i];
+      if constexpr (spin) hot[i].spin = p.spin[i];
+    }
   }
 
   static void move_walls(State& s, const StepSettings& set, StepSums& sums) {
@@ -200,6 +303,7 @@ struct Stepper {
     Pressure::advance(wl, s.box, set.drive, set.dt);
     Oscillation::advance(wl, set.drive, s.time + set.dt);
     place_wall_disks(s);
+    refresh_hot(s, nb, s.n_total());
   }
 };
 
