@@ -20,6 +20,8 @@ add_compile_options(-fopenmp-simd)
 option(DILATANCY_NATIVE "Tune for the build machine (-march=native); the default build runs on any x86-64" OFF)
 if(DILATANCY_NATIVE)
   add_compile_options(-march=native)
+  # gcc 12 warns inside its own AVX-512 headers (false positives).
+  add_compile_options(-Wno-maybe-uninitialized)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

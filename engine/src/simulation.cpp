@@ -9,10 +9,11 @@
 namespace dilatancy {
 
 void Particles::resize(std::size_t n) {
-  for (auto* v : {&x, &y, &vx, &vy, &spin, &ux, &uy, &fx, &fy, &torque, &radius, &inv_mass, &inv_inertia,
+  for (auto* v : {&x, &y, &vx, &vy, &spin, &ux, &uy, &radius, &inv_mass, &inv_inertia,
                   &x_at_build, &y_at_build})
     v->assign(n, 0.0);
   hot.assign(n, HotRow{});
+  force.assign(n, ForceRow{});
 }
 
 namespace {

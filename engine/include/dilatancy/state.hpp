@@ -17,12 +17,18 @@ struct alignas(64) HotRow {
   double x, y, ux, uy, spin, radius, unused0, unused1;
 };
 
+// Force and torque on a particle, accumulated by the pair loop: packed so that adding a
+// pair's share to its second disk touches one cache line, not three.
+struct ForceRow {
+  double fx, fy, torque, unused;
+};
+
 struct Particles {
   std::vector<double> x, y, vx, vy, spin;  // spin: z-component of the angular velocity
   // Translational velocities at the time of the positions (see stepper.hpp): what the
   // dashpots see.
   std::vector<double> ux, uy;
-  std::vector<double> fx, fy, torque;
+  std::vector<ForceRow> force;
   std::vector<double> radius;
   std::vector<double> inv_mass, inv_inertia;  // 0 for wall disks (never integrated)
   std::vector<double> x_at_build, y_at_build;  // positions at the last neighbour-list build
@@ -59,7 +65,8 @@ struct Box {
 struct PairList {
   std::vector<std::uint32_t> first, second;
   std::vector<double> history;   // stored tangential spring ξ_t, along the current tangent
-  std::vector<double> force_x, force_y, force_t;  // per-pair results of the last step (scratch)
+  // Per-pair results of the last step (scratch): force on the first disk, torques on both.
+  std::vector<double> force_x, force_y, torque_first, torque_second;
   std::vector<std::uint32_t> begin;  // pairs of particle i are [begin[i], begin[i+1])
   double skin = 0.15;
   long long builds = 0;

@@ -37,6 +37,16 @@
 #include "dilatancy/observables.hpp"
 #include "dilatancy/simulation.hpp"
 
+// The hot loops are compiled for several instruction sets and picked at load time (gcc's
+// function multi-versioning), so the default build runs on any x86-64 and still uses AVX-512
+// or AVX2 where the machine has them. A native build (-DDILATANCY_NATIVE=ON) needs no clones.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__AVX2__)
+#define DILATANCY_HOT_CLONES \
+  [[gnu::noinline, gnu::target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")]]
+#else
+#define DILATANCY_HOT_CLONES [[gnu::noinline]]
+#endif
+
 namespace dilatancy {
 
 template <class Tangential, bool HasWalls, class Pressure, class Oscillation, class BodyForce>
@@ -86,12 +96,15 @@ struct Stepper {
   // has no dependence between iterations, so the compiler vectorises it (with gathers where
   // the target has them). Then a scalar pass adds the results to the disks (Newton's third
   // law); pairs come grouped by their first disk, whose sums stay in registers.
-  static void pair_forces_fast(State& s, const StepSettings& set) {
+  DILATANCY_HOT_CLONES static void pair_forces_fast(State& s, const StepSettings& set) {
     PairList& pl = s.pairs;
     const std::size_t n_pairs = pl.size();
     pl.force_x.resize(n_pairs);  // no-ops unless the list was rebuilt
     pl.force_y.resize(n_pairs);
-    if constexpr (friction) pl.force_t.resize(n_pairs);
+    if constexpr (friction) {
+      pl.torque_first.resize(n_pairs);
+      pl.torque_second.resize(n_pairs);
+    }
     const ContactParams c = set.contact;
     const double dt = set.dt;
     const double lx = s.box.lx, half_lx = 0.5 * lx, ly = s.box.ly, half_ly = 0.5 * ly;
@@ -101,7 +114,8 @@ struct Stepper {
     double* __restrict history = pl.history.data();
     double* __restrict out_x = pl.force_x.data();
     double* __restrict out_y = pl.force_y.data();
-    double* __restrict out_t = pl.force_t.data();
+    double* __restrict out_ti = pl.torque_first.data();
+    double* __restrict out_tj = pl.torque_second.data();
 
 #pragma omp simd
     for (std::size_t k = 0; k < n_pairs; ++k) {
@@ -127,42 +141,38 @@ struct Stepper {
         history[k] = touching ? t.spring : 0.0;
         force_x += ft * tx;
         force_y += ft * ty;
-        out_t[k] = ft;
+        out_ti[k] = -a.radius * ft;  // T_ij = −(d_i/2) f_ij·t_ij, eq. (6)
+        out_tj[k] = -b.radius * ft;
       }
       out_x[k] = force_x;
       out_y[k] = force_y;
     }
 
-    auto& p = s.particles;
-    double* __restrict fx = p.fx.data();
-    double* __restrict fy = p.fy.data();
-    double* __restrict tq = p.torque.data();
+    ForceRow* __restrict force = s.particles.force.data();
     const std::uint32_t* begin = pl.begin.data();
     const std::size_t n = s.n_total();
     for (std::size_t i = 0; i < n; ++i) {
       double sx = 0, sy = 0, st = 0;
       for (std::uint32_t k = begin[i]; k < begin[i + 1]; ++k) {
-        const std::uint32_t j = second[k];
+        ForceRow& fj = force[second[k]];
         sx += out_x[k];
         sy += out_y[k];
-        fx[j] -= out_x[k];
-        fy[j] -= out_y[k];
+        fj.fx -= out_x[k];
+        fj.fy -= out_y[k];
         if constexpr (friction) {
-          st += out_t[k];
-          tq[j] -= row[j].radius * out_t[k];
+          st += out_ti[k];
+          fj.torque += out_tj[k];
         }
       }
-      fx[i] += sx;
-      fy[i] += sy;
-      if constexpr (friction) tq[i] -= row[i].radius * st;  // T_ij = −(d_i/2) f_ij·t_ij
+      force[i].fx += sx;
+      force[i].fy += sy;
+      if constexpr (friction) force[i].torque += st;
     }
   }
 
   static void clear_forces(State& s) {
-    auto& p = s.particles;
-    std::fill(p.fx.begin(), p.fx.end(), 0.0);
-    std::fill(p.fy.begin(), p.fy.end(), 0.0);
-    if constexpr (spin) std::fill(p.torque.begin(), p.torque.end(), 0.0);
+    auto& f = s.particles.force;
+    std::fill(f.begin(), f.end(), ForceRow{0.0, 0.0, 0.0, 0.0});
   }
 
   // One flat loop over the pair list. No branch on "touching" or "sliding": both are masks,
@@ -183,9 +193,7 @@ struct Stepper {
     const double* vy = p.uy.data();
     const double* w = p.spin.data();  // spins as stored: see the note at the top
     const double* rad = p.radius.data();
-    double* fx = p.fx.data();
-    double* fy = p.fy.data();
-    double* tq = p.torque.data();
+    ForceRow* force = p.force.data();
     const std::size_t n_pairs = s.pairs.size();
     const std::uint32_t n_bulk = static_cast<std::uint32_t>(s.n_bulk);
 
@@ -214,8 +222,8 @@ struct Stepper {
         history[k] = touching ? t.spring : 0.0;  // a contact that opens forgets its spring
         force_x += ft * tx;
         force_y += ft * ty;
-        tq[i] -= rad[i] * ft;  // T_ij = −(d_i/2) f_ij·t_ij, eq. (6)
-        tq[j] -= rad[j] * ft;
+        force[i].torque -= rad[i] * ft;  // T_ij = −(d_i/2) f_ij·t_ij, eq. (6)
+        force[j].torque -= rad[j] * ft;
         if constexpr (Observe) {
           obs->sliding += (touching && t.sliding) ? 1 : 0;
           obs->elastic_energy += touching ? Tangential::elastic_energy(c, t.spring) : 0.0;
@@ -224,10 +232,10 @@ struct Stepper {
                 std::max(obs->max_coulomb_excess, std::fabs(ft) - c.mu * std::fabs(fn));
         }
       }
-      fx[i] += force_x;
-      fy[i] += force_y;
-      fx[j] -= force_x;
-      fy[j] -= force_y;
+      force[i].fx += force_x;
+      force[i].fy += force_y;
+      force[j].fx -= force_x;
+      force[j].fy -= force_y;
       if constexpr (Observe) {
         if (touching) {
           ++obs->contacts;
@@ -239,56 +247,57 @@ struct Stepper {
     }
   }
 
-  static void integrate_bulk(State& s, const StepSettings& set) {
+  // Flat loops with no aliasing, so they vectorise; they also refresh the bulk's hot rows.
+  DILATANCY_HOT_CLONES static void integrate_bulk(State& s, const StepSettings& set) {
     auto& p = s.particles;
-    const double dt = set.dt;
+    const double dt = set.dt, half = 0.5 * dt;
     const double ax = BodyForce::ax(set.drive), ay = BodyForce::ay(set.drive);
     const std::size_t n = s.n_bulk;
-    double* x = p.x.data();
-    double* y = p.y.data();
-    double* vx = p.vx.data();
-    double* vy = p.vy.data();
-    double* ux = p.ux.data();
-    double* uy = p.uy.data();
-    const double* fx = p.fx.data();
-    const double* fy = p.fy.data();
-    const double* inv_m = p.inv_mass.data();
-    const double half = 0.5 * dt;
+    double* __restrict x = p.x.data();
+    double* __restrict y = p.y.data();
+    double* __restrict vx = p.vx.data();
+    double* __restrict vy = p.vy.data();
+    double* __restrict ux = p.ux.data();
+    double* __restrict uy = p.uy.data();
+    double* __restrict w = p.spin.data();
+    const ForceRow* __restrict force = p.force.data();
+    const double* __restrict inv_m = p.inv_mass.data();
+    const double* __restrict inv_i = p.inv_inertia.data();
+    HotRow* __restrict hot = p.hot.data();
+#pragma omp simd
     for (std::size_t i = 0; i < n; ++i) {
-      const double accel_x = fx[i] * inv_m[i] + ax, accel_y = fy[i] * inv_m[i] + ay;
-      vx[i] += dt * accel_x;
-      vy[i] += dt * accel_y;
-      ux[i] = vx[i] + half * accel_x;  // u(t+Δt) = v + (Δt/2) a(t)
-      uy[i] = vy[i] + half * accel_y;
-      x[i] += dt * vx[i];
-      y[i] += dt * vy[i];
-    }
-    if constexpr (spin) {
-      double* w = p.spin.data();
-      const double* tq = p.torque.data();
-      const double* inv_i = p.inv_inertia.data();
-      for (std::size_t i = 0; i < n; ++i) w[i] += dt * tq[i] * inv_i[i];
-    }
-    HotRow* hot = p.hot.data();
-    for (std::size_t i = 0; i < n; ++i) {
-      hot[i].x = x[i];
-      hot[i].y = y[i];
-      hot[i].ux = ux[i];
-      hot[i].uy = uy[i];
-      if constexpr (spin) hot[i].spin = p.spin[i];
+      const double accel_x = force[i].fx * inv_m[i] + ax, accel_y = force[i].fy * inv_m[i] + ay;
+      const double vxi = vx[i] + dt * accel_x, vyi = vy[i] + dt * accel_y;
+      const double xi = x[i] + dt * vxi, yi = y[i] + dt * vyi;
+      const double uxi = vxi + half * accel_x, uyi = vyi + half * accel_y;  // u(t+Δt)
+      vx[i] = vxi;
+      vy[i] = vyi;
+      x[i] = xi;
+      y[i] = yi;
+      ux[i] = uxi;
+      uy[i] = uyi;
+      hot[i].x = xi;
+      hot[i].y = yi;
+      hot[i].ux = uxi;
+      hot[i].uy = uyi;
+      if constexpr (spin) {
+        const double wi = w[i] + dt * force[i].torque * inv_i[i];
+        w[i] = wi;
+        hot[i].spin = wi;
+      }
     }
   }
 
-  static void move_walls(State& s, const StepSettings& set, StepSums& sums) {
+  [[gnu::noinline]] static void move_walls(State& s, const StepSettings& set, StepSums& sums) {
     auto& p = s.particles;
     Walls& wl = s.walls;
     const std::size_t nb = s.n_bulk, nw = static_cast<std::size_t>(wl.disks_per_wall);
     double fxb = 0, fyb = 0, fxt = 0, fyt = 0;
     for (std::size_t k = 0; k < nw; ++k) {
-      fxb += p.fx[nb + k];
-      fyb += p.fy[nb + k];
-      fxt += p.fx[nb + nw + k];
-      fyt += p.fy[nb + nw + k];
+      fxb += p.force[nb + k].fx;
+      fyb += p.force[nb + k].fy;
+      fxt += p.force[nb + nw + k].fx;
+      fyt += p.force[nb + nw + k].fy;
     }
     wl.fx_bottom = fxb;
     wl.fy_bottom = fyb;
