@@ -93,11 +93,33 @@ void build_pairs(State& s) {
     for (std::size_t i = 0; i < n; ++i) cell_items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
   }
 
+  // old_index[i]: the index particle i had before this build (identity unless sorting).
+  std::vector<std::uint32_t> old_index(n);
+  for (std::size_t i = 0; i < n; ++i) old_index[i] = static_cast<std::uint32_t>(i);
+  if (s.pairs.sort_spatially) {
+    std::size_t next = 0;
+    for (std::uint32_t item : cell_items)
+      if (item < nb) old_index[next++] = item;  // bulk in cell order; walls stay last
+    for (auto* v : {&p.x, &p.y, &p.vx, &p.vy, &p.spin, &p.ux, &p.uy, &p.radius, &p.inv_mass,
+                    &p.inv_inertia}) {
+      std::vector<double> moved(n);
+      for (std::size_t i = 0; i < n; ++i) moved[i] = (*v)[old_index[i]];
+      v->swap(moved);
+    }
+    std::vector<std::uint32_t> new_index(n);
+    for (std::size_t i = 0; i < n; ++i) new_index[old_index[i]] = static_cast<std::uint32_t>(i);
+    std::vector<std::uint32_t> moved_cell(n);
+    for (std::size_t i = 0; i < n; ++i) moved_cell[i] = cell_of[old_index[i]];
+    cell_of.swap(moved_cell);
+    for (auto& item : cell_items) item = new_index[item];
+  }
+
   PairList old = std::move(s.pairs);
   PairList& out = s.pairs;
   out = PairList{};
   out.skin = old.skin;
   out.builds = old.builds + 1;
+  out.sort_spatially = old.sort_spatially;
   out.begin.assign(n + 1, 0);
   out.first.reserve(old.first.size() + n);
   out.second.reserve(old.first.size() + n);
@@ -137,10 +159,14 @@ void build_pairs(State& s) {
           if (s.box.periodic_y) dy -= ly * std::nearbyint(dy * inv_ly);
           const double reach = p.radius[i] + p.radius[j] + skin;
           if (dx * dx + dy * dy >= reach * reach) continue;
+          // The stored spring is a scalar along t_ij; swapping i and j flips both the relative
+          // displacement and t, so it carries over whichever disk was listed first.
           double h = 0;
           if (carry) {
-            for (std::uint32_t o = old.begin[i]; o < old.begin[i + 1]; ++o)
-              if (old.second[o] == j) h = old.history[o];
+            const std::uint32_t a = std::min(old_index[i], old_index[j]);
+            const std::uint32_t b = std::max(old_index[i], old_index[j]);
+            for (std::uint32_t o = old.begin[a]; o < old.begin[a + 1]; ++o)
+              if (old.second[o] == b) h = old.history[o];
           }
           out.first.push_back(static_cast<std::uint32_t>(i));
           out.second.push_back(j);

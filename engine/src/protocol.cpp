@@ -148,6 +148,7 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
   }
 
   // 2. Relaxation under P until consecutive windows agree (RelaxationCriterion).
+  s.pairs.sort_spatially = true;  // from here on the disks' indices carry no meaning
   {
     const RelaxationCriterion crit;
     const EffectSet e = minimal_effects(set.contact, set.drive, true, true);

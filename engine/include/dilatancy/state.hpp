@@ -70,6 +70,9 @@ struct PairList {
   std::vector<std::uint32_t> begin;  // pairs of particle i are [begin[i], begin[i+1])
   double skin = 0.15;
   long long builds = 0;
+  // Renumber the bulk disks in cell order at each build, so that neighbours sit close in
+  // memory. Off where disk indices mean something to the caller (explicit scenes, growth).
+  bool sort_spatially = false;
   std::size_t size() const { return first.size(); }
 };
 
