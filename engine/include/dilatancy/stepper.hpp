@@ -58,8 +58,12 @@ struct Stepper {
   static void run(State& s, const StepSettings& set, long long steps, StepSums& sums,
                   ContactObservation* observe) {
     refresh_hot(s, 0, s.n_total());  // callers may have changed the arrays
+    // Largest squared displacement since the last build, kept by the integrator so the
+    // rebuild test costs no pass of its own (Verlet: rebuild past half the skin).
+    const double limit2 = 0.25 * s.pairs.skin * s.pairs.skin;
+    double moved2 = needs_rebuild(s) ? 2 * limit2 + 1 : 0.0;
     for (long long n = 0; n < steps; ++n) {
-      if (needs_rebuild(s)) {
+      if (moved2 > limit2) {
         build_pairs(s);
         refresh_hot(s, 0, s.n_total());  // the build wraps positions into the box
       }
@@ -70,8 +74,8 @@ struct Stepper {
       } else {
         pair_forces_fast(s, set);
       }
-      integrate_bulk(s, set);
-      if constexpr (HasWalls) move_walls(s, set, sums);
+      moved2 = integrate_bulk(s, set);
+      if constexpr (HasWalls) moved2 = std::max(moved2, move_walls(s, set, sums));
       s.time += set.dt;
       ++s.step;
     }
@@ -248,7 +252,8 @@ struct Stepper {
   }
 
   // Flat loops with no aliasing, so they vectorise; they also refresh the bulk's hot rows.
-  DILATANCY_HOT_CLONES static void integrate_bulk(State& s, const StepSettings& set) {
+  // Returns the largest squared displacement of a bulk disk since the last build.
+  DILATANCY_HOT_CLONES static double integrate_bulk(State& s, const StepSettings& set) {
     auto& p = s.particles;
     const double dt = set.dt, half = 0.5 * dt;
     const double ax = BodyForce::ax(set.drive), ay = BodyForce::ay(set.drive);
@@ -264,7 +269,10 @@ struct Stepper {
     const double* __restrict inv_m = p.inv_mass.data();
     const double* __restrict inv_i = p.inv_inertia.data();
     HotRow* __restrict hot = p.hot.data();
-#pragma omp simd
+    const double* __restrict x0 = p.x_at_build.data();
+    const double* __restrict y0 = p.y_at_build.data();
+    double moved2 = 0;
+#pragma omp simd reduction(max : moved2)
     for (std::size_t i = 0; i < n; ++i) {
       const double accel_x = force[i].fx * inv_m[i] + ax, accel_y = force[i].fy * inv_m[i] + ay;
       const double vxi = vx[i] + dt * accel_x, vyi = vy[i] + dt * accel_y;
@@ -285,10 +293,14 @@ struct Stepper {
         w[i] = wi;
         hot[i].spin = wi;
       }
+      const double dx = xi - x0[i], dy = yi - y0[i];  // bulk x is not wrapped between builds
+      moved2 = std::max(moved2, dx * dx + dy * dy);
     }
+    return moved2;
   }
 
-  [[gnu::noinline]] static void move_walls(State& s, const StepSettings& set, StepSums& sums) {
+  // Returns the largest squared displacement of a wall disk since the last build.
+  [[gnu::noinline]] static double move_walls(State& s, const StepSettings& set, StepSums& sums) {
     auto& p = s.particles;
     Walls& wl = s.walls;
     const std::size_t nb = s.n_bulk, nw = static_cast<std::size_t>(wl.disks_per_wall);
@@ -313,6 +325,15 @@ struct Stepper {
     Oscillation::advance(wl, set.drive, s.time + set.dt);
     place_wall_disks(s);
     refresh_hot(s, nb, s.n_total());
+    double moved2 = 0;
+    const double lx = s.box.lx, half_lx = 0.5 * lx;
+    for (std::size_t k = nb; k < s.n_total(); ++k) {
+      // Wall disks are wrapped as they are placed: their displacement is a minimum image.
+      const double dx = minimum_image(p.x[k] - p.x_at_build[k], lx, half_lx);
+      const double dy = p.y[k] - p.y_at_build[k];
+      moved2 = std::max(moved2, dx * dx + dy * dy);
+    }
+    return moved2;
   }
 };
 
