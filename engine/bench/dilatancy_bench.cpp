@@ -74,6 +74,20 @@ Options parse(int argc, char** argv) {
   return o;
 }
 
+// Which clone of the hot loops the loader picked (stepper.hpp), or "native" for a build tuned
+// with -march=native, which has no clones.
+std::string kernel_isa() {
+#if defined(__AVX2__)
+  return "native (-march of the build machine)";
+#elif defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+  if (__builtin_cpu_supports("x86-64-v4")) return "x86-64-v4 (AVX-512) clone";
+  if (__builtin_cpu_supports("x86-64-v3")) return "x86-64-v3 (AVX2) clone";
+  return "x86-64 baseline";
+#else
+  return "portable";
+#endif
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t m = v.size() / 2;
@@ -137,6 +151,7 @@ int main(int argc, char** argv) {
   const Options o = parse(argc, argv);
   nlohmann::json out;
   out["engine"] = dilatancy::json::engine_json();
+  out["kernel"] = kernel_isa();
   out["workload"] = "sheared packing, P=2e-3, gamma_0,eff=0.1, Omega/2pi=1e-4, dt=0.05, skin=0.15, one core";
   out["cases"] = nlohmann::json::array();
   try {
