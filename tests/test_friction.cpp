@@ -27,17 +27,7 @@ ContactForce floor_contact(const SceneSetup& s) {
 }
 
 TEST(Friction, CoulombBoundHoldsAtEveryStepOfAShearedPacking) {
-  ProtocolParams p;
-  p.n = 100;
-  p.mu = 0.3;
-  p.pressure = 2e-3;
-  p.gamma = 0.2;
-  p.frequency = 0.01;
-  p.transient_cycles = 0;
-  p.measured_cycles = 1;
-  p.growth_steps = 2000;
-  p.samples_per_cycle = 10;
-  ProtocolResult r = run_protocol(p);
+  ProtocolResult r = run_protocol(testing::one_fast_cycle(100, 0.3, 0.2));
   SceneSetup s{std::move(r.final_state), r.shear_effects, r.final_settings};
   long long sliding_seen = 0, contacts_seen = 0;
   for (int step = 0; step < 4000; ++step) {
@@ -56,16 +46,8 @@ TEST(Friction, CoulombBoundHoldsAtEveryStepOfAShearedPacking) {
 // extrapolated like the translation (see stepper.hpp) 85 % of contacts flipped the sign of
 // f_t every step and the disks kept a rotational energy as large as the elastic one.
 TEST(Friction, RelaxedPackingAtThePapersStepDoesNotChatter) {
-  ProtocolParams p;
-  p.n = 400;
-  p.mu = 0.5;
-  p.pressure = 2e-3;
-  p.gamma = 0;
-  p.frequency = 0.01;
-  p.transient_cycles = 0;
-  p.measured_cycles = 1;
+  ProtocolParams p = testing::one_fast_cycle(400, 0.5, 0.0);
   p.growth_steps = 4000;
-  p.samples_per_cycle = 10;
   ProtocolResult r = run_protocol(p);
   State& s = r.final_state;
   const auto before = contact_forces(s, r.shear_effects, r.final_settings);

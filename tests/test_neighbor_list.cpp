@@ -49,15 +49,7 @@ TEST(NeighborList, PeriodicBoxListsEveryContactOnce) {
 }
 
 TEST(NeighborList, WalledShearedPackingListsEveryContactOnce) {
-  ProtocolParams p;
-  p.n = 200;
-  p.gamma = 0.5;
-  p.frequency = 0.01;
-  p.transient_cycles = 0;
-  p.measured_cycles = 1;
-  p.growth_steps = 2000;
-  p.samples_per_cycle = 10;
-  ProtocolResult r = run_protocol(p);
+  ProtocolResult r = run_protocol(testing::one_fast_cycle(200, 1.0, 0.5));
   expect_list_covers_contacts(r.final_state);
 }
 

@@ -73,6 +73,20 @@ Scene periodic_packing(int n, double phi, double speed, double mu, std::uint64_t
   return sc;
 }
 
+ProtocolParams one_fast_cycle(int n, double mu, double gamma) {
+  ProtocolParams p;
+  p.n = n;
+  p.mu = mu;
+  p.pressure = 2e-3;
+  p.gamma = gamma;
+  p.frequency = 0.01;
+  p.transient_cycles = 0;
+  p.measured_cycles = 1;
+  p.growth_steps = 2000;
+  p.samples_per_cycle = 10;
+  return p;
+}
+
 ContactObservation step_once(SceneSetup& s) {
   StepSums sums;
   ContactObservation obs;

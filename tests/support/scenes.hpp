@@ -16,6 +16,10 @@ Scene disk_on_floor(double mu, double gravity, double dt);
 // fraction `phi`, with random velocities of scale `speed`; no walls.
 Scene periodic_packing(int n, double phi, double speed, double mu, std::uint64_t seed);
 
+// The paper's protocol, shortened for tests: fast growth, one shear cycle of 2000 steps
+// (Ω/2π = 0.01), 10 samples, P̂ = 2e-3.
+ProtocolParams one_fast_cycle(int n, double mu, double gamma);
+
 // Advances one step and returns what the pair loop saw in it.
 ContactObservation step_once(SceneSetup& s);
 
