@@ -31,3 +31,10 @@ target_link_libraries(dilatancy-run PRIVATE dilatancy_json)
 
 add_executable(dilatancy-bench bench/dilatancy_bench.cpp)
 target_link_libraries(dilatancy-bench PRIVATE dilatancy_json)
+
+# Microbenchmarks of the step's parts (Google Benchmark), where the library is installed.
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(dilatancy-microbench bench/micro_bench.cpp)
+  target_link_libraries(dilatancy-microbench PRIVATE dilatancy_engine benchmark::benchmark)
+endif()

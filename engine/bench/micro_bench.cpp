@@ -1,0 +1,60 @@
+// Google Benchmark microbenchmarks of the parts of a step: one whole step, the neighbour-list
+// build, on the same sheared N = 4000 packing as dilatancy-bench. Items are particle-steps, so
+// `items_per_second` inverts to ns per particle-step.
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <numbers>
+
+#include "dilatancy/engine.hpp"
+#include "dilatancy/neighbor_list.hpp"
+
+namespace {
+
+struct Prepared {
+  dilatancy::State state;
+  dilatancy::EffectSet effects;
+  dilatancy::StepSettings settings;
+};
+
+const Prepared& sheared_packing(double mu) {
+  static std::map<double, Prepared> cache;
+  auto it = cache.find(mu);
+  if (it != cache.end()) return it->second;
+  dilatancy::ProtocolParams p;
+  p.n = 4000;
+  p.mu = mu;
+  p.gamma = 0.1;
+  p.frequency = 1e-2;
+  p.transient_cycles = 0;
+  p.measured_cycles = 1;
+  p.growth_steps = 4000;
+  p.samples_per_cycle = 4;
+  p.relax_max_steps = 100000;
+  dilatancy::ProtocolResult r = dilatancy::run_protocol(p);
+  r.final_settings.drive.omega = 2 * std::numbers::pi * 1e-4;
+  return cache.emplace(mu, Prepared{std::move(r.final_state), r.shear_effects, r.final_settings})
+      .first->second;
+}
+
+void BM_Step(benchmark::State& st) {
+  const double mu = st.range(0) / 100.0;
+  Prepared run = sheared_packing(mu);
+  dilatancy::StepSums sums;
+  for (auto _ : st) dilatancy::advance(run.state, run.effects, run.settings, 100, sums);
+  st.SetItemsProcessed(st.iterations() * 100 * static_cast<long long>(run.state.n_bulk));
+  st.counters["pairs_per_particle"] =
+      static_cast<double>(run.state.pairs.size()) / run.state.n_bulk;
+}
+BENCHMARK(BM_Step)->Arg(100)->Arg(0)->Unit(benchmark::kMillisecond);
+
+void BM_BuildPairs(benchmark::State& st) {
+  Prepared run = sheared_packing(st.range(0) / 100.0);
+  for (auto _ : st) dilatancy::build_pairs(run.state);
+  st.SetItemsProcessed(st.iterations() * static_cast<long long>(run.state.n_total()));
+}
+BENCHMARK(BM_BuildPairs)->Arg(100)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
