@@ -47,7 +47,23 @@
 #define DILATANCY_HOT_CLONES [[gnu::noinline]]
 #endif
 
+// The first pass of the pair loop has a hand-transposed AVX-512 form, used where the CPU
+// has AVX-512 (checked once at run time).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define DILATANCY_HAVE_AVX512_PASS 1
+#include <immintrin.h>
+#else
+#define DILATANCY_HAVE_AVX512_PASS 0
+#endif
+
 namespace dilatancy {
+
+#if DILATANCY_HAVE_AVX512_PASS
+inline bool avx512_available() {
+  static const bool yes = __builtin_cpu_supports("x86-64-v4");
+  return yes;
+}
+#endif
 
 template <class Tangential, bool HasWalls, class Pressure, class Oscillation, class BodyForce>
 struct Stepper {
@@ -95,11 +111,148 @@ struct Stepper {
     return d < -half ? d + length : d;
   }
 
-  // The hot loop, in two passes. First a flat, branch-free loop over the pairs that gathers two
-  // packed rows, computes the force and updates the spring, and stores the pair's result: it
-  // has no dependence between iterations, so the compiler vectorises it (with gathers where
-  // the target has them). Then a scalar pass adds the results to the disks (Newton's third
-  // law); pairs come grouped by their first disk, whose sums stay in registers.
+  // One pair's contact, with both disks' hot fields given: the force on the first disk, the
+  // torques on both, and the updated spring. Shared by every form of the pair loop below.
+  struct PairOut {
+    double fx, fy, ti, tj;
+  };
+  static inline PairOut pair_math(const ContactParams& c, double dt, double lx, double half_lx,
+                                  double ly, double half_ly, double xa, double ya, double uxa,
+                                  double uya, double wa, double ra, double xb, double yb,
+                                  double uxb, double uyb, double wb, double rb, double& spring) {
+    const double dx = minimum_image(xa - xb, lx, half_lx);
+    double dy = ya - yb;
+    if constexpr (!HasWalls) dy = minimum_image(dy, ly, half_ly);
+    const double r2 = dx * dx + dy * dy;
+    const double rsum = ra + rb;
+    const bool touching = r2 <= rsum * rsum;  // Θ(d_ij − r_ij), Θ(0) = 1
+    const double r = std::sqrt(r2);
+    const double inv_r = 1.0 / (r > 0.0 ? r : 1.0);
+    const double nx = dx * inv_r, ny = dy * inv_r;
+    const double dvx = uxa - uxb, dvy = uya - uyb;
+    const double fn = touching ? Normal::force(c, rsum - r, dvx * nx + dvy * ny) : 0.0;
+    PairOut out{fn * nx, fn * ny, 0.0, 0.0};
+    if constexpr (friction) {
+      const double tx = -ny, ty = nx;
+      const double ct = dvx * tx + dvy * ty - (ra * wa + rb * wb);
+      const auto t = Tangential::force(c, spring, ct, fn, dt);
+      const double ft = touching ? t.force : 0.0;
+      spring = touching ? t.spring : 0.0;
+      out.fx += ft * tx;
+      out.fy += ft * ty;
+      out.ti = -ra * ft;  // T_ij = −(d_i/2) f_ij·t_ij, eq. (6)
+      out.tj = -rb * ft;
+    }
+    return out;
+  }
+
+  // Pointers and constants of the first pass.
+  struct PassOne {
+    ContactParams c;
+    double dt, lx, half_lx, ly, half_ly;
+    const HotRow* row;
+    const std::uint32_t* first;
+    const std::uint32_t* second;
+    double* history;
+    double *out_x, *out_y, *out_ti, *out_tj;
+    std::size_t n_pairs;
+  };
+
+  // First pass, portable form: a flat, branch-free loop the compiler vectorises, gathering the
+  // two rows of each pair field by field.
+  DILATANCY_HOT_CLONES static void pass_one(const PassOne& q, std::size_t from) {
+    const HotRow* __restrict row = q.row;
+    double* __restrict history = q.history;
+    double* __restrict out_x = q.out_x;
+    double* __restrict out_y = q.out_y;
+    double* __restrict out_ti = q.out_ti;
+    double* __restrict out_tj = q.out_tj;
+#pragma omp simd
+    for (std::size_t k = from; k < q.n_pairs; ++k) {
+      const HotRow& a = row[q.first[k]];
+      const HotRow& b = row[q.second[k]];
+      const PairOut o = pair_math(q.c, q.dt, q.lx, q.half_lx, q.ly, q.half_ly, a.x, a.y, a.ux,
+                                  a.uy, a.spin, a.radius, b.x, b.y, b.ux, b.uy, b.spin, b.radius,
+                                  history[k]);
+      out_x[k] = o.fx;
+      out_y[k] = o.fy;
+      if constexpr (friction) {
+        out_ti[k] = o.ti;
+        out_tj[k] = o.tj;
+      }
+    }
+  }
+
+#if DILATANCY_HAVE_AVX512_PASS
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // false positives in gcc 12's own headers
+  // First pass, AVX-512 form: eight pairs at a time, each row loaded whole (one 64-byte load)
+  // and the 8×8 block transposed in registers, instead of 96 scalar loads and inserts.
+  // Returns how many pairs it did; the portable loop does the rest.
+  [[gnu::target("arch=x86-64-v4"), gnu::noinline]] static std::size_t pass_one_avx512(
+      const PassOne& q) {
+    const std::size_t blocks = q.n_pairs / 8;
+    alignas(64) double fa[6][8], fb[6][8];
+    for (std::size_t blk = 0; blk < blocks; ++blk) {
+      const std::size_t k0 = blk * 8;
+      transpose_rows(q.row, q.first + k0, fa);
+      transpose_rows(q.row, q.second + k0, fb);
+      double* __restrict history = q.history + k0;
+      double* __restrict out_x = q.out_x + k0;
+      double* __restrict out_y = q.out_y + k0;
+      double* __restrict out_ti = q.out_ti + k0;
+      double* __restrict out_tj = q.out_tj + k0;
+#pragma omp simd
+      for (int l = 0; l < 8; ++l) {
+        const PairOut o = pair_math(q.c, q.dt, q.lx, q.half_lx, q.ly, q.half_ly, fa[0][l],
+                                    fa[1][l], fa[2][l], fa[3][l], fa[4][l], fa[5][l], fb[0][l],
+                                    fb[1][l], fb[2][l], fb[3][l], fb[4][l], fb[5][l], history[l]);
+        out_x[l] = o.fx;
+        out_y[l] = o.fy;
+        if constexpr (friction) {
+          out_ti[l] = o.ti;
+          out_tj[l] = o.tj;
+        }
+      }
+    }
+    return blocks * 8;
+  }
+
+  // Rows idx[0..7] → out[field][lane] for the six fields of HotRow.
+  [[gnu::target("arch=x86-64-v4"), gnu::always_inline]] static inline void transpose_rows(
+      const HotRow* row, const std::uint32_t* idx, double (&out)[6][8]) {
+    const __m512d r0 = _mm512_load_pd(&row[idx[0]]), r1 = _mm512_load_pd(&row[idx[1]]);
+    const __m512d r2 = _mm512_load_pd(&row[idx[2]]), r3 = _mm512_load_pd(&row[idx[3]]);
+    const __m512d r4 = _mm512_load_pd(&row[idx[4]]), r5 = _mm512_load_pd(&row[idx[5]]);
+    const __m512d r6 = _mm512_load_pd(&row[idx[6]]), r7 = _mm512_load_pd(&row[idx[7]]);
+    // Pairs of rows interleaved: t0 = (r0.0 r1.0 r0.2 r1.2 r0.4 r1.4 r0.6 r1.6), and so on.
+    const __m512d t0 = _mm512_unpacklo_pd(r0, r1), t1 = _mm512_unpackhi_pd(r0, r1);
+    const __m512d t2 = _mm512_unpacklo_pd(r2, r3), t3 = _mm512_unpackhi_pd(r2, r3);
+    const __m512d t4 = _mm512_unpacklo_pd(r4, r5), t5 = _mm512_unpackhi_pd(r4, r5);
+    const __m512d t6 = _mm512_unpacklo_pd(r6, r7), t7 = _mm512_unpackhi_pd(r6, r7);
+    // Four rows: u0 = (r0..3 field 0, r0..3 field 4), u1 = fields 1 and 5, u2 = 2 and 6.
+    const __m512i even = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0);
+    const __m512i odd = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
+    const __m512d u0 = _mm512_permutex2var_pd(t0, even, t2), u1 = _mm512_permutex2var_pd(t1, even, t3);
+    const __m512d u2 = _mm512_permutex2var_pd(t0, odd, t2), u3 = _mm512_permutex2var_pd(t1, odd, t3);
+    const __m512d u4 = _mm512_permutex2var_pd(t4, even, t6), u5 = _mm512_permutex2var_pd(t5, even, t7);
+    const __m512d u6 = _mm512_permutex2var_pd(t4, odd, t6), u7 = _mm512_permutex2var_pd(t5, odd, t7);
+    // Eight rows: the low halves give fields 0–3, the high halves fields 4–7.
+    _mm512_store_pd(out[0], _mm512_shuffle_f64x2(u0, u4, 0x44));
+    _mm512_store_pd(out[1], _mm512_shuffle_f64x2(u1, u5, 0x44));
+    _mm512_store_pd(out[2], _mm512_shuffle_f64x2(u2, u6, 0x44));
+    _mm512_store_pd(out[3], _mm512_shuffle_f64x2(u3, u7, 0x44));
+    _mm512_store_pd(out[4], _mm512_shuffle_f64x2(u0, u4, 0xEE));
+    _mm512_store_pd(out[5], _mm512_shuffle_f64x2(u1, u5, 0xEE));
+  }
+#pragma GCC diagnostic pop
+#endif
+
+  // The hot loop, in two passes. First a flat, branch-free pass over the pairs that reads the
+  // two packed rows of each, computes the force and updates the spring, and stores the pair's
+  // result: no dependence between iterations, so it vectorises (pass_one, pass_one_avx512).
+  // Then a scalar pass adds the results to the disks (Newton's third law); pairs come grouped
+  // by their first disk, whose sums stay in registers.
   DILATANCY_HOT_CLONES static void pair_forces_fast(State& s, const StepSettings& set) {
     PairList& pl = s.pairs;
     const std::size_t n_pairs = pl.size();
@@ -109,48 +262,20 @@ struct Stepper {
       pl.torque_first.resize(n_pairs);
       pl.torque_second.resize(n_pairs);
     }
-    const ContactParams c = set.contact;
-    const double dt = set.dt;
-    const double lx = s.box.lx, half_lx = 0.5 * lx, ly = s.box.ly, half_ly = 0.5 * ly;
-    const HotRow* __restrict row = s.particles.hot.data();
-    const std::uint32_t* __restrict first = pl.first.data();
+    const PassOne q{set.contact,        set.dt,           s.box.lx,         0.5 * s.box.lx,
+                    s.box.ly,           0.5 * s.box.ly,   s.particles.hot.data(),
+                    pl.first.data(),    pl.second.data(), pl.history.data(), pl.force_x.data(),
+                    pl.force_y.data(),  pl.torque_first.data(), pl.torque_second.data(), n_pairs};
+    std::size_t done = 0;
+#if DILATANCY_HAVE_AVX512_PASS
+    if (avx512_available()) done = pass_one_avx512(q);
+#endif
+    pass_one(q, done);
     const std::uint32_t* __restrict second = pl.second.data();
-    double* __restrict history = pl.history.data();
-    double* __restrict out_x = pl.force_x.data();
-    double* __restrict out_y = pl.force_y.data();
-    double* __restrict out_ti = pl.torque_first.data();
-    double* __restrict out_tj = pl.torque_second.data();
-
-#pragma omp simd
-    for (std::size_t k = 0; k < n_pairs; ++k) {
-      const HotRow& a = row[first[k]];
-      const HotRow& b = row[second[k]];
-      const double dx = minimum_image(a.x - b.x, lx, half_lx);
-      double dy = a.y - b.y;
-      if constexpr (!HasWalls) dy = minimum_image(dy, ly, half_ly);
-      const double r2 = dx * dx + dy * dy;
-      const double rsum = a.radius + b.radius;
-      const bool touching = r2 <= rsum * rsum;  // Θ(d_ij − r_ij), Θ(0) = 1
-      const double r = std::sqrt(r2);
-      const double inv_r = 1.0 / (r > 0.0 ? r : 1.0);
-      const double nx = dx * inv_r, ny = dy * inv_r;
-      const double dvx = a.ux - b.ux, dvy = a.uy - b.uy;
-      const double fn = touching ? Normal::force(c, rsum - r, dvx * nx + dvy * ny) : 0.0;
-      double force_x = fn * nx, force_y = fn * ny;
-      if constexpr (friction) {
-        const double tx = -ny, ty = nx;
-        const double ct = dvx * tx + dvy * ty - (a.radius * a.spin + b.radius * b.spin);
-        const auto t = Tangential::force(c, history[k], ct, fn, dt);
-        const double ft = touching ? t.force : 0.0;
-        history[k] = touching ? t.spring : 0.0;
-        force_x += ft * tx;
-        force_y += ft * ty;
-        out_ti[k] = -a.radius * ft;  // T_ij = −(d_i/2) f_ij·t_ij, eq. (6)
-        out_tj[k] = -b.radius * ft;
-      }
-      out_x[k] = force_x;
-      out_y[k] = force_y;
-    }
+    const double* __restrict out_x = q.out_x;
+    const double* __restrict out_y = q.out_y;
+    const double* __restrict out_ti = q.out_ti;
+    const double* __restrict out_tj = q.out_tj;
 
     ForceRow* __restrict force = s.particles.force.data();
     const std::uint32_t* begin = pl.begin.data();
