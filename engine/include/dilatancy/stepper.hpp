@@ -251,8 +251,7 @@ struct Stepper {
   // The hot loop, in two passes. First a flat, branch-free pass over the pairs that reads the
   // two packed rows of each, computes the force and updates the spring, and stores the pair's
   // result: no dependence between iterations, so it vectorises (pass_one, pass_one_avx512).
-  // Then a scalar pass adds the results to the disks (Newton's third law); pairs come grouped
-  // by their first disk, whose sums stay in registers.
+  // Then a scalar pass adds the results to the disks (Newton's third law).
   DILATANCY_HOT_CLONES static void pair_forces_fast(State& s, const StepSettings& set) {
     PairList& pl = s.pairs;
     const std::size_t n_pairs = pl.size();
@@ -277,25 +276,21 @@ struct Stepper {
     const double* __restrict out_ti = q.out_ti;
     const double* __restrict out_tj = q.out_tj;
 
+    // One flat loop: a loop per first disk would mispredict its exit at nearly every disk (0
+    // to 5 pairs each, at random), which cost more than the repeated updates of force[i].
     ForceRow* __restrict force = s.particles.force.data();
-    const std::uint32_t* begin = pl.begin.data();
-    const std::size_t n = s.n_total();
-    for (std::size_t i = 0; i < n; ++i) {
-      double sx = 0, sy = 0, st = 0;
-      for (std::uint32_t k = begin[i]; k < begin[i + 1]; ++k) {
-        ForceRow& fj = force[second[k]];
-        sx += out_x[k];
-        sy += out_y[k];
-        fj.fx -= out_x[k];
-        fj.fy -= out_y[k];
-        if constexpr (friction) {
-          st += out_ti[k];
-          fj.torque += out_tj[k];
-        }
+    const std::uint32_t* __restrict first = pl.first.data();
+    for (std::size_t k = 0; k < n_pairs; ++k) {
+      ForceRow& fi = force[first[k]];
+      ForceRow& fj = force[second[k]];
+      fi.fx += out_x[k];
+      fi.fy += out_y[k];
+      fj.fx -= out_x[k];
+      fj.fy -= out_y[k];
+      if constexpr (friction) {
+        fi.torque += out_ti[k];
+        fj.torque += out_tj[k];
       }
-      force[i].fx += sx;
-      force[i].fy += sy;
-      if constexpr (friction) force[i].torque += st;
     }
   }
 
