@@ -171,9 +171,11 @@ struct Stepper {
     for (std::size_t k = from; k < q.n_pairs; ++k) {
       const HotRow& a = row[q.first[k]];
       const HotRow& b = row[q.second[k]];
+      double unused_spring = 0;
+      double& spring = friction ? history[k] : unused_spring;
       const PairOut o = pair_math(q.c, q.dt, q.lx, q.half_lx, q.ly, q.half_ly, a.x, a.y, a.ux,
                                   a.uy, a.spin, a.radius, b.x, b.y, b.ux, b.uy, b.spin, b.radius,
-                                  history[k]);
+                                  spring);
       out_x[k] = o.fx;
       out_y[k] = o.fy;
       if constexpr (friction) {
@@ -267,7 +269,11 @@ struct Stepper {
                     pl.force_y.data(),  pl.torque_first.data(), pl.torque_second.data(), n_pairs};
     std::size_t done = 0;
 #if DILATANCY_HAVE_AVX512_PASS
-    if (avx512_available()) done = pass_one_avx512(q);
+    // Frictionless, gcc 12 leaves the eight-lane loop scalar ("no vectype"), which made it 60 %
+    // slower than the portable pass; with friction it vectorises and gains ~5 %.
+    if constexpr (friction) {
+      if (avx512_available()) done = pass_one_avx512(q);
+    }
 #endif
     pass_one(q, done);
     const std::uint32_t* __restrict second = pl.second.data();
