@@ -13,8 +13,10 @@ namespace dilatancy {
 // What the pair loop reads of a particle, packed in one 64-byte row so that a pair costs two
 // cache-line gathers instead of twelve scattered loads. A copy of the arrays below, refreshed
 // by the stepper; nothing else need keep it.
+// The order matters: the frictionless loop reads the first five fields, the frictional one the
+// first six, and gcc vectorises the row reads only when the fields read are contiguous.
 struct alignas(64) HotRow {
-  double x, y, ux, uy, spin, radius, unused0, unused1;
+  double x, y, ux, uy, radius, spin, unused0, unused1;
 };
 
 // Force and torque on a particle, accumulated by the pair loop: packed so that adding a

@@ -100,7 +100,7 @@ struct Stepper {
   static void refresh_hot(State& s, std::size_t from, std::size_t to) {
     auto& p = s.particles;
     for (std::size_t i = from; i < to; ++i)
-      p.hot[i] = HotRow{p.x[i], p.y[i], p.ux[i], p.uy[i], p.spin[i], p.radius[i], 0.0, 0.0};
+      p.hot[i] = HotRow{p.x[i], p.y[i], p.ux[i], p.uy[i], p.radius[i], p.spin[i], 0.0, 0.0};
   }
 
   // The minimum image as two selects (vectorisable without SSE4.1's round): exact while
@@ -116,7 +116,7 @@ struct Stepper {
   struct PairOut {
     double fx, fy, ti, tj;
   };
-  static inline PairOut pair_math(const ContactParams& c, double dt, double lx, double half_lx,
+  [[gnu::always_inline]] static inline PairOut pair_math(const ContactParams& c, double dt, double lx, double half_lx,
                                   double ly, double half_ly, double xa, double ya, double uxa,
                                   double uya, double wa, double ra, double xb, double yb,
                                   double uxb, double uyb, double wb, double rb, double& spring) {
@@ -167,15 +167,18 @@ struct Stepper {
     double* __restrict out_y = q.out_y;
     double* __restrict out_ti = q.out_ti;
     double* __restrict out_tj = q.out_tj;
+    // Members of q read into locals, as in pass_one_avx512.
+    const std::uint32_t* __restrict first = q.first;
+    const std::uint32_t* __restrict second = q.second;
+    const ContactParams c = q.c;
+    const double dt = q.dt, lx = q.lx, half_lx = q.half_lx, ly = q.ly, half_ly = q.half_ly;
+    const std::size_t end = q.n_pairs;
 #pragma omp simd
-    for (std::size_t k = from; k < q.n_pairs; ++k) {
-      const HotRow& a = row[q.first[k]];
-      const HotRow& b = row[q.second[k]];
-      double unused_spring = 0;
-      double& spring = friction ? history[k] : unused_spring;
-      const PairOut o = pair_math(q.c, q.dt, q.lx, q.half_lx, q.ly, q.half_ly, a.x, a.y, a.ux,
-                                  a.uy, a.spin, a.radius, b.x, b.y, b.ux, b.uy, b.spin, b.radius,
-                                  spring);
+    for (std::size_t k = from; k < end; ++k) {
+      const HotRow& a = row[first[k]];
+      const HotRow& b = row[second[k]];
+      const PairOut o = pair_math(c, dt, lx, half_lx, ly, half_ly, a.x, a.y, a.ux, a.uy, a.spin,
+                                  a.radius, b.x, b.y, b.ux, b.uy, b.spin, b.radius, history[k]);
       out_x[k] = o.fx;
       out_y[k] = o.fy;
       if constexpr (friction) {
@@ -194,6 +197,10 @@ struct Stepper {
   [[gnu::target("arch=x86-64-v4"), gnu::noinline]] static std::size_t pass_one_avx512(
       const PassOne& q) {
     const std::size_t blocks = q.n_pairs / 8;
+    // Members of q read into locals: read through the reference inside the loop they block
+    // vectorisation (the stores might alias them, as far as the compiler knows).
+    const ContactParams c = q.c;
+    const double dt = q.dt, lx = q.lx, half_lx = q.half_lx, ly = q.ly, half_ly = q.half_ly;
     alignas(64) double fa[6][8], fb[6][8];
     for (std::size_t blk = 0; blk < blocks; ++blk) {
       const std::size_t k0 = blk * 8;
@@ -206,9 +213,9 @@ struct Stepper {
       double* __restrict out_tj = q.out_tj + k0;
 #pragma omp simd
       for (int l = 0; l < 8; ++l) {
-        const PairOut o = pair_math(q.c, q.dt, q.lx, q.half_lx, q.ly, q.half_ly, fa[0][l],
-                                    fa[1][l], fa[2][l], fa[3][l], fa[4][l], fa[5][l], fb[0][l],
-                                    fb[1][l], fb[2][l], fb[3][l], fb[4][l], fb[5][l], history[l]);
+        const PairOut o = pair_math(c, dt, lx, half_lx, ly, half_ly, fa[0][l],
+                                    fa[1][l], fa[2][l], fa[3][l], fa[5][l], fa[4][l], fb[0][l],
+                                    fb[1][l], fb[2][l], fb[3][l], fb[5][l], fb[4][l], history[l]);
         out_x[l] = o.fx;
         out_y[l] = o.fy;
         if constexpr (friction) {
@@ -220,7 +227,8 @@ struct Stepper {
     return blocks * 8;
   }
 
-  // Rows idx[0..7] → out[field][lane] for the six fields of HotRow.
+  // Rows idx[0..7] → out[field][lane] for the first six fields of HotRow (x, y, ux, uy,
+  // radius, spin).
   [[gnu::target("arch=x86-64-v4"), gnu::always_inline]] static inline void transpose_rows(
       const HotRow* row, const std::uint32_t* idx, double (&out)[6][8]) {
     const __m512d r0 = _mm512_load_pd(&row[idx[0]]), r1 = _mm512_load_pd(&row[idx[1]]);
@@ -269,11 +277,7 @@ struct Stepper {
                     pl.force_y.data(),  pl.torque_first.data(), pl.torque_second.data(), n_pairs};
     std::size_t done = 0;
 #if DILATANCY_HAVE_AVX512_PASS
-    // Frictionless, gcc 12 leaves the eight-lane loop scalar ("no vectype"), which made it 60 %
-    // slower than the portable pass; with friction it vectorises and gains ~5 %.
-    if constexpr (friction) {
-      if (avx512_available()) done = pass_one_avx512(q);
-    }
+    if (avx512_available()) done = pass_one_avx512(q);
 #endif
     pass_one(q, done);
     const std::uint32_t* __restrict second = pl.second.data();
