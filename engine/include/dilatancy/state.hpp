@@ -20,9 +20,10 @@ struct alignas(64) HotRow {
 };
 
 // Force and torque on a particle, accumulated by the pair loop: packed so that adding a
-// pair's share to its second disk touches one cache line, not three.
+// pair's share to its second disk touches one cache line, not three. The radius rides along
+// (a copy, refreshed with the hot rows) so the torque −(d/2) f_t needs no other load.
 struct ForceRow {
-  double fx, fy, torque, unused;
+  double fx, fy, torque, radius;
 };
 
 struct Particles {
@@ -67,8 +68,8 @@ struct Box {
 struct PairList {
   std::vector<std::uint32_t> first, second;
   std::vector<double> history;   // stored tangential spring ξ_t, along the current tangent
-  // Per-pair results of the last step (scratch): force on the first disk, torques on both.
-  std::vector<double> force_x, force_y, torque_first, torque_second;
+  // Per-pair results of the last step (scratch): force on the first disk, f_t along t_ij.
+  std::vector<double> force_x, force_y, force_t;
   std::vector<std::uint32_t> begin;  // pairs of particle i are [begin[i], begin[i+1])
   double skin = 0.15;
   long long builds = 0;

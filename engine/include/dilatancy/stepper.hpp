@@ -99,8 +99,10 @@ struct Stepper {
 
   static void refresh_hot(State& s, std::size_t from, std::size_t to) {
     auto& p = s.particles;
-    for (std::size_t i = from; i < to; ++i)
+    for (std::size_t i = from; i < to; ++i) {
       p.hot[i] = HotRow{p.x[i], p.y[i], p.ux[i], p.uy[i], p.radius[i], p.spin[i], 0.0, 0.0};
+      p.force[i].radius = p.radius[i];
+    }
   }
 
   // The minimum image as two selects (vectorisable without SSE4.1's round): exact while
@@ -114,7 +116,7 @@ struct Stepper {
   // One pair's contact, with both disks' hot fields given: the force on the first disk, the
   // torques on both, and the updated spring. Shared by every form of the pair loop below.
   struct PairOut {
-    double fx, fy, ti, tj;
+    double fx, fy, ft;  // force on the first disk; f_t along t_ij (torques −(d/2) f_t on both)
   };
   [[gnu::always_inline]] static inline PairOut pair_math(const ContactParams& c, double dt, double lx, double half_lx,
                                   double ly, double half_ly, double xa, double ya, double uxa,
@@ -131,7 +133,7 @@ struct Stepper {
     const double nx = dx * inv_r, ny = dy * inv_r;
     const double dvx = uxa - uxb, dvy = uya - uyb;
     const double fn = touching ? Normal::force(c, rsum - r, dvx * nx + dvy * ny) : 0.0;
-    PairOut out{fn * nx, fn * ny, 0.0, 0.0};
+    PairOut out{fn * nx, fn * ny, 0.0};
     if constexpr (friction) {
       const double tx = -ny, ty = nx;
       const double ct = dvx * tx + dvy * ty - (ra * wa + rb * wb);
@@ -140,8 +142,7 @@ struct Stepper {
       spring = touching ? t.spring : 0.0;
       out.fx += ft * tx;
       out.fy += ft * ty;
-      out.ti = -ra * ft;  // T_ij = −(d_i/2) f_ij·t_ij, eq. (6)
-      out.tj = -rb * ft;
+      out.ft = ft;
     }
     return out;
   }
@@ -154,7 +155,7 @@ struct Stepper {
     const std::uint32_t* first;
     const std::uint32_t* second;
     double* history;
-    double *out_x, *out_y, *out_ti, *out_tj;
+    double *out_x, *out_y, *out_t;
     std::size_t n_pairs;
   };
 
@@ -165,8 +166,7 @@ struct Stepper {
     double* __restrict history = q.history;
     double* __restrict out_x = q.out_x;
     double* __restrict out_y = q.out_y;
-    double* __restrict out_ti = q.out_ti;
-    double* __restrict out_tj = q.out_tj;
+    double* __restrict out_t = q.out_t;
     // Members of q read into locals, as in pass_one_avx512.
     const std::uint32_t* __restrict first = q.first;
     const std::uint32_t* __restrict second = q.second;
@@ -181,10 +181,7 @@ struct Stepper {
                                   a.radius, b.x, b.y, b.ux, b.uy, b.spin, b.radius, history[k]);
       out_x[k] = o.fx;
       out_y[k] = o.fy;
-      if constexpr (friction) {
-        out_ti[k] = o.ti;
-        out_tj[k] = o.tj;
-      }
+      if constexpr (friction) out_t[k] = o.ft;
     }
   }
 
@@ -209,8 +206,7 @@ struct Stepper {
       double* __restrict history = q.history + k0;
       double* __restrict out_x = q.out_x + k0;
       double* __restrict out_y = q.out_y + k0;
-      double* __restrict out_ti = q.out_ti + k0;
-      double* __restrict out_tj = q.out_tj + k0;
+      double* __restrict out_t = q.out_t + k0;
 #pragma omp simd
       for (int l = 0; l < 8; ++l) {
         const PairOut o = pair_math(c, dt, lx, half_lx, ly, half_ly, fa[0][l],
@@ -218,10 +214,7 @@ struct Stepper {
                                     fb[1][l], fb[2][l], fb[3][l], fb[5][l], fb[4][l], history[l]);
         out_x[l] = o.fx;
         out_y[l] = o.fy;
-        if constexpr (friction) {
-          out_ti[l] = o.ti;
-          out_tj[l] = o.tj;
-        }
+        if constexpr (friction) out_t[l] = o.ft;
       }
     }
     return blocks * 8;
@@ -267,14 +260,11 @@ struct Stepper {
     const std::size_t n_pairs = pl.size();
     pl.force_x.resize(n_pairs);  // no-ops unless the list was rebuilt
     pl.force_y.resize(n_pairs);
-    if constexpr (friction) {
-      pl.torque_first.resize(n_pairs);
-      pl.torque_second.resize(n_pairs);
-    }
+    if constexpr (friction) pl.force_t.resize(n_pairs);
     const PassOne q{set.contact,        set.dt,           s.box.lx,         0.5 * s.box.lx,
                     s.box.ly,           0.5 * s.box.ly,   s.particles.hot.data(),
                     pl.first.data(),    pl.second.data(), pl.history.data(), pl.force_x.data(),
-                    pl.force_y.data(),  pl.torque_first.data(), pl.torque_second.data(), n_pairs};
+                    pl.force_y.data(),  pl.force_t.data(), n_pairs};
     std::size_t done = 0;
 #if DILATANCY_HAVE_AVX512_PASS
     if (avx512_available()) done = pass_one_avx512(q);
@@ -283,8 +273,7 @@ struct Stepper {
     const std::uint32_t* __restrict second = pl.second.data();
     const double* __restrict out_x = q.out_x;
     const double* __restrict out_y = q.out_y;
-    const double* __restrict out_ti = q.out_ti;
-    const double* __restrict out_tj = q.out_tj;
+    const double* __restrict out_t = q.out_t;
 
     // One flat loop: a loop per first disk would mispredict its exit at nearly every disk (0
     // to 5 pairs each, at random), which cost more than the repeated updates of force[i].
@@ -298,15 +287,14 @@ struct Stepper {
       fj.fx -= out_x[k];
       fj.fy -= out_y[k];
       if constexpr (friction) {
-        fi.torque += out_ti[k];
-        fj.torque += out_tj[k];
+        fi.torque -= fi.radius * out_t[k];  // T_ij = −(d_i/2) f_ij·t_ij, eq. (6)
+        fj.torque -= fj.radius * out_t[k];
       }
     }
   }
 
   static void clear_forces(State& s) {
-    auto& f = s.particles.force;
-    std::fill(f.begin(), f.end(), ForceRow{0.0, 0.0, 0.0, 0.0});
+    for (ForceRow& f : s.particles.force) f.fx = f.fy = f.torque = 0.0;  // keeps the radius
   }
 
   // One flat loop over the pair list. No branch on "touching" or "sliding": both are masks,
