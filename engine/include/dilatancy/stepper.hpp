@@ -51,7 +51,7 @@
 // has AVX-512 (checked once at run time).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define DILATANCY_HAVE_AVX512_PASS 1
-#include <immintrin.h>
+#include "dilatancy/transpose_avx512.hpp"
 #else
 #define DILATANCY_HAVE_AVX512_PASS 0
 #endif
@@ -201,8 +201,8 @@ struct Stepper {
     alignas(64) double fa[6][8], fb[6][8];
     for (std::size_t blk = 0; blk < blocks; ++blk) {
       const std::size_t k0 = blk * 8;
-      transpose_rows(q.row, q.first + k0, fa);
-      transpose_rows(q.row, q.second + k0, fb);
+      transpose_rows_avx512(q.row, q.first + k0, fa);
+      transpose_rows_avx512(q.row, q.second + k0, fb);
       double* __restrict history = q.history + k0;
       double* __restrict out_x = q.out_x + k0;
       double* __restrict out_y = q.out_y + k0;
@@ -220,34 +220,6 @@ struct Stepper {
     return blocks * 8;
   }
 
-  // Rows idx[0..7] → out[field][lane] for the first six fields of HotRow (x, y, ux, uy,
-  // radius, spin).
-  [[gnu::target("arch=x86-64-v4"), gnu::always_inline]] static inline void transpose_rows(
-      const HotRow* row, const std::uint32_t* idx, double (&out)[6][8]) {
-    const __m512d r0 = _mm512_load_pd(&row[idx[0]]), r1 = _mm512_load_pd(&row[idx[1]]);
-    const __m512d r2 = _mm512_load_pd(&row[idx[2]]), r3 = _mm512_load_pd(&row[idx[3]]);
-    const __m512d r4 = _mm512_load_pd(&row[idx[4]]), r5 = _mm512_load_pd(&row[idx[5]]);
-    const __m512d r6 = _mm512_load_pd(&row[idx[6]]), r7 = _mm512_load_pd(&row[idx[7]]);
-    // Pairs of rows interleaved: t0 = (r0.0 r1.0 r0.2 r1.2 r0.4 r1.4 r0.6 r1.6), and so on.
-    const __m512d t0 = _mm512_unpacklo_pd(r0, r1), t1 = _mm512_unpackhi_pd(r0, r1);
-    const __m512d t2 = _mm512_unpacklo_pd(r2, r3), t3 = _mm512_unpackhi_pd(r2, r3);
-    const __m512d t4 = _mm512_unpacklo_pd(r4, r5), t5 = _mm512_unpackhi_pd(r4, r5);
-    const __m512d t6 = _mm512_unpacklo_pd(r6, r7), t7 = _mm512_unpackhi_pd(r6, r7);
-    // Four rows: u0 = (r0..3 field 0, r0..3 field 4), u1 = fields 1 and 5, u2 = 2 and 6.
-    const __m512i even = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0);
-    const __m512i odd = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
-    const __m512d u0 = _mm512_permutex2var_pd(t0, even, t2), u1 = _mm512_permutex2var_pd(t1, even, t3);
-    const __m512d u2 = _mm512_permutex2var_pd(t0, odd, t2), u3 = _mm512_permutex2var_pd(t1, odd, t3);
-    const __m512d u4 = _mm512_permutex2var_pd(t4, even, t6), u5 = _mm512_permutex2var_pd(t5, even, t7);
-    const __m512d u6 = _mm512_permutex2var_pd(t4, odd, t6), u7 = _mm512_permutex2var_pd(t5, odd, t7);
-    // Eight rows: the low halves give fields 0–3, the high halves fields 4–7.
-    _mm512_store_pd(out[0], _mm512_shuffle_f64x2(u0, u4, 0x44));
-    _mm512_store_pd(out[1], _mm512_shuffle_f64x2(u1, u5, 0x44));
-    _mm512_store_pd(out[2], _mm512_shuffle_f64x2(u2, u6, 0x44));
-    _mm512_store_pd(out[3], _mm512_shuffle_f64x2(u3, u7, 0x44));
-    _mm512_store_pd(out[4], _mm512_shuffle_f64x2(u0, u4, 0xEE));
-    _mm512_store_pd(out[5], _mm512_shuffle_f64x2(u1, u5, 0xEE));
-  }
 #pragma GCC diagnostic pop
 #endif
 
