@@ -24,13 +24,14 @@ struct Options {
   long long steps = 20000;
   long long warmup = 2000;
   int repeats = 3;
+  double skin = 0.15;
   std::vector<double> mus{1.0, 0.0};
 };
 
 [[noreturn]] void usage(const std::string& why) {
   std::fprintf(stderr,
                "dilatancy-bench: %s\n"
-               "usage: dilatancy-bench [--quick] [--n N] [--steps S] [--warmup W] [--repeats R] [--mu M]...\n"
+               "usage: dilatancy-bench [--quick] [--n N] [--steps S] [--warmup W] [--repeats R] [--skin S] [--mu M]...\n"
                "  --quick   N = 1000, 2000 steps, 1 repeat: seconds, for a smoke test\n",
                why.c_str());
   std::exit(2);
@@ -61,6 +62,8 @@ Options parse(int argc, char** argv) {
       o.warmup = static_cast<long long>(value());
     } else if (a == "--repeats") {
       o.repeats = static_cast<int>(value());
+    } else if (a == "--skin") {
+      o.skin = value();
     } else if (a == "--mu") {
       if (!mu_given) o.mus.clear();
       mu_given = true;
@@ -71,6 +74,7 @@ Options parse(int argc, char** argv) {
   }
   if (o.n < 40 || o.n % 4 != 0) usage("--n must be a multiple of 4, at least 40");
   if (o.steps < 1 || o.warmup < 0 || o.repeats < 1) usage("--steps, --warmup, --repeats must be positive");
+  if (!(o.skin >= 0.01 && o.skin <= 1)) usage("--skin must be in [0.01, 1]");
   return o;
 }
 
@@ -107,6 +111,7 @@ nlohmann::json run_case(const Options& o, double mu) {
   p.growth_steps = 4000;
   p.samples_per_cycle = 4;
   p.relax_max_steps = 100000;
+  p.skin = o.skin;
   ProtocolResult prep = run_protocol(p);
   State s = std::move(prep.final_state);
   StepSettings set = prep.final_settings;
@@ -133,6 +138,7 @@ nlohmann::json run_case(const Options& o, double mu) {
   c["n"] = o.n;
   c["wall_disks_per_row"] = s.walls.disks_per_wall;
   c["steps"] = o.steps;
+  c["skin"] = o.skin;
   c["repeats"] = o.repeats;
   c["ns_per_particle_step"] = median(ns);
   c["ns_per_particle_step_all"] = ns;
@@ -152,7 +158,7 @@ int main(int argc, char** argv) {
   nlohmann::json out;
   out["engine"] = dilatancy::json::engine_json();
   out["kernel"] = kernel_isa();
-  out["workload"] = "sheared packing, P=2e-3, gamma_0,eff=0.1, Omega/2pi=1e-4, dt=0.05, skin=0.15, one core";
+  out["workload"] = "sheared packing, P=2e-3, gamma_0,eff=0.1, Omega/2pi=1e-4, dt=0.05, one core";
   out["cases"] = nlohmann::json::array();
   try {
     for (double mu : o.mus) {
