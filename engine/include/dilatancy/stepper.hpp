@@ -86,7 +86,7 @@ struct Stepper {
       clear_forces(s);
       if (observe && n == steps - 1) {
         *observe = ContactObservation{};
-        pair_forces<true>(s, set, observe);
+        pair_forces_observed(s, set, observe);
       } else {
         pair_forces_fast(s, set);
       }
@@ -117,6 +117,9 @@ struct Stepper {
   // torques on both, and the updated spring. Shared by every form of the pair loop below.
   struct PairOut {
     double fx, fy, ft;  // force on the first disk; f_t along t_ij (torques −(d/2) f_t on both)
+    // For the observing loop only; the fast loops ignore them and the compiler drops them.
+    double fn, overlap, rsum;
+    bool touching, sliding;
   };
   [[gnu::always_inline]] static inline PairOut pair_math(const ContactParams& c, double dt, double lx, double half_lx,
                                   double ly, double half_ly, double xa, double ya, double uxa,
@@ -133,7 +136,7 @@ struct Stepper {
     const double nx = dx * inv_r, ny = dy * inv_r;
     const double dvx = uxa - uxb, dvy = uya - uyb;
     const double fn = touching ? Normal::force(c, rsum - r, dvx * nx + dvy * ny) : 0.0;
-    PairOut out{fn * nx, fn * ny, 0.0};
+    PairOut out{fn * nx, fn * ny, 0.0, fn, rsum - r, rsum, touching, false};
     if constexpr (friction) {
       const double tx = -ny, ty = nx;
       const double ct = dvx * tx + dvy * ty - (ra * wa + rb * wb);
@@ -143,6 +146,7 @@ struct Stepper {
       out.fx += ft * tx;
       out.fy += ft * ty;
       out.ft = ft;
+      out.sliding = touching && t.sliding;
     }
     return out;
   }
@@ -269,74 +273,41 @@ struct Stepper {
     for (ForceRow& f : s.particles.force) f.fx = f.fy = f.torque = 0.0;  // keeps the radius
   }
 
-  // One flat loop over the pair list. No branch on "touching" or "sliding": both are masks,
-  // since in a sheared packing they change unpredictably from pair to pair.
-  template <bool Observe>
-  static void pair_forces(State& s, const StepSettings& set, ContactObservation* obs) {
-    auto& p = s.particles;
+  // The step that is observed (the last of a chunk): the same pair_math in a plain scalar
+  // loop that also counts contacts, sliding, elastic energy and the largest overlap.
+  static void pair_forces_observed(State& s, const StepSettings& set, ContactObservation* obs) {
     const ContactParams c = set.contact;
-    const double dt = set.dt;
-    const double lx = s.box.lx, inv_lx = 1.0 / s.box.lx;
-    const double ly = s.box.ly, inv_ly = s.box.ly > 0 ? 1.0 / s.box.ly : 0.0;
+    const double dt = set.dt, lx = s.box.lx, ly = s.box.ly;
+    const HotRow* row = s.particles.hot.data();
+    ForceRow* force = s.particles.force.data();
     const std::uint32_t* first = s.pairs.first.data();
     const std::uint32_t* second = s.pairs.second.data();
     double* history = s.pairs.history.data();
-    const double* x = p.x.data();
-    const double* y = p.y.data();
-    const double* vx = p.ux.data();  // velocities at the time of the positions
-    const double* vy = p.uy.data();
-    const double* w = p.spin.data();  // spins as stored: see the note at the top
-    const double* rad = p.radius.data();
-    ForceRow* force = p.force.data();
-    const std::size_t n_pairs = s.pairs.size();
     const std::uint32_t n_bulk = static_cast<std::uint32_t>(s.n_bulk);
-
-    for (std::size_t k = 0; k < n_pairs; ++k) {
+    for (std::size_t k = 0; k < s.pairs.size(); ++k) {
       const std::uint32_t i = first[k], j = second[k];
-      double dx = x[i] - x[j];
-      dx -= lx * std::nearbyint(dx * inv_lx);  // minimum image across the periodic x boundary
-      double dy = y[i] - y[j];
-      if constexpr (!HasWalls) dy -= ly * std::nearbyint(dy * inv_ly);
-      const double r2 = dx * dx + dy * dy;
-      const double rsum = rad[i] + rad[j];
-      const bool touching = r2 <= rsum * rsum;  // Θ(d_ij − r_ij), Θ(0) = 1
-      const double r = std::sqrt(r2);
-      const double inv_r = 1.0 / (r > 0.0 ? r : 1.0);
-      const double nx = dx * inv_r, ny = dy * inv_r;  // n_ij, from j to i
-      const double overlap = rsum - r;
-      const double dvx = vx[i] - vx[j], dvy = vy[i] - vy[j];
-      const double fn = touching ? Normal::force(c, overlap, dvx * nx + dvy * ny) : 0.0;
-      double force_x = fn * nx, force_y = fn * ny;
+      const HotRow& a = row[i];
+      const HotRow& b = row[j];
+      const PairOut o = pair_math(c, dt, lx, 0.5 * lx, ly, 0.5 * ly, a.x, a.y, a.ux, a.uy, a.spin,
+                                  a.radius, b.x, b.y, b.ux, b.uy, b.spin, b.radius, history[k]);
+      force[i].fx += o.fx;
+      force[i].fy += o.fy;
+      force[j].fx -= o.fx;
+      force[j].fy -= o.fy;
       if constexpr (friction) {
-        const double tx = -ny, ty = nx;  // t_ij = ẑ × n_ij
-        // Velocity of i's surface relative to j's at the contact, along t (the paper's c_ij).
-        const double ct = dvx * tx + dvy * ty - (rad[i] * w[i] + rad[j] * w[j]);
-        const auto t = Tangential::force(c, history[k], ct, fn, dt);
-        const double ft = touching ? t.force : 0.0;
-        history[k] = touching ? t.spring : 0.0;  // a contact that opens forgets its spring
-        force_x += ft * tx;
-        force_y += ft * ty;
-        force[i].torque -= rad[i] * ft;  // T_ij = −(d_i/2) f_ij·t_ij, eq. (6)
-        force[j].torque -= rad[j] * ft;
-        if constexpr (Observe) {
-          obs->sliding += (touching && t.sliding) ? 1 : 0;
-          obs->elastic_energy += touching ? Tangential::elastic_energy(c, t.spring) : 0.0;
-          if (touching)
-            obs->max_coulomb_excess =
-                std::max(obs->max_coulomb_excess, std::fabs(ft) - c.mu * std::fabs(fn));
-        }
+        force[i].torque -= a.radius * o.ft;  // T_ij = −(d_i/2) f_ij·t_ij, eq. (6)
+        force[j].torque -= b.radius * o.ft;
       }
-      force[i].fx += force_x;
-      force[i].fy += force_y;
-      force[j].fx -= force_x;
-      force[j].fy -= force_y;
-      if constexpr (Observe) {
-        if (touching) {
-          ++obs->contacts;
-          obs->bulk_contacts += (j < n_bulk) ? 1 : 0;
-          obs->elastic_energy += Normal::elastic_energy(c, overlap);
-          obs->max_overlap = std::max(obs->max_overlap, overlap / rsum);
-        }
+      if (!o.touching) continue;
+      ++obs->contacts;
+      obs->bulk_contacts += (j < n_bulk) ? 1 : 0;
+      obs->elastic_energy += Normal::elastic_energy(c, o.overlap);
+      obs->max_overlap = std::max(obs->max_overlap, o.overlap / o.rsum);
+      if constexpr (friction) {
+        obs->sliding += o.sliding ? 1 : 0;
+        obs->elastic_energy += Tangential::elastic_energy(c, history[k]);
+        obs->max_coulomb_excess =
+            std::max(obs->max_coulomb_excess, std::fabs(o.ft) - c.mu * std::fabs(o.fn));
       }
     }
   }
