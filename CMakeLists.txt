@@ -42,6 +42,14 @@ endif()
 
 add_subdirectory(engine)
 
+# The sweep service: a server that owns SQLite, and workers that talk to it over HTTP.
+find_package(SQLite3 3.40 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib>=0.11)
+find_package(Threads REQUIRED)
+add_subdirectory(server)
+add_subdirectory(worker)
+
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)

@@ -12,6 +12,7 @@ add_library(dilatancy_engine
   src/effects.cpp
   src/observables.cpp
   src/contacts.cpp
+  src/presets.cpp
 
 )
 target_include_directories(dilatancy_engine PUBLIC include)

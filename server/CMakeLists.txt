@@ -1,0 +1,1 @@
+# dilatancy-server (see API.md)

@@ -1,0 +1,1 @@
+# dilatancy-worker: claims jobs from the server over HTTP and runs the engine (server/API.md).
