@@ -1,1 +1,29 @@
-# dilatancy-server (see API.md)
+# dilatancy-server: REST/JSON over cpp-httplib, the only process that opens SQLite (API.md).
+file(GLOB migration_files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/schema/migrations/*.sql)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp
+  COMMAND ${CMAKE_COMMAND} -DMIGRATIONS_DIR=${CMAKE_SOURCE_DIR}/schema/migrations
+          -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_migrations.cmake
+  DEPENDS ${migration_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_migrations.cmake
+  COMMENT "Embedding schema migrations")
+
+# Everything but main(): the store, the service and the routes, for the server and its tests.
+add_library(dilatancy_service STATIC
+  sqlite.cpp
+  store.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp
+  sweep_spec.cpp
+  service.cpp
+  events.cpp
+  routes.cpp
+  supervisor.cpp
+)
+target_include_directories(dilatancy_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(dilatancy_service PUBLIC dilatancy_json SQLite::SQLite3 PkgConfig::HTTPLIB
+                      Threads::Threads)
+
+add_executable(dilatancy-server main.cpp)
+target_link_libraries(dilatancy-server PRIVATE dilatancy_service)
+target_compile_definitions(dilatancy-server PRIVATE
+  DILATANCY_WEB_DIR="${CMAKE_SOURCE_DIR}/web")

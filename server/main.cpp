@@ -1,0 +1,255 @@
+// dilatancy-server: the sweep service (API.md). Owns the SQLite file, serves the REST API and
+// the page, and supervises the local workers.
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "dilatancy/version.hpp"
+#include "events.hpp"
+#include "routes.hpp"
+#include "service.hpp"
+#include "store.hpp"
+#include "supervisor.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace dilatancy::service;
+
+struct Options {
+  std::string db = "dilatancy-data/dilatancy.sqlite";
+  std::string host = "127.0.0.1";
+  int port = 8080;
+  int workers = -1;  // -1: one per core
+  std::string token;
+  double lease_s = 30;
+  int max_attempts = 3;
+  std::string web_dir = DILATANCY_WEB_DIR;
+  std::string port_file;
+  std::string worker_bin;
+  bool quiet = false;
+};
+
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+const char* kHelp = R"(usage: dilatancy-server [options]
+
+  --db PATH            SQLite file (default dilatancy-data/dilatancy.sqlite; the folder is created)
+  --host HOST          address to listen on (default 127.0.0.1; anything but loopback needs --token)
+  --port N             port in [0, 65535] (default 8080; 0 picks a free one)
+  --workers N          local workers in [0, 1024] (default: one per core; 0: none)
+  --token T            token every state-changing request must carry (Authorization: Bearer T);
+                       also read from DILATANCY_TOKEN
+  --lease-s S          seconds a claim lasts without a heartbeat, in [1, 86400] (default 30)
+  --max-attempts N     claims of a job before it fails, in [1, 100] (default 3)
+  --web DIR            folder served at / (default: the source tree's web/)
+  --port-file PATH     write the port here once listening
+  --worker-bin PATH    the dilatancy-worker to start (default: beside this program)
+  --quiet              only errors on stderr
+  --help, --version
+)";
+
+double parse_number(const std::string& flag, const std::string& text, double lo, double hi, bool integer) {
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (...) {
+    used = 0;
+  }
+  // Built piecewise: "[" + std::to_string(…) trips a false -Wrestrict in GCC 12.
+  std::string range = "[";
+  range += std::to_string(static_cast<long long>(lo));
+  range += ", ";
+  range += std::to_string(static_cast<long long>(hi));
+  range += "]";
+  if (used != text.size() || text.empty() || !std::isfinite(v) || v < lo || v > hi || (integer && v != std::floor(v)))
+    throw UsageError(flag + ": must be " + (integer ? "an integer" : "a number") + " in " + range + ", got \"" + text + "\"");
+  return v;
+}
+
+std::optional<Options> parse(int argc, char** argv) {
+  Options o;
+  if (const char* t = std::getenv("DILATANCY_TOKEN")) o.token = t;
+  for (int i = 1; i < argc; ++i) {
+    std::string flag = argv[i], value;
+    const bool has_inline = flag.find('=') != std::string::npos;
+    if (has_inline) {
+      value = flag.substr(flag.find('=') + 1);
+      flag = flag.substr(0, flag.find('='));
+    }
+    if (flag == "--help") {
+      std::cout << kHelp;
+      return std::nullopt;
+    }
+    if (flag == "--version") {
+      std::cout << "dilatancy-server " << dilatancy::build_info().version << " (" << dilatancy::build_info().git_commit
+                << ", " << dilatancy::build_info().build_type << ")\n";
+      return std::nullopt;
+    }
+    if (flag == "--quiet") {
+      o.quiet = true;
+      continue;
+    }
+    if (!has_inline) {
+      if (i + 1 >= argc) throw UsageError(flag + ": needs a value");
+      value = argv[++i];
+    }
+    if (flag == "--db") o.db = value;
+    else if (flag == "--host") o.host = value;
+    else if (flag == "--port") o.port = static_cast<int>(parse_number(flag, value, 0, 65535, true));
+    else if (flag == "--workers") o.workers = static_cast<int>(parse_number(flag, value, 0, 1024, true));
+    else if (flag == "--token") o.token = value;
+    else if (flag == "--lease-s") o.lease_s = parse_number(flag, value, 1, 86400, false);
+    else if (flag == "--max-attempts") o.max_attempts = static_cast<int>(parse_number(flag, value, 1, 100, true));
+    else if (flag == "--web") o.web_dir = value;
+    else if (flag == "--port-file") o.port_file = value;
+    else if (flag == "--worker-bin") o.worker_bin = value;
+    else throw UsageError("unknown flag " + flag + " (see --help)");
+    if (value.empty() && flag != "--token") throw UsageError(flag + ": needs a value");
+  }
+  return o;
+}
+
+bool is_loopback(const std::string& host) {
+  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+}
+
+fs::path self_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::current_path() : exe.parent_path();
+}
+
+void write_port_file(const std::string& path, int port) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp);
+    f << port << "\n";
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+  }
+  fs::rename(tmp, path);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  try {
+    auto parsed = parse(argc, argv);
+    if (!parsed) return 0;
+    o = *parsed;
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "dilatancy-server: %s\n", e.what());
+    return 2;
+  }
+  if (!is_loopback(o.host) && o.token.empty()) {
+    std::fprintf(stderr,
+                 "dilatancy-server: refusing to listen on %s without a token: anyone who can reach it could "
+                 "change the queue. Give --token T (or DILATANCY_TOKEN), or listen on 127.0.0.1.\n",
+                 o.host.c_str());
+    return 2;
+  }
+  if (o.workers < 0) o.workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+
+  // SIGINT/SIGTERM go to one thread that stops everything in order; block them everywhere
+  // else before any thread starts.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+
+  try {
+    const fs::path db(o.db);
+    if (db.has_parent_path()) fs::create_directories(db.parent_path());
+    Store store(o.db);
+    EventHub events;
+    Service service(store, events, ServiceConfig{o.lease_s, o.max_attempts, o.workers});
+
+    httplib::Server server;
+    // Event streams hold a thread each; leave room for them beside the short requests.
+    server.new_task_queue = [] { return new httplib::ThreadPool(64); };
+    server.set_keep_alive_timeout(2);
+    install_routes(server, service, events, RouteOptions{o.token, o.web_dir});
+
+    int port = o.port;
+    if (port == 0) {
+      port = server.bind_to_any_port(o.host);
+      if (port < 0) throw std::runtime_error("cannot bind " + o.host);
+    } else if (!server.bind_to_port(o.host, port)) {
+      throw std::runtime_error("cannot listen on " + o.host + ":" + std::to_string(port) +
+                               " (in use? try --port 0 for a free one)");
+    }
+
+    std::atomic<bool> stopping{false};
+    std::thread reaper([&] {
+      // Leases are checked four times per lease, at least once a second.
+      const auto period = std::chrono::duration<double>(std::min(1.0, o.lease_s / 4));
+      auto next = std::chrono::steady_clock::now();
+      while (!stopping) {
+        if (std::chrono::steady_clock::now() >= next) {
+          try {
+            service.expire_leases();
+          } catch (const std::exception& e) {
+            std::fprintf(stderr, "dilatancy-server: lease check failed: %s\n", e.what());
+          }
+          next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+    });
+
+    const std::string url_host = o.host == "0.0.0.0" ? "127.0.0.1" : o.host;
+    WorkerCommand command;
+    command.program = o.worker_bin.empty() ? (self_dir() / "dilatancy-worker").string() : o.worker_bin;
+    command.args = {"--server", "http://" + url_host + ":" + std::to_string(port)};
+    if (o.quiet) command.args.push_back("--quiet");
+    command.token = o.token;
+    Supervisor supervisor(command, o.workers, o.quiet);
+
+    std::atomic<bool> signalled{false};
+    std::thread signals([&] {
+      int sig = 0;
+      sigwait(&stop_signals, &sig);
+      signalled = true;
+      if (stopping) return;
+      if (!o.quiet) std::fprintf(stderr, "dilatancy-server: stopping (signal %d)\n", sig);
+      // Workers first, while the API still answers: they release their running jobs.
+      supervisor.stop(5.0);
+      events.close();
+      server.stop();
+    });
+
+    std::printf("dilatancy-server listening on http://%s:%d\n", url_host.c_str(), port);
+    std::fflush(stdout);
+    if (!o.port_file.empty()) write_port_file(o.port_file, port);
+    supervisor.start();
+
+    const bool ok = server.listen_after_bind();
+    stopping = true;
+    reaper.join();
+    // listen ended on its own (not through a signal): wake the signal thread.
+    if (!signalled) pthread_kill(signals.native_handle(), SIGTERM);
+    signals.join();
+    supervisor.stop(5.0);
+    if (!o.quiet) std::fprintf(stderr, "dilatancy-server: stopped\n");
+    return ok ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "dilatancy-server: %s\n", e.what());
+    return 1;
+  }
+}

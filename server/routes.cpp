@@ -1,0 +1,300 @@
+#include "routes.hpp"
+
+#include <charconv>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <regex>
+#include <set>
+#include <vector>
+
+#include "api_error.hpp"
+#include "dilatancy/errors.hpp"
+#include "engine_json.hpp"
+
+namespace dilatancy::service {
+
+namespace {
+
+using httplib::Request;
+using httplib::Response;
+
+void send_json(Response& res, const Json& body, int status = 200) {
+  res.status = status;
+  res.set_content(body.dump(), "application/json");
+}
+
+void send_error(Response& res, int status, const std::string& message, const std::optional<std::string>& field) {
+  Json body = {{"error", message}, {"field", field ? Json(*field) : Json(nullptr)}};
+  send_json(res, body, status);
+}
+
+Id path_id(const Request& req, std::size_t group = 1) {
+  const std::string& s = req.matches[group];
+  Id id = 0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), id);
+  if (ec != std::errc() || end != s.data() + s.size()) throw ApiError(404, "no such id " + s, "id");
+  return id;
+}
+
+Json body_json(const Request& req) {
+  if (req.body.empty()) throw InvalidParameter("body", "is empty; expected a JSON object");
+  return json::parse(req.body, "body");
+}
+
+// Query parameters: only `allowed` ones, each at most once.
+class Query {
+ public:
+  Query(const Request& req, std::initializer_list<const char*> allowed) : req_(req) {
+    std::set<std::string> seen;
+    for (const auto& [key, value] : req.params) {
+      bool ok = false;
+      for (const char* a : allowed) ok = ok || key == a;
+      if (!ok) {
+        std::string list;
+        for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        throw InvalidParameter(key, "unknown query parameter; known: " + list);
+      }
+      if (!seen.insert(key).second) throw InvalidParameter(key, "given more than once");
+    }
+  }
+  std::optional<std::string> text(const char* key) const {
+    if (!req_.has_param(key)) return std::nullopt;
+    return req_.get_param_value(key);
+  }
+  std::optional<double> number(const char* key) const {
+    auto t = text(key);
+    if (!t) return std::nullopt;
+    double v = 0;
+    const auto [end, ec] = std::from_chars(t->data(), t->data() + t->size(), v);
+    if (t->empty() || ec != std::errc() || end != t->data() + t->size() || !std::isfinite(v))
+      throw InvalidParameter(key, "must be a finite number, got \"" + *t + "\"");
+    return v;
+  }
+  std::optional<long long> integer(const char* key, long long lo, long long hi) const {
+    auto t = text(key);
+    if (!t) return std::nullopt;
+    long long v = 0;
+    const auto [end, ec] = std::from_chars(t->data(), t->data() + t->size(), v);
+    if (t->empty() || ec != std::errc() || end != t->data() + t->size() || v < lo || v > hi)
+      throw InvalidParameter(key, "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                                      "], got \"" + *t + "\"");
+    return v;
+  }
+
+ private:
+  const Request& req_;
+};
+
+ResultFilter result_filter(const Query& q) {
+  ResultFilter f;
+  f.pressure = q.number("pressure");
+  f.mu = q.number("mu");
+  f.gamma = q.number("gamma");
+  f.gamma_min = q.number("gamma_min");
+  f.gamma_max = q.number("gamma_max");
+  if (auto s = q.integer("sweep", 1, std::numeric_limits<long long>::max())) f.sweep = *s;
+  return f;
+}
+
+constexpr std::initializer_list<const char*> kResultFilterKeys = {"pressure", "mu", "gamma", "gamma_min",
+                                                                   "gamma_max", "sweep"};
+
+// Which methods each path pattern answers, for 405 and its Allow header.
+class RouteTable {
+ public:
+  RouteTable(httplib::Server& s, std::string token) : server_(s), token_(std::move(token)) {}
+
+  void get(const std::string& pattern, httplib::Server::Handler h) {
+    record(pattern, "GET");
+    server_.Get(pattern, std::move(h));
+  }
+  // State-changing routes carry the token when there is one.
+  void post(const std::string& pattern, httplib::Server::Handler h) {
+    record(pattern, "POST");
+    server_.Post(pattern, guarded(std::move(h)));
+  }
+  void patch(const std::string& pattern, httplib::Server::Handler h) {
+    record(pattern, "PATCH");
+    server_.Patch(pattern, guarded(std::move(h)));
+  }
+
+  void install_fallbacks() {
+    // The table outlives this object: the handlers hold it.
+    auto fallback = [table = methods_](const Request& req, Response& res) {
+      std::string allow;
+      for (const auto& [pattern, methods] : *table) {
+        if (!std::regex_match(req.path, std::regex(pattern))) continue;
+        for (const auto& m : methods) allow += (allow.empty() ? "" : ", ") + m;
+      }
+      if (allow.empty()) return send_error(res, 404, "no route " + req.path, std::nullopt);
+      res.set_header("Allow", allow);
+      send_error(res, 405, req.method + " is not allowed on " + req.path + "; allowed: " + allow, std::nullopt);
+    };
+    server_.Get(".*", fallback);
+    server_.Post(".*", fallback);
+    server_.Put(".*", fallback);
+    server_.Patch(".*", fallback);
+    server_.Delete(".*", fallback);
+    server_.Options(".*", fallback);
+  }
+
+ private:
+  void record(const std::string& pattern, const char* method) {
+    auto& m = (*methods_)[pattern];
+    m.push_back(method);
+    if (std::string(method) == "GET") m.push_back("HEAD");
+  }
+  httplib::Server::Handler guarded(httplib::Server::Handler h) {
+    if (token_.empty()) return h;
+    return [h = std::move(h), expected = "Bearer " + token_](const Request& req, Response& res) {
+      if (req.get_header_value("Authorization") != expected) {
+        res.set_header("WWW-Authenticate", "Bearer");
+        return send_error(res, 401, "this server needs its token: Authorization: Bearer <token>",
+                          "Authorization");
+      }
+      h(req, res);
+    };
+  }
+
+  httplib::Server& server_;
+  std::string token_;
+  std::shared_ptr<std::map<std::string, std::vector<std::string>>> methods_ =
+      std::make_shared<std::map<std::string, std::vector<std::string>>>();
+};
+
+}  // namespace
+
+void install_routes(httplib::Server& server, Service& service, EventHub& events, const RouteOptions& options) {
+  server.set_payload_max_length(kMaxBodyBytes);
+
+  server.set_exception_handler([](const Request&, Response& res, std::exception_ptr ep) {
+    try {
+      std::rethrow_exception(ep);
+    } catch (const ApiError& e) {
+      send_error(res, e.status(), e.what(), e.field());
+    } catch (const InvalidParameter& e) {
+      send_error(res, 400, e.what(), e.field());
+    } catch (const std::exception& e) {
+      send_error(res, 500, std::string("internal error: ") + e.what(), std::nullopt);
+    } catch (...) {
+      send_error(res, 500, "internal error", std::nullopt);
+    }
+  });
+  // Errors httplib answers itself (413 for a body over the cap, 400 for a malformed request)
+  // get the same JSON shape; those our handlers wrote keep their body.
+  server.set_error_handler(httplib::Server::HandlerWithResponse([](const Request&, Response& res) {
+    if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+    const std::string message = res.status == 413
+                                    ? "request body over " + std::to_string(kMaxBodyBytes >> 20) + " MiB"
+                                    : "HTTP error " + std::to_string(res.status);
+    send_error(res, res.status, message, res.status == 413 ? std::optional<std::string>("body") : std::nullopt);
+    return httplib::Server::HandlerResponse::Handled;
+  }));
+
+  if (!options.web_dir.empty() && std::filesystem::is_directory(options.web_dir))
+    server.set_mount_point("/", options.web_dir);
+
+  RouteTable r(server, options.token);
+  Service* s = &service;
+
+  r.get("/api/health", [s](const Request&, Response& res) { send_json(res, s->health()); });
+  r.get("/api/presets", [s](const Request&, Response& res) { send_json(res, s->presets()); });
+
+  r.get("/api/sweeps", [s](const Request& req, Response& res) {
+    Query(req, {});
+    send_json(res, s->sweeps());
+  });
+  r.post("/api/sweeps", [s](const Request& req, Response& res) {
+    Json out = s->submit_sweep(body_json(req));
+    res.set_header("Location", out["url"].get<std::string>());
+    send_json(res, out, 201);
+  });
+  r.get(R"(/api/sweeps/(\d+))", [s](const Request& req, Response& res) { send_json(res, s->sweep(path_id(req))); });
+  r.patch(R"(/api/sweeps/(\d+))", [s](const Request& req, Response& res) {
+    const Id id = path_id(req);
+    send_json(res, s->update_sweep(id, body_json(req)));
+  });
+  r.post(R"(/api/sweeps/(\d+)/cancel)",
+         [s](const Request& req, Response& res) { send_json(res, s->cancel_sweep(path_id(req))); });
+  r.post(R"(/api/sweeps/(\d+)/retry)",
+         [s](const Request& req, Response& res) { send_json(res, s->retry_sweep(path_id(req))); });
+  r.get(R"(/api/sweeps/(\d+)/jobs)", [s](const Request& req, Response& res) {
+    const Query q(req, {"state", "limit", "offset"});
+    auto state = q.text("state");
+    if (state && *state != "queued" && *state != "running" && *state != "done" && *state != "failed" &&
+        *state != "cancelled")
+      throw InvalidParameter("state", "must be one of queued, running, done, failed, cancelled");
+    const int limit = static_cast<int>(q.integer("limit", 1, 10000).value_or(100));
+    const int offset = static_cast<int>(q.integer("offset", 0, 1000000000).value_or(0));
+    send_json(res, s->sweep_jobs(path_id(req), state, limit, offset));
+  });
+  r.get(R"(/api/jobs/(\d+))", [s](const Request& req, Response& res) { send_json(res, s->job(path_id(req))); });
+
+  r.get("/api/results", [s](const Request& req, Response& res) {
+    const Query q(req, {"pressure", "mu", "gamma", "gamma_min", "gamma_max", "sweep", "limit", "offset"});
+    const int limit = static_cast<int>(q.integer("limit", 1, 10000).value_or(100));
+    const int offset = static_cast<int>(q.integer("offset", 0, 1000000000).value_or(0));
+    send_json(res, s->results(result_filter(q), limit, offset));
+  });
+  r.get(R"(/api/results\.csv)", [s](const Request& req, Response& res) {
+    const Query q(req, kResultFilterKeys);
+    res.set_content(s->results_csv(result_filter(q)), "text/csv");
+    res.set_header("Content-Disposition", "attachment; filename=\"dilatancy-results.csv\"");
+  });
+
+  r.get("/api/events", [&events](const Request&, Response& res) {
+    res.set_header("Cache-Control", "no-cache");
+    auto cursor = std::make_shared<std::uint64_t>(events.latest());
+    auto first = std::make_shared<bool>(true);
+    res.set_chunked_content_provider("text/event-stream", [&events, cursor, first](std::size_t, httplib::DataSink& sink) {
+      if (*first) {
+        *first = false;
+        const std::string hello = "retry: 2000\n: dilatancy events\n\n";
+        return sink.write(hello.data(), hello.size());
+      }
+      const auto batch = events.wait(*cursor, 15000);
+      if (events.closed()) {
+        sink.done();
+        return true;
+      }
+      if (batch.empty()) {
+        static const std::string keepalive = ": keep-alive\n\n";
+        return sink.write(keepalive.data(), keepalive.size());
+      }
+      for (const std::string& e : batch)
+        if (!sink.write(e.data(), e.size())) return false;
+      return true;
+    });
+  });
+
+  // Worker routes.
+  r.post("/api/worker/claim", [s](const Request& req, Response& res) {
+    auto job = s->claim(body_json(req));
+    if (!job) {
+      res.status = 204;
+      return;
+    }
+    send_json(res, *job);
+  });
+  r.post(R"(/api/worker/jobs/(\d+)/heartbeat)", [s](const Request& req, Response& res) {
+    const Id id = path_id(req);
+    send_json(res, s->heartbeat(id, body_json(req)));
+  });
+  r.post(R"(/api/worker/jobs/(\d+)/result)", [s](const Request& req, Response& res) {
+    const Id id = path_id(req);
+    send_json(res, s->report_result(id, body_json(req)));
+  });
+  r.post(R"(/api/worker/jobs/(\d+)/failure)", [s](const Request& req, Response& res) {
+    const Id id = path_id(req);
+    send_json(res, s->report_failure(id, body_json(req)));
+  });
+  r.post(R"(/api/worker/jobs/(\d+)/release)", [s](const Request& req, Response& res) {
+    const Id id = path_id(req);
+    send_json(res, s->release(id, body_json(req)));
+  });
+
+  r.install_fallbacks();
+}
+
+}  // namespace dilatancy::service

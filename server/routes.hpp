@@ -1,0 +1,25 @@
+#pragma once
+// The HTTP routes (API.md): thin handlers that read the path, query and body, call the
+// service, and write JSON. One exception handler maps every error to {"error", "field"};
+// known paths with the wrong method answer 405, unknown paths 404.
+#include <optional>
+#include <string>
+
+#include <httplib.h>
+
+#include "events.hpp"
+#include "service.hpp"
+
+namespace dilatancy::service {
+
+inline constexpr std::size_t kMaxBodyBytes = std::size_t{1} << 20;
+
+struct RouteOptions {
+  std::string token;    // empty: no token required
+  std::string web_dir;  // served at "/" when it exists
+};
+
+void install_routes(httplib::Server& server, Service& service, EventHub& events,
+                    const RouteOptions& options);
+
+}  // namespace dilatancy::service

@@ -1,0 +1,337 @@
+#include "service.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "api_error.hpp"
+#include "dilatancy/errors.hpp"
+#include "dilatancy/presets.hpp"
+#include "dilatancy/version.hpp"
+#include "engine_json.hpp"
+#include "sweep_spec.hpp"
+
+namespace dilatancy::service {
+
+double now_seconds() {
+  using namespace std::chrono;
+  return duration<double>(system_clock::now().time_since_epoch()).count();
+}
+
+namespace {
+
+// Reads the fields of a worker's request strictly: each getter names the field it checks.
+class Body {
+ public:
+  Body(const Json& j, std::initializer_list<const char*> known) : j_(j) {
+    if (!j.is_object()) throw InvalidParameter("body", "must be a JSON object");
+    for (const auto& item : j.items()) {
+      bool ok = false;
+      for (const char* k : known) ok = ok || item.key() == k;
+      if (!ok) throw InvalidParameter(item.key(), "unknown key");
+    }
+  }
+  std::string text(const char* key, std::size_t max = 200) const {
+    if (!j_.contains(key) || !j_[key].is_string())
+      throw InvalidParameter(key, "is required: a string of 1 to " + std::to_string(max) + " characters");
+    std::string s = j_[key].get<std::string>();
+    if (s.empty() || s.size() > max)
+      throw InvalidParameter(key, "must be a string of 1 to " + std::to_string(max) + " characters");
+    return s;
+  }
+  int attempt() const {
+    if (!j_.contains("attempt") || !j_["attempt"].is_number_integer() || j_["attempt"].get<long long>() < 1 ||
+        j_["attempt"].get<long long>() > 1000000)
+      throw InvalidParameter("attempt", "is required: the integer attempt number given by the claim");
+    return j_["attempt"].get<int>();
+  }
+  const Json& object(const char* key) const {
+    if (!j_.contains(key) || !j_[key].is_object()) throw InvalidParameter(key, "is required: an object");
+    return j_[key];
+  }
+  bool has(const char* key) const { return j_.contains(key); }
+  const Json& raw() const { return j_; }
+
+ private:
+  const Json& j_;
+};
+
+Hold hold_of(Id job, const Body& b) { return Hold{job, b.text("worker_id"), b.attempt()}; }
+
+// A number of the engine's result: null stays null (the engine writes non-finite values so).
+std::optional<double> result_number(const Json& result, const char* key) {
+  const std::string field = std::string("result.") + key;
+  if (!result.contains(key)) throw InvalidParameter(field, "is required: a number or null");
+  const Json& v = result[key];
+  if (v.is_null()) return std::nullopt;
+  if (!v.is_number()) throw InvalidParameter(field, "must be a number or null");
+  return v.get<double>();
+}
+
+double provenance_number(const Json& p, const char* key) {
+  const std::string field = std::string("provenance.") + key;
+  if (!p.contains(key) || !p[key].is_number()) throw InvalidParameter(field, "is required: a number");
+  const double v = p[key].get<double>();
+  if (!std::isfinite(v) || v < 0) throw InvalidParameter(field, "must be a finite number >= 0");
+  return v;
+}
+
+std::string provenance_text(const Json& p, const char* key, const std::string& prefix) {
+  const std::string field = prefix + key;
+  if (!p.contains(key) || !p[key].is_string()) throw InvalidParameter(field, "is required: a string");
+  return p[key].get<std::string>();
+}
+
+// Only these progress fields are kept: the engine's phi_cycles would grow the row every beat.
+Json progress_of(const Json& p) {
+  Json out = Json::object();
+  if (!p.is_object()) throw InvalidParameter("progress", "must be an object");
+  for (const char* key : {"fraction", "cycle", "cycles_total", "phi"})
+    if (p.contains(key)) {
+      if (!p[key].is_number() || !std::isfinite(p[key].get<double>()))
+        throw InvalidParameter(std::string("progress.") + key, "must be a finite number");
+      out[key] = p[key];
+    }
+  if (p.contains("phase")) {
+    if (!p["phase"].is_string() || p["phase"].get<std::string>().size() > 40)
+      throw InvalidParameter("progress.phase", "must be a short string");
+    out["phase"] = p["phase"];
+  }
+  return out;
+}
+
+std::string csv_number(const Json& v) {
+  if (v.is_null()) return "";
+  if (v.is_number_integer()) return std::to_string(v.get<long long>());
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v.get<double>());
+  return buf;
+}
+
+}  // namespace
+
+Service::Service(Store& store, EventHub& events, ServiceConfig config)
+    : store_(store), events_(events), config_(config) {}
+
+Json Service::health() {
+  return {{"ok", true},
+          {"engine", json::engine_json()},
+          {"workers",
+           {{"local", config_.local_workers},
+            {"active", store_.active_workers(now_seconds(), config_.lease_s)}}},
+          {"lease_s", config_.lease_s},
+          {"max_attempts", config_.max_attempts},
+          {"max_jobs_per_sweep", kMaxJobsPerSweep}};
+}
+
+Json Service::presets() {
+  Json list = Json::array();
+  for (const Preset& p : dilatancy::presets())
+    list.push_back({{"name", p.name}, {"description", p.description}, {"params", json::to_json(preset_params(p.name))}});
+  return {{"presets", list}};
+}
+
+Json Service::submit_sweep(const Json& body) {
+  const SweepSpec spec = parse_sweep(body);
+  const SweepCreated c =
+      store_.create_sweep(spec.name, spec.priority, body.dump(), spec.jobs, config_.max_attempts, now_seconds());
+  publish_sweep(c.id);
+  return {{"id", c.id}, {"jobs", c.jobs}, {"reused", c.reused}, {"url", "/api/sweeps/" + std::to_string(c.id)}};
+}
+
+Json Service::sweeps() {
+  Json list = Json::array();
+  const double now = now_seconds();
+  for (Id id : store_.sweep_ids())
+    if (auto s = store_.sweep(id, now, config_.lease_s)) list.push_back(std::move(*s));
+  return {{"sweeps", list}};
+}
+
+Json Service::sweep(Id id) {
+  auto s = store_.sweep(id, now_seconds(), config_.lease_s);
+  if (!s) throw ApiError(404, "no sweep " + std::to_string(id), "id");
+  return *s;
+}
+
+Json Service::cancel_sweep(Id id) {
+  if (!store_.sweep_exists(id)) throw ApiError(404, "no sweep " + std::to_string(id), "id");
+  const int n = store_.cancel_sweep(id, now_seconds());
+  publish_sweep(id);
+  return {{"cancelled", n}};
+}
+
+Json Service::retry_sweep(Id id) {
+  if (!store_.sweep_exists(id)) throw ApiError(404, "no sweep " + std::to_string(id), "id");
+  const int n = store_.retry_sweep(id);
+  if (n == 0) throw ApiError(409, "sweep " + std::to_string(id) + " has no failed jobs to retry");
+  publish_sweep(id);
+  return {{"requeued", n}};
+}
+
+Json Service::update_sweep(Id id, const Json& body) {
+  if (!body.is_object()) throw InvalidParameter("body", "must be a JSON object");
+  for (const auto& item : body.items())
+    if (item.key() != "priority") throw InvalidParameter(item.key(), "unknown key; known: priority");
+  if (!body.contains("priority")) throw InvalidParameter("priority", "is required");
+  const Json& p = body["priority"];
+  if (!p.is_number_integer() || p.get<long long>() < -kMaxPriority || p.get<long long>() > kMaxPriority)
+    throw InvalidParameter("priority", "must be an integer in [-" + std::to_string(kMaxPriority) + ", " +
+                                           std::to_string(kMaxPriority) + "]");
+  if (!store_.set_priority(id, p.get<int>())) throw ApiError(404, "no sweep " + std::to_string(id), "id");
+  publish_sweep(id);
+  return sweep(id);
+}
+
+Json Service::sweep_jobs(Id id, const std::optional<std::string>& state, int limit, int offset) {
+  if (!store_.sweep_exists(id)) throw ApiError(404, "no sweep " + std::to_string(id), "id");
+  return store_.sweep_jobs(id, state, limit, offset);
+}
+
+Json Service::job(Id id) {
+  auto j = store_.job(id, true);
+  if (!j) throw ApiError(404, "no job " + std::to_string(id), "id");
+  return *j;
+}
+
+Json Service::results(const ResultFilter& f, int limit, int offset) {
+  if (f.sweep && !store_.sweep_exists(*f.sweep)) throw ApiError(404, "no sweep " + std::to_string(*f.sweep), "sweep");
+  return store_.results(f, limit, offset);
+}
+
+std::string Service::results_csv(const ResultFilter& f) {
+  if (f.sweep && !store_.sweep_exists(*f.sweep)) throw ApiError(404, "no sweep " + std::to_string(*f.sweep), "sweep");
+  static const char* kColumns[] = {"job_id", "sweep_id", "pressure", "gamma", "mu", "seed", "delta_phi",
+                                   "delta_phi_err", "phi0", "storage_modulus", "loss_modulus",
+                                   "engine_version", "finished_at"};
+  std::string out;
+  for (const char* c : kColumns) out += std::string(out.empty() ? "" : ",") + c;
+  out += "\n";
+  store_.for_each_result(f, [&](const Json& row) {
+    bool first = true;
+    for (const char* c : kColumns) {
+      if (!first) out += ",";
+      first = false;
+      const Json& v = row[c];
+      out += v.is_string() ? v.get<std::string>() : csv_number(v);  // versions carry no commas
+    }
+    out += "\n";
+  });
+  return out;
+}
+
+std::optional<Json> Service::claim(const Json& body) {
+  const Body b(body, {"worker_id", "host", "engine_version"});
+  const std::string worker = b.text("worker_id"), host = b.text("host", 255);
+  const std::string version = b.text("engine_version", 100);
+  if (version != build_info().version)
+    throw ApiError(409, "worker engine version " + version + " differs from the server's " +
+                            build_info().version + "; job identities carry the version",
+                   "engine_version");
+  auto c = store_.claim(worker, host, config_.lease_s, now_seconds());
+  if (!c) return std::nullopt;
+  publish_changes(c->job_id, c->sweep_id);
+  return Json{{"job", {{"id", c->job_id}, {"attempt", c->attempt}, {"params", Json::parse(c->params_json)}}},
+              {"lease_s", config_.lease_s},
+              {"heartbeat_s", config_.lease_s / 3}};
+}
+
+Json Service::heartbeat(Id job, const Json& body) {
+  const Body b(body, {"worker_id", "attempt", "progress"});
+  const Hold h = hold_of(job, b);
+  const Json progress = b.has("progress") ? progress_of(b.raw()["progress"]) : Json::object();
+  Id sweep_id = 0;
+  const HoldState s = store_.heartbeat(h, progress.dump(), config_.lease_s, now_seconds(), &sweep_id);
+  if (s == HoldState::current) {
+    publish_changes(job, sweep_id);
+    return {{"continue", true}};
+  }
+  if (!store_.job_exists(job)) throw ApiError(404, "no job " + std::to_string(job), "id");
+  return {{"continue", false}, {"reason", s == HoldState::cancelled ? "cancelled" : "lease lost"}};
+}
+
+Json Service::report_result(Id job, const Json& body) {
+  const Body b(body, {"worker_id", "attempt", "result", "provenance"});
+  const Hold h = hold_of(job, b);
+  const Json& result = b.object("result");
+  const Json& prov = b.object("provenance");
+  auto j = store_.job(job, false);
+  if (!j) throw ApiError(404, "no job " + std::to_string(job), "id");
+
+  ResultRow row;
+  row.pressure = (*j)["pressure"].get<double>();
+  row.gamma = (*j)["gamma"].get<double>();
+  row.mu = (*j)["mu"].get<double>();
+  row.seed = (*j)["seed"].get<std::int64_t>();
+  row.delta_phi = result_number(result, "delta_phi");
+  row.delta_phi_err = result_number(result, "delta_phi_err");
+  row.phi0 = result_number(result, "phi0");
+  row.storage_modulus = result_number(result, "storage_modulus");
+  row.loss_modulus = result_number(result, "loss_modulus");
+  row.result_json = result.dump();
+  if (!prov.contains("engine") || !prov["engine"].is_object())
+    throw InvalidParameter("provenance.engine", "is required: {\"version\", \"git_commit\", \"build_type\"}");
+  const Json& engine = prov["engine"];
+  row.engine_version = provenance_text(engine, "version", "provenance.engine.");
+  row.git_commit = provenance_text(engine, "git_commit", "provenance.engine.");
+  row.build_type = provenance_text(engine, "build_type", "provenance.engine.");
+  row.host = provenance_text(prov, "host", "provenance.");
+  row.worker_id = h.worker_id;
+  row.started_at = provenance_number(prov, "started_at");
+  row.finished_at = provenance_number(prov, "finished_at");
+  row.wall_time_s = provenance_number(prov, "wall_time_s");
+
+  bool duplicate = false, found = false;
+  const auto changed = store_.store_result(job, row, now_seconds(), &duplicate, &found);
+  for (const JobChange& c : changed) publish_changes(c.job_id, c.sweep_id);
+  return {{"stored", true}, {"duplicate", duplicate}};
+}
+
+Json Service::report_failure(Id job, const Json& body) {
+  const Body b(body, {"worker_id", "attempt", "error", "retryable"});
+  const Hold h = hold_of(job, b);
+  const Json& error = b.object("error");
+  if (!b.has("retryable") || !body["retryable"].is_boolean())
+    throw InvalidParameter("retryable", "is required: true or false");
+  std::string message = error.contains("error") && error["error"].is_string() ? error["error"].get<std::string>()
+                                                                              : error.dump();
+  if (message.size() > 2000) message.resize(2000);
+  auto c = store_.fail(h, message, body["retryable"].get<bool>(), now_seconds());
+  if (!c) {
+    if (!store_.job_exists(job)) throw ApiError(404, "no job " + std::to_string(job), "id");
+    return {{"ignored", true}};
+  }
+  publish_changes(c->job_id, c->sweep_id);
+  return {{"ignored", false}};
+}
+
+Json Service::release(Id job, const Json& body) {
+  const Body b(body, {"worker_id", "attempt"});
+  auto c = store_.release(hold_of(job, b));
+  if (!c) {
+    if (!store_.job_exists(job)) throw ApiError(404, "no job " + std::to_string(job), "id");
+    return {{"released", false}};
+  }
+  publish_changes(c->job_id, c->sweep_id);
+  return {{"released", true}};
+}
+
+void Service::expire_leases() {
+  for (const JobChange& c : store_.expire_leases(now_seconds())) publish_changes(c.job_id, c.sweep_id);
+}
+
+void Service::publish_changes(Id job_id, Id sweep_id) {
+  if (auto e = store_.job_event(job_id)) events_.publish("job", *e);
+  publish_sweep(sweep_id);
+}
+
+void Service::publish_sweep(Id sweep_id) {
+  auto s = store_.sweep(sweep_id, now_seconds(), config_.lease_s);
+  if (!s) return;
+  events_.publish("sweep", {{"id", sweep_id},
+                            {"state", (*s)["state"]},
+                            {"counts", (*s)["counts"]},
+                            {"progress", (*s)["progress"]},
+                            {"eta_s", (*s)["eta_s"]}});
+}
+
+}  // namespace dilatancy::service

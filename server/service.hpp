@@ -1,0 +1,63 @@
+#pragma once
+// The service layer between the routes and the store: request bodies in, response bodies out,
+// the rules of the queue (leases, attempts, reuse of results) and the change events.
+// Errors: InvalidParameter (400, its field) and ApiError (its status).
+#include <functional>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "events.hpp"
+#include "store.hpp"
+
+namespace dilatancy::service {
+
+struct ServiceConfig {
+  double lease_s = 30;
+  int max_attempts = 3;
+  int local_workers = 0;
+};
+
+class Service {
+ public:
+  Service(Store& store, EventHub& events, ServiceConfig config);
+
+  Json health();
+  Json presets();
+
+  Json submit_sweep(const Json& body);  // {"id", "jobs", "reused", "url"}
+  Json sweeps();
+  Json sweep(Id id);
+  Json cancel_sweep(Id id);
+  Json retry_sweep(Id id);
+  Json update_sweep(Id id, const Json& body);
+  Json sweep_jobs(Id id, const std::optional<std::string>& state, int limit, int offset);
+  Json job(Id id);
+
+  Json results(const ResultFilter& f, int limit, int offset);
+  std::string results_csv(const ResultFilter& f);
+
+  // Worker routes. claim: nullopt when the queue is empty.
+  std::optional<Json> claim(const Json& body);
+  Json heartbeat(Id job, const Json& body);
+  Json report_result(Id job, const Json& body);
+  Json report_failure(Id job, const Json& body);
+  Json release(Id job, const Json& body);
+
+  void expire_leases();  // called periodically
+
+  const ServiceConfig& config() const { return config_; }
+
+ private:
+  void publish_changes(Id job_id, Id sweep_id);
+  void publish_sweep(Id sweep_id);
+
+  Store& store_;
+  EventHub& events_;
+  ServiceConfig config_;
+};
+
+double now_seconds();  // Unix time
+
+}  // namespace dilatancy::service

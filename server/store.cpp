@@ -1,0 +1,567 @@
+#include "store.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "migrations.hpp"
+
+namespace dilatancy::service {
+
+namespace {
+
+constexpr const char* kStates[] = {"queued", "running", "done", "failed", "cancelled"};
+
+Json optional_number(const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); }
+
+Json parse_or_null(const std::optional<std::string>& text) {
+  if (!text) return nullptr;
+  return Json::parse(*text, nullptr, /*allow_exceptions=*/false);
+}
+
+// Result filters in SQL: numbers match within a relative 1e-9, so a value that went through
+// decimal text and back still finds its row.
+std::string filter_sql(const ResultFilter& f, const char* table) {
+  std::string where = " WHERE 1";
+  auto near = [&](const char* col, int index) {
+    where += std::string(" AND abs(") + table + "." + col + " - ?" + std::to_string(index) +
+             ") <= 1e-9 * abs(?" + std::to_string(index) + ")";
+  };
+  if (f.pressure) near("pressure", 1);
+  if (f.mu) near("mu", 2);
+  if (f.gamma) near("gamma", 3);
+  if (f.gamma_min) where += std::string(" AND ") + table + ".gamma >= ?4 * (1 - 1e-9)";
+  if (f.gamma_max) where += std::string(" AND ") + table + ".gamma <= ?5 * (1 + 1e-9)";
+  return where;
+}
+
+void bind_filter(sql::Statement& st, const ResultFilter& f) {
+  if (f.pressure) st.bind(1, *f.pressure);
+  if (f.mu) st.bind(2, *f.mu);
+  if (f.gamma) st.bind(3, *f.gamma);
+  if (f.gamma_min) st.bind(4, *f.gamma_min);
+  if (f.gamma_max) st.bind(5, *f.gamma_max);
+  if (f.sweep) st.bind(6, *f.sweep);
+}
+
+// Without a sweep: one row per stored result. With one: one row per done job of the sweep.
+std::string results_from(const ResultFilter& f) {
+  if (f.sweep)
+    return " FROM jobs j JOIN results r ON r.id = j.result_id" + filter_sql(f, "r") +
+           " AND j.sweep_id = ?6 AND j.state = 'done'";
+  return " FROM results r JOIN jobs j ON j.id = r.job_id" + filter_sql(f, "r");
+}
+
+constexpr const char* kResultColumns =
+    "SELECT j.id, j.sweep_id, r.pressure, r.gamma, r.mu, r.seed, r.delta_phi, r.delta_phi_err,"
+    " r.phi0, r.storage_modulus, r.loss_modulus, r.engine_version, r.finished_at";
+
+Json result_row(const sql::Statement& st) {
+  return {{"job_id", st.integer(0)},
+          {"sweep_id", st.integer(1)},
+          {"pressure", st.real(2)},
+          {"gamma", st.real(3)},
+          {"mu", st.real(4)},
+          {"seed", st.integer(5)},
+          {"delta_phi", optional_number(st.optional_real(6))},
+          {"delta_phi_err", optional_number(st.optional_real(7))},
+          {"phi0", optional_number(st.optional_real(8))},
+          {"storage_modulus", optional_number(st.optional_real(9))},
+          {"loss_modulus", optional_number(st.optional_real(10))},
+          {"engine_version", st.text(11)},
+          {"finished_at", st.real(12)}};
+}
+
+constexpr const char* kJobColumns =
+    "SELECT id, sweep_id, state, params, identity, pressure, gamma, mu, seed, attempts,"
+    " max_attempts, worker_id, progress, error, reused, created_at, started_at, finished_at,"
+    " result_id FROM jobs";
+
+Json job_row(const sql::Statement& st) {
+  return {{"id", st.integer(0)},
+          {"sweep_id", st.integer(1)},
+          {"state", st.text(2)},
+          {"params", Json::parse(st.text(3))},
+          {"identity", st.text(4)},
+          {"pressure", st.real(5)},
+          {"gamma", st.real(6)},
+          {"mu", st.real(7)},
+          {"seed", st.integer(8)},
+          {"attempts", st.integer(9)},
+          {"max_attempts", st.integer(10)},
+          {"worker_id", st.is_null(11) ? Json(nullptr) : Json(st.text(11))},
+          {"progress", parse_or_null(st.optional_text(12))},
+          {"error", st.is_null(13) ? Json(nullptr) : Json(st.text(13))},
+          {"reused", st.integer(14) != 0},
+          {"created_at", st.real(15)},
+          {"started_at", optional_number(st.optional_real(16))},
+          {"finished_at", optional_number(st.optional_real(17))}};
+}
+
+}  // namespace
+
+Store::Store(const std::string& path) : db_(path) {
+  db_.exec("PRAGMA journal_mode = WAL");
+  db_.exec("PRAGMA synchronous = FULL");
+  db_.exec("PRAGMA foreign_keys = ON");
+  db_.exec("CREATE TABLE IF NOT EXISTS schema_migrations (version INTEGER PRIMARY KEY,"
+           " name TEXT NOT NULL, applied_at REAL NOT NULL)");
+  const int current = schema_version();
+  for (const Migration& m : migrations()) {
+    if (m.version <= current) continue;
+    sql::Transaction tx(db_);
+    db_.exec(m.sql);
+    db_.prepare("INSERT INTO schema_migrations (version, name, applied_at) VALUES (?1, ?2, (julianday('now') - 2440587.5) * 86400.0)")
+        .bind(1, m.version)
+        .bind(2, m.name)
+        .run();
+    tx.commit();
+  }
+  const int latest = migrations().empty() ? 0 : migrations().back().version;
+  if (schema_version() > latest)
+    throw sql::Error("database schema version " + std::to_string(schema_version()) +
+                     " is newer than this server's (" + std::to_string(latest) + ")");
+}
+
+int Store::schema_version() {
+  auto st = db_.prepare("SELECT COALESCE(MAX(version), 0) FROM schema_migrations");
+  st.step();
+  return static_cast<int>(st.integer(0));
+}
+
+SweepCreated Store::create_sweep(const std::string& name, int priority, const std::string& spec_json,
+                                 const std::vector<NewJob>& jobs, int max_attempts, double now) {
+  std::lock_guard lock(mutex_);
+  sql::Transaction tx(db_);
+  db_.prepare("INSERT INTO sweeps (name, priority, spec, created_at) VALUES (?1, ?2, ?3, ?4)")
+      .bind(1, name)
+      .bind(2, priority)
+      .bind(3, spec_json)
+      .bind(4, now)
+      .run();
+  SweepCreated out;
+  out.id = db_.last_insert_id();
+  auto find = db_.prepare("SELECT id FROM results WHERE identity = ?1");
+  auto insert = db_.prepare(
+      "INSERT INTO jobs (sweep_id, priority, identity, params, pressure, gamma, mu, seed, state,"
+      " max_attempts, result_id, reused, created_at, finished_at)"
+      " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)");
+  for (const NewJob& j : jobs) {
+    find.reset();
+    find.bind(1, j.identity);
+    std::optional<Id> result;
+    if (find.step()) result = find.integer(0);
+    insert.reset();
+    insert.bind(1, out.id).bind(2, priority).bind(3, j.identity).bind(4, j.params_json);
+    insert.bind(5, j.pressure).bind(6, j.gamma).bind(7, j.mu).bind(8, j.seed);
+    insert.bind(9, result ? "done" : "queued").bind(10, max_attempts).bind(11, result);
+    insert.bind(12, result ? 1 : 0).bind(13, now);
+    if (result)
+      insert.bind(14, now);
+    else
+      insert.bind_null(14);
+    insert.run();
+    ++out.jobs;
+    if (result) ++out.reused;
+  }
+  tx.commit();
+  return out;
+}
+
+std::vector<Id> Store::sweep_ids() {
+  std::lock_guard lock(mutex_);
+  std::vector<Id> ids;
+  auto st = db_.prepare("SELECT id FROM sweeps ORDER BY id DESC");
+  while (st.step()) ids.push_back(st.integer(0));
+  return ids;
+}
+
+bool Store::sweep_exists(Id id) {
+  std::lock_guard lock(mutex_);
+  auto st = db_.prepare("SELECT 1 FROM sweeps WHERE id = ?1");
+  st.bind(1, id);
+  return st.step();
+}
+
+bool Store::job_exists(Id id) {
+  std::lock_guard lock(mutex_);
+  auto st = db_.prepare("SELECT 1 FROM jobs WHERE id = ?1");
+  st.bind(1, id);
+  return st.step();
+}
+
+std::optional<Json> Store::sweep(Id id, double now, double lease_s) {
+  std::lock_guard lock(mutex_);
+  auto st = db_.prepare("SELECT id, name, priority, spec, created_at FROM sweeps WHERE id = ?1");
+  st.bind(1, id);
+  if (!st.step()) return std::nullopt;
+  return sweep_summary(st, now, lease_s);
+}
+
+Json Store::sweep_summary(sql::Statement& row, double now, double lease_s) {
+  const Id id = row.integer(0);
+  Json counts = Json::object();
+  for (const char* s : kStates) counts[s] = 0;
+  int total = 0;
+  {
+    auto st = db_.prepare("SELECT state, COUNT(*) FROM jobs WHERE sweep_id = ?1 GROUP BY state");
+    st.bind(1, id);
+    while (st.step()) {
+      counts[st.text(0)] = st.integer(1);
+      total += static_cast<int>(st.integer(1));
+    }
+  }
+  double running_fraction = 0, running_elapsed_per_fraction = 0;
+  int reused = 0;
+  {
+    auto st = db_.prepare(
+        "SELECT COALESCE(SUM(CASE WHEN state = 'running' THEN"
+        "   MIN(1.0, MAX(0.0, COALESCE(json_extract(progress, '$.fraction'), 0))) END), 0),"
+        " COALESCE(SUM(reused), 0),"
+        " AVG(CASE WHEN state = 'running' AND json_extract(progress, '$.fraction') > 0.02 THEN"
+        "   (?2 - started_at) / json_extract(progress, '$.fraction') END)"
+        " FROM jobs WHERE sweep_id = ?1");
+    st.bind(1, id).bind(2, now);
+    st.step();
+    running_fraction = st.real(0);
+    reused = static_cast<int>(st.integer(1));
+    running_elapsed_per_fraction = st.is_null(2) ? 0 : st.real(2);
+  }
+  const auto count = [&](const char* s) { return counts[s].get<int>(); };
+  const int queued = count("queued"), running = count("running"), done = count("done"),
+            failed = count("failed"), cancelled = count("cancelled");
+  const double progress =
+      total == 0 ? 1.0 : (done + failed + cancelled + running_fraction) / static_cast<double>(total);
+
+  std::string state;
+  if (queued + running == 0)
+    state = failed > 0 ? "failed" : (cancelled > 0 ? "cancelled" : "done");
+  else if (running > 0 || done + failed + cancelled > 0)
+    state = "running";
+  else
+    state = "queued";
+
+  // ETA: the work left (queued jobs, and what running jobs have left) times the measured time
+  // per job, spread over the workers seen within one lease. The time per job is this sweep's
+  // mean over jobs it computed, else the last 50 results of any sweep, else extrapolated from
+  // the running jobs' progress.
+  Json eta = nullptr;
+  const double remaining = queued + running - running_fraction;
+  if (remaining <= 0) {
+    eta = 0.0;
+  } else {
+    double per_job = 0;
+    auto own = db_.prepare(
+        "SELECT AVG(r.wall_time_s) FROM jobs j JOIN results r ON r.job_id = j.id"
+        " WHERE j.sweep_id = ?1 AND j.reused = 0");
+    own.bind(1, id);
+    if (own.step() && !own.is_null(0)) per_job = own.real(0);
+    if (per_job <= 0) {
+      auto recent = db_.prepare(
+          "SELECT AVG(wall_time_s) FROM (SELECT wall_time_s FROM results ORDER BY id DESC LIMIT 50)");
+      if (recent.step() && !recent.is_null(0)) per_job = recent.real(0);
+    }
+    if (per_job <= 0) per_job = running_elapsed_per_fraction;
+    auto w = db_.prepare("SELECT COUNT(*) FROM workers WHERE last_seen >= ?1");
+    w.bind(1, now - lease_s);
+    w.step();
+    const double workers = std::max<double>(1.0, static_cast<double>(w.integer(0)));
+    const double parallel = std::min(workers, std::ceil(remaining));
+    if (per_job > 0) eta = remaining * per_job / parallel;
+  }
+
+  return {{"id", id},
+          {"name", row.text(1)},
+          {"priority", row.integer(2)},
+          {"spec", Json::parse(row.text(3))},
+          {"created_at", row.real(4)},
+          {"counts", counts},
+          {"total", total},
+          {"reused", reused},
+          {"progress", progress},
+          {"eta_s", eta},
+          {"state", state}};
+}
+
+int Store::cancel_sweep(Id id, double now) {
+  std::lock_guard lock(mutex_);
+  sql::Transaction tx(db_);
+  auto st = db_.prepare(
+      "UPDATE jobs SET state = 'cancelled', finished_at = ?2, lease_expires = NULL"
+      " WHERE sweep_id = ?1 AND state IN ('queued', 'running')");
+  st.bind(1, id).bind(2, now).run();
+  const int n = db_.changes();
+  tx.commit();
+  return n;
+}
+
+int Store::retry_sweep(Id id) {
+  std::lock_guard lock(mutex_);
+  sql::Transaction tx(db_);
+  auto st = db_.prepare(
+      "UPDATE jobs SET state = 'queued', attempts = 0, worker_id = NULL, lease_expires = NULL,"
+      " progress = NULL, started_at = NULL, finished_at = NULL"
+      " WHERE sweep_id = ?1 AND state = 'failed'");
+  st.bind(1, id).run();
+  const int n = db_.changes();
+  tx.commit();
+  return n;
+}
+
+bool Store::set_priority(Id id, int priority) {
+  std::lock_guard lock(mutex_);
+  sql::Transaction tx(db_);
+  db_.prepare("UPDATE sweeps SET priority = ?2 WHERE id = ?1").bind(1, id).bind(2, priority).run();
+  if (db_.changes() == 0) return false;
+  db_.prepare("UPDATE jobs SET priority = ?2 WHERE sweep_id = ?1").bind(1, id).bind(2, priority).run();
+  tx.commit();
+  return true;
+}
+
+std::optional<Json> Store::job(Id id, bool with_result) {
+  std::lock_guard lock(mutex_);
+  auto st = db_.prepare(std::string(kJobColumns) + " WHERE id = ?1");
+  st.bind(1, id);
+  if (!st.step()) return std::nullopt;
+  Json j = job_row(st);
+  j["result"] = nullptr;
+  j["provenance"] = nullptr;
+  if (!st.is_null(18)) {
+    auto r = db_.prepare(
+        "SELECT result, engine_version, git_commit, build_type, seed, host, worker_id,"
+        " started_at, finished_at, wall_time_s, job_id FROM results WHERE id = ?1");
+    r.bind(1, st.integer(18));
+    if (r.step()) {
+      if (with_result) j["result"] = Json::parse(r.text(0));
+      j["provenance"] = {{"engine_version", r.text(1)}, {"git_commit", r.text(2)},
+                         {"build_type", r.text(3)},     {"seed", r.integer(4)},
+                         {"host", r.text(5)},           {"worker_id", r.text(6)},
+                         {"started_at", r.real(7)},     {"finished_at", r.real(8)},
+                         {"wall_time_s", r.real(9)},    {"computed_by_job", r.integer(10)}};
+    }
+  }
+  return j;
+}
+
+Json Store::sweep_jobs(Id sweep, const std::optional<std::string>& state, int limit, int offset) {
+  std::lock_guard lock(mutex_);
+  const std::string where = state ? " WHERE sweep_id = ?1 AND state = ?2" : " WHERE sweep_id = ?1";
+  auto st = db_.prepare(std::string(kJobColumns) + where + " ORDER BY id LIMIT ?3 OFFSET ?4");
+  st.bind(1, sweep).bind(3, limit).bind(4, offset);
+  if (state) st.bind(2, *state);
+  Json jobs = Json::array();
+  while (st.step()) jobs.push_back(job_row(st));
+  auto count = db_.prepare("SELECT COUNT(*) FROM jobs" + where);
+  count.bind(1, sweep);
+  if (state) count.bind(2, *state);
+  count.step();
+  return {{"jobs", jobs}, {"total", count.integer(0)}, {"limit", limit}, {"offset", offset}};
+}
+
+std::optional<Claim> Store::claim(const std::string& worker_id, const std::string& host,
+                                  double lease_s, double now) {
+  std::lock_guard lock(mutex_);
+  sql::Transaction tx(db_);
+  db_.prepare(
+         "INSERT INTO workers (id, host, last_seen) VALUES (?1, ?2, ?3)"
+         " ON CONFLICT (id) DO UPDATE SET host = excluded.host, last_seen = excluded.last_seen")
+      .bind(1, worker_id)
+      .bind(2, host)
+      .bind(3, now)
+      .run();
+  // One statement picks and takes the job, inside an IMMEDIATE transaction: atomic.
+  auto st = db_.prepare(
+      "UPDATE jobs SET state = 'running', attempts = attempts + 1, worker_id = ?1,"
+      " lease_expires = ?2, started_at = ?3, progress = NULL"
+      " WHERE id = (SELECT id FROM jobs WHERE state = 'queued' ORDER BY priority DESC, id LIMIT 1)"
+      " RETURNING id, sweep_id, attempts, params");
+  st.bind(1, worker_id).bind(2, now + lease_s).bind(3, now);
+  std::optional<Claim> c;
+  if (st.step()) c = Claim{st.integer(0), st.integer(1), static_cast<int>(st.integer(2)), st.text(3)};
+  st.reset();
+  tx.commit();
+  return c;
+}
+
+HoldState Store::heartbeat(const Hold& h, const std::string& progress_json, double lease_s,
+                           double now, Id* sweep_id) {
+  std::lock_guard lock(mutex_);
+  sql::Transaction tx(db_);
+  db_.prepare("UPDATE workers SET last_seen = ?2 WHERE id = ?1").bind(1, h.worker_id).bind(2, now).run();
+  auto st = db_.prepare("SELECT state, worker_id, attempts, sweep_id FROM jobs WHERE id = ?1");
+  st.bind(1, h.job_id);
+  if (!st.step()) return HoldState::lost;
+  *sweep_id = st.integer(3);
+  const std::string state = st.text(0);
+  const bool mine = st.optional_text(1) == h.worker_id && st.integer(2) == h.attempt;
+  st.reset();
+  if (!mine) {
+    tx.commit();
+    return HoldState::lost;
+  }
+  if (state == "cancelled") {
+    tx.commit();
+    return HoldState::cancelled;
+  }
+  if (state != "running") {
+    tx.commit();
+    return HoldState::lost;
+  }
+  db_.prepare("UPDATE jobs SET lease_expires = ?2, progress = ?3 WHERE id = ?1")
+      .bind(1, h.job_id)
+      .bind(2, now + lease_s)
+      .bind(3, progress_json)
+      .run();
+  tx.commit();
+  return HoldState::current;
+}
+
+std::vector<JobChange> Store::store_result(Id job_id, const ResultRow& r, double now,
+                                           bool* duplicate, bool* found) {
+  std::lock_guard lock(mutex_);
+  sql::Transaction tx(db_);
+  std::vector<JobChange> changed;
+  auto st = db_.prepare("SELECT identity FROM jobs WHERE id = ?1");
+  st.bind(1, job_id);
+  *found = st.step();
+  if (!*found) return changed;
+  const std::string identity = st.text(0);
+  st.reset();
+  db_.prepare("UPDATE workers SET last_seen = ?2 WHERE id = ?1").bind(1, r.worker_id).bind(2, now).run();
+
+  auto ins = db_.prepare(
+      "INSERT INTO results (identity, job_id, pressure, gamma, mu, seed, delta_phi, delta_phi_err,"
+      " phi0, storage_modulus, loss_modulus, result, engine_version, git_commit, build_type, host,"
+      " worker_id, started_at, finished_at, wall_time_s)"
+      " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18,"
+      " ?19, ?20) ON CONFLICT (identity) DO NOTHING");
+  ins.bind(1, identity).bind(2, job_id).bind(3, r.pressure).bind(4, r.gamma).bind(5, r.mu);
+  ins.bind(6, r.seed).bind(7, r.delta_phi).bind(8, r.delta_phi_err).bind(9, r.phi0);
+  ins.bind(10, r.storage_modulus).bind(11, r.loss_modulus).bind(12, r.result_json);
+  ins.bind(13, r.engine_version).bind(14, r.git_commit).bind(15, r.build_type).bind(16, r.host);
+  ins.bind(17, r.worker_id).bind(18, r.started_at).bind(19, r.finished_at).bind(20, r.wall_time_s);
+  ins.run();
+  *duplicate = db_.changes() == 0;
+
+  auto rid = db_.prepare("SELECT id FROM results WHERE identity = ?1");
+  rid.bind(1, identity);
+  rid.step();
+  const Id result_id = rid.integer(0);
+
+  // Every job still waiting on this identity is done now, whichever sweep it belongs to; the
+  // reporting job too if its lease had run out meanwhile. Cancelled jobs stay cancelled.
+  auto upd = db_.prepare(
+      "UPDATE jobs SET state = 'done', result_id = ?2, finished_at = ?3, lease_expires = NULL,"
+      " error = NULL, reused = (id <> ?4 AND ?5)"
+      " WHERE identity = ?1 AND (state IN ('queued', 'running') OR (id = ?4 AND state = 'failed'))"
+      " RETURNING id, sweep_id");
+  upd.bind(1, identity).bind(2, result_id).bind(3, now).bind(4, job_id).bind(5, 1);
+  while (upd.step()) changed.push_back({upd.integer(0), upd.integer(1)});
+  upd.reset();
+  tx.commit();
+  return changed;
+}
+
+std::optional<JobChange> Store::fail(const Hold& h, const std::string& error, bool retryable,
+                                     double now) {
+  std::lock_guard lock(mutex_);
+  sql::Transaction tx(db_);
+  auto st = db_.prepare(
+      "UPDATE jobs SET state = CASE WHEN ?4 AND attempts < max_attempts THEN 'queued' ELSE 'failed' END,"
+      " error = ?5, worker_id = CASE WHEN ?4 AND attempts < max_attempts THEN NULL ELSE worker_id END,"
+      " lease_expires = NULL, finished_at = CASE WHEN ?4 AND attempts < max_attempts THEN NULL ELSE ?6 END"
+      " WHERE id = ?1 AND worker_id = ?2 AND attempts = ?3 AND state = 'running'"
+      " RETURNING id, sweep_id");
+  st.bind(1, h.job_id).bind(2, h.worker_id).bind(3, h.attempt).bind(4, retryable ? 1 : 0);
+  st.bind(5, error).bind(6, now);
+  std::optional<JobChange> c;
+  if (st.step()) c = JobChange{st.integer(0), st.integer(1)};
+  st.reset();
+  tx.commit();
+  return c;
+}
+
+std::optional<JobChange> Store::release(const Hold& h) {
+  std::lock_guard lock(mutex_);
+  sql::Transaction tx(db_);
+  auto st = db_.prepare(
+      "UPDATE jobs SET state = 'queued', attempts = attempts - 1, worker_id = NULL,"
+      " lease_expires = NULL, progress = NULL, started_at = NULL"
+      " WHERE id = ?1 AND worker_id = ?2 AND attempts = ?3 AND state = 'running'"
+      " RETURNING id, sweep_id");
+  st.bind(1, h.job_id).bind(2, h.worker_id).bind(3, h.attempt);
+  std::optional<JobChange> c;
+  if (st.step()) c = JobChange{st.integer(0), st.integer(1)};
+  st.reset();
+  tx.commit();
+  return c;
+}
+
+std::vector<JobChange> Store::expire_leases(double now) {
+  std::lock_guard lock(mutex_);
+  sql::Transaction tx(db_);
+  std::vector<JobChange> changed;
+  auto st = db_.prepare(
+      "UPDATE jobs SET"
+      " state = CASE WHEN attempts < max_attempts THEN 'queued' ELSE 'failed' END,"
+      " error = 'lease expired: worker ' || worker_id || ' stopped heartbeating (attempt ' ||"
+      "   attempts || ' of ' || max_attempts || ')',"
+      " worker_id = CASE WHEN attempts < max_attempts THEN NULL ELSE worker_id END,"
+      " finished_at = CASE WHEN attempts < max_attempts THEN NULL ELSE ?1 END,"
+      " lease_expires = NULL"
+      " WHERE state = 'running' AND lease_expires < ?1 RETURNING id, sweep_id");
+  st.bind(1, now);
+  while (st.step()) changed.push_back({st.integer(0), st.integer(1)});
+  st.reset();
+  tx.commit();
+  return changed;
+}
+
+Json Store::results(const ResultFilter& f, int limit, int offset) {
+  std::lock_guard lock(mutex_);
+  const std::string from = results_from(f);
+  auto st = db_.prepare(std::string(kResultColumns) + from +
+                        " ORDER BY r.pressure, r.mu, r.gamma, r.seed, j.id LIMIT ?7 OFFSET ?8");
+  bind_filter(st, f);
+  st.bind(7, limit).bind(8, offset);
+  Json rows = Json::array();
+  while (st.step()) rows.push_back(result_row(st));
+  auto count = db_.prepare("SELECT COUNT(*)" + from);
+  bind_filter(count, f);
+  count.step();
+  const std::int64_t total = count.integer(0);
+  const std::int64_t next = offset + static_cast<std::int64_t>(rows.size());
+  return {{"results", rows},
+          {"total", total},
+          {"limit", limit},
+          {"offset", offset},
+          {"next_offset", next < total ? Json(next) : Json(nullptr)}};
+}
+
+void Store::for_each_result(const ResultFilter& f, const std::function<void(const Json&)>& row) {
+  std::lock_guard lock(mutex_);
+  auto st = db_.prepare(std::string(kResultColumns) + results_from(f) +
+                        " ORDER BY r.pressure, r.mu, r.gamma, r.seed, j.id");
+  bind_filter(st, f);
+  while (st.step()) row(result_row(st));
+}
+
+int Store::active_workers(double now, double window) {
+  std::lock_guard lock(mutex_);
+  auto st = db_.prepare("SELECT COUNT(*) FROM workers WHERE last_seen >= ?1");
+  st.bind(1, now - window);
+  st.step();
+  return static_cast<int>(st.integer(0));
+}
+
+std::optional<Json> Store::job_event(Id id) {
+  std::lock_guard lock(mutex_);
+  auto st = db_.prepare("SELECT id, sweep_id, state, progress FROM jobs WHERE id = ?1");
+  st.bind(1, id);
+  if (!st.step()) return std::nullopt;
+  return Json{{"id", st.integer(0)},
+              {"sweep_id", st.integer(1)},
+              {"state", st.text(2)},
+              {"progress", parse_or_null(st.optional_text(3))}};
+}
+
+}  // namespace dilatancy::service

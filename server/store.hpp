@@ -1,0 +1,115 @@
+#pragma once
+// The store owns every SQL statement of the service: the queue, the results and their
+// provenance, in one SQLite file (WAL, synchronous=FULL: a committed result survives a killed
+// process and a power cut). One connection, serialised by a mutex: SQLite has a single writer
+// anyway, and every method is one short transaction, so claims are atomic by construction.
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sqlite.hpp"
+
+namespace dilatancy::service {
+
+using Json = nlohmann::json;
+using Id = std::int64_t;
+
+struct NewJob {
+  std::string identity;     // engine version + canonical parameters
+  std::string params_json;  // canonical parameters (every ParamSpec key)
+  double pressure = 0, gamma = 0, mu = 0;
+  std::int64_t seed = 0;
+};
+
+struct SweepCreated {
+  Id id = 0;
+  int jobs = 0, reused = 0;
+};
+
+struct Claim {
+  Id job_id = 0, sweep_id = 0;
+  int attempt = 0;
+  std::string params_json;
+};
+
+// A worker's hold on a job: the job, the worker and the attempt it was given.
+struct Hold {
+  Id job_id = 0;
+  std::string worker_id;
+  int attempt = 0;
+};
+
+struct ResultRow {
+  double pressure = 0, gamma = 0, mu = 0;
+  std::int64_t seed = 0;
+  std::optional<double> delta_phi, delta_phi_err, phi0, storage_modulus, loss_modulus;
+  std::string result_json;
+  std::string engine_version, git_commit, build_type, host, worker_id;
+  double started_at = 0, finished_at = 0, wall_time_s = 0;
+};
+
+struct ResultFilter {
+  std::optional<double> pressure, mu, gamma, gamma_min, gamma_max;
+  std::optional<Id> sweep;
+};
+
+enum class HoldState { current, cancelled, lost };
+
+struct JobChange {  // what changed, for the event stream
+  Id job_id = 0, sweep_id = 0;
+};
+
+class Store {
+ public:
+  explicit Store(const std::string& path);  // opens, sets WAL, applies pending migrations
+
+  int schema_version();
+
+  SweepCreated create_sweep(const std::string& name, int priority, const std::string& spec_json,
+                            const std::vector<NewJob>& jobs, int max_attempts, double now);
+  std::vector<Id> sweep_ids();  // newest first
+  std::optional<Json> sweep(Id id, double now, double lease_s);
+  int cancel_sweep(Id id, double now);
+  int retry_sweep(Id id);
+  bool set_priority(Id id, int priority);
+
+  std::optional<Json> job(Id id, bool with_result);
+  Json sweep_jobs(Id sweep, const std::optional<std::string>& state, int limit, int offset);
+
+  std::optional<Claim> claim(const std::string& worker_id, const std::string& host,
+                             double lease_s, double now);
+  // Extends the lease when the hold is current; otherwise says why not.
+  HoldState heartbeat(const Hold& h, const std::string& progress_json, double lease_s,
+                      double now, Id* sweep_id);
+  // Stores the result once per identity and marks every job waiting on it done. Returns the
+  // jobs that changed; `duplicate` tells whether the identity already had a result.
+  std::vector<JobChange> store_result(Id job_id, const ResultRow& row, double now,
+                                      bool* duplicate, bool* found);
+  // A failed attempt: final (not retryable, or out of attempts) or back to the queue.
+  std::optional<JobChange> fail(const Hold& h, const std::string& error, bool retryable,
+                                double now);
+  std::optional<JobChange> release(const Hold& h);
+  // Running jobs whose lease ended: back to the queue, or failed after max_attempts.
+  std::vector<JobChange> expire_leases(double now);
+
+  Json results(const ResultFilter& f, int limit, int offset);
+  void for_each_result(const ResultFilter& f, const std::function<void(const Json&)>& row);
+
+  int active_workers(double now, double window);
+  bool job_exists(Id id);
+  bool sweep_exists(Id id);
+  std::optional<Json> job_event(Id id);    // {"id","sweep_id","state","progress"}
+
+ private:
+  Json sweep_summary(sql::Statement& row, double now, double lease_s);
+
+  std::mutex mutex_;
+  sql::Connection db_;
+};
+
+}  // namespace dilatancy::service

@@ -1,0 +1,33 @@
+#pragma once
+// A sweep request (POST /api/sweeps, API.md): parsed strictly, expanded into jobs, every job's
+// parameters validated by the engine's own rules. Errors are InvalidParameter naming the path
+// of the offending value in the request ("gamma[2]", "gamma.log", "params.dt", "preset").
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "dilatancy/params.hpp"
+#include "store.hpp"
+
+namespace dilatancy::service {
+
+inline constexpr std::size_t kMaxJobsPerSweep = 100000;
+inline constexpr int kMaxAxisPoints = 10000;
+inline constexpr int kMaxPriority = 1000000;
+
+struct SweepSpec {
+  std::string name;
+  int priority = 0;
+  std::vector<NewJob> jobs;  // the product of the axes and seeds, duplicates dropped
+};
+
+SweepSpec parse_sweep(const nlohmann::json& body);
+
+// A job's identity: the engine version and its canonical parameters (every ParamSpec key),
+// so a default that changes between versions never reuses a stale result.
+std::string job_identity(const ProtocolParams& p);
+std::string canonical_params(const ProtocolParams& p);
+
+}  // namespace dilatancy::service
