@@ -22,8 +22,11 @@ foreach(t ${ENGINE_TESTS})
 endforeach()
 
 # The command line, driven as a user would.
-foreach(c two_disks protocol_scene flags_run bad_flags bad_scenes)
+foreach(c two_disks protocol_scene flags_run bad_flags bad_scenes presets)
   add_test(NAME cli.${c}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} ${c})
   set_tests_properties(cli.${c} PROPERTIES TIMEOUT 300)
 endforeach()
+
+# End-to-end tests of the sweep service (dilatancy-server + dilatancy-worker): ctest -L service.
+add_subdirectory(service)

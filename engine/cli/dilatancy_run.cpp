@@ -1,5 +1,5 @@
-// dilatancy-run: runs the paper's protocol (parameters from flags or a protocol scene file) or
-// an explicit scene, and prints the result as one JSON document on stdout.
+// dilatancy-run: runs the paper's protocol (parameters from a preset and flags, or a protocol
+// scene file) or an explicit scene, and prints the result as one JSON document on stdout.
 //
 // Exit codes: 0 done; 2 bad input (flags, parameters, unreadable or malformed scene file);
 // 3 unstable run; 130 interrupted (Ctrl-C during a protocol run); 1 anything else.
@@ -14,11 +14,13 @@
 #include <new>
 #include <optional>
 #include <string>
+#include <utility>
 #include <variant>
 
 #include <nlohmann/json.hpp>
 
 #include "dilatancy/engine.hpp"
+#include "dilatancy/presets.hpp"
 #include "engine_json.hpp"
 #include "flags.hpp"
 #include "progress.hpp"
@@ -149,6 +151,18 @@ RunOutput run_scene(const dilatancy::Scene& scene, bool want_dump, cli::Progress
   return out;
 }
 
+// {"presets": [{"name", "description", "params": {every ParamSpec key: value}}]}
+nlohmann::json presets_json() {
+  nlohmann::json list = nlohmann::json::array();
+  for (const dilatancy::Preset& p : dilatancy::presets())
+    list.push_back({{"name", p.name},
+                    {"description", p.description},
+                    {"params", dj::to_json(dilatancy::preset_params(p.name))}});
+  nlohmann::json out = nlohmann::json::object();
+  out["presets"] = std::move(list);
+  return out;
+}
+
 int run(int argc, char** argv) {
   const cli::Options opt = cli::parse_flags(argc, argv);
   if (opt.help) {
@@ -158,6 +172,10 @@ int run(int argc, char** argv) {
   if (opt.version) {
     const dilatancy::BuildInfo& b = dilatancy::build_info();
     write_stdout("dilatancy-run " + b.version + " (git " + b.git_commit + ", " + b.build_type + ")\n");
+    return 0;
+  }
+  if (opt.list_presets) {
+    write_stdout(presets_json().dump() + "\n");
     return 0;
   }
 

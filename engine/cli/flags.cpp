@@ -5,14 +5,16 @@
 #include <cmath>
 #include <cstdio>
 #include <set>
+#include <utility>
 
 #include "dilatancy/errors.hpp"
+#include "dilatancy/presets.hpp"
 
 namespace dilatancy::cli {
 
 namespace {
 
-enum class FlagKind { parameter, file, toggle };
+enum class FlagKind { parameter, preset, file, toggle };
 
 struct Flag {
   std::string name;   // canonical: underscores, no leading dashes
@@ -34,8 +36,10 @@ Flag split_flag(std::string_view arg) {
 
 std::optional<FlagKind> kind_of(const std::string& name) {
   if (find_param(name)) return FlagKind::parameter;
+  if (name == "preset") return FlagKind::preset;
   if (name == "scene" || name == "dump" || name == "output") return FlagKind::file;
-  if (name == "quiet" || name == "help" || name == "version") return FlagKind::toggle;
+  if (name == "quiet" || name == "help" || name == "version" || name == "list_presets")
+    return FlagKind::toggle;
   return std::nullopt;
 }
 
@@ -64,15 +68,19 @@ std::optional<double> parse_finite_number(std::string_view text) {
 
 Options parse_flags(int argc, const char* const* argv) {
   Options opt;
-  // --help and --version answer whatever else is on the line.
+  // --help, --version and --list-presets answer whatever else is on the line.
   for (int i = 1; i < argc; ++i) {
     const std::string_view a = argv[i];
     if (a == "--help" || a == "-h") opt.help = true;
     if (a == "--version") opt.version = true;
+    if (a == "--list-presets" || a == "--list_presets") opt.list_presets = true;
   }
-  if (opt.help || opt.version) return opt;
+  if (opt.help || opt.version || opt.list_presets) return opt;
 
   std::set<std::string> seen;
+  // Parameter values are applied once the line is read, over the defaults or the preset, so
+  // "--n 64 --preset draft" and "--preset draft --n 64" mean the same.
+  std::vector<std::pair<Flag, double>> values;
   for (int i = 1; i < argc; ++i) {
     const std::string_view arg = argv[i];
     if (arg.size() < 3 || arg.substr(0, 2) != "--")
@@ -84,7 +92,7 @@ Options parse_flags(int argc, const char* const* argv) {
 
     if (*kind == FlagKind::toggle) {
       if (flag.inline_value) throw UsageError(flag.typed + ": takes no value");
-      opt.quiet = true;  // the only toggle left once --help and --version are handled
+      opt.quiet = true;  // the only toggle left once --help, --version, --list-presets are handled
       continue;
     }
     std::string value;
@@ -103,19 +111,35 @@ Options parse_flags(int argc, const char* const* argv) {
       (flag.name == "scene" ? opt.scene : flag.name == "dump" ? opt.dump : opt.output) = value;
       continue;
     }
+    if (*kind == FlagKind::preset) {
+      opt.preset = value;
+      continue;
+    }
     const auto number = parse_finite_number(value);
     if (!number) throw InvalidParameter(flag.typed, "must be a finite number, got '" + value + "'");
-    try {
-      set_param(opt.params, flag.name, *number);
-    } catch (const InvalidParameter& e) {
-      throw InvalidParameter(flag.typed, message_of(e));
-    }
     opt.params_given.push_back(flag.name);
+    values.emplace_back(flag, *number);
   }
 
+  if (opt.scene && opt.preset)
+    throw UsageError("--scene cannot be combined with --preset; put the parameters in the scene file");
   if (opt.scene && !opt.params_given.empty())
     throw UsageError("--scene cannot be combined with parameter flags (--" + opt.params_given.front() +
                      "); put the parameters in the scene file");
+  if (opt.preset) {
+    try {
+      opt.params = preset_params(*opt.preset);
+    } catch (const InvalidParameter& e) {
+      throw InvalidParameter("--preset", message_of(e));
+    }
+  }
+  for (const auto& [flag, number] : values) {
+    try {
+      set_param(opt.params, flag.name, number);
+    } catch (const InvalidParameter& e) {
+      throw InvalidParameter(flag.typed, message_of(e));
+    }
+  }
   if (opt.dump && opt.output && *opt.dump == *opt.output)
     throw UsageError("--dump and --output must name different files");
   if (!opt.scene) {
@@ -130,8 +154,9 @@ Options parse_flags(int argc, const char* const* argv) {
 
 std::string help_text() {
   std::string out =
-      "usage: dilatancy-run [--KEY VALUE ...] [--dump FILE] [--output FILE] [--quiet]\n"
+      "usage: dilatancy-run [--preset NAME] [--KEY VALUE ...] [--dump FILE] [--output FILE] [--quiet]\n"
       "       dilatancy-run --scene FILE [--dump FILE] [--output FILE] [--quiet]\n"
+      "       dilatancy-run --help | --version | --list-presets\n"
       "\n"
       "Runs the protocol of Ishima & Hayakawa (2021): 2D frictional disks between particle\n"
       "walls at constant pressure under oscillatory shear, and prints the result as JSON on\n"
@@ -145,14 +170,22 @@ std::string help_text() {
   }
   out +=
       "\n"
+      "Presets (--preset NAME replaces the defaults above; parameter flags override it, wherever\n"
+      "they stand; --list-presets prints every value):\n";
+  for (const Preset& p : presets()) out += "  " + std::string(p.name) + "\n      " + p.description + "\n";
+  out +=
+      "\n"
       "Other flags:\n"
       "  --scene FILE   run a scene file: {\"protocol\": {...parameters...}} or an explicit\n"
-      "                 scene (see engine/json/engine_json.hpp); not combined with the above\n"
+      "                 scene (see engine/json/engine_json.hpp); not combined with --preset\n"
+      "                 or parameter flags\n"
       "  --dump FILE    write the final configuration and contact forces as JSON\n"
       "  --output FILE  write the result to FILE instead of stdout (nothing on failure)\n"
       "  --quiet        no progress on stderr\n"
       "  --help         this text\n"
       "  --version      engine version, git commit and build type\n"
+      "  --list-presets the presets as JSON on stdout:\n"
+      "                 {\"presets\": [{\"name\", \"description\", \"params\": {every KEY: value}}]}\n"
       "\n"
       "Exit codes: 0 done; 1 other error; 2 bad input (flags, parameters, scene file);\n"
       "3 unstable run; 130 interrupted.\n";

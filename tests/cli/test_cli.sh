@@ -72,6 +72,31 @@ case "$case_name" in
     python3 -c "print('[' * 100000 + ']' * 100000)" >"$tmp/deep.json"
     expect_refused "scene" --scene "$tmp/deep.json"
     ;;
+  presets)
+    "$bin" --list-presets >"$tmp/presets.json" 2>"$tmp/stderr" || fail "--list-presets exit $?: $(cat "$tmp/stderr")"
+    json_get "$tmp/presets.json" "[p['name'] for p in d['presets']][:3] == ['draft', 'standard', 'paper']" \
+      | grep -q True || fail "--list-presets names: $(cat "$tmp/presets.json")"
+    json_get "$tmp/presets.json" "all(p['description'] and len(p['params']) > 10 for p in d['presets'])" \
+      | grep -q True || fail "--list-presets descriptions or params"
+    json_get "$tmp/presets.json" "[p for p in d['presets'] if p['name'] == 'draft'][0]['params']['frequency'] == 0.002" \
+      | grep -q True || fail "--list-presets draft frequency"
+    "$bin" --help | grep -q "seconds per job" || fail "--help does not describe the draft preset"
+    # The preset replaces the defaults, the flags override it, wherever they stand.
+    "$bin" --quiet --n 64 --transient_cycles 0 --preset draft --measured_cycles 1 --growth_steps 1000 \
+      >"$tmp/r.json" 2>"$tmp/stderr" || fail "--preset draft run exit $?: $(cat "$tmp/stderr")"
+    json_get "$tmp/r.json" "d['params']['frequency'] == 0.002 and d['params']['samples_per_cycle'] == 20" \
+      | grep -q True || fail "preset values not applied: $(json_get "$tmp/r.json" "d['params']")"
+    json_get "$tmp/r.json" "d['params']['n'] == 64 and d['params']['growth_steps'] == 1000 and d['params']['transient_cycles'] == 0" \
+      | grep -q True || fail "flag overrides not applied: $(json_get "$tmp/r.json" "d['params']")"
+    json_get "$tmp/r.json" "set(d['params']) == set([p for p in json.load(open('$tmp/presets.json'))['presets'] if p['name'] == 'draft'][0]['params'])" \
+      | grep -q True || fail "--list-presets params keys differ from the result's params"
+    expect_refused "--preset" --preset bogus
+    grep -q "draft, standard, paper" "$tmp/stderr" || fail "unknown preset message lists no presets: $(cat "$tmp/stderr")"
+    expect_refused "--preset" --preset
+    expect_refused "--preset" --preset draft --scene "$src/examples/scenes/two_disks.json"
+    expect_refused "--preset" --scene "$src/examples/scenes/two_disks.json" --preset=draft
+    expect_refused "--preset" --preset draft --preset paper
+    ;;
   *) fail "unknown case $case_name" ;;
 esac
 echo "PASS: $case_name"
