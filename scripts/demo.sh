@@ -1,10 +1,56 @@
 #!/usr/bin/env bash
-# Quick start, part 1: install, build, run the main job. For now the main job is a small
-# demonstration of the engine: the paper's protocol at N = 1000 with fast cycles (under a
-# minute on one core), result JSON on stdout, progress on stderr, snapshot in demo-dump.json.
+# Quick start, part 1: install, build, and run the main job — dilatancy-server with one local
+# worker per core, a small demo sweep submitted to it (8 draft jobs, a few minutes on 2 cores),
+# its progress, then its results as CSV. The server keeps serving until Ctrl-C.
+#
+#   PORT=8080 (default)   DATA=dilatancy-data (default; the SQLite file lives there)
+#   DEMO_EXIT=1           stop the server once the demo sweep is done (for scripts)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/install-deps.sh >&2  # logs to stderr: stdout carries only the result JSON
+scripts/install-deps.sh >&2
 scripts/build.sh >&2
-build/bin/dilatancy-run --n 1000 --mu 0.1 --pressure 2e-3 --gamma 0.05 --frequency 1e-3 \
-  --transient_cycles 2 --measured_cycles 3 --samples_per_cycle 20 --dump demo-dump.json
+
+port="${PORT:-8080}"
+data="${DATA:-dilatancy-data}"
+mkdir -p "$data"
+rm -f "$data/port"
+build/bin/dilatancy-server --db "$data/dilatancy.sqlite" --port "$port" --port-file "$data/port" &
+server=$!
+trap 'kill -TERM "$server" 2>/dev/null; wait "$server" 2>/dev/null || true' EXIT
+trap 'exit 130' INT TERM
+
+for _ in $(seq 1 100); do  # at most 10 s
+  [[ -s "$data/port" ]] && break
+  kill -0 "$server" 2>/dev/null || { echo "dilatancy-server did not start" >&2; exit 1; }
+  sleep 0.1
+done
+[[ -s "$data/port" ]] || { echo "dilatancy-server did not start within 10 s" >&2; exit 1; }
+url="http://127.0.0.1:$(cat "$data/port")"
+
+sweep=$(curl -sS --fail-with-body -X POST "$url/api/sweeps" -H 'Content-Type: application/json' -d '{
+  "name": "demo", "preset": "draft", "pressure": [2e-3],
+  "gamma": {"log": [1e-3, 1e-1, 4]}, "mu": [0.1, 1.0], "seeds": 1}')
+id=$(python3 -c 'import json,sys; print(json.load(sys.stdin)["id"])' <<<"$sweep")
+echo "demo sweep submitted: $sweep"
+echo
+echo "Open $url/ in a browser; the API is at $url/api/ (see README). Ctrl-C stops the server."
+echo
+
+state=""
+for _ in $(seq 1 3600); do  # at most an hour
+  summary=$(curl -sS "$url/api/sweeps/$id")
+  line=$(python3 -c 'import json,sys
+s = json.load(sys.stdin); c = s["counts"]
+eta = "" if s["eta_s"] is None else " eta %.0f s" % s["eta_s"]
+print(s["state"], "%5.1f%%" % (100 * s["progress"]), " ".join("%s %d" % kv for kv in c.items()) + eta)' <<<"$summary")
+  echo "sweep $id: $line"
+  state=${line%% *}
+  [[ "$state" == done || "$state" == failed || "$state" == cancelled ]] && break
+  sleep 5
+done
+echo
+curl -sS "$url/api/results.csv?sweep=$id"
+echo
+[[ "${DEMO_EXIT:-0}" == 1 ]] && exit 0
+echo "Serving $url/ until Ctrl-C."
+wait "$server"

@@ -27,3 +27,9 @@ add_executable(dilatancy-server main.cpp)
 target_link_libraries(dilatancy-server PRIVATE dilatancy_service)
 target_compile_definitions(dilatancy-server PRIVATE
   DILATANCY_WEB_DIR="${CMAKE_SOURCE_DIR}/web")
+
+# The service's own costs (submit, claim/complete, queries, requests/s) against a real server.
+add_executable(dilatancy-service-bench bench/service_bench.cpp)
+target_link_libraries(dilatancy-service-bench PRIVATE dilatancy_engine PkgConfig::HTTPLIB
+                      nlohmann_json::nlohmann_json Threads::Threads)
+add_dependencies(dilatancy-service-bench dilatancy-server)

@@ -50,6 +50,7 @@ class Query {
     for (const auto& [key, value] : req.params) {
       bool ok = false;
       for (const char* a : allowed) ok = ok || key == a;
+      if (!ok && allowed.size() == 0) throw InvalidParameter(key, "unknown query parameter; this route takes none");
       if (!ok) {
         std::string list;
         for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);

@@ -87,7 +87,7 @@ Json progress_of(const Json& p) {
   Json out = Json::object();
   if (!p.is_object()) throw InvalidParameter("progress", "must be an object");
   for (const char* key : {"fraction", "cycle", "cycles_total", "phi"})
-    if (p.contains(key)) {
+    if (p.contains(key) && !p[key].is_null()) {  // null: not known yet (φ before growth ends)
       if (!p[key].is_number() || !std::isfinite(p[key].get<double>()))
         throw InvalidParameter(std::string("progress.") + key, "must be a finite number");
       out[key] = p[key];
@@ -173,11 +173,13 @@ Json Service::update_sweep(Id id, const Json& body) {
   for (const auto& item : body.items())
     if (item.key() != "priority") throw InvalidParameter(item.key(), "unknown key; known: priority");
   if (!body.contains("priority")) throw InvalidParameter("priority", "is required");
+  // Read as a double, as POST /api/sweeps does: 5.0 is 5, and 2^64 − 1 cannot wrap around.
   const Json& p = body["priority"];
-  if (!p.is_number_integer() || p.get<long long>() < -kMaxPriority || p.get<long long>() > kMaxPriority)
+  const double v = p.is_number() ? p.get<double>() : NAN;
+  if (!(v == std::floor(v) && v >= -kMaxPriority && v <= kMaxPriority))
     throw InvalidParameter("priority", "must be an integer in [-" + std::to_string(kMaxPriority) + ", " +
-                                           std::to_string(kMaxPriority) + "]");
-  if (!store_.set_priority(id, p.get<int>())) throw ApiError(404, "no sweep " + std::to_string(id), "id");
+                                           std::to_string(kMaxPriority) + "], got " + p.dump());
+  if (!store_.set_priority(id, static_cast<int>(v))) throw ApiError(404, "no sweep " + std::to_string(id), "id");
   publish_sweep(id);
   return sweep(id);
 }
@@ -272,6 +274,10 @@ Json Service::report_result(Id job, const Json& body) {
     throw InvalidParameter("provenance.engine", "is required: {\"version\", \"git_commit\", \"build_type\"}");
   const Json& engine = prov["engine"];
   row.engine_version = provenance_text(engine, "version", "provenance.engine.");
+  // The result is stored under the job's identity, which names the server's engine version.
+  if (row.engine_version != build_info().version)
+    throw ApiError(409, "the result comes from engine " + row.engine_version + ", the job is for engine " +
+                            build_info().version, "provenance.engine.version");
   row.git_commit = provenance_text(engine, "git_commit", "provenance.engine.");
   row.build_type = provenance_text(engine, "build_type", "provenance.engine.");
   row.host = provenance_text(prov, "host", "provenance.");

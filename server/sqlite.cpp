@@ -94,7 +94,16 @@ void Connection::exec(std::string_view script) {
 std::int64_t Connection::last_insert_id() const { return sqlite3_last_insert_rowid(db_); }
 int Connection::changes() const { return sqlite3_changes(db_); }
 
-Transaction::Transaction(Connection& c) : c_(c) { c_.exec("BEGIN IMMEDIATE"); }
+void Connection::set_synchronous_full(bool full) {
+  if (synchronous_full_ == static_cast<int>(full)) return;
+  exec(full ? "PRAGMA synchronous = FULL" : "PRAGMA synchronous = NORMAL");
+  synchronous_full_ = full;
+}
+
+Transaction::Transaction(Connection& c, Durability d) : c_(c) {
+  c_.set_synchronous_full(d == Durability::durable);
+  c_.exec("BEGIN IMMEDIATE");
+}
 Transaction::~Transaction() {
   if (!done_) {
     try {

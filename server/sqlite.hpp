@@ -65,15 +65,24 @@ class Connection {
   std::int64_t last_insert_id() const;
   int changes() const;
   sqlite3* handle() { return db_; }
+  // PRAGMA synchronous, set only when it changes (outside a transaction).
+  void set_synchronous_full(bool full);
 
  private:
   sqlite3* db_ = nullptr;
+  int synchronous_full_ = -1;  // unknown
 };
+
+// How a transaction's commit survives: `durable` fsyncs the WAL at commit (a power cut keeps
+// it); `crash_safe` survives a killed process but may lose the last commits on a power cut —
+// for claims and heartbeats, which a lease recovers anyway. A durable commit also makes every
+// earlier one durable, since the WAL is synced up to it.
+enum class Durability { durable, crash_safe };
 
 // BEGIN IMMEDIATE … COMMIT, rolled back when destroyed uncommitted (an exception).
 class Transaction {
  public:
-  explicit Transaction(Connection& c);
+  explicit Transaction(Connection& c, Durability d = Durability::durable);
   ~Transaction();
   void commit();
 

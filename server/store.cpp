@@ -22,9 +22,10 @@ Json parse_or_null(const std::optional<std::string>& text) {
 // decimal text and back still finds its row.
 std::string filter_sql(const ResultFilter& f, const char* table) {
   std::string where = " WHERE 1";
+  // As a BETWEEN (every swept value is >= 0), so the index results_by_params serves it.
   auto near = [&](const char* col, int index) {
-    where += std::string(" AND abs(") + table + "." + col + " - ?" + std::to_string(index) +
-             ") <= 1e-9 * abs(?" + std::to_string(index) + ")";
+    const std::string q = "?" + std::to_string(index);
+    where += std::string(" AND ") + table + "." + col + " BETWEEN " + q + " * (1 - 1e-9) AND " + q + " * (1 + 1e-9)";
   };
   if (f.pressure) near("pressure", 1);
   if (f.mu) near("mu", 2);
@@ -101,7 +102,6 @@ Json job_row(const sql::Statement& st) {
 
 Store::Store(const std::string& path) : db_(path) {
   db_.exec("PRAGMA journal_mode = WAL");
-  db_.exec("PRAGMA synchronous = FULL");
   db_.exec("PRAGMA foreign_keys = ON");
   db_.exec("CREATE TABLE IF NOT EXISTS schema_migrations (version INTEGER PRIMARY KEY,"
            " name TEXT NOT NULL, applied_at REAL NOT NULL)");
@@ -202,29 +202,28 @@ Json Store::sweep_summary(sql::Statement& row, double now, double lease_s) {
   Json counts = Json::object();
   for (const char* s : kStates) counts[s] = 0;
   int total = 0;
+  int reused = 0;
   {
-    auto st = db_.prepare("SELECT state, COUNT(*) FROM jobs WHERE sweep_id = ?1 GROUP BY state");
+    // Covered by the index jobs_by_sweep (sweep_id, state, reused): no table rows read.
+    auto st = db_.prepare("SELECT state, COUNT(*), SUM(reused) FROM jobs WHERE sweep_id = ?1 GROUP BY state");
     st.bind(1, id);
     while (st.step()) {
       counts[st.text(0)] = st.integer(1);
       total += static_cast<int>(st.integer(1));
+      reused += static_cast<int>(st.integer(2));
     }
   }
   double running_fraction = 0, running_elapsed_per_fraction = 0;
-  int reused = 0;
   {
     auto st = db_.prepare(
-        "SELECT COALESCE(SUM(CASE WHEN state = 'running' THEN"
-        "   MIN(1.0, MAX(0.0, COALESCE(json_extract(progress, '$.fraction'), 0))) END), 0),"
-        " COALESCE(SUM(reused), 0),"
-        " AVG(CASE WHEN state = 'running' AND json_extract(progress, '$.fraction') > 0.02 THEN"
+        "SELECT COALESCE(SUM(MIN(1.0, MAX(0.0, COALESCE(json_extract(progress, '$.fraction'), 0)))), 0),"
+        " AVG(CASE WHEN json_extract(progress, '$.fraction') > 0.02 THEN"
         "   (?2 - started_at) / json_extract(progress, '$.fraction') END)"
-        " FROM jobs WHERE sweep_id = ?1");
+        " FROM jobs WHERE sweep_id = ?1 AND state = 'running'");
     st.bind(1, id).bind(2, now);
     st.step();
     running_fraction = st.real(0);
-    reused = static_cast<int>(st.integer(1));
-    running_elapsed_per_fraction = st.is_null(2) ? 0 : st.real(2);
+    running_elapsed_per_fraction = st.is_null(1) ? 0 : st.real(1);
   }
   const auto count = [&](const char* s) { return counts[s].get<int>(); };
   const int queued = count("queued"), running = count("running"), done = count("done"),
@@ -242,7 +241,7 @@ Json Store::sweep_summary(sql::Statement& row, double now, double lease_s) {
 
   // ETA: the work left (queued jobs, and what running jobs have left) times the measured time
   // per job, spread over the workers seen within one lease. The time per job is this sweep's
-  // mean over jobs it computed, else the last 50 results of any sweep, else extrapolated from
+  // mean over the last 50 jobs it computed, else the last 50 results of any sweep, else extrapolated from
   // the running jobs' progress.
   Json eta = nullptr;
   const double remaining = queued + running - running_fraction;
@@ -251,8 +250,8 @@ Json Store::sweep_summary(sql::Statement& row, double now, double lease_s) {
   } else {
     double per_job = 0;
     auto own = db_.prepare(
-        "SELECT AVG(r.wall_time_s) FROM jobs j JOIN results r ON r.job_id = j.id"
-        " WHERE j.sweep_id = ?1 AND j.reused = 0");
+        "SELECT AVG(wall_time_s) FROM (SELECT r.wall_time_s FROM results r JOIN jobs j ON j.id = r.job_id"
+        " WHERE j.sweep_id = ?1 ORDER BY r.id DESC LIMIT 50)");
     own.bind(1, id);
     if (own.step() && !own.is_null(0)) per_job = own.real(0);
     if (per_job <= 0) {
@@ -360,7 +359,7 @@ Json Store::sweep_jobs(Id sweep, const std::optional<std::string>& state, int li
 std::optional<Claim> Store::claim(const std::string& worker_id, const std::string& host,
                                   double lease_s, double now) {
   std::lock_guard lock(mutex_);
-  sql::Transaction tx(db_);
+  sql::Transaction tx(db_, sql::Durability::crash_safe);
   db_.prepare(
          "INSERT INTO workers (id, host, last_seen) VALUES (?1, ?2, ?3)"
          " ON CONFLICT (id) DO UPDATE SET host = excluded.host, last_seen = excluded.last_seen")
@@ -385,7 +384,7 @@ std::optional<Claim> Store::claim(const std::string& worker_id, const std::strin
 HoldState Store::heartbeat(const Hold& h, const std::string& progress_json, double lease_s,
                            double now, Id* sweep_id) {
   std::lock_guard lock(mutex_);
-  sql::Transaction tx(db_);
+  sql::Transaction tx(db_, sql::Durability::crash_safe);
   db_.prepare("UPDATE workers SET last_seen = ?2 WHERE id = ?1").bind(1, h.worker_id).bind(2, now).run();
   auto st = db_.prepare("SELECT state, worker_id, attempts, sweep_id FROM jobs WHERE id = ?1");
   st.bind(1, h.job_id);
@@ -482,7 +481,7 @@ std::optional<JobChange> Store::fail(const Hold& h, const std::string& error, bo
 
 std::optional<JobChange> Store::release(const Hold& h) {
   std::lock_guard lock(mutex_);
-  sql::Transaction tx(db_);
+  sql::Transaction tx(db_, sql::Durability::crash_safe);
   auto st = db_.prepare(
       "UPDATE jobs SET state = 'queued', attempts = attempts - 1, worker_id = NULL,"
       " lease_expires = NULL, progress = NULL, started_at = NULL"
@@ -498,7 +497,7 @@ std::optional<JobChange> Store::release(const Hold& h) {
 
 std::vector<JobChange> Store::expire_leases(double now) {
   std::lock_guard lock(mutex_);
-  sql::Transaction tx(db_);
+  sql::Transaction tx(db_, sql::Durability::crash_safe);
   std::vector<JobChange> changed;
   auto st = db_.prepare(
       "UPDATE jobs SET"

@@ -91,9 +91,11 @@ void validate(const ProtocolParams& p) {
   for (const auto& s : kSpecs) check_value(s, s.get(p));
   if (p.n % 4 != 0)
     throw InvalidParameter("n", "must be a multiple of 4 (N/4 disks of each size), got " + num(p.n));
-  ContactParams contact;
-  contact.mu = p.mu;
-  const double limit = stable_dt_limit(contact, 0.7, p.mu > 0);
+  // The protocol's contact constants are fixed, so the limit depends on μ > 0 alone; each
+  // takes hundreds of eigenvalue solves, computed once (a sweep validates 1e5 jobs).
+  static const double frictionless_limit = stable_dt_limit(ContactParams{}, 0.7, false);
+  static const double frictional_limit = stable_dt_limit(ContactParams{}, 0.7, true);
+  const double limit = p.mu > 0 ? frictional_limit : frictionless_limit;
   if (p.dt >= limit)
     throw InvalidParameter("dt", "must be below the stability limit " + num(limit) +
                                      " of the stiffest contact (0.7-0.7 pair" +

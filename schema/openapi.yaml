@@ -1,0 +1,2030 @@
+openapi: 3.0.3
+info:
+  title: dilatancy sweep service
+  version: 0.1.0
+  description: |
+    The HTTP API of `dilatancy-server`: sweeps of the granular-physics engine's protocol over
+    pressure x gamma x mu x seeds, queued as jobs, claimed and run by `dilatancy-worker`
+    processes, with results stored once per job identity (canonical parameters plus the engine
+    version). Prose contract: `server/API.md`; where it and the implementation
+    (`server/routes.cpp`, `server/service.cpp`, `server/store.cpp`, `server/sweep_spec.cpp`)
+    disagree, this document follows the implementation.
+
+    Conventions:
+
+    - Request and response bodies are JSON (`application/json`) unless stated otherwise
+      (`/api/results.csv` is `text/csv`, `/api/events` is `text/event-stream`). Request bodies
+      are read as JSON whatever their Content-Type; duplicate keys, nesting deeper than 64
+      levels and numbers out of the range of a double are 400.
+    - Every time (`created_at`, `started_at`, `finished_at`, ...) is Unix seconds as a
+      floating-point number.
+    - Every error has one shape, `Error`: `{"error": message, "field": path or null}`, where
+      `field` is the dotted/indexed path of the offending value in the request (JSON key,
+      query parameter or path segment) or null when no single field is at fault.
+    - Status codes: 400 bad input, 401 missing/wrong token, 404 unknown route or id, 405 a
+      known route with the wrong method (with an `Allow` header listing the methods the path
+      answers; `HEAD` is listed wherever `GET` is; see `components/responses/MethodNotAllowed`
+      and each path's description), 409 a state conflict, 413 a request body over 1 MiB, 500
+      a bug. A refused request writes nothing.
+    - Path ids are decimal digits (`[0-9]+`); a path whose id segment is not all digits matches
+      no route (404, `field: null`); an id too large for a 64-bit integer is 404 with
+      `field: "id"`.
+    - With a token (`--token T` or `DILATANCY_TOKEN`), every POST and PATCH must carry
+      `Authorization: Bearer T` (401 otherwise, with `WWW-Authenticate: Bearer` and
+      `field: "Authorization"`); GETs are open. Without a token nothing is checked. The server
+      refuses to start on a non-loopback address without a token.
+    - With `--web DIR`, static files are served at `/` (not part of this API).
+servers:
+  - url: http://127.0.0.1:8080
+    description: the default `--host` and `--port`
+tags:
+  - name: service
+    description: health and presets
+  - name: sweeps
+    description: submitting, inspecting and steering sweeps
+  - name: jobs
+    description: individual jobs of a sweep
+  - name: results
+    description: stored results, as JSON pages or CSV
+  - name: events
+    description: the server-sent change feed
+  - name: worker
+    description: the routes `dilatancy-worker` uses (same token rule as every POST)
+
+paths:
+  /api/health:
+    description: 'Other methods answer 405 (`Allow: GET, HEAD`).'
+    get:
+      tags: [service]
+      operationId: getHealth
+      summary: Liveness, engine build and worker counts
+      security: []
+      responses:
+        '200':
+          description: The server is up.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Health'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /api/presets:
+    description: 'Other methods answer 405 (`Allow: GET, HEAD`).'
+    get:
+      tags: [service]
+      operationId: listPresets
+      summary: The engine's named parameter sets
+      description: At least `draft`, `standard` and `paper`; each with every engine parameter's value.
+      security: []
+      responses:
+        '200':
+          description: The presets, in the engine's order.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/PresetList'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /api/sweeps:
+    description: 'Other methods answer 405 (`Allow: GET, HEAD, POST`).'
+    get:
+      tags: [sweeps]
+      operationId: listSweeps
+      summary: Every sweep's summary, newest first
+      description: Takes no query parameters; any query parameter is 400.
+      security: []
+      responses:
+        '200':
+          description: The sweeps, newest (highest id) first.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SweepList'
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '500':
+          $ref: '#/components/responses/InternalError'
+    post:
+      tags: [sweeps]
+      operationId: createSweep
+      summary: Submit a sweep
+      description: |
+        Expands to the product pressure x gamma x mu x seeds (iterated pressure, mu, gamma,
+        seed), duplicates (same identity) dropped. Each axis absent means the single value of
+        the preset (after `params`). Each job's parameters are validated by the engine's
+        `dilatancy::validate` (ranges and the constraints between fields: `dt` below the
+        stability limit for the job's mu, at least 20 steps per cycle, `samples_per_cycle` not
+        above the steps per cycle, at most 1e13 shear steps); an error names the axis element
+        (`gamma[2]`, `gamma.log[0]`, `gamma.log`, `seeds[1]`), `params.KEY`, `preset`, `name`,
+        `priority` or an unknown key. The sweep may expand to at most 100000 jobs (400 with
+        `field: null` and the cap in the message).
+
+        A job whose identity already has a stored result is created `done`, linked to that
+        result and counted in `reused`.
+      security:
+        - bearerAuth: []
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/SweepRequest'
+            examples:
+              demo:
+                summary: The example of API.md
+                value:
+                  name: demo
+                  pressure: [0.002]
+                  gamma: {log: [0.0001, 0.1, 4]}
+                  mu: {linear: [0.5, 1, 2]}
+                  seeds: [1, 7, 9]
+                  preset: draft
+                  params: {n: 400}
+                  priority: 0
+              minimal:
+                summary: One job of the standard preset
+                value:
+                  name: one job
+      responses:
+        '201':
+          description: Created. Jobs are queued (or done, where reused).
+          headers:
+            Location:
+              description: The new sweep's URL, `/api/sweeps/{id}`.
+              schema:
+                type: string
+                example: /api/sweeps/3
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SweepCreated'
+              example:
+                id: 3
+                jobs: 8
+                reused: 2
+                url: /api/sweeps/3
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '413':
+          $ref: '#/components/responses/PayloadTooLarge'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /api/sweeps/{id}:
+    description: 'Other methods answer 405 (`Allow: GET, HEAD, PATCH`).'
+    parameters:
+      - $ref: '#/components/parameters/SweepId'
+    get:
+      tags: [sweeps]
+      operationId: getSweep
+      summary: One sweep's summary
+      security: []
+      responses:
+        '200':
+          description: The sweep.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Sweep'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '500':
+          $ref: '#/components/responses/InternalError'
+    patch:
+      tags: [sweeps]
+      operationId: updateSweep
+      summary: Change a sweep's priority
+      description: |
+        Sets the priority of the sweep and of every one of its jobs (higher is claimed first).
+        The body is validated before the sweep is looked up (400 before 404).
+      security:
+        - bearerAuth: []
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/SweepPatch'
+            example:
+              priority: 10
+      responses:
+        '200':
+          description: The updated sweep summary.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Sweep'
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '413':
+          $ref: '#/components/responses/PayloadTooLarge'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /api/sweeps/{id}/cancel:
+    description: 'Other methods answer 405 (`Allow: POST`).'
+    parameters:
+      - $ref: '#/components/parameters/SweepId'
+    post:
+      tags: [sweeps]
+      operationId: cancelSweep
+      summary: Cancel a sweep's queued and running jobs
+      description: |
+        Queued and running jobs become `cancelled`; running workers are told to stop at their
+        next heartbeat (`{"continue": false, "reason": "cancelled"}`). Takes no body (a body is
+        ignored). Cancelling a sweep with nothing left to cancel answers 200 with
+        `cancelled: 0`.
+      security:
+        - bearerAuth: []
+      responses:
+        '200':
+          description: How many jobs were cancelled.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/CancelResult'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '413':
+          $ref: '#/components/responses/PayloadTooLarge'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /api/sweeps/{id}/retry:
+    description: 'Other methods answer 405 (`Allow: POST`).'
+    parameters:
+      - $ref: '#/components/parameters/SweepId'
+    post:
+      tags: [sweeps]
+      operationId: retrySweep
+      summary: Requeue a sweep's failed jobs
+      description: |
+        Failed jobs only go back to `queued` with attempts reset (worker, progress and times
+        cleared; the last error is kept until the job succeeds). Takes no body (a body is
+        ignored).
+      security:
+        - bearerAuth: []
+      responses:
+        '200':
+          description: How many jobs were requeued (at least one).
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/RetryResult'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '409':
+          description: 'The sweep has no failed jobs to retry (`field: null`).'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+              example:
+                error: sweep 3 has no failed jobs to retry
+                field: null
+        '413':
+          $ref: '#/components/responses/PayloadTooLarge'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /api/sweeps/{id}/jobs:
+    description: 'Other methods answer 405 (`Allow: GET, HEAD`).'
+    parameters:
+      - $ref: '#/components/parameters/SweepId'
+    get:
+      tags: [jobs]
+      operationId: listSweepJobs
+      summary: A page of a sweep's jobs, by id
+      description: |
+        Jobs in id order, without `result` and `provenance`. Unknown or repeated query
+        parameters are 400; the query is validated before the sweep is looked up.
+      security: []
+      parameters:
+        - name: state
+          in: query
+          required: false
+          description: Only jobs in this state.
+          schema:
+            $ref: '#/components/schemas/JobState'
+        - $ref: '#/components/parameters/Limit'
+        - $ref: '#/components/parameters/Offset'
+      responses:
+        '200':
+          description: A page of jobs.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/JobsPage'
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /api/jobs/{id}:
+    description: 'Other methods answer 405 (`Allow: GET, HEAD`).'
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    get:
+      tags: [jobs]
+      operationId: getJob
+      summary: One job, with its result and provenance when done
+      security: []
+      responses:
+        '200':
+          description: The job.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Job'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /api/results:
+    description: 'Other methods answer 405 (`Allow: GET, HEAD`).'
+    get:
+      tags: [results]
+      operationId: listResults
+      summary: A page of stored results
+      description: |
+        Without `sweep`, one row per stored result (`job_id` = the job that computed it); with
+        `sweep`, one row per done job of that sweep (`job_id` = that job, which may have reused
+        another's result). Order: pressure, mu, gamma, seed, job_id. `pressure`, `mu` and
+        `gamma` match within a relative 1e-9; `gamma_min` and `gamma_max` are inclusive bounds
+        with the same tolerance. Unknown or repeated query parameters are 400.
+      security: []
+      parameters:
+        - $ref: '#/components/parameters/FilterPressure'
+        - $ref: '#/components/parameters/FilterMu'
+        - $ref: '#/components/parameters/FilterGamma'
+        - $ref: '#/components/parameters/FilterGammaMin'
+        - $ref: '#/components/parameters/FilterGammaMax'
+        - $ref: '#/components/parameters/FilterSweep'
+        - $ref: '#/components/parameters/Limit'
+        - $ref: '#/components/parameters/Offset'
+      responses:
+        '200':
+          description: A page of result rows.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ResultsPage'
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '404':
+          description: 'The `sweep` filter names no sweep (`field: "sweep"`).'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+              example:
+                error: no sweep 42
+                field: sweep
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /api/results.csv:
+    description: 'Other methods answer 405 (`Allow: GET, HEAD`).'
+    get:
+      tags: [results]
+      operationId: exportResultsCsv
+      summary: Every matching result row as CSV
+      description: |
+        The same filters and order as `/api/results`, every matching row (no pagination, so
+        `limit` and `offset` are 400 here). A header line, then one line per row; floating-point
+        numbers with 17 significant digits (`%.17g`), integers as integers, null values
+        (non-finite engine outputs) as empty cells. Errors are JSON.
+      security: []
+      parameters:
+        - $ref: '#/components/parameters/FilterPressure'
+        - $ref: '#/components/parameters/FilterMu'
+        - $ref: '#/components/parameters/FilterGamma'
+        - $ref: '#/components/parameters/FilterGammaMin'
+        - $ref: '#/components/parameters/FilterGammaMax'
+        - $ref: '#/components/parameters/FilterSweep'
+      responses:
+        '200':
+          description: The rows as CSV.
+          headers:
+            Content-Disposition:
+              description: Always `attachment; filename="dilatancy-results.csv"`.
+              schema:
+                type: string
+          content:
+            text/csv:
+              schema:
+                type: string
+              example: |
+                job_id,sweep_id,pressure,gamma,mu,seed,delta_phi,delta_phi_err,phi0,storage_modulus,loss_modulus,engine_version,finished_at
+                1,1,0.002,0.01,1,1,-0.0012345678901234567,0.00012345678901234567,0.83412345678901234,0.012345678901234567,0.0012345678901234567,0.1.0,1717171717.1234567
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '404':
+          description: 'The `sweep` filter names no sweep (`field: "sweep"`).'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /api/events:
+    description: 'Other methods answer 405 (`Allow: GET, HEAD`).'
+    get:
+      tags: [events]
+      operationId: streamEvents
+      summary: Server-sent change events
+      description: |
+        A `text/event-stream` that stays open (`Cache-Control: no-cache`). It starts with
+        `retry: 2000` and the comment `: dilatancy events`, then carries, for every change
+        after the connection opened (no replay; `Last-Event-ID` is not read), frames of the form
+
+            id: <sequence number>
+            event: job | sweep
+            data: <one line of JSON>
+
+        - `job` (data: `JobEvent`, `{"id", "sweep_id", "state", "progress"}`): after a claim,
+          a heartbeat that extended its lease, a result (for every job it made done, in any
+          sweep), a failure report that was applied, a release, or a lease expiry.
+        - `sweep` (data: `SweepEvent`, `{"id", "state", "counts", "progress", "eta_s"}`):
+          after each of those job changes (for the job's sweep), and after a sweep is created,
+          cancelled, retried or its priority changed. Creating, cancelling and retrying
+          publish no `job` events for the jobs they change.
+
+        A comment line `: keep-alive` is sent after 15 s without events. A reader more than
+        2000 events behind skips ahead. The stream ends when the server stops.
+      security: []
+      x-sse-events:
+        job:
+          $ref: '#/components/schemas/JobEvent'
+        sweep:
+          $ref: '#/components/schemas/SweepEvent'
+      responses:
+        '200':
+          description: The event stream.
+          headers:
+            Cache-Control:
+              description: Always `no-cache`.
+              schema:
+                type: string
+          content:
+            text/event-stream:
+              schema:
+                type: string
+              example: |
+                retry: 2000
+                : dilatancy events
+
+                id: 17
+                event: job
+                data: {"id":5,"progress":{"cycle":1.5,"cycles_total":5,"fraction":0.4,"phase":"shear","phi":0.8301},"state":"running","sweep_id":2}
+
+                id: 18
+                event: sweep
+                data: {"counts":{"cancelled":0,"done":3,"failed":0,"queued":4,"running":1},"eta_s":120.5,"id":2,"progress":0.425,"state":"running"}
+
+                : keep-alive
+
+  /api/worker/claim:
+    description: 'Other methods answer 405 (`Allow: POST`).'
+    post:
+      tags: [worker]
+      operationId: claimJob
+      summary: Claim the next queued job
+      description: |
+        Takes the queued job of highest priority (then lowest id), atomically: it becomes
+        `running` under this worker with a lease of `lease_s` seconds and its attempt count
+        goes up by one. Records the worker as seen (for `workers.active` and the ETA).
+      security:
+        - bearerAuth: []
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/ClaimRequest'
+            example:
+              worker_id: host-123
+              host: host
+              engine_version: 0.1.0
+      responses:
+        '200':
+          description: A job to run.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Claim'
+        '204':
+          description: No job is queued.
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '409':
+          description: |
+            The worker's `engine_version` differs from the server's (job identities carry the
+            version); `field: "engine_version"`.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+              example:
+                error: worker engine version 0.0.9 differs from the server's 0.1.0; job identities carry the version
+                field: engine_version
+        '413':
+          $ref: '#/components/responses/PayloadTooLarge'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /api/worker/jobs/{id}/heartbeat:
+    description: 'Other methods answer 405 (`Allow: POST`).'
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    post:
+      tags: [worker]
+      operationId: heartbeatJob
+      summary: Report progress and extend the lease
+      description: |
+        When the job is running under this worker and attempt, extends the lease by `lease_s`
+        and stores the progress: `{"continue": true}`. Otherwise `{"continue": false}` with the
+        reason: `cancelled` when the job (still this worker's attempt) was cancelled, else
+        `lease lost` (another attempt holds it, it went back to the queue, failed, or was
+        completed by a result of the same identity). 404 only when the job does not exist.
+      security:
+        - bearerAuth: []
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/HeartbeatRequest'
+            example:
+              worker_id: host-123
+              attempt: 1
+              progress: {phase: shear, cycle: 1.5, cycles_total: 5, fraction: 0.4, phi: 0.8301}
+      responses:
+        '200':
+          description: Whether the worker should go on.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/HeartbeatResponse'
+              examples:
+                go_on:
+                  value: {continue: true}
+                stop:
+                  value: {continue: false, reason: cancelled}
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '413':
+          $ref: '#/components/responses/PayloadTooLarge'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /api/worker/jobs/{id}/result:
+    description: 'Other methods answer 405 (`Allow: POST`).'
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    post:
+      tags: [worker]
+      operationId: reportResult
+      summary: Deliver a job's result
+      description: |
+        Accepted whatever the hold (`worker_id` and `attempt` are validated but not compared
+        with the job's): the result is deterministic, so one delivered after the lease was
+        lost still counts. Stored once per identity (`duplicate: true` when the identity
+        already had a result, which is kept). The job, and every other queued or running job
+        with the same identity in any sweep, becomes `done`; this job also when it had failed
+        meanwhile. Cancelled jobs stay cancelled.
+      security:
+        - bearerAuth: []
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/ResultRequest'
+      responses:
+        '200':
+          description: The result is stored.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ResultStored'
+              example: {stored: true, duplicate: false}
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '413':
+          $ref: '#/components/responses/PayloadTooLarge'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /api/worker/jobs/{id}/failure:
+    description: 'Other methods answer 405 (`Allow: POST`).'
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    post:
+      tags: [worker]
+      operationId: reportFailure
+      summary: Report that an attempt failed
+      description: |
+        Applies only while the job is running under this worker and attempt. Not retryable
+        (invalid parameters, unstable run), or out of attempts: the job becomes `failed` with
+        the message kept (`error.error`, or the whole error object as JSON text when it has no
+        string `error`; at most 2000 bytes). Retryable with attempts left: back to `queued`.
+        `{"ignored": true}` when the attempt is no longer current; 404 only when the job does
+        not exist.
+      security:
+        - bearerAuth: []
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/FailureRequest'
+            example:
+              worker_id: host-123
+              attempt: 1
+              error: {error: 'unstable: runaway overlap at step 1234', kind: unstable, step: 1234}
+              retryable: false
+      responses:
+        '200':
+          description: Whether the report was applied.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/FailureRecorded'
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '413':
+          $ref: '#/components/responses/PayloadTooLarge'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /api/worker/jobs/{id}/release:
+    description: 'Other methods answer 405 (`Allow: POST`).'
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    post:
+      tags: [worker]
+      operationId: releaseJob
+      summary: Give a running job back to the queue
+      description: |
+        A worker told to stop hands its job back: the job goes back to `queued` without
+        counting the attempt. Applies only while the job is running under this worker and
+        attempt (`released: false` otherwise); 404 only when the job does not exist.
+      security:
+        - bearerAuth: []
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/ReleaseRequest'
+            example:
+              worker_id: host-123
+              attempt: 1
+      responses:
+        '200':
+          description: Whether the job was released.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Released'
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '413':
+          $ref: '#/components/responses/PayloadTooLarge'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+components:
+  securitySchemes:
+    bearerAuth:
+      type: http
+      scheme: bearer
+      description: |
+        The server's token (`--token T` or `DILATANCY_TOKEN`) as `Authorization: Bearer T`,
+        required on every POST and PATCH when the server has a token; GETs are open.
+
+  parameters:
+    SweepId:
+      name: id
+      in: path
+      required: true
+      description: A sweep id (decimal digits).
+      schema:
+        type: integer
+        format: int64
+        minimum: 0
+    JobId:
+      name: id
+      in: path
+      required: true
+      description: A job id (decimal digits).
+      schema:
+        type: integer
+        format: int64
+        minimum: 0
+    Limit:
+      name: limit
+      in: query
+      required: false
+      description: Rows per page.
+      schema:
+        type: integer
+        minimum: 1
+        maximum: 10000
+        default: 100
+    Offset:
+      name: offset
+      in: query
+      required: false
+      description: Rows to skip.
+      schema:
+        type: integer
+        minimum: 0
+        maximum: 1000000000
+        default: 0
+    FilterPressure:
+      name: pressure
+      in: query
+      required: false
+      description: Only rows whose pressure equals this within a relative 1e-9 (a finite number).
+      schema:
+        type: number
+    FilterMu:
+      name: mu
+      in: query
+      required: false
+      description: Only rows whose mu equals this within a relative 1e-9 (a finite number).
+      schema:
+        type: number
+    FilterGamma:
+      name: gamma
+      in: query
+      required: false
+      description: Only rows whose gamma equals this within a relative 1e-9 (a finite number).
+      schema:
+        type: number
+    FilterGammaMin:
+      name: gamma_min
+      in: query
+      required: false
+      description: Only rows with gamma >= this (relative tolerance 1e-9; a finite number).
+      schema:
+        type: number
+    FilterGammaMax:
+      name: gamma_max
+      in: query
+      required: false
+      description: Only rows with gamma <= this (relative tolerance 1e-9; a finite number).
+      schema:
+        type: number
+    FilterSweep:
+      name: sweep
+      in: query
+      required: false
+      description: |
+        Only the done jobs of this sweep (one row per job, reused results included). 404 when
+        no such sweep exists.
+      schema:
+        type: integer
+        format: int64
+        minimum: 1
+        maximum: 9223372036854775807
+
+  responses:
+    BadRequest:
+      description: Bad input; `field` names the offending value.
+      content:
+        application/json:
+          schema:
+            $ref: '#/components/schemas/Error'
+          example:
+            error: 'gamma[2]: must be in [0, 1], got 3'
+            field: gamma[2]
+    Unauthorized:
+      description: The server has a token and the request does not carry it.
+      headers:
+        WWW-Authenticate:
+          description: Always `Bearer`.
+          schema:
+            type: string
+      content:
+        application/json:
+          schema:
+            $ref: '#/components/schemas/Error'
+          example:
+            error: 'this server needs its token: Authorization: Bearer <token>'
+            field: Authorization
+    NotFound:
+      description: |
+        No such id (`field: "id"`), or no such route (`field: null`).
+      content:
+        application/json:
+          schema:
+            $ref: '#/components/schemas/Error'
+          example:
+            error: no sweep 42
+            field: id
+    MethodNotAllowed:
+      description: |
+        A known path with a method it does not answer. Not tied to any one operation: every
+        path answers it for the methods it lacks (GET, POST, PUT, PATCH, DELETE, OPTIONS).
+      headers:
+        Allow:
+          description: The path's methods, e.g. `GET, HEAD, POST`.
+          schema:
+            type: string
+      content:
+        application/json:
+          schema:
+            $ref: '#/components/schemas/Error'
+          example:
+            error: 'DELETE is not allowed on /api/sweeps/3; allowed: GET, HEAD, PATCH'
+            field: null
+    PayloadTooLarge:
+      description: 'The request body is over 1 MiB (`field: "body"`).'
+      content:
+        application/json:
+          schema:
+            $ref: '#/components/schemas/Error'
+          example:
+            error: request body over 1 MiB
+            field: body
+    InternalError:
+      description: 'A bug (`field: null`); the message starts with `internal error`.'
+      content:
+        application/json:
+          schema:
+            $ref: '#/components/schemas/Error'
+          example:
+            error: 'internal error: database is locked'
+            field: null
+
+  schemas:
+    Error:
+      type: object
+      description: The one error shape of every non-2xx answer.
+      required: [error, field]
+      properties:
+        error:
+          type: string
+          description: 'What is wrong; for a bad field, `FIELD: message`.'
+        field:
+          type: string
+          nullable: true
+          description: |
+            The dotted/indexed path of the offending value in the request (JSON key, query
+            parameter or path segment: `gamma[2]`, `params.dt`, `seeds`, `limit`, `id`,
+            `body`, `Authorization`), or null when no single field is at fault.
+      example:
+        error: 'gamma[2]: must be in [0, 1], got 3'
+        field: gamma[2]
+
+    EngineInfo:
+      type: object
+      description: What built the engine.
+      required: [version, git_commit, build_type]
+      properties:
+        version:
+          type: string
+          description: Engine version; part of every job's identity.
+          example: 0.1.0
+        git_commit:
+          type: string
+          description: '`unknown` when built outside a git checkout.'
+        build_type:
+          type: string
+          description: CMake build type, `-native` appended for native-tuned builds.
+          example: Release
+
+    Health:
+      type: object
+      required: [ok, engine, workers, lease_s, max_attempts, max_jobs_per_sweep]
+      properties:
+        ok:
+          type: boolean
+          enum: [true]
+        engine:
+          $ref: '#/components/schemas/EngineInfo'
+        workers:
+          type: object
+          required: [local, active]
+          properties:
+            local:
+              type: integer
+              minimum: 0
+              description: Local workers the server supervises (`--workers`).
+            active:
+              type: integer
+              minimum: 0
+              description: Distinct workers that claimed, heartbeated or delivered within one lease.
+        lease_s:
+          type: number
+          minimum: 1
+          maximum: 86400
+          description: A claim's lease in seconds (`--lease-s`).
+        max_attempts:
+          type: integer
+          minimum: 1
+          description: Claims of a job before it fails (`--max-attempts`).
+        max_jobs_per_sweep:
+          type: integer
+          enum: [100000]
+          description: The cap on the jobs one sweep may expand to.
+
+    EngineParams:
+      type: object
+      description: |
+        Every engine parameter (the engine's ParamSpec keys), as a preset, a job or a claim
+        carries them: the canonical parameters. Integers are written as integers.
+      required: [n, pressure, gamma, frequency, mu, dt, transient_cycles, measured_cycles,
+                 phi_ini, seed, skin, samples_per_cycle, growth_steps, relax_max_steps]
+      properties:
+        n:
+          type: integer
+          format: int32
+          minimum: 4
+          maximum: 1000000
+          multipleOf: 4
+          description: number of bulk disks, a multiple of 4
+        pressure:
+          type: number
+          minimum: 1.0e-7
+          maximum: 0.1
+          description: 'confining pressure P/kn (paper: 2e-5 to 2e-3)'
+        gamma:
+          type: number
+          minimum: 0
+          maximum: 1
+          description: 'strain amplitude gamma_0,eff = 2A/L0 (paper: 1e-6 to 1; 0: no shear)'
+        frequency:
+          type: number
+          minimum: 1.0e-7
+          maximum: 0.1
+          description: 'oscillation frequency Omega/(2 pi) in units of sqrt(kn/m0) (paper: 1e-4)'
+        mu:
+          type: number
+          minimum: 0
+          maximum: 10
+          description: 'Coulomb friction coefficient (paper: 0 to 1)'
+        dt:
+          type: number
+          minimum: 0
+          exclusiveMinimum: true
+          maximum: 1
+          description: time step in units of sqrt(m0/kn), below the stability limit
+        transient_cycles:
+          type: integer
+          format: int32
+          minimum: 0
+          maximum: 100000
+          description: shear cycles before measuring (N_ini)
+        measured_cycles:
+          type: integer
+          format: int32
+          minimum: 1
+          maximum: 100000
+          description: measured shear cycles
+        phi_ini:
+          type: number
+          minimum: 0.3
+          maximum: 0.9
+          description: area fraction reached by growth before the pressure acts
+        seed:
+          type: integer
+          format: int64
+          minimum: 0
+          maximum: 9007199254740992
+          description: random seed of the placement
+        skin:
+          type: number
+          minimum: 0.01
+          maximum: 1
+          description: Verlet-list skin in units of d0
+        samples_per_cycle:
+          type: integer
+          format: int32
+          minimum: 1
+          maximum: 100000
+          description: samples of the series per shear cycle
+        growth_steps:
+          type: integer
+          format: int64
+          minimum: 100
+          maximum: 1000000000
+          description: steps over which the disks grow to their final diameters
+        relax_max_steps:
+          type: integer
+          format: int64
+          minimum: 1000
+          maximum: 10000000000
+          description: most steps the relaxation under pressure may take
+      example:
+        n: 2000
+        pressure: 0.002
+        gamma: 0.01
+        frequency: 0.0002
+        mu: 1
+        dt: 0.05
+        transient_cycles: 5
+        measured_cycles: 5
+        phi_ini: 0.82
+        seed: 1
+        skin: 0.15
+        samples_per_cycle: 50
+        growth_steps: 20000
+        relax_max_steps: 2000000
+
+    SweepParams:
+      type: object
+      additionalProperties: false
+      description: |
+        Engine parameters overriding the preset's: every ParamSpec key except the swept ones
+        (`pressure`, `gamma`, `mu`, `seed` are 400 here: give them as the sweep's `pressure`,
+        `gamma`, `mu`, `seeds`). Values must be numbers (integers where marked; `5.0` counts as
+        an integer). Unknown keys are 400 (`field: "params.KEY"`). Constraints between fields
+        are checked per job: `dt` below the stability limit of the stiffest contact for the
+        job's mu, `1/(frequency*dt) >= 20` steps per cycle, `samples_per_cycle` at most the
+        steps per cycle, at most 1e13 shear steps in all.
+      properties:
+        n:
+          type: integer
+          format: int32
+          minimum: 4
+          maximum: 1000000
+          multipleOf: 4
+          description: 'number of bulk disks, a multiple of 4 (engine default 4000)'
+        frequency:
+          type: number
+          minimum: 1.0e-7
+          maximum: 0.1
+          description: 'oscillation frequency Omega/(2 pi) in units of sqrt(kn/m0) (paper: 1e-4; engine default 1e-4)'
+        dt:
+          type: number
+          minimum: 0
+          exclusiveMinimum: true
+          maximum: 1
+          description: 'time step in units of sqrt(m0/kn), below the stability limit (engine default 0.05)'
+        transient_cycles:
+          type: integer
+          format: int32
+          minimum: 0
+          maximum: 100000
+          description: 'shear cycles before measuring (N_ini) (engine default 10)'
+        measured_cycles:
+          type: integer
+          format: int32
+          minimum: 1
+          maximum: 100000
+          description: 'measured shear cycles (engine default 10)'
+        phi_ini:
+          type: number
+          minimum: 0.3
+          maximum: 0.9
+          description: 'area fraction reached by growth before the pressure acts (engine default 0.82)'
+        skin:
+          type: number
+          minimum: 0.01
+          maximum: 1
+          description: 'Verlet-list skin in units of d0 (engine default 0.15)'
+        samples_per_cycle:
+          type: integer
+          format: int32
+          minimum: 1
+          maximum: 100000
+          description: 'samples of the series per shear cycle (engine default 100)'
+        growth_steps:
+          type: integer
+          format: int64
+          minimum: 100
+          maximum: 1000000000
+          description: 'steps over which the disks grow to their final diameters (engine default 20000)'
+        relax_max_steps:
+          type: integer
+          format: int64
+          minimum: 1000
+          maximum: 10000000000
+          description: 'most steps the relaxation under pressure may take (engine default 2000000)'
+      example:
+        n: 400
+
+    LogRange:
+      type: object
+      additionalProperties: false
+      required: [log]
+      description: |
+        `{"log": [from, to, n]}`: n values spaced geometrically from `from` to `to`, both ends
+        exactly as given. `from > 0` and `to > 0` (400 `field: AXIS.log`), both within the
+        parameter's range (`AXIS.log[0]`, `AXIS.log[1]`), n an integer in [1, 10000]
+        (`AXIS.log[2]`).
+      properties:
+        log:
+          type: array
+          minItems: 3
+          maxItems: 3
+          items:
+            type: number
+            minimum: 0
+            exclusiveMinimum: true
+      example:
+        log: [0.0001, 0.1, 4]
+
+    LinearRange:
+      type: object
+      additionalProperties: false
+      required: [linear]
+      description: |
+        `{"linear": [from, to, n]}`: n evenly spaced values from `from` to `to`, both ends
+        exactly as given; both within the parameter's range (`AXIS.linear[0]`,
+        `AXIS.linear[1]`), n an integer in [1, 10000] (`AXIS.linear[2]`).
+      properties:
+        linear:
+          type: array
+          minItems: 3
+          maxItems: 3
+          items:
+            type: number
+      example:
+        linear: [0, 1, 5]
+
+    PressureAxis:
+      description: |
+        The swept pressures: a list (1 to 10000 values, each in [1e-7, 0.1]; errors name
+        `pressure[i]`), a log range or a linear range. Absent: the preset's single value.
+      oneOf:
+        - type: array
+          minItems: 1
+          maxItems: 10000
+          items:
+            type: number
+            minimum: 1.0e-7
+            maximum: 0.1
+        - $ref: '#/components/schemas/LogRange'
+        - $ref: '#/components/schemas/LinearRange'
+      example: [0.002]
+
+    GammaAxis:
+      description: |
+        The swept strain amplitudes: a list (1 to 10000 values, each in [0, 1]; errors name
+        `gamma[i]`), a log range (ends in (0, 1]) or a linear range. Absent: the preset's
+        single value.
+      oneOf:
+        - type: array
+          minItems: 1
+          maxItems: 10000
+          items:
+            type: number
+            minimum: 0
+            maximum: 1
+        - $ref: '#/components/schemas/LogRange'
+        - $ref: '#/components/schemas/LinearRange'
+      example:
+        log: [0.0001, 0.1, 4]
+
+    MuAxis:
+      description: |
+        The swept friction coefficients: a list (1 to 10000 values, each in [0, 10]; errors
+        name `mu[i]`), a log range (ends in (0, 10]) or a linear range. Absent: the preset's
+        single value.
+      oneOf:
+        - type: array
+          minItems: 1
+          maxItems: 10000
+          items:
+            type: number
+            minimum: 0
+            maximum: 10
+        - $ref: '#/components/schemas/LogRange'
+        - $ref: '#/components/schemas/LinearRange'
+      example: [0.5, 1]
+
+    Seeds:
+      description: |
+        A count k (seeds 1..k, k an integer in [1, 10000]) or a list of 1 to 10000 seeds, each
+        an integer in [0, 9007199254740992] (errors name `seeds[i]`). Default 1.
+      oneOf:
+        - type: integer
+          minimum: 1
+          maximum: 10000
+        - type: array
+          minItems: 1
+          maxItems: 10000
+          items:
+            type: integer
+            format: int64
+            minimum: 0
+            maximum: 9007199254740992
+      default: 1
+      example: [1, 7, 9]
+
+    SweepRequest:
+      type: object
+      additionalProperties: false
+      required: [name]
+      description: |
+        A sweep: only these keys (any other is 400 with `field` = the key). The product
+        pressure x gamma x mu x seeds, duplicates dropped, at most 100000 jobs.
+      properties:
+        name:
+          type: string
+          minLength: 1
+          maxLength: 200
+          description: 1 to 200 characters (counted in UTF-8 bytes).
+        pressure:
+          $ref: '#/components/schemas/PressureAxis'
+        gamma:
+          $ref: '#/components/schemas/GammaAxis'
+        mu:
+          $ref: '#/components/schemas/MuAxis'
+        seeds:
+          $ref: '#/components/schemas/Seeds'
+        preset:
+          type: string
+          enum: [draft, standard, paper]
+          default: standard
+          description: 'The named parameter set the sweep starts from (400 `field: "preset"` when unknown).'
+        params:
+          $ref: '#/components/schemas/SweepParams'
+        priority:
+          type: integer
+          minimum: -1000000
+          maximum: 1000000
+          default: 0
+          description: Higher runs first. A whole-valued float such as `5.0` is accepted here.
+      example:
+        name: demo
+        pressure: [0.002]
+        gamma: {log: [0.0001, 0.1, 4]}
+        mu: {linear: [0.5, 1, 2]}
+        seeds: [1, 7, 9]
+        preset: draft
+        params: {n: 400}
+        priority: 0
+
+    SweepPatch:
+      type: object
+      additionalProperties: false
+      required: [priority]
+      properties:
+        priority:
+          type: integer
+          minimum: -1000000
+          maximum: 1000000
+          description: The new priority; must be a JSON integer (`5.0` is 400 here).
+
+    SweepCreated:
+      type: object
+      required: [id, jobs, reused, url]
+      properties:
+        id:
+          type: integer
+          format: int64
+        jobs:
+          type: integer
+          minimum: 1
+          maximum: 100000
+          description: Jobs created (duplicates dropped).
+        reused:
+          type: integer
+          minimum: 0
+          description: Of these, jobs created `done` with an already stored result.
+        url:
+          type: string
+          description: '`/api/sweeps/{id}`'
+      example:
+        id: 3
+        jobs: 8
+        reused: 2
+        url: /api/sweeps/3
+
+    JobState:
+      type: string
+      enum: [queued, running, done, failed, cancelled]
+
+    SweepState:
+      type: string
+      enum: [queued, running, done, failed, cancelled]
+      description: |
+        With no job queued or running: `failed` if any failed, else `cancelled` if any was
+        cancelled, else `done`. Otherwise `running` if any job is running or any job is done,
+        failed or cancelled; else `queued`.
+
+    Counts:
+      type: object
+      description: Jobs of the sweep in each state (every state present, 0 included).
+      required: [queued, running, done, failed, cancelled]
+      properties:
+        queued:
+          type: integer
+          minimum: 0
+        running:
+          type: integer
+          minimum: 0
+        done:
+          type: integer
+          minimum: 0
+        failed:
+          type: integer
+          minimum: 0
+        cancelled:
+          type: integer
+          minimum: 0
+
+    Sweep:
+      type: object
+      description: A sweep summary.
+      required: [id, name, priority, created_at, spec, counts, total, reused, progress, eta_s, state]
+      properties:
+        id:
+          type: integer
+          format: int64
+        name:
+          type: string
+        priority:
+          type: integer
+          minimum: -1000000
+          maximum: 1000000
+        created_at:
+          type: number
+          description: Unix seconds.
+        spec:
+          description: |
+            The submitted body, stored as given (after it passed the checks of `SweepRequest`;
+            numbers keep their JSON form, so a priority sent as `5.0` reads back as `5.0`).
+          allOf:
+            - $ref: '#/components/schemas/SweepRequest'
+        counts:
+          $ref: '#/components/schemas/Counts'
+        total:
+          type: integer
+          minimum: 0
+          description: Jobs of the sweep.
+        reused:
+          type: integer
+          minimum: 0
+          description: Jobs currently marked reused (done with a result computed by another job).
+        progress:
+          type: number
+          minimum: 0
+          maximum: 1
+          description: |
+            (done + failed + cancelled + the sum of running jobs' progress fractions, each
+            clamped to [0, 1]) / total; 1 for a sweep without jobs.
+        eta_s:
+          type: number
+          nullable: true
+          minimum: 0
+          description: |
+            Seconds left: the work left (queued jobs plus what running jobs have left) times
+            the measured time per job (the mean wall time of this sweep's last 50 computed
+            results, else of the last 50 results of any sweep, else extrapolated from running
+            jobs' progress), spread over the workers seen within one lease. 0 when nothing is
+            left; null when unknown.
+        state:
+          $ref: '#/components/schemas/SweepState'
+
+    SweepList:
+      type: object
+      required: [sweeps]
+      properties:
+        sweeps:
+          type: array
+          items:
+            $ref: '#/components/schemas/Sweep'
+
+    CancelResult:
+      type: object
+      required: [cancelled]
+      properties:
+        cancelled:
+          type: integer
+          minimum: 0
+          description: Jobs that went from queued or running to cancelled.
+      example:
+        cancelled: 5
+
+    RetryResult:
+      type: object
+      required: [requeued]
+      properties:
+        requeued:
+          type: integer
+          minimum: 1
+          description: Failed jobs that went back to the queue.
+      example:
+        requeued: 2
+
+    Progress:
+      type: object
+      nullable: true
+      description: |
+        A job's latest progress, as its worker last reported it in a heartbeat; null before
+        the first heartbeat of an attempt (kept after the job is done, failed or cancelled).
+        Only these keys are kept (each only when the heartbeat had it; `{}` after a heartbeat
+        without progress); every number is finite.
+      properties:
+        phase:
+          type: string
+          maxLength: 40
+          description: '`growth`, `relaxation` or `shear`'
+        cycle:
+          type: number
+          description: Shear cycles done (fractional).
+        cycles_total:
+          type: number
+          description: Transient + measured cycles.
+        fraction:
+          type: number
+          description: Of the whole run, by steps (0..1).
+        phi:
+          type: number
+          description: The current area fraction.
+      example:
+        phase: shear
+        cycle: 1.5
+        cycles_total: 5
+        fraction: 0.4
+        phi: 0.8301
+
+    Provenance:
+      type: object
+      nullable: true
+      description: |
+        Where and how the job's stored result was computed (for a reused job, by another
+        job); null unless the job is done.
+      required: [engine_version, git_commit, build_type, seed, host, worker_id, started_at,
+                 finished_at, wall_time_s, computed_by_job]
+      properties:
+        engine_version:
+          type: string
+        git_commit:
+          type: string
+        build_type:
+          type: string
+        seed:
+          type: integer
+          format: int64
+        host:
+          type: string
+        worker_id:
+          type: string
+        started_at:
+          type: number
+          description: Unix seconds, as the worker reported it.
+        finished_at:
+          type: number
+          description: Unix seconds, as the worker reported it.
+        wall_time_s:
+          type: number
+          minimum: 0
+        computed_by_job:
+          type: integer
+          format: int64
+          description: The job whose worker computed the result.
+
+    JobSummary:
+      type: object
+      description: A job as `/api/sweeps/{id}/jobs` lists it (no `result`, no `provenance`).
+      required: [id, sweep_id, state, params, identity, pressure, gamma, mu, seed, attempts,
+                 max_attempts, worker_id, progress, error, reused, created_at, started_at,
+                 finished_at]
+      properties:
+        id:
+          type: integer
+          format: int64
+        sweep_id:
+          type: integer
+          format: int64
+        state:
+          $ref: '#/components/schemas/JobState'
+        params:
+          $ref: '#/components/schemas/EngineParams'
+        identity:
+          type: string
+          description: '`engine VERSION CANONICAL_PARAMS_JSON`; equal identities share one result.'
+        pressure:
+          type: number
+        gamma:
+          type: number
+        mu:
+          type: number
+        seed:
+          type: integer
+          format: int64
+        attempts:
+          type: integer
+          minimum: 0
+          description: Claims of the current round (reset by retry; not counted by release).
+        max_attempts:
+          type: integer
+          minimum: 1
+        worker_id:
+          type: string
+          nullable: true
+          description: The worker that holds or last held the job; null when queued.
+        progress:
+          $ref: '#/components/schemas/Progress'
+        error:
+          type: string
+          nullable: true
+          description: The last failure's message (or lease expiry); null once the job is done.
+        reused:
+          type: boolean
+          description: Done with a result computed by another job.
+        created_at:
+          type: number
+          description: Unix seconds.
+        started_at:
+          type: number
+          nullable: true
+          description: Unix seconds of the current attempt's claim.
+        finished_at:
+          type: number
+          nullable: true
+          description: Unix seconds the job became done, failed or cancelled.
+
+    Job:
+      description: A job with its result and provenance (both null unless the job is done).
+      allOf:
+        - $ref: '#/components/schemas/JobSummary'
+        - type: object
+          required: [result, provenance]
+          properties:
+            result:
+              type: object
+              nullable: true
+              additionalProperties: true
+              description: |
+                The engine's full result JSON as the worker delivered it (the shape of
+                `EngineResult`); null unless the job is done.
+            provenance:
+              $ref: '#/components/schemas/Provenance'
+
+    JobsPage:
+      type: object
+      required: [jobs, total, limit, offset]
+      properties:
+        jobs:
+          type: array
+          items:
+            $ref: '#/components/schemas/JobSummary'
+        total:
+          type: integer
+          minimum: 0
+          description: Jobs matching the filter in all.
+        limit:
+          type: integer
+          minimum: 1
+          maximum: 10000
+        offset:
+          type: integer
+          minimum: 0
+
+    ResultRow:
+      type: object
+      required: [job_id, sweep_id, pressure, gamma, mu, seed, delta_phi, delta_phi_err, phi0,
+                 storage_modulus, loss_modulus, engine_version, finished_at]
+      description: One result; the engine's outputs are null where it reported a non-finite value.
+      properties:
+        job_id:
+          type: integer
+          format: int64
+        sweep_id:
+          type: integer
+          format: int64
+        pressure:
+          type: number
+        gamma:
+          type: number
+        mu:
+          type: number
+        seed:
+          type: integer
+          format: int64
+        delta_phi:
+          type: number
+          nullable: true
+        delta_phi_err:
+          type: number
+          nullable: true
+        phi0:
+          type: number
+          nullable: true
+        storage_modulus:
+          type: number
+          nullable: true
+        loss_modulus:
+          type: number
+          nullable: true
+        engine_version:
+          type: string
+        finished_at:
+          type: number
+          description: Unix seconds the computation finished (as the worker reported it).
+
+    ResultsPage:
+      type: object
+      required: [results, total, limit, offset, next_offset]
+      properties:
+        results:
+          type: array
+          items:
+            $ref: '#/components/schemas/ResultRow'
+        total:
+          type: integer
+          format: int64
+          minimum: 0
+          description: Rows matching the filters in all.
+        limit:
+          type: integer
+          minimum: 1
+          maximum: 10000
+        offset:
+          type: integer
+          minimum: 0
+        next_offset:
+          type: integer
+          format: int64
+          nullable: true
+          description: The offset of the next page; null on the last page.
+
+    Preset:
+      type: object
+      required: [name, description, params]
+      properties:
+        name:
+          type: string
+        description:
+          type: string
+        params:
+          $ref: '#/components/schemas/EngineParams'
+      example:
+        name: draft
+        description: 'seconds per job, for demos and tests: N = 400, fast cycles (Omega/2pi = 2e-3), 2 + 3 cycles'
+        params:
+          n: 400
+          pressure: 0.002
+          gamma: 0.01
+          frequency: 0.002
+          mu: 1
+          dt: 0.05
+          transient_cycles: 2
+          measured_cycles: 3
+          phi_ini: 0.82
+          seed: 1
+          skin: 0.15
+          samples_per_cycle: 20
+          growth_steps: 5000
+          relax_max_steps: 2000000
+
+    PresetList:
+      type: object
+      required: [presets]
+      properties:
+        presets:
+          type: array
+          minItems: 3
+          items:
+            $ref: '#/components/schemas/Preset'
+
+    JobEvent:
+      type: object
+      description: The data of a `job` event.
+      required: [id, sweep_id, state, progress]
+      properties:
+        id:
+          type: integer
+          format: int64
+        sweep_id:
+          type: integer
+          format: int64
+        state:
+          $ref: '#/components/schemas/JobState'
+        progress:
+          $ref: '#/components/schemas/Progress'
+
+    SweepEvent:
+      type: object
+      description: The data of a `sweep` event.
+      required: [id, state, counts, progress, eta_s]
+      properties:
+        id:
+          type: integer
+          format: int64
+        state:
+          $ref: '#/components/schemas/SweepState'
+        counts:
+          $ref: '#/components/schemas/Counts'
+        progress:
+          type: number
+          minimum: 0
+          maximum: 1
+        eta_s:
+          type: number
+          nullable: true
+          minimum: 0
+
+    WorkerId:
+      type: string
+      minLength: 1
+      maxLength: 200
+      description: The worker's name, 1 to 200 characters (UTF-8 bytes).
+      example: host-123
+
+    Attempt:
+      type: integer
+      minimum: 1
+      maximum: 1000000
+      description: The attempt number the claim gave.
+
+    ClaimRequest:
+      type: object
+      additionalProperties: false
+      required: [worker_id, host, engine_version]
+      properties:
+        worker_id:
+          $ref: '#/components/schemas/WorkerId'
+        host:
+          type: string
+          minLength: 1
+          maxLength: 255
+        engine_version:
+          type: string
+          minLength: 1
+          maxLength: 100
+          description: Must equal the server's engine version (409 otherwise).
+
+    Claim:
+      type: object
+      required: [job, lease_s, heartbeat_s]
+      properties:
+        job:
+          type: object
+          required: [id, attempt, params]
+          properties:
+            id:
+              type: integer
+              format: int64
+            attempt:
+              type: integer
+              minimum: 1
+            params:
+              $ref: '#/components/schemas/EngineParams'
+        lease_s:
+          type: number
+          description: Seconds the claim lasts without a heartbeat.
+        heartbeat_s:
+          type: number
+          description: How often to heartbeat, `lease_s / 3`.
+      example:
+        job:
+          id: 12
+          attempt: 1
+          params: {n: 400, pressure: 0.002, gamma: 0.01, frequency: 0.002, mu: 1, dt: 0.05,
+                   transient_cycles: 2, measured_cycles: 3, phi_ini: 0.82, seed: 1, skin: 0.15,
+                   samples_per_cycle: 20, growth_steps: 5000, relax_max_steps: 2000000}
+        lease_s: 30
+        heartbeat_s: 10
+
+    HeartbeatRequest:
+      type: object
+      additionalProperties: false
+      required: [worker_id, attempt]
+      properties:
+        worker_id:
+          $ref: '#/components/schemas/WorkerId'
+        attempt:
+          $ref: '#/components/schemas/Attempt'
+        progress:
+          type: object
+          description: |
+            The engine's progress. `phase` (a string of at most 40 bytes), `cycle`,
+            `cycles_total`, `fraction` and `phi` (each a finite number; null is 400) are
+            checked and kept; any other key (e.g. `phi_cycles`) is accepted and dropped.
+          properties:
+            phase:
+              type: string
+              maxLength: 40
+            cycle:
+              type: number
+            cycles_total:
+              type: number
+            fraction:
+              type: number
+            phi:
+              type: number
+          additionalProperties: true
+
+    HeartbeatResponse:
+      type: object
+      required: [continue]
+      properties:
+        continue:
+          type: boolean
+          description: true when the lease was extended; false when the worker should stop.
+        reason:
+          type: string
+          enum: [cancelled, lease lost]
+          description: 'Present only with `continue: false`.'
+
+    EngineResult:
+      type: object
+      additionalProperties: true
+      description: |
+        The engine's full protocol result JSON (non-finite numbers written as null). The
+        server requires only the five summary keys (each a number or null) and stores the rest
+        as given.
+      required: [delta_phi, delta_phi_err, phi0, storage_modulus, loss_modulus]
+      properties:
+        kind:
+          type: string
+          example: protocol
+        delta_phi:
+          type: number
+          nullable: true
+        delta_phi_err:
+          type: number
+          nullable: true
+        phi0:
+          type: number
+          nullable: true
+        storage_modulus:
+          type: number
+          nullable: true
+        loss_modulus:
+          type: number
+          nullable: true
+        phi_cycles:
+          type: array
+          items:
+            type: number
+            nullable: true
+        transient_phi_cycles:
+          type: array
+          items:
+            type: number
+            nullable: true
+        params:
+          $ref: '#/components/schemas/EngineParams'
+        l0:
+          type: number
+          nullable: true
+        wall_disks:
+          type: integer
+        effects: {}
+        relaxation:
+          type: object
+          additionalProperties: true
+        series:
+          type: object
+          additionalProperties: true
+        steps:
+          type: integer
+          format: int64
+        wall_time_s:
+          type: number
+          nullable: true
+        engine:
+          $ref: '#/components/schemas/EngineInfo'
+
+    ResultProvenance:
+      type: object
+      description: |
+        Where the result was computed. Keys other than these are accepted and ignored. The
+        times are finite numbers >= 0 (Unix seconds; `wall_time_s` seconds).
+      required: [host, started_at, finished_at, wall_time_s, engine]
+      properties:
+        host:
+          type: string
+        started_at:
+          type: number
+          minimum: 0
+        finished_at:
+          type: number
+          minimum: 0
+        wall_time_s:
+          type: number
+          minimum: 0
+        engine:
+          $ref: '#/components/schemas/EngineInfo'
+
+    ResultRequest:
+      type: object
+      additionalProperties: false
+      required: [worker_id, attempt, result, provenance]
+      properties:
+        worker_id:
+          $ref: '#/components/schemas/WorkerId'
+        attempt:
+          $ref: '#/components/schemas/Attempt'
+        result:
+          $ref: '#/components/schemas/EngineResult'
+        provenance:
+          $ref: '#/components/schemas/ResultProvenance'
+
+    ResultStored:
+      type: object
+      required: [stored, duplicate]
+      properties:
+        stored:
+          type: boolean
+          enum: [true]
+        duplicate:
+          type: boolean
+          description: The identity already had a stored result (kept; this one is dropped).
+
+    EngineError:
+      type: object
+      additionalProperties: true
+      description: |
+        The engine's error JSON. Its `error` string becomes the job's error message; without
+        one, the whole object as JSON text does.
+      properties:
+        error:
+          type: string
+        kind:
+          type: string
+          enum: [invalid_parameter, unstable, cancelled, error]
+        field:
+          type: string
+          nullable: true
+          description: 'With `kind: invalid_parameter`.'
+        step:
+          type: integer
+          format: int64
+          description: 'With `kind: unstable`.'
+
+    FailureRequest:
+      type: object
+      additionalProperties: false
+      required: [worker_id, attempt, error, retryable]
+      properties:
+        worker_id:
+          $ref: '#/components/schemas/WorkerId'
+        attempt:
+          $ref: '#/components/schemas/Attempt'
+        error:
+          $ref: '#/components/schemas/EngineError'
+        retryable:
+          type: boolean
+          description: false fails the job at once; true requeues it while attempts are left.
+
+    FailureRecorded:
+      type: object
+      required: [ignored]
+      properties:
+        ignored:
+          type: boolean
+          description: true when the attempt was no longer current and nothing changed.
+
+    ReleaseRequest:
+      type: object
+      additionalProperties: false
+      required: [worker_id, attempt]
+      properties:
+        worker_id:
+          $ref: '#/components/schemas/WorkerId'
+        attempt:
+          $ref: '#/components/schemas/Attempt'
+
+    Released:
+      type: object
+      required: [released]
+      properties:
+        released:
+          type: boolean
+          description: false when the attempt was no longer current and nothing changed.

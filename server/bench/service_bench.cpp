@@ -1,0 +1,199 @@
+// dilatancy-service-bench: how fast the sweep service's queue and queries are, measured against
+// a real dilatancy-server on loopback with a fresh SQLite file (synchronous=FULL, as in use).
+// Jobs are completed by a trivial engine stand-in (a fixed result), so the figures are the
+// service's own cost. Prints one JSON object.
+//
+//   dilatancy-service-bench [--server-bin PATH] [--jobs 10000] [--load-s 3] [--load-threads 4]
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+
+#include "dilatancy/version.hpp"
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+struct ServerProcess {
+  pid_t pid = -1;
+  int port = 0;
+  fs::path dir;
+
+  ServerProcess(const std::string& bin) {
+    char tmpl[] = "/tmp/dilatancy-bench-XXXXXX";
+    if (!mkdtemp(tmpl)) throw std::runtime_error("mkdtemp failed");
+    dir = tmpl;
+    const std::string db = (dir / "bench.sqlite").string(), port_file = (dir / "port").string();
+    std::vector<std::string> args{bin, "--db", db, "--port", "0", "--port-file", port_file, "--workers", "0", "--quiet"};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t io;  // the server's "listening on" line would mix with our JSON
+    posix_spawn_file_actions_init(&io);
+    posix_spawn_file_actions_addopen(&io, 1, "/dev/null", O_WRONLY, 0);
+    const int rc = posix_spawn(&pid, bin.c_str(), &io, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&io);
+    if (rc != 0) throw std::runtime_error("cannot start " + bin);
+    for (int k = 0; k < 200 && port == 0; ++k) {  // at most 20 s
+      std::ifstream f(port_file);
+      if (!(f >> port)) port = 0;
+      if (port == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    if (port == 0) throw std::runtime_error("the server did not start");
+  }
+  ~ServerProcess() {
+    if (pid > 0) {
+      kill(pid, SIGTERM);
+      waitpid(pid, nullptr, 0);
+    }
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+};
+
+Json post(httplib::Client& c, const std::string& path, const Json& body, int expect) {
+  auto r = c.Post(path, body.dump(), "application/json");
+  if (!r || r->status != expect)
+    throw std::runtime_error("POST " + path + " answered " + (r ? std::to_string(r->status) + " " + r->body : "nothing"));
+  return r->body.empty() ? Json() : Json::parse(r->body);
+}
+
+Json get(httplib::Client& c, const std::string& path) {
+  auto r = c.Get(path);
+  if (!r || r->status != 200) throw std::runtime_error("GET " + path + " failed");
+  return Json::parse(r->body);
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string server_bin = (fs::read_symlink("/proc/self/exe").parent_path() / "dilatancy-server").string();
+  int jobs = 10000, load_threads = 4;
+  double load_s = 3;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string f = argv[i], v = argv[i + 1];
+    if (f == "--server-bin") server_bin = v;
+    else if (f == "--jobs") jobs = std::stoi(v);
+    else if (f == "--load-s") load_s = std::stod(v);
+    else if (f == "--load-threads") load_threads = std::stoi(v);
+    else {
+      std::fprintf(stderr, "unknown flag %s\n", f.c_str());
+      return 2;
+    }
+  }
+  if (jobs < 1 || jobs > 100000 || jobs % 10 != 0 || load_threads < 1 || load_s <= 0) {
+    std::fprintf(stderr, "--jobs must be a multiple of 10 in [10, 100000]; --load-threads >= 1; --load-s > 0\n");
+    return 2;
+  }
+  try {
+    ServerProcess server(server_bin);
+    httplib::Client c("127.0.0.1", server.port);
+    c.set_read_timeout(120);
+    Json out = {{"jobs", jobs}, {"engine", dilatancy::build_info().version}};
+
+    // 1. Submit: one sweep of `jobs` jobs (10 pressures × jobs/10 strain amplitudes).
+    Json sweep = {{"name", "bench"},
+                  {"pressure", {{"log", {2e-5, 2e-3, 10}}}},
+                  {"gamma", {{"log", {1e-6, 1.0, jobs / 10}}}},
+                  {"mu", {0.5}},
+                  {"preset", "draft"}};
+    auto t0 = Clock::now();
+    const Json created = post(c, "/api/sweeps", sweep, 201);
+    out["submit_s"] = seconds_since(t0);
+    if (created["jobs"] != jobs) throw std::runtime_error("the sweep has " + created["jobs"].dump() + " jobs");
+
+    // 2. Claim and complete every job, one worker on one keep-alive connection.
+    const Json result = {{"kind", "stand-in"},     {"delta_phi", 1e-3},       {"delta_phi_err", 1e-4},
+                         {"phi0", 0.84},           {"storage_modulus", 0.01}, {"loss_modulus", 0.001}};
+    const Json provenance = {{"host", "bench"},
+                             {"started_at", 0.0},
+                             {"finished_at", 0.0},
+                             {"wall_time_s", 0.0},
+                             {"engine", {{"version", dilatancy::build_info().version}, {"git_commit", "bench"}, {"build_type", "bench"}}}};
+    std::vector<double> claim_ms, report_ms;
+    t0 = Clock::now();
+    for (int k = 0; k < jobs; ++k) {
+      auto t = Clock::now();
+      const Json claim = post(c, "/api/worker/claim", {{"worker_id", "bench"}, {"host", "bench"}, {"engine_version", dilatancy::build_info().version}}, 200);
+      claim_ms.push_back(1e3 * seconds_since(t));
+      const auto id = claim["job"]["id"].get<long long>();
+      t = Clock::now();
+      post(c, "/api/worker/jobs/" + std::to_string(id) + "/result",
+           {{"worker_id", "bench"}, {"attempt", claim["job"]["attempt"]}, {"result", result}, {"provenance", provenance}}, 200);
+      report_ms.push_back(1e3 * seconds_since(t));
+    }
+    const double complete_s = seconds_since(t0);
+    out["claim_and_complete_s"] = complete_s;
+    out["jobs_per_s"] = jobs / complete_s;
+    out["claim_ms_median"] = median(claim_ms);
+    out["report_ms_median"] = median(report_ms);
+    const Json done = get(c, "/api/sweeps/" + created["id"].dump());
+    if (done["counts"]["done"] != jobs) throw std::runtime_error("not every job is done: " + done["counts"].dump());
+
+    // 3. Query every result: pages of 1000, one page of all, and the CSV.
+    t0 = Clock::now();
+    long long rows = 0;
+    for (int offset = 0; offset < jobs; offset += 1000)
+      rows += static_cast<long long>(get(c, "/api/results?limit=1000&offset=" + std::to_string(offset))["results"].size());
+    out["query_pages_of_1000_s"] = seconds_since(t0);
+    t0 = Clock::now();
+    rows = static_cast<long long>(get(c, "/api/results?limit=10000")["results"].size());
+    out["query_one_page_s"] = seconds_since(t0);
+    out["query_rows"] = rows;
+    t0 = Clock::now();
+    auto csv = c.Get("/api/results.csv");
+    out["csv_s"] = seconds_since(t0);
+    out["csv_bytes"] = csv ? csv->body.size() : 0;
+
+    // 4. Requests per second of GET /api/results (a page of 100 filtered by pressure) from
+    //    this process's threads, each on its own keep-alive connection.
+    std::atomic<long long> requests{0}, failures{0};
+    std::vector<std::thread> threads;
+    const auto load_until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(load_s));
+    for (int t = 0; t < load_threads; ++t)
+      threads.emplace_back([&] {
+        httplib::Client lc("127.0.0.1", server.port);
+        while (Clock::now() < load_until) {
+          auto r = lc.Get("/api/results?limit=100&pressure=2e-3");
+          if (r && r->status == 200) ++requests;
+          else ++failures;
+        }
+      });
+    for (auto& t : threads) t.join();
+    out["results_requests_per_s"] = static_cast<double>(requests) / load_s;
+    out["load_threads"] = load_threads;
+    out["load_failures"] = failures.load();
+    std::printf("%s\n", out.dump(2).c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "dilatancy-service-bench: %s\n", e.what());
+    return 1;
+  }
+}
