@@ -65,7 +65,7 @@ CREATE TABLE jobs (
 );
 CREATE INDEX jobs_queue ON jobs (state, priority DESC, id);
 CREATE INDEX jobs_by_identity ON jobs (identity, state);
-CREATE INDEX jobs_by_sweep ON jobs (sweep_id, state);
+CREATE INDEX jobs_by_sweep ON jobs (sweep_id, state, reused);
 
 -- Workers seen, for the count of active ones and the ETA.
 CREATE TABLE workers (
