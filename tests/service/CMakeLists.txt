@@ -1,0 +1,30 @@
+# End-to-end tests of the sweep service (server/API.md): the real dilatancy-server and
+# dilatancy-worker binaries, SQLite in a temporary folder, HTTP over loopback.
+# ctest -L service runs them; each test starts its own server on a free port.
+if(NOT TARGET dilatancy-server OR NOT TARGET dilatancy-worker)
+  message(WARNING "tests/service: dilatancy-server or dilatancy-worker is not a target; the service tests are skipped")
+  return()
+endif()
+
+add_library(dilatancy_service_harness STATIC harness.cpp)
+target_include_directories(dilatancy_service_harness PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(dilatancy_service_harness PUBLIC
+  PkgConfig::HTTPLIB nlohmann_json::nlohmann_json GTest::gtest Threads::Threads)
+target_compile_definitions(dilatancy_service_harness PRIVATE
+  DILATANCY_SERVER_BIN="$<TARGET_FILE:dilatancy-server>"
+  DILATANCY_WORKER_BIN="$<TARGET_FILE:dilatancy-worker>")
+
+set(SERVICE_TESTS
+  test_sweep_e2e
+  test_fault_tolerance
+  test_bad_requests
+  test_worker_routes
+  test_cancel
+)
+foreach(t ${SERVICE_TESTS})
+  add_executable(${t} ${t}.cpp)
+  target_link_libraries(${t} PRIVATE dilatancy_service_harness GTest::gtest_main)
+  add_dependencies(${t} dilatancy-server dilatancy-worker)
+  set_target_properties(${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS service)
+endforeach()

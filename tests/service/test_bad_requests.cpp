@@ -1,0 +1,217 @@
+// Refused requests: status, the error's `field`, and nothing written (server/API.md). And the
+// token rule: writes need the bearer token, reads are open, and a non-loopback bind without a
+// token refuses to start.
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "harness.hpp"
+
+namespace svc {
+namespace {
+
+struct Case {
+  std::string what;
+  std::string method;  // GET POST PATCH DELETE
+  std::string path;
+  std::string body;    // raw text
+  int status;
+  // Accepted values of the error's "field" (any one of them); empty: not checked.
+  std::vector<Json> fields;
+  std::string message_has = "";
+};
+
+Json valid() {
+  return {{"name", "ok"}, {"preset", "draft"}, {"params", tiny_params()}};
+}
+
+std::string with(const std::string& key, const Json& value) {
+  Json b = valid();
+  b[key] = value;
+  return b.dump();
+}
+
+std::string with_param(const std::string& key, const Json& value) {
+  Json b = valid();
+  b["params"][key] = value;
+  return b.dump();
+}
+
+std::string without(const std::string& key) {
+  Json b = valid();
+  b.erase(key);
+  return b.dump();
+}
+
+class BadRequests : public ServiceTest {};
+
+TEST_F(BadRequests, RefusedAndNothingWritten) {
+  Server& server = start_server({.workers = 0});
+  Api& api = server.api();
+  // One valid sweep, for the routes that need an id.
+  const long long id = submit(api, valid())["id"];
+  const std::string sweep_path = "/api/sweeps/" + std::to_string(id);
+  const Json null = nullptr;
+  // A body that is not JSON, or not an object, has no single field at fault (null); naming
+  // the whole input ("body", as the engine's reader does with "json") is accepted too:
+  // API.md does not say which.
+  const std::vector<Json> parse_fields{null, "json", "body"};
+
+  const std::vector<Case> cases{
+      {"malformed JSON", "POST", "/api/sweeps", R"({"name": "x",)", 400, parse_fields},
+      {"trailing garbage", "POST", "/api/sweeps", R"({"name": "x"} x)", 400, parse_fields},
+      {"body not an object", "POST", "/api/sweeps", "[1, 2]", 400, parse_fields},
+      {"empty body", "POST", "/api/sweeps", "", 400, parse_fields},
+      {"duplicate key", "POST", "/api/sweeps", R"({"name": "x", "name": "y"})", 400, {"name", null, "json", "body"}},
+      {"unknown top-level key", "POST", "/api/sweeps", with("colour", 1), 400, {"colour"}},
+      {"missing name", "POST", "/api/sweeps", without("name"), 400, {"name"}},
+      {"name wrong type", "POST", "/api/sweeps", with("name", 5), 400, {"name"}},
+      {"name empty", "POST", "/api/sweeps", with("name", ""), 400, {"name"}},
+      {"name too long", "POST", "/api/sweeps", with("name", std::string(201, 'a')), 400, {"name"}},
+      {"pressure with a string element", "POST", "/api/sweeps", with("pressure", Json::array({2e-3, "a"})), 400, {"pressure[1]"}},
+      {"pressure a string", "POST", "/api/sweeps", with("pressure", "2e-3"), 400, {"pressure"}},
+      {"gamma element out of range", "POST", "/api/sweeps", with("gamma", {0.01, 3}), 400, {"gamma[1]"}},
+      {"mu negative", "POST", "/api/sweeps", with("mu", {-1}), 400, {"mu[0]"}},
+      {"log with a = 0", "POST", "/api/sweeps", with("gamma", {{"log", {0, 1, 3}}}), 400, {"gamma.log", "gamma.log[0]"}},
+      {"range with n = 0", "POST", "/api/sweeps", with("mu", {{"linear", {0.1, 1.0, 0}}}), 400, {"mu.linear", "mu.linear[2]"}},
+      {"range with n = 10001", "POST", "/api/sweeps", with("mu", {{"linear", {0.1, 1.0, 10001}}}), 400, {"mu.linear", "mu.linear[2]"}},
+      {"range with two numbers", "POST", "/api/sweeps", with("mu", {{"linear", {0.1, 1.0}}}), 400, {"mu.linear"}},
+      {"range with an unknown form", "POST", "/api/sweeps", with("mu", {{"geometric", {0.1, 1.0, 3}}}), 400, {"mu.geometric", "mu"}},
+      {"axis empty list", "POST", "/api/sweeps", with("mu", Json::array()), 400, {"mu"}},
+      {"1e999 overflows a double", "POST", "/api/sweeps",
+       R"({"name": "x", "preset": "draft", "gamma": [1e999]})", 400, {"gamma[0]", null, "json", "body"}},
+      {"unknown params key", "POST", "/api/sweeps", with_param("colour", 1), 400, {"params.colour"}},
+      {"axis given in params", "POST", "/api/sweeps", with_param("pressure", 1e-3), 400, {"params.pressure"}},
+      {"seed in params", "POST", "/api/sweeps", with_param("seed", 3), 400, {"params.seed"}},
+      {"params value out of range", "POST", "/api/sweeps", with_param("n", 0), 400, {"params.n"}},
+      {"params n not a multiple of 4", "POST", "/api/sweeps", with_param("n", 10), 400, {"params.n"}},
+      {"params wrong type", "POST", "/api/sweeps", with_param("n", "64"), 400, {"params.n"}},
+      {"params not an object", "POST", "/api/sweeps", with("params", 3), 400, {"params"}},
+      {"seeds 0", "POST", "/api/sweeps", with("seeds", 0), 400, {"seeds"}},
+      {"seeds list with a fraction", "POST", "/api/sweeps", with("seeds", {1, 2.5}), 400, {"seeds[1]"}},
+      {"seeds a string", "POST", "/api/sweeps", with("seeds", "3"), 400, {"seeds"}},
+      {"unknown preset", "POST", "/api/sweeps", with("preset", "nope"), 400, {"preset"}},
+      {"above the cap", "POST", "/api/sweeps",
+       [] {
+         Json b = valid();
+         b["gamma"] = {{"linear", {0.0, 1.0, 10000}}};
+         b["mu"] = {{"linear", {0.0, 1.0, 11}}};
+         return b.dump();
+       }(),
+       400, {null}, "100000"},
+      {"priority not an integer", "POST", "/api/sweeps", with("priority", 1.5), 400, {"priority"}},
+      {"priority a string", "POST", "/api/sweeps", with("priority", "high"), 400, {"priority"}},
+      {"priority out of range", "POST", "/api/sweeps", with("priority", 2000000), 400, {"priority"}},
+      {"body over 1 MiB", "POST", "/api/sweeps", with("name", std::string((1 << 20) + 100, 'a')), 413, {}},
+      {"results limit 0", "GET", "/api/results?limit=0", "", 400, {"limit"}},
+      {"results limit 10001", "GET", "/api/results?limit=10001", "", 400, {"limit"}},
+      {"results limit not a number", "GET", "/api/results?limit=ten", "", 400, {"limit"}},
+      {"results unknown parameter", "GET", "/api/results?colour=1", "", 400, {"colour"}},
+      {"csv unknown parameter", "GET", "/api/results.csv?colour=1", "", 400, {"colour"}},
+      {"unknown job", "GET", "/api/jobs/999999", "", 404, {}},
+      {"unknown sweep", "GET", "/api/sweeps/999999", "", 404, {}},
+      {"unknown route", "GET", "/api/nope", "", 404, {}},
+      {"DELETE on a GET/POST route", "DELETE", "/api/sweeps", "", 405, {}},
+      {"GET on a POST route", "GET", sweep_path + "/cancel", "", 405, {}},
+      {"retry with none failed", "POST", sweep_path + "/retry", "{}", 409, {}},
+      {"patch with a bad priority", "PATCH", sweep_path, R"({"priority": "x"})", 400, {"priority"}},
+      {"patch with an unknown key", "PATCH", sweep_path, R"({"name": "y"})", 400, {"name"}},
+  };
+
+  const auto sweep_count = [&] { return api.get_ok("/api/sweeps")["sweeps"].size(); };
+  const Json before_summary = sweep(api, id);
+  const std::size_t count0 = sweep_count();
+  ASSERT_EQ(count0, 1u);
+
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what + ": " + c.method + " " + c.path + " " + c.body.substr(0, 200));
+    Reply r;
+    if (c.method == "GET") r = api.get(c.path);
+    else if (c.method == "POST") r = api.post_raw(c.path, c.body);
+    else if (c.method == "PATCH") {
+      const Json parsed = Json::parse(c.body, nullptr, false);
+      ASSERT_FALSE(parsed.is_discarded());
+      r = api.patch(c.path, parsed);
+    } else if (c.method == "DELETE") r = api.del(c.path);
+    if (r.status == -1 && c.status == 413) {
+      // The server may answer 413 and close before the client has sent the whole body.
+      std::printf("[info] %s: no answer (%s); counted as refused\n", c.what.c_str(), r.error.c_str());
+      EXPECT_EQ(sweep_count(), count0) << "a refused request wrote a sweep";
+      continue;
+    }
+    ASSERT_NE(r.status, -1) << r.describe();
+    EXPECT_EQ(r.status, c.status) << r.describe();
+    if (c.status == 413 && r.status == 413) continue;  // the body may be empty or not JSON
+    ASSERT_TRUE(r.is_json() && r.json.is_object()) << "error body is not a JSON object: " << r.describe();
+    EXPECT_TRUE(r.json.contains("error") && r.json["error"].is_string()) << r.describe();
+    EXPECT_TRUE(r.json.contains("field")) << "no \"field\" key: " << r.describe();
+    if (!c.fields.empty()) {
+      const Json got = r.json.value("field", Json("<absent>"));
+      EXPECT_NE(std::find(c.fields.begin(), c.fields.end(), got), c.fields.end())
+          << "field " << got.dump() << ", expected one of " << Json(c.fields).dump() << "; " << r.describe();
+    }
+    if (!c.message_has.empty()) {
+      EXPECT_NE(r.json.value("error", "").find(c.message_has), std::string::npos) << r.describe();
+    }
+    if (c.status == 405) {
+      EXPECT_FALSE(r.header("Allow").empty()) << "405 without an Allow header";
+    }
+    EXPECT_EQ(sweep_count(), count0) << "a refused request wrote a sweep";
+  }
+
+  // The refused PATCHes changed nothing either.
+  const Json after_summary = sweep(api, id);
+  EXPECT_EQ(after_summary["priority"], before_summary["priority"]);
+  EXPECT_EQ(after_summary["counts"], before_summary["counts"]);
+  EXPECT_EQ(api.get_ok("/api/results").value("total", -1), 0);
+}
+
+TEST_F(BadRequests, TokenGuardsWritesOnly) {
+  Server& server = start_server({.workers = 0, .token = "secret"});
+  Api& api = server.api();  // carries the token
+  Api anon(server.port());
+  Api wrong(server.port(), "wrong");
+
+  const Json body = valid();
+  Reply r = anon.post("/api/sweeps", body);
+  EXPECT_EQ(r.status, 401) << r.describe();
+  r = wrong.post("/api/sweeps", body);
+  EXPECT_EQ(r.status, 401) << r.describe();
+  r = anon.post("/api/worker/claim", {{"worker_id", "x"}, {"host", "h"}, {"engine_version", "0.1.0"}});
+  EXPECT_EQ(r.status, 401) << "worker routes follow the token rule: " << r.describe();
+  EXPECT_EQ(anon.get_ok("/api/sweeps")["sweeps"].size(), 0u) << "GETs are open; nothing written";
+
+  r = api.post("/api/sweeps", body);
+  ASSERT_EQ(r.status, 201) << r.describe();
+  const long long id = r.json["id"];
+  r = anon.post("/api/sweeps/" + std::to_string(id) + "/cancel", Json::object());
+  EXPECT_EQ(r.status, 401) << r.describe();
+  r = anon.patch("/api/sweeps/" + std::to_string(id), {{"priority", 5}});
+  EXPECT_EQ(r.status, 401) << r.describe();
+  EXPECT_EQ(anon.get_ok("/api/sweeps/" + std::to_string(id)).value("priority", -1), 0);
+  EXPECT_EQ(anon.get("/api/health").status, 200);
+  EXPECT_EQ(anon.get("/api/results").status, 200);
+}
+
+TEST_F(BadRequests, PublicBindWithoutTokenRefusesToStart) {
+  const std::string port_file = dir_ / "port-public";
+  Child& c = spawn_server_raw({"--db", db_path(), "--port", "0", "--port-file", port_file, "--host",
+                               "0.0.0.0", "--workers", "0", "--quiet"},
+                              "server-public");
+  const auto status = c.wait(10s);
+  if (!status) {
+    c.kill_and_reap();
+    FAIL() << "the server kept running on 0.0.0.0 without a token; log:\n" << c.log();
+  }
+  EXPECT_FALSE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << describe_status(*status);
+  EXPECT_NE(c.log().find("token"), std::string::npos) << "the message should mention the token:\n" << c.log();
+  EXPECT_TRUE(read_file(port_file).empty()) << "it wrote a port file: it listened";
+}
+
+}  // namespace
+}  // namespace svc

@@ -1,0 +1,234 @@
+// Processes that die: a standalone worker, a local worker, the server (SIGKILL), and the
+// server stopped gracefully (SIGTERM). Leases, restarts, PDEATHSIG and release (server/API.md).
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <map>
+#include <set>
+#include <string>
+
+#include "harness.hpp"
+
+namespace svc {
+namespace {
+
+std::string ids(const std::vector<pid_t>& pids) {
+  std::string s;
+  for (pid_t p : pids) {  // appended piecewise: "a" + to_string(…) trips a false -Wrestrict in GCC 12
+    if (!s.empty()) s += ' ';
+    s += std::to_string(p);
+  }
+  return s;
+}
+
+// The running jobs of a sweep whose worker has reported progress (fraction > 0).
+std::vector<Json> running_with_progress(Api& api, long long sweep_id) {
+  std::vector<Json> out;
+  for (const auto& j : sweep_jobs(api, sweep_id, "running")) {
+    const Json& p = j.contains("progress") ? j["progress"] : Json();
+    if (p.is_object() && finite_number(p.value("fraction", Json())) && p["fraction"].get<double>() > 0)
+      out.push_back(j);
+  }
+  return out;
+}
+
+void expect_one_row_per_job(Api& api, long long sweep_id, std::size_t jobs) {
+  const auto rows = results(api, "sweep=" + std::to_string(sweep_id));
+  EXPECT_EQ(rows.size(), jobs);
+  std::set<long long> job_ids;
+  std::set<std::tuple<double, double, double, long long>> combos;
+  for (const auto& r : rows) {
+    job_ids.insert(r["job_id"].get<long long>());
+    combos.insert({r["pressure"].get<double>(), r["gamma"].get<double>(), r["mu"].get<double>(),
+                   r["seed"].get<long long>()});
+  }
+  EXPECT_EQ(job_ids.size(), jobs) << "a job id appears twice";
+  EXPECT_EQ(combos.size(), jobs) << "a parameter combination appears twice";
+  const Json page = api.get_ok("/api/results?sweep=" + std::to_string(sweep_id));
+  EXPECT_EQ(page.value("total", -1), static_cast<int>(jobs)) << page.dump().substr(0, 500);
+  // Every stored result (no sweep filter): one per identity, and all identities are distinct here.
+  EXPECT_EQ(api.get_ok("/api/results").value("total", -1), static_cast<int>(jobs));
+}
+
+class FaultTolerance : public ServiceTest {};
+
+// Test 2: a standalone worker SIGKILLed mid-job; the lease runs out, another worker finishes.
+TEST_F(FaultTolerance, WorkerKilledMidJobIsRetried) {
+  Server& server = start_server({.workers = 0, .lease_s = 2});
+  Api& api = server.api();
+  const Json answer = submit(api, {{"name", "kill-worker"}, {"preset", "draft"}, {"params", slow_params()}});
+  ASSERT_EQ(answer.value("jobs", -1), 1) << answer.dump();
+  const long long sweep_id = answer["id"];
+  const long long job_id = sweep_jobs(api, sweep_id).at(0)["id"];
+
+  Child& first = start_worker(server, "w-first");
+  Json seen;
+  ASSERT_TRUE(wait_until([&] {
+    seen = job(api, job_id);
+    const Json& p = seen["progress"];
+    return seen["state"] == "running" && p.is_object() && finite_number(p.value("fraction", Json())) &&
+           p["fraction"].get<double>() > 0;
+  }, 30s, 50ms)) << "no progress reported; last: " << seen.dump().substr(0, 1000);
+  EXPECT_EQ(seen.value("worker_id", ""), "w-first");
+  ASSERT_EQ(seen.value("state", ""), "running") << "the job finished before it could be killed; make slow_params slower";
+  EXPECT_LT(seen["progress"]["fraction"].get<double>(), 1.0);
+  first.signal(SIGKILL);
+  ASSERT_TRUE(first.wait(5s)) << "the worker did not die";
+
+  start_worker(server, "w-second");
+  const Json done = wait_sweep_state(api, sweep_id, "done", 90s);
+  EXPECT_EQ(done["counts"].value("done", -1), 1) << done.dump();
+  const Json j = job(api, job_id);
+  EXPECT_EQ(j.value("attempts", -1), 2) << j.dump().substr(0, 1000);
+  EXPECT_EQ(j.value("worker_id", ""), "w-second");
+  ASSERT_TRUE(j["provenance"].is_object()) << j.dump().substr(0, 1000);
+  EXPECT_EQ(j["provenance"].value("worker_id", ""), "w-second");
+  expect_one_row_per_job(api, sweep_id, 1);
+}
+
+// Test 3: a local worker (a child of the server) SIGKILLed: the server starts a new one.
+TEST_F(FaultTolerance, LocalWorkerKilledIsRestarted) {
+  Server& server = start_server({.workers = 2, .lease_s = 2});
+  Api& api = server.api();
+  std::vector<pid_t> before;
+  ASSERT_TRUE(wait_until([&] { return (before = server.worker_pids()).size() == 2; }, 10s))
+      << "local workers: " << ids(server.worker_pids());
+
+  const Json answer = submit(api, {{"name", "kill-local"}, {"mu", {0.1, 0.5, 1.0}}, {"preset", "draft"},
+                                   {"params", medium_params()}});
+  const long long sweep_id = answer["id"];
+  ASSERT_EQ(answer.value("jobs", -1), 3);
+
+  // A worker in the middle of a job: find its pid by its --id.
+  std::vector<Json> running;
+  ASSERT_TRUE(wait_until([&] { return !(running = running_with_progress(api, sweep_id)).empty(); }, 30s))
+      << sweep(api, sweep_id).dump();
+  const std::string victim_id = running[0].value("worker_id", "");
+  const long long victim_job = running[0]["id"];
+  pid_t victim = -1;
+  for (pid_t p : server.worker_pids()) {
+    const std::string cmd = proc_cmdline(p) + " ";
+    if (cmd.find("--id " + victim_id + " ") != std::string::npos || cmd.find("--id=" + victim_id + " ") != std::string::npos)
+      victim = p;
+  }
+  ASSERT_GT(victim, 0) << "no local worker runs with --id " << victim_id << " among " << ids(server.worker_pids());
+  ASSERT_EQ(::kill(victim, SIGKILL), 0);
+
+  std::vector<pid_t> after;
+  ASSERT_TRUE(wait_until([&] {
+    after = server.worker_pids();
+    return after.size() == 2 && std::find(after.begin(), after.end(), victim) == after.end();
+  }, 15s)) << "before " << ids(before) << ", killed " << victim << ", now " << ids(after);
+  EXPECT_TRUE(server.proc().running());
+
+  const Json done = wait_sweep_state(api, sweep_id, "done", 90s);
+  EXPECT_EQ(done["counts"].value("done", -1), 3) << done.dump();
+  EXPECT_EQ(done["counts"].value("failed", -1), 0) << done.dump();
+  EXPECT_GE(job(api, victim_job).value("attempts", -1), 2) << "the killed job ran again";
+  expect_one_row_per_job(api, sweep_id, 3);
+  EXPECT_EQ(api.get_ok("/api/health")["workers"].value("local", -1), 2);
+}
+
+// Test 4: the server SIGKILLed mid-sweep and restarted on the same database.
+TEST_F(FaultTolerance, ServerKilledMidSweepKeepsResults) {
+  Server& first = start_server({.workers = 2, .lease_s = 2});
+  Api& api1 = first.api();
+  const Json answer = submit(api1, {{"name", "kill-server"}, {"mu", {0.0, 0.1, 0.2, 0.5, 1.0, 2.0}},
+                                    {"preset", "draft"}, {"params", medium_params()}});
+  const long long sweep_id = answer["id"];
+  const std::size_t jobs = answer["jobs"];
+  ASSERT_EQ(jobs, 6u);
+
+  Json s;
+  ASSERT_TRUE(wait_until([&] {
+    s = sweep(api1, sweep_id);
+    return s["counts"].value("done", 0) >= 2;
+  }, 60s, 100ms)) << s.dump();
+  const auto before = results(api1, "sweep=" + std::to_string(sweep_id));
+  const std::vector<pid_t> local = first.worker_pids();
+  ASSERT_NE(sweep(api1, sweep_id).value("state", ""), "done") << "the sweep finished before the kill; make its jobs slower";
+  EXPECT_FALSE(local.empty());
+  ASSERT_GE(before.size(), 2u);
+
+  first.proc().signal(SIGKILL);
+  ASSERT_TRUE(first.proc().wait(5s));
+  // No orphans: the local workers get PDEATHSIG and exit.
+  EXPECT_TRUE(wait_until([&] { return std::all_of(local.begin(), local.end(), pid_gone); }, 10s))
+      << "local workers still alive after the server died: " << [&] {
+           std::string s;
+           for (pid_t p : local)
+             if (!pid_gone(p)) s += std::to_string(p) + " (" + proc_cmdline(p) + ") ";
+           return s;
+         }();
+
+  Server& second = start_server({.workers = 2, .lease_s = 2});
+  Api& api2 = second.api();
+  std::map<long long, double> after;
+  for (const auto& r : results(api2, "sweep=" + std::to_string(sweep_id)))
+    after[r["job_id"].get<long long>()] = r["delta_phi"].get<double>();
+  for (const auto& r : before) {
+    const long long id = r["job_id"];
+    ASSERT_TRUE(after.count(id)) << "result of job " << id << " lost with the server";
+    const double a = r["delta_phi"].get<double>(), b = after[id];
+    EXPECT_NEAR(a, b, 1e-9 * std::abs(a)) << "job " << id;
+  }
+
+  const Json done = wait_sweep_state(api2, sweep_id, "done", 120s);
+  EXPECT_EQ(done["counts"].value("done", -1), 6) << done.dump();
+  EXPECT_EQ(done["counts"].value("failed", -1), 0) << done.dump();
+  expect_one_row_per_job(api2, sweep_id, jobs);
+}
+
+// Test 6: SIGTERM while jobs run: exit 0, workers gone, running jobs released (not failed).
+TEST_F(FaultTolerance, GracefulStopReleasesRunningJobs) {
+  Server& first = start_server({.workers = 2, .lease_s = 30});
+  Api& api1 = first.api();
+  const Json answer = submit(api1, {{"name", "sigterm"}, {"mu", {0.1, 1.0}}, {"preset", "draft"},
+                                    {"params", slow_params()}});
+  const long long sweep_id = answer["id"];
+  ASSERT_EQ(answer.value("jobs", -1), 2);
+
+  // Both claimed. (No progress to wait for: with a 30 s lease the first heartbeat comes after
+  // 10 s, later than these jobs would end.)
+  std::vector<Json> running;
+  ASSERT_TRUE(wait_until([&] { return (running = sweep_jobs(api1, sweep_id, "running")).size() == 2; }, 30s, 20ms))
+      << sweep(api1, sweep_id).dump();
+  const std::vector<pid_t> local = first.worker_pids();
+  EXPECT_EQ(local.size(), 2u);
+
+  const auto t0 = Clock::now();
+  first.proc().signal(SIGTERM);
+  const auto status = first.proc().wait(20s);
+  ASSERT_TRUE(status) << "the server did not exit within 20 s of SIGTERM";
+  EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << describe_status(*status);
+  std::printf("[info] server exited %.2f s after SIGTERM\n", seconds_since(t0));
+  EXPECT_TRUE(wait_until([&] { return std::all_of(local.begin(), local.end(), pid_gone); }, 5s))
+      << "local workers outlived the server";
+
+  // Restarted without workers, so nothing picks the jobs up before we look. With a 30 s lease,
+  // an expired lease cannot be what put them back.
+  Server& second = start_server({.workers = 0, .lease_s = 30});
+  Api& api2 = second.api();
+  for (const auto& r : running) {
+    const long long id = r["id"];
+    Json j;
+    EXPECT_TRUE(wait_until([&] { return (j = job(api2, id))["state"] == "queued"; }, 3s))
+        << "job " << id << " not released: " << j.dump().substr(0, 1000);
+    EXPECT_TRUE(j["error"].is_null()) << j.dump().substr(0, 1000);
+    EXPECT_EQ(j.value("attempts", -1), 0) << "a release does not count the attempt";
+  }
+  const Json s = sweep(api2, sweep_id);
+  EXPECT_EQ(s["counts"].value("failed", -1), 0) << s.dump();
+  EXPECT_EQ(s["counts"].value("running", -1), 0) << s.dump();
+  EXPECT_EQ(s["counts"].value("queued", -1), 2) << s.dump();
+
+  start_worker(second, "after-1");
+  start_worker(second, "after-2");
+  const Json done = wait_sweep_state(api2, sweep_id, "done", 90s);
+  EXPECT_EQ(done["counts"].value("done", -1), 2) << done.dump();
+  expect_one_row_per_job(api2, sweep_id, 2);
+}
+
+}  // namespace
+}  // namespace svc
