@@ -1,0 +1,38 @@
+#pragma once
+// Running one claimed job: the engine on its own thread, a heartbeat thread that reports the
+// latest progress every heartbeat_s and learns from the answer whether to go on, and the
+// calling thread watching both and the stop signal.
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "log.hpp"
+#include "server_client.hpp"
+
+namespace dilatancy::worker {
+
+struct JobOutcome {
+  enum class Kind {
+    done,         // `result` and `provenance` are ready to deliver
+    failed,       // `error` (dilatancy::json::error_json) and `retryable` are ready to report
+    abandoned,    // the server said stop (cancelled, lease lost): nothing to report
+    interrupted,  // SIGTERM/SIGINT while the engine ran: the caller releases the job and exits
+  };
+  Kind kind = Kind::failed;
+  nlohmann::json result, provenance, error;
+  bool retryable = false;
+  std::string reason;      // abandoned: the server's reason
+  double wall_time_s = 0;  // done and failed: the engine's run
+  // The engine thread is still running (interrupted, or a stop while waiting for an abandoned
+  // run to notice): the process must end with std::_Exit, not by returning from main.
+  bool engine_still_running = false;
+};
+
+// Parses and validates the job's params (dilatancy::json::protocol_params_from_json and
+// dilatancy::validate; an error there is a non-retryable failure), then runs the protocol.
+// Returns when the engine is done, when it has stopped after the server said stop, or at once
+// on a stop request.
+JobOutcome run_job(const ClaimedJob& job, const Connection& connection, const std::string& host,
+                   const Log& log);
+
+}  // namespace dilatancy::worker
