@@ -37,7 +37,9 @@ Id path_id(const Request& req, std::size_t group = 1) {
   return id;
 }
 
-Json body_json(const Request& req) {
+Json body_json(const Request& req, std::size_t max_bytes = kMaxBodyBytes) {
+  if (req.body.size() > max_bytes)
+    throw ApiError(413, "request body over " + std::to_string(max_bytes >> 20) + " MiB", "body");
   if (req.body.empty()) throw InvalidParameter("body", "is empty; expected a JSON object");
   return json::parse(req.body, "body");
 }
@@ -167,7 +169,7 @@ class RouteTable {
 }  // namespace
 
 void install_routes(httplib::Server& server, Service& service, EventHub& events, const RouteOptions& options) {
-  server.set_payload_max_length(kMaxBodyBytes);
+  server.set_payload_max_length(kMaxResultBytes);  // body_json holds the others to kMaxBodyBytes
 
   server.set_exception_handler([](const Request&, Response& res, std::exception_ptr ep) {
     try {
@@ -187,7 +189,7 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
   server.set_error_handler(httplib::Server::HandlerWithResponse([](const Request&, Response& res) {
     if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
     const std::string message = res.status == 413
-                                    ? "request body over " + std::to_string(kMaxBodyBytes >> 20) + " MiB"
+                                    ? "request body over " + std::to_string(kMaxResultBytes >> 20) + " MiB"
                                     : "HTTP error " + std::to_string(res.status);
     send_error(res, res.status, message, res.status == 413 ? std::optional<std::string>("body") : std::nullopt);
     return httplib::Server::HandlerResponse::Handled;
@@ -284,7 +286,7 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
   });
   r.post(R"(/api/worker/jobs/(\d+)/result)", [s](const Request& req, Response& res) {
     const Id id = path_id(req);
-    send_json(res, s->report_result(id, body_json(req)));
+    send_json(res, s->report_result(id, body_json(req, kMaxResultBytes)));
   });
   r.post(R"(/api/worker/jobs/(\d+)/failure)", [s](const Request& req, Response& res) {
     const Id id = path_id(req);

@@ -12,7 +12,10 @@
 
 namespace dilatancy::service {
 
+// Requests from people stay under 1 MiB; a worker's result carries the engine's series, which
+// grows with samples_per_cycle × cycles, so the worker routes take up to 64 MiB.
 inline constexpr std::size_t kMaxBodyBytes = std::size_t{1} << 20;
+inline constexpr std::size_t kMaxResultBytes = std::size_t{64} << 20;
 
 struct RouteOptions {
   std::string token;    // empty: no token required
