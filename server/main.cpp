@@ -54,7 +54,8 @@ const char* kHelp = R"(usage: dilatancy-server [options]
                        also read from DILATANCY_TOKEN
   --lease-s S          seconds a claim lasts without a heartbeat, in [1, 86400] (default 30)
   --max-attempts N     claims of a job before it fails, in [1, 100] (default 3)
-  --web DIR            folder served at / (default: the source tree's web/)
+  --web DIR            folder served at / (default: the source tree's web/); plotly.js is
+                       served from DIR/../node_modules/plotly.js-dist-min at /vendor/plotly
   --port-file PATH     write the port here once listening
   --worker-bin PATH    the dilatancy-worker to start (default: beside this program)
   --quiet              only errors on stderr
@@ -184,7 +185,10 @@ int main(int argc, char** argv) {
     // Event streams hold a thread each; leave room for them beside the short requests.
     server.new_task_queue = [] { return new httplib::ThreadPool(64); };
     server.set_keep_alive_timeout(2);
-    install_routes(server, service, events, RouteOptions{o.token, o.web_dir});
+    fs::path web = fs::absolute(o.web_dir).lexically_normal();
+    if (!web.has_filename()) web = web.parent_path();  // "web/"
+    const fs::path plotly = web.parent_path() / "node_modules" / "plotly.js-dist-min";
+    install_routes(server, service, events, RouteOptions{o.token, o.web_dir, plotly.string()});
 
     int port = o.port;
     if (port == 0) {

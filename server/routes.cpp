@@ -197,6 +197,9 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
 
   if (!options.web_dir.empty() && std::filesystem::is_directory(options.web_dir))
     server.set_mount_point("/", options.web_dir);
+  // plotly.js from npm (installed by `npm ci` beside web/), never fetched from the internet.
+  if (!options.plotly_dir.empty() && std::filesystem::is_directory(options.plotly_dir))
+    server.set_mount_point("/vendor/plotly", options.plotly_dir);
 
   RouteTable r(server, options.token);
   Service* s = &service;
@@ -233,6 +236,13 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
     send_json(res, s->sweep_jobs(path_id(req), state, limit, offset));
   });
   r.get(R"(/api/jobs/(\d+))", [s](const Request& req, Response& res) { send_json(res, s->job(path_id(req))); });
+  r.get(R"(/api/jobs/(\d+)/snapshot)", [s](const Request& req, Response& res) {
+    res.set_content(s->snapshot(path_id(req)), "application/json");  // stored JSON text, as is
+  });
+  r.get("/api/results/aggregate", [s](const Request& req, Response& res) {
+    const Query q(req, kResultFilterKeys);
+    send_json(res, s->aggregate_results(result_filter(q)));
+  });
 
   r.get("/api/results", [s](const Request& req, Response& res) {
     const Query q(req, {"pressure", "mu", "gamma", "gamma_min", "gamma_max", "sweep", "limit", "offset"});

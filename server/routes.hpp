@@ -19,7 +19,8 @@ inline constexpr std::size_t kMaxResultBytes = std::size_t{64} << 20;
 
 struct RouteOptions {
   std::string token;    // empty: no token required
-  std::string web_dir;  // served at "/" when it exists
+  std::string web_dir;     // served at "/" when it exists
+  std::string plotly_dir;  // node_modules/plotly.js-dist-min, served at /vendor/plotly
 };
 
 void install_routes(httplib::Server& server, Service& service, EventHub& events,

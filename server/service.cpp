@@ -3,6 +3,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <tuple>
+#include <vector>
 
 #include "api_error.hpp"
 #include "dilatancy/errors.hpp"
@@ -92,6 +96,15 @@ Json progress_of(const Json& p) {
         throw InvalidParameter(std::string("progress.") + key, "must be a finite number");
       out[key] = p[key];
     }
+  if (p.contains("phi_cycles") && !p["phi_cycles"].is_null()) {
+    const Json& cycles = p["phi_cycles"];
+    if (!cycles.is_array() || cycles.size() > 200000)
+      throw InvalidParameter("progress.phi_cycles", "must be an array of at most 200000 numbers");
+    for (const Json& v : cycles)
+      if (!v.is_number() || !std::isfinite(v.get<double>()))
+        throw InvalidParameter("progress.phi_cycles", "must hold finite numbers only");
+    out["phi_cycles"] = cycles;
+  }
   if (p.contains("phase")) {
     if (!p["phase"].is_string() || p["phase"].get<std::string>().size() > 40)
       throw InvalidParameter("progress.phase", "must be a short string");
@@ -221,6 +234,70 @@ std::string Service::results_csv(const ResultFilter& f) {
   return out;
 }
 
+Json Service::aggregate_results(const ResultFilter& f) {
+  if (f.sweep && !store_.sweep_exists(*f.sweep)) throw ApiError(404, "no sweep " + std::to_string(*f.sweep), "sweep");
+  // Values equal to 9 significant digits are one group: a log range computed by two sweeps
+  // may differ in the last bits.
+  const auto key_of = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.8e", v);
+    return std::strtod(buf, nullptr);
+  };
+  struct Group {
+    double pressure = 0, mu = 0, gamma = 0;
+    std::vector<double> delta_phi, delta_phi_err, phi0, storage, loss;
+  };
+  std::map<std::tuple<double, double, double>, Group> groups;
+  store_.for_each_result(f, [&](const Json& row) {
+    const double p = row["pressure"].get<double>(), mu = row["mu"].get<double>(), g = row["gamma"].get<double>();
+    Group& grp = groups[{key_of(p), key_of(mu), key_of(g)}];
+    if (grp.delta_phi.empty() && grp.phi0.empty()) grp.pressure = p, grp.mu = mu, grp.gamma = g;
+    const auto add = [&](std::vector<double>& to, const char* key) {
+      if (row[key].is_number()) to.push_back(row[key].get<double>());
+    };
+    add(grp.delta_phi, "delta_phi");
+    add(grp.delta_phi_err, "delta_phi_err");
+    add(grp.phi0, "phi0");
+    add(grp.storage, "storage_modulus");
+    add(grp.loss, "loss_modulus");
+  });
+  const auto mean = [](const std::vector<double>& v) {
+    if (v.empty()) return Json(nullptr);
+    double s = 0;
+    for (double x : v) s += x;
+    return Json(s / static_cast<double>(v.size()));
+  };
+  Json out = Json::array();
+  for (const auto& [key, g] : groups) {
+    const std::size_t n = g.delta_phi.size();
+    Json sem = nullptr;
+    if (n > 1) {
+      const double m = mean(g.delta_phi).get<double>();
+      double ss = 0;
+      for (double x : g.delta_phi) ss += (x - m) * (x - m);
+      sem = std::sqrt(ss / static_cast<double>(n - 1) / static_cast<double>(n));
+    }
+    out.push_back({{"pressure", g.pressure},
+                   {"mu", g.mu},
+                   {"gamma", g.gamma},
+                   {"n", n},
+                   {"delta_phi", mean(g.delta_phi)},
+                   {"delta_phi_err", n > 1 ? sem : mean(g.delta_phi_err)},
+                   {"delta_phi_sem", sem},
+                   {"phi0", mean(g.phi0)},
+                   {"storage_modulus", mean(g.storage)},
+                   {"loss_modulus", mean(g.loss)}});
+  }
+  return {{"groups", out}, {"total", out.size()}};
+}
+
+std::string Service::snapshot(Id job) {
+  if (!store_.job_exists(job)) throw ApiError(404, "no job " + std::to_string(job), "id");
+  auto s = store_.snapshot(job);
+  if (!s) throw ApiError(404, "job " + std::to_string(job) + " has no snapshot (not done, or computed before snapshots were kept)", "id");
+  return *s;
+}
+
 std::optional<Json> Service::claim(const Json& body) {
   const Body b(body, {"worker_id", "host", "engine_version"});
   const std::string worker = b.text("worker_id"), host = b.text("host", 255);
@@ -252,7 +329,7 @@ Json Service::heartbeat(Id job, const Json& body) {
 }
 
 Json Service::report_result(Id job, const Json& body) {
-  const Body b(body, {"worker_id", "attempt", "result", "provenance"});
+  const Body b(body, {"worker_id", "attempt", "result", "provenance", "snapshot"});
   const Hold h = hold_of(job, b);
   const Json& result = b.object("result");
   const Json& prov = b.object("provenance");
@@ -270,6 +347,10 @@ Json Service::report_result(Id job, const Json& body) {
   row.storage_modulus = result_number(result, "storage_modulus");
   row.loss_modulus = result_number(result, "loss_modulus");
   row.result_json = result.dump();
+  if (b.has("snapshot") && !body["snapshot"].is_null()) {
+    if (!body["snapshot"].is_object()) throw InvalidParameter("snapshot", "must be an object (dump_json) or null");
+    row.snapshot_json = body["snapshot"].dump();
+  }
   if (!prov.contains("engine") || !prov["engine"].is_object())
     throw InvalidParameter("provenance.engine", "is required: {\"version\", \"git_commit\", \"build_type\"}");
   const Json& engine = prov["engine"];

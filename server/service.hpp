@@ -37,6 +37,8 @@ class Service {
 
   Json results(const ResultFilter& f, int limit, int offset);
   std::string results_csv(const ResultFilter& f);
+  Json aggregate_results(const ResultFilter& f);  // grouped over seeds (API.md)
+  std::string snapshot(Id job);                    // JSON text, 404 when there is none
 
   // Worker routes. claim: nullopt when the queue is empty.
   std::optional<Json> claim(const Json& body);

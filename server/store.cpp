@@ -430,14 +430,15 @@ std::vector<JobChange> Store::store_result(Id job_id, const ResultRow& r, double
   auto ins = db_.prepare(
       "INSERT INTO results (identity, job_id, pressure, gamma, mu, seed, delta_phi, delta_phi_err,"
       " phi0, storage_modulus, loss_modulus, result, engine_version, git_commit, build_type, host,"
-      " worker_id, started_at, finished_at, wall_time_s)"
+      " worker_id, started_at, finished_at, wall_time_s, snapshot)"
       " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18,"
-      " ?19, ?20) ON CONFLICT (identity) DO NOTHING");
+      " ?19, ?20, ?21) ON CONFLICT (identity) DO NOTHING");
   ins.bind(1, identity).bind(2, job_id).bind(3, r.pressure).bind(4, r.gamma).bind(5, r.mu);
   ins.bind(6, r.seed).bind(7, r.delta_phi).bind(8, r.delta_phi_err).bind(9, r.phi0);
   ins.bind(10, r.storage_modulus).bind(11, r.loss_modulus).bind(12, r.result_json);
   ins.bind(13, r.engine_version).bind(14, r.git_commit).bind(15, r.build_type).bind(16, r.host);
   ins.bind(17, r.worker_id).bind(18, r.started_at).bind(19, r.finished_at).bind(20, r.wall_time_s);
+  ins.bind(21, r.snapshot_json);
   ins.run();
   *duplicate = db_.changes() == 0;
 
@@ -542,6 +543,14 @@ void Store::for_each_result(const ResultFilter& f, const std::function<void(cons
                         " ORDER BY r.pressure, r.mu, r.gamma, r.seed, j.id");
   bind_filter(st, f);
   while (st.step()) row(result_row(st));
+}
+
+std::optional<std::string> Store::snapshot(Id job_id) {
+  std::lock_guard lock(mutex_);
+  auto st = db_.prepare("SELECT r.snapshot FROM jobs j JOIN results r ON r.id = j.result_id WHERE j.id = ?1");
+  st.bind(1, job_id);
+  if (!st.step()) return std::nullopt;
+  return st.optional_text(0);
 }
 
 int Store::active_workers(double now, double window) {

@@ -49,6 +49,7 @@ struct ResultRow {
   std::int64_t seed = 0;
   std::optional<double> delta_phi, delta_phi_err, phi0, storage_modulus, loss_modulus;
   std::string result_json;
+  std::optional<std::string> snapshot_json;  // the final configuration (dump_json)
   std::string engine_version, git_commit, build_type, host, worker_id;
   double started_at = 0, finished_at = 0, wall_time_s = 0;
 };
@@ -99,6 +100,9 @@ class Store {
 
   Json results(const ResultFilter& f, int limit, int offset);
   void for_each_result(const ResultFilter& f, const std::function<void(const Json&)>& row);
+
+  // The snapshot of the result a job is linked to; nullopt when it has none.
+  std::optional<std::string> snapshot(Id job_id);
 
   int active_workers(double now, double window);
   bool job_exists(Id id);

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <thread>
 #include <utility>
+#include <vector>
 
 #include "dilatancy/errors.hpp"
 #include "dilatancy/params.hpp"
@@ -35,6 +36,7 @@ struct LatestProgress {
   int cycles_total = 0;
   double fraction = 0;
   double phi = std::numeric_limits<double>::quiet_NaN();  // unknown until the first report
+  std::vector<double> phi_cycles;  // φ at the end of each shear cycle so far
 };
 
 // Shared by the three threads. Held by shared_ptr so that a thread left running at exit
@@ -62,7 +64,8 @@ nlohmann::json progress_json(const LatestProgress& p) {
           {"cycle", number_or_null(p.cycle)},
           {"cycles_total", p.cycles_total},
           {"fraction", number_or_null(p.fraction)},
-          {"phi", number_or_null(p.phi)}};
+          {"phi", number_or_null(p.phi)},
+          {"phi_cycles", p.phi_cycles}};
 }
 
 JobOutcome failure(const std::exception& e, bool retryable) {
@@ -99,11 +102,19 @@ void run_engine(std::shared_ptr<Shared> sh, ProtocolParams params, std::string h
   try {
     const ProtocolResult r = run_protocol(params, [sh](const ProtocolProgress& p) {
       std::lock_guard lock(sh->m);
-      sh->progress = {p.phase, p.cycle, p.cycles_total, p.fraction, p.phi};
+      LatestProgress& latest = sh->progress;
+      latest.phase = p.phase;
+      latest.cycle = p.cycle;
+      latest.cycles_total = p.cycles_total;
+      latest.fraction = p.fraction;
+      latest.phi = p.phi;
+      // Called every sample: copy the per-cycle history only when it has grown.
+      if (p.phi_cycles.size() != latest.phi_cycles.size()) latest.phi_cycles = p.phi_cycles;
       return !sh->stop.load();
     });
     out.kind = JobOutcome::Kind::done;
     out.result = json::to_json(r);
+    out.snapshot = json::dump_json(r.final_state, r.shear_effects, r.final_settings);
     out.wall_time_s = elapsed();
     out.provenance = {{"host", host},
                       {"started_at", started_at},

@@ -20,6 +20,7 @@ struct JobOutcome {
   };
   Kind kind = Kind::failed;
   nlohmann::json result, provenance, error;
+  nlohmann::json snapshot;  // done: the final configuration (dump_json), for the page's picture
   bool retryable = false;
   std::string reason;      // abandoned: the server's reason
   double wall_time_s = 0;  // done and failed: the engine's run

@@ -133,7 +133,8 @@ class Worker {
       case JobOutcome::Kind::done: {
         log_.info("done job " + job.id + " in " + format_seconds(out.wall_time_s) + " s");
         const nlohmann::json fields = {{"result", std::move(out.result)},
-                                       {"provenance", std::move(out.provenance)}};
+                                       {"provenance", std::move(out.provenance)},
+                                       {"snapshot", std::move(out.snapshot)}};
         return report(job, "result", fields);
       }
       case JobOutcome::Kind::failed: {
