@@ -1,19 +1,24 @@
 #include "harness.hpp"
 
+#include <arpa/inet.h>
 #include <dirent.h>
 #include <fcntl.h>
+#include <netinet/in.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -218,6 +223,48 @@ std::vector<pid_t> children_of(pid_t parent, const std::string& needle) {
   return out;
 }
 
+namespace {
+
+// Whether 127.0.0.1:port can be bound now, without SO_REUSEADDR (so a port that something
+// listens on, is connected from, or lingers in TIME_WAIT on counts as taken). With port 0 the
+// kernel picks one; *bound gets the port that was bound.
+bool can_bind(int port, int* bound = nullptr) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return false;
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = htons(static_cast<std::uint16_t>(port));
+  bool ok = ::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) == 0;
+  if (ok && bound) {
+    socklen_t len = sizeof a;
+    ok = ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0;
+    *bound = ntohs(a.sin_port);
+  }
+  ::close(fd);
+  return ok;
+}
+
+}  // namespace
+
+int free_port() {
+  int low = 32768, high = 60999;  // Linux's default ephemeral range
+  {
+    std::istringstream range(read_file("/proc/sys/net/ipv4/ip_local_port_range"));
+    range >> low >> high;
+  }
+  constexpr int kFirst = 15000;
+  if (low - kFirst >= 1000) {
+    std::mt19937 rng(std::random_device{}() ^ static_cast<unsigned>(getpid()));
+    std::uniform_int_distribution<int> pick(kFirst, low - 1);
+    for (int k = 0; k < 100; ++k)
+      if (const int p = pick(rng); can_bind(p)) return p;
+  }
+  int p = 0;
+  if (can_bind(0, &p) && p > 0) return p;
+  throw std::runtime_error(std::string("free_port: no free port on 127.0.0.1: ") + std::strerror(errno));
+}
+
 // ---- HTTP ---------------------------------------------------------------------------------
 
 std::string Reply::header(const std::string& key) const {
@@ -358,7 +405,7 @@ void ServiceTest::TearDown() {
 Server& ServiceTest::start_server(const ServerOptions& o, const std::string& db) {
   const int k = ++spawned_;
   const std::string port_file = dir_ / ("port-" + std::to_string(k));
-  std::vector<std::string> argv{server_bin(), "--db", db.empty() ? db_path() : db, "--port", "0",
+  std::vector<std::string> argv{server_bin(), "--db", db.empty() ? db_path() : db, "--port", std::to_string(o.port),
                                 "--port-file", port_file, "--workers", std::to_string(o.workers),
                                 "--lease-s", [&] {
                                   std::ostringstream s;
@@ -374,6 +421,9 @@ Server& ServiceTest::start_server(const ServerOptions& o, const std::string& db)
   servers_.push_back(std::make_unique<Server>(std::move(child), port_file));
   Server& s = *servers_.back();
   s.wait_ready(20s, o.token);
+  if (o.port != 0 && s.port() != o.port)
+    throw std::runtime_error("dilatancy-server was asked for port " + std::to_string(o.port) +
+                             " but wrote " + std::to_string(s.port()) + " to " + port_file);
   return s;
 }
 

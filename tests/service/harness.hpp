@@ -103,6 +103,13 @@ bool pid_gone(pid_t pid);
 // Live (non-zombie) children of `parent` whose command line mentions `needle` (all if empty).
 std::vector<pid_t> children_of(pid_t parent, const std::string& needle = "");
 
+// A TCP port on 127.0.0.1 that nothing holds right now, for a server that must come back on
+// the same address after a restart (ServerOptions::port). Picked below the kernel's ephemeral
+// range when there is room there, so that no outgoing connection (of this test or of one
+// running beside it) can take it while that server is down; else whatever bind(:0) gives.
+// Throws when none is found.
+int free_port();
+
 // ---- HTTP ---------------------------------------------------------------------------------
 
 struct Reply {
@@ -150,6 +157,7 @@ struct ServerOptions {
   std::string token = {};            // --token when not empty
   std::string host = {};             // --host when not empty
   std::vector<std::string> extra = {};  // more flags
+  int port = 0;                      // --port; 0 lets the server pick a free one
 };
 
 // A running dilatancy-server. The port is known once ready() returned.

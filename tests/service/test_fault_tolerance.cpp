@@ -7,6 +7,7 @@
 #include <map>
 #include <set>
 #include <string>
+#include <thread>
 
 #include "harness.hpp"
 
@@ -49,6 +50,10 @@ void expect_one_row_per_job(Api& api, long long sweep_id, std::size_t jobs) {
   EXPECT_EQ(page.value("total", -1), static_cast<int>(jobs)) << page.dump().substr(0, 500);
   // Every stored result (no sweep filter): one per identity, and all identities are distinct here.
   EXPECT_EQ(api.get_ok("/api/results").value("total", -1), static_cast<int>(jobs));
+}
+
+double unix_now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 class FaultTolerance : public ServiceTest {};
@@ -178,6 +183,116 @@ TEST_F(FaultTolerance, ServerKilledMidSweepKeepsResults) {
   EXPECT_EQ(done["counts"].value("done", -1), 6) << done.dump();
   EXPECT_EQ(done["counts"].value("failed", -1), 0) << done.dump();
   expect_one_row_per_job(api2, sweep_id, jobs);
+}
+
+// Test 5: the server SIGKILLed while a standalone worker runs a job; the worker finishes it,
+// cannot deliver, keeps the result and retries (backing off up to --max-backoff-s, forever)
+// until the server comes back on the same address and database; the kept result is the one
+// stored. The lease outlasts the outage by far (the job takes ~4 s, ~25 s on a machine four
+// times oversubscribed; the lease is 120 s), so this is the late-result path and not an
+// expired lease: when the server returns, the job is still `running` under the first claim.
+//
+// Variant not covered here: a lease shorter than the outage (say --lease-s 2). Then the
+// restarted server's lease check requeues the job (attempts stays 1, worker_id cleared, error
+// "lease expired ...") and the late result, "accepted even after the lease was lost", makes it
+// done all the same. Right after a restart that check (every min(1 s, lease/4)) races the
+// worker's retry (every 0.5 s), so a test of that path would first bring the server back on
+// another port, one the worker does not know, wait there until the job is requeued, stop that
+// server (SIGTERM) and only then start it again on the worker's port.
+TEST_F(FaultTolerance, RemoteWorkerKeepsItsResultUntilTheServerReturns) {
+  const ServerOptions options{.workers = 0, .lease_s = 120, .port = free_port()};
+  Server& first = start_server(options);
+  ASSERT_EQ(first.port(), options.port);
+  Api& api1 = first.api();
+  const Json answer = submit(api1, {{"name", "server-away"}, {"preset", "draft"}, {"params", slow_params()}});
+  ASSERT_EQ(answer.value("jobs", -1), 1) << answer.dump();
+  const long long sweep_id = answer["id"];
+  const long long job_id = sweep_jobs(api1, sweep_id).at(0)["id"];
+  const std::string id = std::to_string(job_id);
+
+  const std::string worker_id = "w-remote";
+  Child& worker = start_worker(first, worker_id, {"--max-backoff-s", "0.5"});
+  // Claimed is enough: with this lease the first heartbeat (lease/3) would come after the
+  // job ends, so there is no progress to wait for. But `running` alone is not: the server
+  // commits the claim before its answer reaches the worker, and a kill in between leaves the
+  // worker without the job. Its log line "claimed job N" says it has it.
+  const std::string claimed_line = "claimed job " + id + " (attempt 1)";
+  ASSERT_TRUE(wait_until([&] { return worker.log().find(claimed_line) != std::string::npos || !worker.running(); },
+                         30s, 20ms))
+      << "the worker did not claim the job; job: " << job(api1, job_id).dump().substr(0, 1000)
+      << "\nworker log:\n" << tail(worker.log(), 20);
+  ASSERT_TRUE(worker.running()) << describe_status(*worker.status()) << "; log:\n" << tail(worker.log(), 20);
+  const Json seen = job(api1, job_id);
+  EXPECT_EQ(seen.value("state", ""), "running") << seen.dump().substr(0, 1000);
+  EXPECT_EQ(seen.value("worker_id", ""), worker_id);
+  EXPECT_EQ(seen.value("attempts", -1), 1) << seen.dump().substr(0, 1000);
+
+  first.proc().signal(SIGKILL);
+  ASSERT_TRUE(first.proc().wait(5s)) << "the server did not die";
+  const double killed_at = unix_now();
+
+  // The worker runs the job to its end, and its first delivery fails: the server is gone.
+  // (Its stderr is its log: "done job N in T s", then "result of job N failed (...); retry
+  // in ...".) Bounded well past the job's ~4 s, which two busy cores can double.
+  const std::string done_line = "done job " + id + " in ";
+  const std::string failed_line = "result of job " + id + " failed (";
+  const auto t0 = Clock::now();
+  ASSERT_TRUE(wait_until([&] {
+    const std::string log = worker.log();
+    return (log.find(done_line) != std::string::npos && log.find(failed_line) != std::string::npos) ||
+           !worker.running();
+  }, 60s)) << "the worker did not finish the job within 60 s of the server's death; log:\n"
+           << tail(worker.log(), 20);
+  ASSERT_TRUE(worker.running()) << "the worker exited when the server vanished: "
+                                << describe_status(*worker.status()) << "; log:\n" << tail(worker.log(), 20);
+  std::printf("[info] job finished %.2f s after the server was killed\n", seconds_since(t0));
+  // A few backed-off retries into the void: the worker keeps the result meanwhile.
+  std::this_thread::sleep_for(1500ms);
+  ASSERT_TRUE(worker.running()) << "the worker exited while the server was away: "
+                                << describe_status(*worker.status()) << "; log:\n" << tail(worker.log(), 20);
+
+  const double restarted_at = unix_now();
+  Server& second = start_server(options);  // same port, same database
+  ASSERT_EQ(second.port(), options.port);
+  Api& api2 = second.api();
+
+  Json j;
+  const auto t1 = Clock::now();
+  ASSERT_TRUE(wait_until([&] { return (j = job(api2, job_id))["state"] == "done"; }, 30s, 100ms))
+      << "the kept result was not delivered within 30 s of the restart; job: " << j.dump().substr(0, 1000)
+      << "\nworker log:\n" << tail(worker.log(), 20);
+  std::printf("[info] result delivered %.2f s after the server was back\n", seconds_since(t1));
+  EXPECT_EQ(j.value("attempts", -1), 1) << "the job ran again instead of keeping the result: " << j.dump().substr(0, 1000);
+  // An expired lease would have cleared it (and requeued the job): the claim held throughout.
+  EXPECT_EQ(j.value("worker_id", ""), worker_id)
+      << "the lease ran out while the server was down; this test wants a longer one: " << j.dump().substr(0, 1000);
+  EXPECT_TRUE(j["error"].is_null()) << j.dump().substr(0, 1000);
+  ASSERT_TRUE(j["provenance"].is_object()) << j.dump().substr(0, 1000);
+  EXPECT_EQ(j["provenance"].value("worker_id", ""), worker_id) << j["provenance"].dump();
+  // Computed while the server was down: the kept result, not a new run.
+  ASSERT_TRUE(is_unix_time(j["provenance"]["finished_at"])) << j["provenance"].dump();
+  const double finished_at = j["provenance"]["finished_at"].get<double>();
+  EXPECT_GT(finished_at, killed_at) << j["provenance"].dump();
+  EXPECT_LT(finished_at, restarted_at) << j["provenance"].dump();
+  // The server commits the result before its answer reaches the worker, which logs then.
+  const std::string delivered_line = "result of job " + id + " delivered after ";
+  EXPECT_TRUE(wait_until([&] { return worker.log().find(delivered_line) != std::string::npos; }, 10s))
+      << "no backed-off retry delivered it; log:\n" << tail(worker.log(), 20);
+
+  const Json s = sweep(api2, sweep_id);
+  EXPECT_EQ(s.value("state", ""), "done") << s.dump();
+  EXPECT_EQ(s["counts"].value("done", -1), 1) << s.dump();
+  expect_one_row_per_job(api2, sweep_id, 1);
+  EXPECT_TRUE(worker.running()) << "the worker exited after the server came back: "
+                                << describe_status(*worker.status()) << "; log:\n" << tail(worker.log(), 20);
+
+  // And it is back at work: it takes the next job from the restarted server.
+  const long long next_id = submit(api2, {{"name", "after-return"}, {"preset", "draft"}, {"params", tiny_params()}})["id"];
+  wait_sweep_state(api2, next_id, "done", 30s);
+  const auto next = sweep_jobs(api2, next_id);
+  ASSERT_EQ(next.size(), 1u);
+  EXPECT_EQ(next[0].value("worker_id", ""), worker_id);
+  EXPECT_TRUE(worker.running());
 }
 
 // Test 6: SIGTERM while jobs run: exit 0, workers gone, running jobs released (not failed).
