@@ -16,6 +16,16 @@ info:
       (`/api/results.csv` is `text/csv`, `/api/events` is `text/event-stream`). Request bodies
       are read as JSON whatever their Content-Type; duplicate keys, nesting deeper than 64
       levels and numbers out of the range of a double are 400.
+    - Body size: the routes people use (`POST /api/sweeps`, `PATCH /api/sweeps/{id}`) and the
+      worker routes claim, heartbeat, failure and release take bodies up to 1 MiB
+      (`kMaxBodyBytes`); the worker result route (`/api/worker/jobs/{id}/result`), whose body
+      carries the engine's series and the final configuration, takes up to 64 MiB
+      (`kMaxResultBytes`). Over its route's limit a body is 413 with `field: "body"`
+      (`request body over 1 MiB`, or `... 64 MiB`). A body over 64 MiB is refused by the HTTP
+      layer on any route, before the route (and its token check) runs, with the 64 MiB message;
+      routes that read no body (`cancel`, `retry`, the GETs) ignore smaller bodies. Errors the
+      HTTP layer answers itself (e.g. a malformed request: 400 `HTTP error 400`) have the same
+      `Error` shape, with `field: null` (`"body"` for 413).
     - Every time (`created_at`, `started_at`, `finished_at`, ...) is Unix seconds as a
       floating-point number.
     - Every error has one shape, `Error`: `{"error": message, "field": path or null}`, where
@@ -24,8 +34,10 @@ info:
     - Status codes: 400 bad input, 401 missing/wrong token, 404 unknown route or id, 405 a
       known route with the wrong method (with an `Allow` header listing the methods the path
       answers; `HEAD` is listed wherever `GET` is; see `components/responses/MethodNotAllowed`
-      and each path's description), 409 a state conflict, 413 a request body over 1 MiB, 500
-      a bug. A refused request writes nothing.
+      and each path's description), 409 a state conflict (retrying a sweep without failed
+      jobs; a worker claiming with, or delivering a result from, an engine version other than
+      the server's), 413 a request body over its route's limit (1 MiB; 64 MiB for the worker
+      result route), 500 a bug. A refused request writes nothing.
     - Path ids are decimal digits (`[0-9]+`); a path whose id segment is not all digits matches
       no route (404, `field: null`); an id too large for a 64-bit integer is 404 with
       `field: "id"`.
@@ -33,7 +45,13 @@ info:
       `Authorization: Bearer T` (401 otherwise, with `WWW-Authenticate: Bearer` and
       `field: "Authorization"`); GETs are open. Without a token nothing is checked. The server
       refuses to start on a non-loopback address without a token.
-    - With `--web DIR`, static files are served at `/` (not part of this API).
+    - Static files (not part of this API, so not listed under `paths`): `/` serves the
+      `--web DIR` folder (default: the source tree's `web/`, the sweep page), and
+      `/vendor/plotly/` serves `node_modules/plotly.js-dist-min` beside that folder
+      (`DIR/../node_modules/plotly.js-dist-min`, installed by `npm ci`; plotly.js is never
+      fetched from the internet), each only when the folder exists. GET and HEAD requests look
+      for a file first; a path that names no file falls through to the routes below (a JSON
+      404 where none matches).
 servers:
   - url: http://127.0.0.1:8080
     description: the default `--host` and `--port`
@@ -43,9 +61,9 @@ tags:
   - name: sweeps
     description: submitting, inspecting and steering sweeps
   - name: jobs
-    description: individual jobs of a sweep
+    description: individual jobs of a sweep, and a done job's final configuration
   - name: results
-    description: stored results, as JSON pages or CSV
+    description: stored results, as JSON pages, CSV, or aggregated over seeds
   - name: events
     description: the server-sent change feed
   - name: worker
@@ -200,7 +218,11 @@ paths:
       summary: Change a sweep's priority
       description: |
         Sets the priority of the sweep and of every one of its jobs (higher is claimed first).
-        The body is validated before the sweep is looked up (400 before 404).
+        `priority` is read as POST `/api/sweeps` reads it: any JSON number with a whole value
+        (`5` or `5.0`) in [-1000000, 1000000]; anything else, out-of-range values included
+        (e.g. `1e6 + 1`, `2^64 - 1`), is 400 with `field: "priority"` (never wrapped around).
+        `spec` keeps the priority the sweep was submitted with. The body is validated before
+        the sweep is looked up (400 before 404).
       security:
         - bearerAuth: []
       requestBody:
@@ -355,6 +377,48 @@ paths:
         '500':
           $ref: '#/components/responses/InternalError'
 
+  /api/jobs/{id}/snapshot:
+    description: 'Other methods answer 405 (`Allow: GET, HEAD`).'
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    get:
+      tags: [jobs]
+      operationId: getJobSnapshot
+      summary: A done job's final configuration
+      description: |
+        The final configuration of the job's stored result, as `dilatancy-run --dump` writes it
+        (`dump_json` in `engine/json/engine_json.hpp`; the shape of `Snapshot`), sent back as
+        the JSON text the worker delivered with the result (the server checked only that it
+        is an object). A reused job shows the snapshot of the result it is linked to. 404
+        with `field: "id"` when there is no such job, or when the job has no snapshot: it is
+        not done, or its result was delivered without one (e.g. computed before snapshots
+        were kept).
+      security: []
+      responses:
+        '200':
+          description: The snapshot.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Snapshot'
+        '404':
+          description: 'No such job, or the job has no snapshot (`field: "id"`).'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+              examples:
+                no_job:
+                  value:
+                    error: no job 42
+                    field: id
+                no_snapshot:
+                  value:
+                    error: job 42 has no snapshot (not done, or computed before snapshots were kept)
+                    field: id
+        '500':
+          $ref: '#/components/responses/InternalError'
+
   /api/results:
     description: 'Other methods answer 405 (`Allow: GET, HEAD`).'
     get:
@@ -440,6 +504,61 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/Error'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /api/results/aggregate:
+    description: 'Other methods answer 405 (`Allow: GET, HEAD`).'
+    get:
+      tags: [results]
+      operationId: aggregateResults
+      summary: Matching results grouped over seeds
+      description: |
+        The rows `/api/results` would give for the same filters (without `sweep`, one per
+        stored result; with `sweep`, one per done job of that sweep, reused results included),
+        grouped by (pressure, mu, gamma): values equal to 9 significant digits are one group
+        (a log range computed by two sweeps may differ in the last bits), so a group gathers
+        the seeds of one parameter point. Groups come in order of pressure, then mu, then
+        gamma, all of them (no pagination, so `limit` and `offset` are 400 here, as is any
+        other unknown or repeated query parameter). `total` is the number of groups. API.md
+        speaks of at most 100000 groups; the implementation sets no cap of its own.
+
+        Per group: `n` counts the rows with a non-null `delta_phi`; `delta_phi` is their mean;
+        `delta_phi_sem` the standard error of that mean between seeds
+        (`sqrt(sum (x - mean)^2 / (n - 1) / n)`) when n > 1, else null; `delta_phi_err` equals
+        `delta_phi_sem` when n > 1, else the mean of the group's non-null `delta_phi_err` (for
+        one run, the run's own error). `phi0`, `storage_modulus` and `loss_modulus` are the
+        means of their non-null values. A mean over no values is null.
+
+        Made for the paper's figures: delta_phi(gamma) per mu at one pressure (Fig. 2),
+        delta_phi_max(mu) per pressure (Fig. 3), delta_phi(gamma) per pressure at one mu
+        (Fig. 4), and the (gamma, mu) phase diagram.
+      security: []
+      parameters:
+        - $ref: '#/components/parameters/FilterPressure'
+        - $ref: '#/components/parameters/FilterMu'
+        - $ref: '#/components/parameters/FilterGamma'
+        - $ref: '#/components/parameters/FilterGammaMin'
+        - $ref: '#/components/parameters/FilterGammaMax'
+        - $ref: '#/components/parameters/FilterSweep'
+      responses:
+        '200':
+          description: Every group.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/AggregatePage'
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '404':
+          description: 'The `sweep` filter names no sweep (`field: "sweep"`).'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+              example:
+                error: no sweep 42
+                field: sweep
         '500':
           $ref: '#/components/responses/InternalError'
 
@@ -565,6 +684,11 @@ paths:
         reason: `cancelled` when the job (still this worker's attempt) was cancelled, else
         `lease lost` (another attempt holds it, it went back to the queue, failed, or was
         completed by a result of the same identity). 404 only when the job does not exist.
+
+        The stored progress (what `Job.progress`, the job listing and `job` events show) is
+        rebuilt from the request's: `phase`, `cycle`, `cycles_total`, `fraction`, `phi` and
+        `phi_cycles`, each only when present and not null; other keys are dropped; no
+        `progress` at all stores `{}`.
       security:
         - bearerAuth: []
       requestBody:
@@ -573,10 +697,21 @@ paths:
           application/json:
             schema:
               $ref: '#/components/schemas/HeartbeatRequest'
-            example:
-              worker_id: host-123
-              attempt: 1
-              progress: {phase: shear, cycle: 1.5, cycles_total: 5, fraction: 0.4, phi: 0.8301}
+            examples:
+              shear:
+                summary: Mid-shear, as dilatancy-worker sends it
+                value:
+                  worker_id: host-123
+                  attempt: 1
+                  progress: {phase: shear, cycle: 1.5, cycles_total: 5, fraction: 0.4, phi: 0.8301,
+                             phi_cycles: [0.83412, 0.83398]}
+              growth:
+                summary: Before the first shear cycle (null numbers are treated as absent)
+                value:
+                  worker_id: host-123
+                  attempt: 1
+                  progress: {phase: growth, cycle: 0, cycles_total: 5, fraction: 0, phi: null,
+                             phi_cycles: []}
       responses:
         '200':
           description: Whether the worker should go on.
@@ -615,6 +750,17 @@ paths:
         already had a result, which is kept). The job, and every other queued or running job
         with the same identity in any sweep, becomes `done`; this job also when it had failed
         meanwhile. Cancelled jobs stay cancelled.
+
+        The body may be up to 64 MiB (`kMaxResultBytes`; the other routes that read a body
+        take 1 MiB): the engine's series grows with `samples_per_cycle` x cycles. An optional
+        `snapshot` (the final configuration, `Snapshot`) is stored with the result, and served
+        by `GET /api/jobs/{id}/snapshot` for every job linked to that result; null or absent
+        stores none. A duplicate keeps the first result, and its snapshot.
+
+        `provenance.engine.version` must equal the server's engine version, which every job's
+        identity names (409 otherwise; nothing is stored). The job is looked up (404) once
+        `worker_id`, `attempt`, `result` and `provenance` passed their first checks and before
+        the rest of the body is checked.
       security:
         - bearerAuth: []
       requestBody:
@@ -623,6 +769,27 @@ paths:
           application/json:
             schema:
               $ref: '#/components/schemas/ResultRequest'
+            example:
+              worker_id: host-123
+              attempt: 1
+              result:
+                kind: protocol
+                delta_phi: -0.0012
+                delta_phi_err: 0.0001
+                phi0: 0.8341
+                storage_modulus: 0.0123
+                loss_modulus: 0.0012
+                phi_cycles: [0.8341, 0.8336, 0.8330]
+              provenance:
+                host: host
+                started_at: 1717171700.5
+                finished_at: 1717171717.1
+                wall_time_s: 16.6
+                engine: {version: 0.1.0, git_commit: "3e75c6b", build_type: Release}
+              snapshot:
+                box: {lx: 40.5, ly: 38.2, periodic_y: false}
+                particles: {x: [1.25], y: [2.75], diameter: [1]}
+                contacts: []
       responses:
         '200':
           description: The result is stored.
@@ -637,8 +804,19 @@ paths:
           $ref: '#/components/responses/Unauthorized'
         '404':
           $ref: '#/components/responses/NotFound'
+        '409':
+          description: |
+            The result comes from another engine version than the server's
+            (`field: "provenance.engine.version"`).
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+              example:
+                error: the result comes from engine 0.0.9, the job is for engine 0.1.0
+                field: provenance.engine.version
         '413':
-          $ref: '#/components/responses/PayloadTooLarge'
+          $ref: '#/components/responses/ResultPayloadTooLarge'
         '500':
           $ref: '#/components/responses/InternalError'
 
@@ -876,13 +1054,32 @@ components:
             error: 'DELETE is not allowed on /api/sweeps/3; allowed: GET, HEAD, PATCH'
             field: null
     PayloadTooLarge:
-      description: 'The request body is over 1 MiB (`field: "body"`).'
+      description: |
+        The request body is over 1 MiB, this route's limit (`field: "body"`). A body over
+        64 MiB is refused before the route runs, with `request body over 64 MiB`.
+      content:
+        application/json:
+          schema:
+            $ref: '#/components/schemas/Error'
+          examples:
+            over_route_limit:
+              value:
+                error: request body over 1 MiB
+                field: body
+            over_server_limit:
+              value:
+                error: request body over 64 MiB
+                field: body
+    ResultPayloadTooLarge:
+      description: |
+        The request body is over 64 MiB (`kMaxResultBytes`), the worker result route's limit
+        (`field: "body"`).
       content:
         application/json:
           schema:
             $ref: '#/components/schemas/Error'
           example:
-            error: request body over 1 MiB
+            error: request body over 64 MiB
             field: body
     InternalError:
       description: 'A bug (`field: null`); the message starts with `internal error`.'
@@ -1304,7 +1501,10 @@ components:
           type: integer
           minimum: -1000000
           maximum: 1000000
-          description: The new priority; must be a JSON integer (`5.0` is 400 here).
+          description: |
+            The new priority: a whole number in [-1000000, 1000000]; a whole-valued float such
+            as `5.0` is accepted, as by POST `/api/sweeps`. Out of range, fractional or not a
+            number: 400 (`field: "priority"`).
 
     SweepCreated:
       type: object
@@ -1454,8 +1654,8 @@ components:
       description: |
         A job's latest progress, as its worker last reported it in a heartbeat; null before
         the first heartbeat of an attempt (kept after the job is done, failed or cancelled).
-        Only these keys are kept (each only when the heartbeat had it; `{}` after a heartbeat
-        without progress); every number is finite.
+        Only these keys are kept (each only when the heartbeat had it, not null; `{}` after a
+        heartbeat without progress); every number is finite.
       properties:
         phase:
           type: string
@@ -1473,12 +1673,21 @@ components:
         phi:
           type: number
           description: The current area fraction.
+        phi_cycles:
+          type: array
+          maxItems: 200000
+          items:
+            type: number
+          description: |
+            phi at the end of each shear cycle so far, transient and measured cycles in order
+            (so a page can draw phi per cycle as it grows); at most 200000 finite numbers.
       example:
         phase: shear
         cycle: 1.5
         cycles_total: 5
         fraction: 0.4
         phi: 0.8301
+        phi_cycles: [0.83412, 0.83398]
 
     Provenance:
       type: object
@@ -1682,6 +1891,230 @@ components:
           nullable: true
           description: The offset of the next page; null on the last page.
 
+    AggregateGroup:
+      type: object
+      description: |
+        The results of one (pressure, mu, gamma) point over its seeds. The engine's outputs
+        are means over the group's non-null values, null where there are none.
+      required: [pressure, mu, gamma, n, delta_phi, delta_phi_err, delta_phi_sem, phi0,
+                 storage_modulus, loss_modulus]
+      properties:
+        pressure:
+          type: number
+          description: One member's stored pressure (the members agree to 9 significant digits).
+        mu:
+          type: number
+          description: One member's stored mu.
+        gamma:
+          type: number
+          description: One member's stored gamma.
+        n:
+          type: integer
+          minimum: 0
+          description: |
+            The group's results with a non-null `delta_phi` (its seeds); 0 when every member's
+            `delta_phi` is null.
+        delta_phi:
+          type: number
+          nullable: true
+          description: The mean `delta_phi` over the n results.
+        delta_phi_err:
+          type: number
+          nullable: true
+          description: |
+            n > 1: the standard error between seeds (= `delta_phi_sem`); otherwise the mean of
+            the group's non-null `delta_phi_err` (n = 1: the run's own error).
+        delta_phi_sem:
+          type: number
+          nullable: true
+          minimum: 0
+          description: |
+            n > 1: the standard error of the mean between seeds,
+            `sqrt(sum (x - mean)^2 / (n - 1) / n)`; otherwise null.
+        phi0:
+          type: number
+          nullable: true
+          description: The mean `phi0`.
+        storage_modulus:
+          type: number
+          nullable: true
+          description: The mean storage modulus.
+        loss_modulus:
+          type: number
+          nullable: true
+          description: The mean loss modulus.
+
+    AggregatePage:
+      type: object
+      required: [groups, total]
+      properties:
+        groups:
+          type: array
+          items:
+            $ref: '#/components/schemas/AggregateGroup'
+          description: Every group, in order of pressure, mu, gamma.
+        total:
+          type: integer
+          minimum: 0
+          description: The number of groups.
+      example:
+        groups:
+          - pressure: 0.002
+            mu: 0.5
+            gamma: 0.0001
+            n: 3
+            delta_phi: -0.00012
+            delta_phi_err: 0.00003
+            delta_phi_sem: 0.00003
+            phi0: 0.8341
+            storage_modulus: 0.0123
+            loss_modulus: 0.0012
+          - pressure: 0.002
+            mu: 0.5
+            gamma: 0.1
+            n: 1
+            delta_phi: -0.0041
+            delta_phi_err: 0.0004
+            delta_phi_sem: null
+            phi0: 0.8339
+            storage_modulus: 0.0051
+            loss_modulus: 0.0019
+        total: 2
+
+    Snapshot:
+      type: object
+      description: |
+        A configuration for pictures, as the engine's `dump_json` writes it (`dilatancy-run
+        --dump`; `engine/json/engine_json.hpp`): floats rounded to 7 significant digits,
+        non-finite numbers written as null. `walls` only with walls. In a contact, `i` and `j`
+        index the engine's particle arrays: `j < n_bulk` is a bulk disk (the index into
+        `particles`); with `wall: true`, `j >= n_bulk` is a wall disk, and `row` (`bottom` or
+        `top`) and `k` (its index in that row's `x` and `y`) say which. Forces are those the
+        next step would apply. The server serves what the worker delivered, unchanged.
+      required: [box, particles, contacts]
+      additionalProperties: true
+      properties:
+        box:
+          type: object
+          required: [lx, ly, periodic_y]
+          properties:
+            lx:
+              type: number
+              nullable: true
+              description: The box's width (periodic in x).
+            ly:
+              type: number
+              nullable: true
+              description: The box's height; with walls, the walls' current separation.
+            periodic_y:
+              type: boolean
+        particles:
+          type: object
+          description: The bulk disks, x in [0, lx).
+          required: [x, y, diameter]
+          properties:
+            x:
+              type: array
+              items:
+                type: number
+                nullable: true
+            y:
+              type: array
+              items:
+                type: number
+                nullable: true
+            diameter:
+              type: array
+              items:
+                type: number
+                nullable: true
+        walls:
+          type: object
+          description: The two rows of wall disks (only with walls).
+          required: [diameter, y_bottom, y_top, bottom, top]
+          properties:
+            diameter:
+              type: number
+              nullable: true
+            y_bottom:
+              type: number
+              nullable: true
+            y_top:
+              type: number
+              nullable: true
+            bottom:
+              $ref: '#/components/schemas/SnapshotWallRow'
+            top:
+              $ref: '#/components/schemas/SnapshotWallRow'
+        contacts:
+          type: array
+          items:
+            $ref: '#/components/schemas/SnapshotContact'
+      example:
+        box: {lx: 40.5, ly: 38.2, periodic_y: false}
+        particles:
+          x: [1.25, 3.5]
+          y: [2.75, 2.9]
+          diameter: [1, 1.4]
+        walls:
+          diameter: 1
+          y_bottom: 0
+          y_top: 38.2
+          bottom: {x: [0, 1], y: [0, 0]}
+          top: {x: [0, 1], y: [38.2, 38.2]}
+        contacts:
+          - {i: 0, j: 1, normal: 0.0021, tangential: -0.0003, sliding: false, wall: false}
+          - {i: 0, j: 2, normal: 0.0017, tangential: 0.0001, sliding: true, wall: true,
+             row: bottom, k: 0}
+
+    SnapshotWallRow:
+      type: object
+      description: One row of wall disks.
+      required: [x, y]
+      properties:
+        x:
+          type: array
+          items:
+            type: number
+            nullable: true
+        y:
+          type: array
+          items:
+            type: number
+            nullable: true
+
+    SnapshotContact:
+      type: object
+      required: [i, j, normal, tangential, sliding, wall]
+      properties:
+        i:
+          type: integer
+          minimum: 0
+        j:
+          type: integer
+          minimum: 0
+        normal:
+          type: number
+          nullable: true
+          description: The normal force.
+        tangential:
+          type: number
+          nullable: true
+          description: The tangential force.
+        sliding:
+          type: boolean
+        wall:
+          type: boolean
+          description: '`j` is a wall disk.'
+        row:
+          type: string
+          enum: [bottom, top]
+          description: 'Only with `wall: true`.'
+        k:
+          type: integer
+          minimum: 0
+          description: "Only with `wall: true`: the wall disk's index in its row."
+
     Preset:
       type: object
       required: [name, description, params]
@@ -1832,21 +2265,35 @@ components:
         progress:
           type: object
           description: |
-            The engine's progress. `phase` (a string of at most 40 bytes), `cycle`,
-            `cycles_total`, `fraction` and `phi` (each a finite number; null is 400) are
-            checked and kept; any other key (e.g. `phi_cycles`) is accepted and dropped.
+            The engine's progress (must be an object; `progress: null` is 400). Checked and
+            kept: `phase` (a string of at most 40 bytes; null is 400 here), `cycle`,
+            `cycles_total`, `fraction` and `phi` (each a finite number, or null: treated as
+            absent, e.g. phi before growth ends), and `phi_cycles` (an array of at most 200000
+            finite numbers, or null: treated as absent). Errors name `progress.KEY`. Any other
+            key is accepted and dropped. Absent: the stored progress becomes `{}`.
           properties:
             phase:
               type: string
               maxLength: 40
             cycle:
               type: number
+              nullable: true
             cycles_total:
               type: number
+              nullable: true
             fraction:
               type: number
+              nullable: true
             phi:
               type: number
+              nullable: true
+            phi_cycles:
+              type: array
+              nullable: true
+              maxItems: 200000
+              items:
+                type: number
+              description: phi at the end of each shear cycle so far (transient, then measured).
           additionalProperties: true
 
     HeartbeatResponse:
@@ -1925,7 +2372,9 @@ components:
       type: object
       description: |
         Where the result was computed. Keys other than these are accepted and ignored. The
-        times are finite numbers >= 0 (Unix seconds; `wall_time_s` seconds).
+        times are finite numbers >= 0 (Unix seconds; `wall_time_s` seconds). `engine.version`
+        must equal the server's engine version (409 `field: "provenance.engine.version"`
+        otherwise); `engine.git_commit` and `engine.build_type` are strings.
       required: [host, started_at, finished_at, wall_time_s, engine]
       properties:
         host:
@@ -1955,6 +2404,15 @@ components:
           $ref: '#/components/schemas/EngineResult'
         provenance:
           $ref: '#/components/schemas/ResultProvenance'
+        snapshot:
+          type: object
+          nullable: true
+          additionalProperties: true
+          description: |
+            The job's final configuration, as the engine's `dump_json` writes it (the shape of
+            `Snapshot`; the server checks only that it is an object, 400 `field: "snapshot"`
+            otherwise). Stored with the result and served by `GET /api/jobs/{id}/snapshot`;
+            null or absent: no snapshot.
 
     ResultStored:
       type: object
