@@ -292,7 +292,7 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
   });
   r.post(R"(/api/worker/jobs/(\d+)/heartbeat)", [s](const Request& req, Response& res) {
     const Id id = path_id(req);
-    send_json(res, s->heartbeat(id, body_json(req)));
+    send_json(res, s->heartbeat(id, body_json(req, kMaxResultBytes)));  // phi_cycles grows with the cycles
   });
   r.post(R"(/api/worker/jobs/(\d+)/result)", [s](const Request& req, Response& res) {
     const Id id = path_id(req);

@@ -86,7 +86,7 @@ std::string provenance_text(const Json& p, const char* key, const std::string& p
   return p[key].get<std::string>();
 }
 
-// Only these progress fields are kept: the engine's phi_cycles would grow the row every beat.
+// Only these progress fields are kept, each checked: the row is rewritten at every beat.
 Json progress_of(const Json& p) {
   Json out = Json::object();
   if (!p.is_object()) throw InvalidParameter("progress", "must be an object");

@@ -101,6 +101,15 @@ Json job_row(const sql::Statement& st) {
 }  // namespace
 
 Store::Store(const std::string& path) : db_(path) {
+  // A database from a newer server is refused before anything here writes to it (even
+  // switching its journal mode to WAL would change the file).
+  const int latest = migrations().empty() ? 0 : migrations().back().version;
+  {
+    auto exists = db_.prepare("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'schema_migrations'");
+    if (exists.step() && schema_version() > latest)
+      throw sql::Error("database schema version " + std::to_string(schema_version()) +
+                       " is newer than this server's (" + std::to_string(latest) + "); refusing to touch it");
+  }
   db_.exec("PRAGMA journal_mode = WAL");
   db_.exec("PRAGMA foreign_keys = ON");
   db_.exec("CREATE TABLE IF NOT EXISTS schema_migrations (version INTEGER PRIMARY KEY,"
@@ -116,10 +125,6 @@ Store::Store(const std::string& path) : db_(path) {
         .run();
     tx.commit();
   }
-  const int latest = migrations().empty() ? 0 : migrations().back().version;
-  if (schema_version() > latest)
-    throw sql::Error("database schema version " + std::to_string(schema_version()) +
-                     " is newer than this server's (" + std::to_string(latest) + ")");
 }
 
 int Store::schema_version() {

@@ -20,6 +20,7 @@ set(SERVICE_TESTS
   test_bad_requests
   test_worker_routes
   test_cancel
+  test_figures_data
 )
 foreach(t ${SERVICE_TESTS})
   add_executable(${t} ${t}.cpp)
@@ -28,3 +29,7 @@ foreach(t ${SERVICE_TESTS})
   set_target_properties(${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS service)
 endforeach()
+
+# The migration tests build old databases with the sqlite3 C API from schema/migrations/.
+target_link_libraries(test_figures_data PRIVATE SQLite::SQLite3)
+target_compile_definitions(test_figures_data PRIVATE DILATANCY_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
