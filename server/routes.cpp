@@ -199,7 +199,21 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
     server.set_mount_point("/", options.web_dir);
   // plotly.js from npm (installed by `npm ci` beside web/), never fetched from the internet.
   if (!options.plotly_dir.empty() && std::filesystem::is_directory(options.plotly_dir))
-    server.set_mount_point("/vendor/plotly", options.plotly_dir);
+    server.set_mount_point("/vendor/plotly", options.plotly_dir, {{"Cache-Control", "max-age=86400"}});
+
+  // Debian's cpp-httplib compresses with brotli whenever a client accepts it, and browsers
+  // always do: 13 s for plotly.min.js (4.8 MB), 10 s for a 3 MB JSON page, against 0.4 s with
+  // gzip. Offer gzip only. The request is not const: httplib hands its own object to this hook.
+  server.set_pre_routing_handler([](const Request& req, Response&) {
+    auto& headers = const_cast<Request&>(req).headers;
+    auto it = headers.find("Accept-Encoding");
+    if (it != headers.end()) {
+      const bool gzip = it->second.find("gzip") != std::string::npos;
+      headers.erase(it);
+      if (gzip) headers.emplace("Accept-Encoding", "gzip");
+    }
+    return httplib::Server::HandlerResponse::Unhandled;
+  });
 
   RouteTable r(server, options.token);
   Service* s = &service;

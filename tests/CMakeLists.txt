@@ -30,3 +30,20 @@ endforeach()
 
 # End-to-end tests of the sweep service (dilatancy-server + dilatancy-worker): ctest -L service.
 add_subdirectory(service)
+
+# The web page (web/): its pure functions in node, and the page in Debian's chromium driven by
+# npm playwright-core against a real server and workers (ctest -L web). Needs `npm ci` and, for
+# web.page, /usr/bin/chromium (scripts/install-deps.sh test). Screenshots: build/web-artifacts/.
+find_program(NODE_EXECUTABLE NAMES node nodejs)
+if(NODE_EXECUTABLE)
+  add_test(NAME web.logic COMMAND ${NODE_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/web/test_logic.mjs)
+  add_test(NAME web.page
+           COMMAND ${NODE_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/web/test_page.mjs
+                   --bin ${CMAKE_BINARY_DIR}/bin --web ${CMAKE_SOURCE_DIR}/web
+                   --artifacts ${CMAKE_BINARY_DIR}/web-artifacts)
+  set_tests_properties(web.logic web.page PROPERTIES LABELS web TIMEOUT 300)
+  # Its waits are on real jobs with one-second heartbeats: not beside the other suites' load.
+  set_tests_properties(web.page PROPERTIES RUN_SERIAL TRUE)
+else()
+  message(WARNING "node not found: the web tests (ctest -L web) are not registered")
+endif()

@@ -1,0 +1,69 @@
+// The sweep service's REST API (server/API.md), as the page uses it.
+
+export class ApiError extends Error {
+  // status: HTTP status; field: the offending field's path ("gamma[1]", "params.dt") or null.
+  constructor(status, message, field) {
+    super(message);
+    this.status = status;
+    this.field = field ?? null;
+  }
+}
+
+async function request(method, url, body) {
+  const init = { method, headers: {} };
+  if (body !== undefined) {
+    init.headers['Content-Type'] = 'application/json';
+    init.body = JSON.stringify(body);
+  }
+  const token = sessionStorage.getItem('dilatancy-token');
+  if (token && method !== 'GET') init.headers.Authorization = `Bearer ${token}`;
+  let res;
+  try {
+    res = await fetch(url, init);
+  } catch (e) {
+    throw new ApiError(0, `cannot reach the server (${e.message})`, null);
+  }
+  const text = await res.text();
+  let data = null;
+  if (text) {
+    try {
+      data = JSON.parse(text);
+    } catch {
+      data = null;
+    }
+  }
+  if (!res.ok) {
+    const message = data && typeof data.error === 'string' ? data.error : `${res.status} ${res.statusText}`;
+    throw new ApiError(res.status, message, data ? data.field : null);
+  }
+  return data;
+}
+
+// Builds "?a=1&b=2" from an object, leaving out null, undefined and "" values.
+export function query(params) {
+  const q = new URLSearchParams();
+  for (const [k, v] of Object.entries(params || {})) {
+    if (v === null || v === undefined || v === '') continue;
+    q.set(k, String(v));
+  }
+  const s = q.toString();
+  return s ? `?${s}` : '';
+}
+
+export const api = {
+  health: () => request('GET', '/api/health'),
+  presets: () => request('GET', '/api/presets'),
+  sweeps: () => request('GET', '/api/sweeps'),
+  sweep: (id) => request('GET', `/api/sweeps/${id}`),
+  submit: (spec) => request('POST', '/api/sweeps', spec),
+  cancel: (id) => request('POST', `/api/sweeps/${id}/cancel`),
+  retry: (id) => request('POST', `/api/sweeps/${id}/retry`),
+  setPriority: (id, priority) => request('PATCH', `/api/sweeps/${id}`, { priority }),
+  sweepJobs: (id, { state, limit, offset } = {}) =>
+    request('GET', `/api/sweeps/${id}/jobs${query({ state, limit, offset })}`),
+  job: (id) => request('GET', `/api/jobs/${id}`),
+  snapshot: (id) => request('GET', `/api/jobs/${id}/snapshot`),
+  results: (filters, limit, offset) => request('GET', `/api/results${query({ ...filters, limit, offset })}`),
+  aggregate: (filters) => request('GET', `/api/results/aggregate${query(filters)}`),
+  resultsCsvUrl: (filters) => `/api/results.csv${query(filters)}`,
+};
