@@ -13,6 +13,7 @@ set(ENGINE_TESTS
   test_params
   test_moduli
   test_neighbor_list
+  test_hard_cases
 )
 foreach(t ${ENGINE_TESTS})
   add_executable(${t} ${t}.cpp)

@@ -74,9 +74,9 @@ TEST(Params, CrossFieldConstraints) {
   p.n = 402;
   EXPECT_EQ(field_of([&] { validate(p); }), "n");
   p = ProtocolParams{};
-  p.dt = 0.2;  // above the tangential limit 0.119 of a 0.7–0.7 pair
+  p.dt = 0.08;  // above the packing bound with friction, 0.054
   EXPECT_EQ(field_of([&] { validate(p); }), "dt");
-  p.mu = 0;  // the normal limit alone is 0.232
+  p.mu = 0;  // without friction the packing bound is 0.107
   EXPECT_NO_THROW(validate(p));
   p = ProtocolParams{};
   p.frequency = 0.05;  // 20 steps per cycle at dt 0.05... minus a hair
@@ -132,6 +132,30 @@ double perturbation_growth(double d, double xi, bool tangential, double dt) {
     if (k >= steps - 100) late = std::max(late, dev);
   }
   return late / kick;
+}
+
+// Protocol runs are held to the bound of a packing (stability.hpp): a 0.7 disk held by four
+// neighbours, with a 10 % margin. Undamped, the cage's normal bound is symplectic Euler's
+// 2/ω0 with ω0² = 4 kn / m; the paper's dt = 0.05 stays inside with friction.
+TEST(Stability, ProtocolRunsAreHeldToThePackingBound) {
+  const ContactParams c;
+  EXPECT_NEAR(packing_dt_limit(c, 0.7, false), 0.9 * 0.1190, 1e-3);
+  EXPECT_NEAR(packing_dt_limit(c, 0.7, true), 0.9 * 0.0603, 1e-3);
+  ContactParams undamped = c;
+  undamped.xi_n = undamped.xi_t = 0;
+  EXPECT_NEAR(packing_dt_limit(undamped, 1.0, false), 0.9 * 2 * std::sqrt(1.0 / 4), 1e-9);
+
+  ProtocolParams p;  // μ = 1
+  p.dt = 0.05;
+  EXPECT_NO_THROW(validate(p));
+  p.dt = 0.055;
+  EXPECT_EQ(field_of([&] { validate(p); }), "dt");
+  p.mu = 0;
+  EXPECT_NO_THROW(validate(p));
+  p.dt = 0.1;
+  EXPECT_NO_THROW(validate(p));
+  p.dt = 0.108;
+  EXPECT_EQ(field_of([&] { validate(p); }), "dt");
 }
 
 TEST(Stability, TheBoundIsSharpInTheStepper) {

@@ -91,15 +91,16 @@ void validate(const ProtocolParams& p) {
   for (const auto& s : kSpecs) check_value(s, s.get(p));
   if (p.n % 4 != 0)
     throw InvalidParameter("n", "must be a multiple of 4 (N/4 disks of each size), got " + num(p.n));
-  // The protocol's contact constants are fixed, so the limit depends on μ > 0 alone; each
-  // takes hundreds of eigenvalue solves, computed once (a sweep validates 1e5 jobs).
-  static const double frictionless_limit = stable_dt_limit(ContactParams{}, 0.7, false);
-  static const double frictional_limit = stable_dt_limit(ContactParams{}, 0.7, true);
+  // The bound of a packing, not of a pair (stability.hpp: above it a packing heats itself
+  // without blowing up). The protocol's contact constants are fixed, so it depends on μ > 0
+  // alone; each takes hundreds of eigenvalue solves, computed once (a sweep validates 1e5 jobs).
+  static const double frictionless_limit = packing_dt_limit(ContactParams{}, 0.7, false);
+  static const double frictional_limit = packing_dt_limit(ContactParams{}, 0.7, true);
   const double limit = p.mu > 0 ? frictional_limit : frictionless_limit;
   if (p.dt >= limit)
-    throw InvalidParameter("dt", "must be below the stability limit " + num(limit) +
-                                     " of the stiffest contact (0.7-0.7 pair" +
-                                     (p.mu > 0 ? ", tangential mode" : "") + "), got " + num(p.dt));
+    throw InvalidParameter("dt", "must be below " + num(limit) + ", the stability limit of a packing" +
+                                     (p.mu > 0 ? " with friction" : " without friction") +
+                                     " (a 0.7 disk held by 4 contacts, with a 10% margin), got " + num(p.dt));
   // Cycles set the duration even without shear (gamma = 0), so these hold for every run.
   // The small allowance keeps 1/(0.1 × 0.05) = 199.99999… at 200.
   const double steps_per_cycle = 1.0 / (p.frequency * p.dt) * (1 + 1e-12);

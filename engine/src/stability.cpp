@@ -74,4 +74,12 @@ double stable_dt_limit(const ContactParams& c, double d_min, bool friction) {
   return limit;
 }
 
+double packing_dt_limit(const ContactParams& c, double d_min, bool friction, int contacts) {
+  const double m = d_min * d_min;
+  const double z = contacts;
+  double limit = normal_mode_dt_limit(z * c.kn, z * c.xi_n, m);
+  if (friction && c.kt > 0) limit = std::min(limit, tangential_mode_dt_limit(z * c.kt, z * c.xi_t, m));
+  return kPackingSafety * limit;
+}
+
 }  // namespace dilatancy

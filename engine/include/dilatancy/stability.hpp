@@ -26,4 +26,18 @@ double tangential_mode_dt_limit(double stiffness, double damping, double m_eff);
 // d_min: the smallest diameter (masses ∝ d², m0 = 1 at d0 = 1); the d_min–d_min pair.
 double stable_dt_limit(const ContactParams& c, double d_min, bool friction);
 
+// In a packing the pair bound is not enough: a disk pressed by several neighbours at once is
+// a stiffer and more strongly damped mode. Measured (tests/test_hard_cases.cpp, N = 128–400):
+// at dt = 0.9 × the pair bound a relaxed packing never settles — it heats itself to kinetic
+// energies of 1e-4 per disk with a quarter of its contacts sliding, and nothing blows up, so
+// no health check fires. Onsets: 0.110–0.116 frictionless, 0.07–0.08 at μ = 1.
+// The bound here is that of the smallest disk (mass d_min²) held by `contacts` neighbours
+// acting together as an immobile cage: the pair modes above with stiffness and damping × z and
+// the disk's own mass. For z = 4 (isostatic frictionless disks in 2D) it is 0.119 normal and
+// 0.0603 tangential; protocol runs stay below kPackingSafety of it: 0.107 without friction
+// (onset 0.110), 0.054 with (onset 0.07; the paper's dt = 0.05 is inside).
+inline constexpr int kPackingContacts = 4;
+inline constexpr double kPackingSafety = 0.9;
+double packing_dt_limit(const ContactParams& c, double d_min, bool friction, int contacts = kPackingContacts);
+
 }  // namespace dilatancy
