@@ -24,6 +24,25 @@ if(DILATANCY_NATIVE)
   add_compile_options(-Wno-maybe-uninitialized)
 endif()
 
+# The whole build under AddressSanitizer and UndefinedBehaviorSanitizer (scripts/sanitize.sh).
+option(DILATANCY_SANITIZE "Build everything with -fsanitize=address,undefined" OFF)
+if(DILATANCY_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined)
+endif()
+
+# libFuzzer targets for the scene and sweep parsers (fuzz/, scripts/fuzz.sh); clang only.
+option(DILATANCY_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments everything)" OFF)
+if(DILATANCY_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "DILATANCY_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
+  endif()
+  add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined)
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.11 REQUIRED)
 
@@ -49,6 +68,10 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib>=0.11)
 find_package(Threads REQUIRED)
 add_subdirectory(server)
 add_subdirectory(worker)
+
+if(DILATANCY_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)
