@@ -123,11 +123,13 @@ class RouteTable {
   }
 
   void install_fallbacks() {
-    // The table outlives this object: the handlers hold it.
-    auto fallback = [table = methods_](const Request& req, Response& res) {
+    // Compiled once here, not per request.
+    std::vector<std::pair<std::regex, std::vector<std::string>>> table;
+    for (const auto& [pattern, methods] : methods_) table.emplace_back(std::regex(pattern), methods);
+    auto fallback = [table = std::move(table)](const Request& req, Response& res) {
       std::string allow;
-      for (const auto& [pattern, methods] : *table) {
-        if (!std::regex_match(req.path, std::regex(pattern))) continue;
+      for (const auto& [pattern, methods] : table) {
+        if (!std::regex_match(req.path, pattern)) continue;
         for (const auto& m : methods) allow += (allow.empty() ? "" : ", ") + m;
       }
       if (allow.empty()) return send_error(res, 404, "no route " + req.path, std::nullopt);
@@ -144,7 +146,7 @@ class RouteTable {
 
  private:
   void record(const std::string& pattern, const char* method) {
-    auto& m = (*methods_)[pattern];
+    auto& m = methods_[pattern];
     m.push_back(method);
     if (std::string(method) == "GET") m.push_back("HEAD");
   }
@@ -162,8 +164,7 @@ class RouteTable {
 
   httplib::Server& server_;
   std::string token_;
-  std::shared_ptr<std::map<std::string, std::vector<std::string>>> methods_ =
-      std::make_shared<std::map<std::string, std::vector<std::string>>>();
+  std::map<std::string, std::vector<std::string>> methods_;
 };
 
 }  // namespace

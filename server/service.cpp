@@ -60,6 +60,12 @@ class Body {
   const Json& j_;
 };
 
+[[noreturn]] void no_sweep(Id id, const char* field = "id") {
+  throw ApiError(404, "no sweep " + std::to_string(id), field);
+}
+
+[[noreturn]] void no_job(Id id) { throw ApiError(404, "no job " + std::to_string(id), "id"); }
+
 Hold hold_of(Id job, const Body& b) { return Hold{job, b.text("worker_id"), b.attempt()}; }
 
 // A number of the engine's result: null stays null (the engine writes non-finite values so).
@@ -162,19 +168,19 @@ Json Service::sweeps() {
 
 Json Service::sweep(Id id) {
   auto s = store_.sweep(id, now_seconds(), config_.lease_s);
-  if (!s) throw ApiError(404, "no sweep " + std::to_string(id), "id");
+  if (!s) no_sweep(id);
   return *s;
 }
 
 Json Service::cancel_sweep(Id id) {
-  if (!store_.sweep_exists(id)) throw ApiError(404, "no sweep " + std::to_string(id), "id");
+  if (!store_.sweep_exists(id)) no_sweep(id);
   const int n = store_.cancel_sweep(id, now_seconds());
   publish_sweep(id);
   return {{"cancelled", n}};
 }
 
 Json Service::retry_sweep(Id id) {
-  if (!store_.sweep_exists(id)) throw ApiError(404, "no sweep " + std::to_string(id), "id");
+  if (!store_.sweep_exists(id)) no_sweep(id);
   const int n = store_.retry_sweep(id);
   if (n == 0) throw ApiError(409, "sweep " + std::to_string(id) + " has no failed jobs to retry");
   publish_sweep(id);
@@ -192,29 +198,29 @@ Json Service::update_sweep(Id id, const Json& body) {
   if (!(v == std::floor(v) && v >= -kMaxPriority && v <= kMaxPriority))
     throw InvalidParameter("priority", "must be an integer in [-" + std::to_string(kMaxPriority) + ", " +
                                            std::to_string(kMaxPriority) + "], got " + p.dump());
-  if (!store_.set_priority(id, static_cast<int>(v))) throw ApiError(404, "no sweep " + std::to_string(id), "id");
+  if (!store_.set_priority(id, static_cast<int>(v))) no_sweep(id);
   publish_sweep(id);
   return sweep(id);
 }
 
 Json Service::sweep_jobs(Id id, const std::optional<std::string>& state, int limit, int offset) {
-  if (!store_.sweep_exists(id)) throw ApiError(404, "no sweep " + std::to_string(id), "id");
+  if (!store_.sweep_exists(id)) no_sweep(id);
   return store_.sweep_jobs(id, state, limit, offset);
 }
 
 Json Service::job(Id id) {
   auto j = store_.job(id, true);
-  if (!j) throw ApiError(404, "no job " + std::to_string(id), "id");
+  if (!j) no_job(id);
   return *j;
 }
 
 Json Service::results(const ResultFilter& f, int limit, int offset) {
-  if (f.sweep && !store_.sweep_exists(*f.sweep)) throw ApiError(404, "no sweep " + std::to_string(*f.sweep), "sweep");
+  if (f.sweep && !store_.sweep_exists(*f.sweep)) no_sweep(*f.sweep, "sweep");
   return store_.results(f, limit, offset);
 }
 
 std::string Service::results_csv(const ResultFilter& f) {
-  if (f.sweep && !store_.sweep_exists(*f.sweep)) throw ApiError(404, "no sweep " + std::to_string(*f.sweep), "sweep");
+  if (f.sweep && !store_.sweep_exists(*f.sweep)) no_sweep(*f.sweep, "sweep");
   static const char* kColumns[] = {"job_id", "sweep_id", "pressure", "gamma", "mu", "seed", "delta_phi",
                                    "delta_phi_err", "phi0", "storage_modulus", "loss_modulus",
                                    "engine_version", "finished_at"};
@@ -235,7 +241,7 @@ std::string Service::results_csv(const ResultFilter& f) {
 }
 
 Json Service::aggregate_results(const ResultFilter& f) {
-  if (f.sweep && !store_.sweep_exists(*f.sweep)) throw ApiError(404, "no sweep " + std::to_string(*f.sweep), "sweep");
+  if (f.sweep && !store_.sweep_exists(*f.sweep)) no_sweep(*f.sweep, "sweep");
   // Values equal to 9 significant digits are one group: a log range computed by two sweeps
   // may differ in the last bits.
   const auto key_of = [](double v) {
@@ -250,8 +256,9 @@ Json Service::aggregate_results(const ResultFilter& f) {
   std::map<std::tuple<double, double, double>, Group> groups;
   store_.for_each_result(f, [&](const Json& row) {
     const double p = row["pressure"].get<double>(), mu = row["mu"].get<double>(), g = row["gamma"].get<double>();
-    Group& grp = groups[{key_of(p), key_of(mu), key_of(g)}];
-    if (grp.delta_phi.empty() && grp.phi0.empty()) grp.pressure = p, grp.mu = mu, grp.gamma = g;
+    // The group shows the first row's values (its key is rounded).
+    Group& grp = groups.try_emplace({key_of(p), key_of(mu), key_of(g)}, Group{p, mu, g, {}, {}, {}, {}, {}})
+                     .first->second;
     const auto add = [&](std::vector<double>& to, const char* key) {
       if (row[key].is_number()) to.push_back(row[key].get<double>());
     };
@@ -292,7 +299,7 @@ Json Service::aggregate_results(const ResultFilter& f) {
 }
 
 std::string Service::snapshot(Id job) {
-  if (!store_.job_exists(job)) throw ApiError(404, "no job " + std::to_string(job), "id");
+  if (!store_.job_exists(job)) no_job(job);
   auto s = store_.snapshot(job);
   if (!s) throw ApiError(404, "job " + std::to_string(job) + " has no snapshot (not done, or computed before snapshots were kept)", "id");
   return *s;
@@ -324,7 +331,7 @@ Json Service::heartbeat(Id job, const Json& body) {
     publish_changes(job, sweep_id);
     return {{"continue", true}};
   }
-  if (!store_.job_exists(job)) throw ApiError(404, "no job " + std::to_string(job), "id");
+  if (!store_.job_exists(job)) no_job(job);
   return {{"continue", false}, {"reason", s == HoldState::cancelled ? "cancelled" : "lease lost"}};
 }
 
@@ -334,7 +341,7 @@ Json Service::report_result(Id job, const Json& body) {
   const Json& result = b.object("result");
   const Json& prov = b.object("provenance");
   auto j = store_.job(job, false);
-  if (!j) throw ApiError(404, "no job " + std::to_string(job), "id");
+  if (!j) no_job(job);
 
   ResultRow row;
   row.pressure = (*j)["pressure"].get<double>();
@@ -384,7 +391,7 @@ Json Service::report_failure(Id job, const Json& body) {
   if (message.size() > 2000) message.resize(2000);
   auto c = store_.fail(h, message, body["retryable"].get<bool>(), now_seconds());
   if (!c) {
-    if (!store_.job_exists(job)) throw ApiError(404, "no job " + std::to_string(job), "id");
+    if (!store_.job_exists(job)) no_job(job);
     return {{"ignored", true}};
   }
   publish_changes(c->job_id, c->sweep_id);
@@ -395,7 +402,7 @@ Json Service::release(Id job, const Json& body) {
   const Body b(body, {"worker_id", "attempt"});
   auto c = store_.release(hold_of(job, b));
   if (!c) {
-    if (!store_.job_exists(job)) throw ApiError(404, "no job " + std::to_string(job), "id");
+    if (!store_.job_exists(job)) no_job(job);
     return {{"released", false}};
   }
   publish_changes(c->job_id, c->sweep_id);
