@@ -13,6 +13,7 @@ add_library(dilatancy_engine
   src/observables.cpp
   src/contacts.cpp
   src/presets.cpp
+  src/cost_model.cpp
 
 )
 target_include_directories(dilatancy_engine PUBLIC include)

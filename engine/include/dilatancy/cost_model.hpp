@@ -1,0 +1,27 @@
+#pragma once
+// What a protocol run costs before it runs: its steps and its seconds on one core. Shared by the
+// sweep service (a job's estimated seconds: ETAs, pilots that must not claim a job they cannot
+// finish) and the page's estimate. The accuracy–cost study (issue 7) calibrates it; where a
+// preset has a measured cost and the job's cost-relevant parameters equal the preset's, the
+// measured figure wins over the model.
+#include "dilatancy/params.hpp"
+
+namespace dilatancy {
+
+struct CostEstimate {
+  double steps = 0;           // growth (1.25 × growth_steps) + relaxation + shear
+  double particle_steps = 0;  // n × steps
+  double seconds = 0;         // on one core of the reference machine
+  bool measured = false;      // true when `seconds` is a preset's measured cost
+};
+
+// ns per particle-step on one core of the development machine (README, "Speed").
+inline constexpr double kNsPerParticleStepFrictional = 16.0;
+inline constexpr double kNsPerParticleStepFrictionless = 12.0;
+// The relaxation under P runs windows of 1e4 steps until two agree; the protocol's own progress
+// estimate expects 20 windows (protocol.cpp), capped by relax_max_steps.
+inline constexpr double kRelaxationStepsEstimate = 2e5;
+
+CostEstimate estimate_cost(const ProtocolParams& p);
+
+}  // namespace dilatancy
