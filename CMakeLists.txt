@@ -66,6 +66,7 @@ find_package(SQLite3 3.40 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib>=0.11)
 find_package(Threads REQUIRED)
+add_subdirectory(slurm)
 add_subdirectory(server)
 add_subdirectory(worker)
 

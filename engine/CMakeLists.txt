@@ -24,7 +24,7 @@ target_compile_definitions(dilatancy_engine PRIVATE
   DILATANCY_BUILD_TYPE="${CMAKE_BUILD_TYPE}$<$<BOOL:${DILATANCY_NATIVE}>:-native>")
 
 # The one adapter between engine types and JSON.
-add_library(dilatancy_json json/engine_json.cpp)
+add_library(dilatancy_json json/engine_json.cpp json/batch_json.cpp)
 target_include_directories(dilatancy_json PUBLIC json)
 target_link_libraries(dilatancy_json PUBLIC dilatancy_engine nlohmann_json::nlohmann_json)
 

@@ -20,7 +20,7 @@ add_library(dilatancy_service STATIC
   supervisor.cpp
 )
 target_include_directories(dilatancy_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dilatancy_service PUBLIC dilatancy_json SQLite::SQLite3 PkgConfig::HTTPLIB
+target_link_libraries(dilatancy_service PUBLIC dilatancy_json dilatancy_slurm SQLite::SQLite3 PkgConfig::HTTPLIB
                       Threads::Threads)
 
 add_executable(dilatancy-server main.cpp)

@@ -37,6 +37,7 @@ struct Options {
   std::string web_dir = DILATANCY_WEB_DIR;
   std::string port_file;
   std::string worker_bin;
+  std::string public_url;  // empty: http://HOST:PORT as bound
   bool quiet = false;
 };
 
@@ -58,6 +59,8 @@ const char* kHelp = R"(usage: dilatancy-server [options]
                        served from DIR/../node_modules/plotly.js-dist-min at /vendor/plotly
   --port-file PATH     write the port here once listening
   --worker-bin PATH    the dilatancy-worker to start (default: beside this program)
+  --public-url URL     the server as Slurm pilots on compute nodes reach it (default
+                       http://HOST:PORT as bound); pilot scripts and logs go to DB_DIR/slurm/
   --quiet              only errors on stderr
   --help, --version
 )";
@@ -118,6 +121,7 @@ std::optional<Options> parse(int argc, char** argv) {
     else if (flag == "--web") o.web_dir = value;
     else if (flag == "--port-file") o.port_file = value;
     else if (flag == "--worker-bin") o.worker_bin = value;
+    else if (flag == "--public-url") o.public_url = value;
     else throw UsageError("unknown flag " + flag + " (see --help)");
     if (value.empty() && flag != "--token") throw UsageError(flag + ": needs a value");
   }
@@ -180,6 +184,7 @@ int main(int argc, char** argv) {
     Store store(o.db);
     EventHub events;
     Service service(store, events, ServiceConfig{o.lease_s, o.max_attempts, o.workers});
+    service.fill_in_estimates();
 
     httplib::Server server;
     // Event streams hold a thread each; leave room for them beside the short requests.
@@ -224,6 +229,9 @@ int main(int argc, char** argv) {
     if (o.quiet) command.args.push_back("--quiet");
     command.token = o.token;
     Supervisor supervisor(command, o.workers, o.quiet);
+    service.set_pilot_defaults(PilotDefaults{
+        o.public_url.empty() ? "http://" + url_host + ":" + std::to_string(port) : o.public_url, o.token,
+        (fs::absolute(db).parent_path() / "slurm").lexically_normal().string(), fs::absolute(command.program).string()});
 
     std::atomic<bool> signalled{false};
     std::thread signals([&] {

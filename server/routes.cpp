@@ -322,6 +322,27 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
     send_json(res, s->release(id, body_json(req)));
   });
 
+  // Offline batches: jobs leased to a file, results brought back (idempotent).
+  r.post("/api/offline/export", [s](const Request& req, Response& res) {
+    send_json(res, s->export_jobs(body_json(req)));
+  });
+  r.post("/api/offline/import", [s](const Request& req, Response& res) {
+    send_json(res, s->import_results(body_json(req, kMaxResultBytes)));
+  });
+
+  // Pilot workers under Slurm.
+  r.post("/api/slurm/pilots", [s](const Request& req, Response& res) {
+    Json out = s->submit_pilots(body_json(req));
+    res.set_header("Location", out["url"].get<std::string>());
+    send_json(res, out, 201);
+  });
+  r.get(R"(/api/slurm/pilots/(\d+))", [s](const Request& req, Response& res) {
+    send_json(res, s->pilots(req.matches[1]));
+  });
+  r.post(R"(/api/slurm/pilots/(\d+)/cancel)", [s](const Request& req, Response& res) {
+    send_json(res, s->cancel_pilots(req.matches[1]));
+  });
+
   r.install_fallbacks();
 }
 

@@ -19,6 +19,19 @@ struct ServiceConfig {
   int local_workers = 0;
 };
 
+// What POST /api/slurm/pilots gives the pilots: known once the server is bound.
+struct PilotDefaults {
+  std::string public_url;  // the server as compute nodes reach it (--public-url)
+  std::string token;       // written to dir/token (0600) for the pilots to read
+  std::string dir;         // batch scripts and pilot logs (beside the database)
+  std::string worker_bin;
+};
+
+// A pilot claims only a job whose estimated seconds, times this factor plus this margin, fit in
+// what it has left: the estimate is for the reference machine, and nodes differ.
+inline constexpr double kPilotSafetyFactor = 1.5;
+inline constexpr double kPilotMarginS = 10;
+
 class Service {
  public:
   Service(Store& store, EventHub& events, ServiceConfig config);
@@ -49,6 +62,19 @@ class Service {
 
   void expire_leases();  // called periodically
 
+  // Offline mode (API.md, "Offline batches"): queued jobs leased to a file, results imported.
+  Json export_jobs(const Json& body);
+  Json import_results(const Json& body);
+
+  // Pilots under Slurm (API.md, "Slurm pilots").
+  void set_pilot_defaults(PilotDefaults d) { pilots_ = std::move(d); }
+  Json submit_pilots(const Json& body);
+  Json pilots(const std::string& array_job_id);
+  Json cancel_pilots(const std::string& array_job_id);
+
+  // Jobs created before migration 003 get their estimated seconds (called once at start).
+  int fill_in_estimates();
+
   const ServiceConfig& config() const { return config_; }
 
  private:
@@ -58,6 +84,7 @@ class Service {
   Store& store_;
   EventHub& events_;
   ServiceConfig config_;
+  PilotDefaults pilots_;
 };
 
 double now_seconds();  // Unix time

@@ -75,7 +75,7 @@ Json result_row(const sql::Statement& st) {
 constexpr const char* kJobColumns =
     "SELECT id, sweep_id, state, params, identity, pressure, gamma, mu, seed, attempts,"
     " max_attempts, worker_id, progress, error, reused, created_at, started_at, finished_at,"
-    " result_id FROM jobs";
+    " result_id, host, slurm_job, estimated_s FROM jobs";
 
 Json job_row(const sql::Statement& st) {
   return {{"id", st.integer(0)},
@@ -95,7 +95,10 @@ Json job_row(const sql::Statement& st) {
           {"reused", st.integer(14) != 0},
           {"created_at", st.real(15)},
           {"started_at", optional_number(st.optional_real(16))},
-          {"finished_at", optional_number(st.optional_real(17))}};
+          {"finished_at", optional_number(st.optional_real(17))},
+          {"host", st.is_null(19) ? Json(nullptr) : Json(st.text(19))},
+          {"slurm_job", st.is_null(20) ? Json(nullptr) : Json(st.text(20))},
+          {"estimated_s", optional_number(st.optional_real(21))}};
 }
 
 }  // namespace
@@ -148,8 +151,8 @@ SweepCreated Store::create_sweep(const std::string& name, int priority, const st
   auto find = db_.prepare("SELECT id FROM results WHERE identity = ?1");
   auto insert = db_.prepare(
       "INSERT INTO jobs (sweep_id, priority, identity, params, pressure, gamma, mu, seed, state,"
-      " max_attempts, result_id, reused, created_at, finished_at)"
-      " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14)");
+      " max_attempts, result_id, reused, created_at, finished_at, estimated_s)"
+      " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15)");
   for (const NewJob& j : jobs) {
     find.reset();
     find.bind(1, j.identity);
@@ -164,6 +167,7 @@ SweepCreated Store::create_sweep(const std::string& name, int priority, const st
       insert.bind(14, now);
     else
       insert.bind_null(14);
+    insert.bind(15, j.estimated_s);
     insert.run();
     ++out.jobs;
     if (result) ++out.reused;
@@ -361,29 +365,86 @@ Json Store::sweep_jobs(Id sweep, const std::optional<std::string>& state, int li
   return {{"jobs", jobs}, {"total", count.integer(0)}, {"limit", limit}, {"offset", offset}};
 }
 
-std::optional<Claim> Store::claim(const std::string& worker_id, const std::string& host,
-                                  double lease_s, double now) {
+std::string export_worker_id(Id export_id) { return "export-" + std::to_string(export_id); }
+
+std::optional<Claim> Store::claim(const ClaimRequest& q, double lease_s, double now) {
   std::lock_guard lock(mutex_);
   sql::Transaction tx(db_, sql::Durability::crash_safe);
   db_.prepare(
          "INSERT INTO workers (id, host, last_seen) VALUES (?1, ?2, ?3)"
          " ON CONFLICT (id) DO UPDATE SET host = excluded.host, last_seen = excluded.last_seen")
-      .bind(1, worker_id)
-      .bind(2, host)
+      .bind(1, q.worker_id)
+      .bind(2, q.host)
       .bind(3, now)
       .run();
-  // One statement picks and takes the job, inside an IMMEDIATE transaction: atomic.
+  // One statement picks and takes the job, inside an IMMEDIATE transaction: atomic. A pilot
+  // with a time limit skips jobs estimated to run longer than it has left.
   auto st = db_.prepare(
       "UPDATE jobs SET state = 'running', attempts = attempts + 1, worker_id = ?1,"
-      " lease_expires = ?2, started_at = ?3, progress = NULL"
-      " WHERE id = (SELECT id FROM jobs WHERE state = 'queued' ORDER BY priority DESC, id LIMIT 1)"
-      " RETURNING id, sweep_id, attempts, params");
-  st.bind(1, worker_id).bind(2, now + lease_s).bind(3, now);
+      " lease_expires = ?2, started_at = ?3, progress = NULL, host = ?5, slurm_job = ?6"
+      " WHERE id = (SELECT id FROM jobs WHERE state = 'queued'"
+      "   AND (?4 IS NULL OR estimated_s IS NULL OR estimated_s <= ?4)"
+      "   ORDER BY priority DESC, id LIMIT 1)"
+      " RETURNING id, sweep_id, attempts, params, identity");
+  st.bind(1, q.worker_id).bind(2, now + lease_s).bind(3, now).bind(4, q.max_estimated_s);
+  st.bind(5, q.host).bind(6, q.slurm_job);
   std::optional<Claim> c;
-  if (st.step()) c = Claim{st.integer(0), st.integer(1), static_cast<int>(st.integer(2)), st.text(3)};
+  if (st.step())
+    c = Claim{st.integer(0), st.integer(1), static_cast<int>(st.integer(2)), st.text(3), st.text(4)};
   st.reset();
   tx.commit();
   return c;
+}
+
+ExportCreated Store::export_jobs(int limit, std::optional<Id> sweep, double lease_s, double now) {
+  std::lock_guard lock(mutex_);
+  sql::Transaction tx(db_);  // durable: the jobs are promised to a file that may live for days
+  ExportCreated out;
+  out.lease_expires = now + lease_s;
+  db_.prepare("INSERT INTO exports (created_at, lease_expires, jobs) VALUES (?1, ?2, 0)")
+      .bind(1, now)
+      .bind(2, out.lease_expires)
+      .run();
+  out.id = db_.last_insert_id();
+  auto st = db_.prepare(
+      "UPDATE jobs SET state = 'running', attempts = attempts + 1, worker_id = ?1,"
+      " lease_expires = ?2, started_at = ?3, progress = NULL, host = 'offline', slurm_job = NULL"
+      " WHERE id IN (SELECT id FROM jobs WHERE state = 'queued' AND (?4 IS NULL OR sweep_id = ?4)"
+      "   ORDER BY priority DESC, id LIMIT ?5)"
+      " RETURNING id, sweep_id, attempts, params, identity");
+  st.bind(1, export_worker_id(out.id)).bind(2, out.lease_expires).bind(3, now).bind(4, sweep);
+  st.bind(5, limit);
+  while (st.step())
+    out.jobs.push_back({st.integer(0), st.integer(1), static_cast<int>(st.integer(2)), st.text(3), st.text(4)});
+  st.reset();
+  std::sort(out.jobs.begin(), out.jobs.end(), [](const Claim& a, const Claim& b) { return a.job_id < b.job_id; });
+  db_.prepare("UPDATE exports SET jobs = ?2 WHERE id = ?1")
+      .bind(1, out.id)
+      .bind(2, static_cast<std::int64_t>(out.jobs.size()))
+      .run();
+  tx.commit();
+  return out;
+}
+
+std::vector<std::pair<Id, std::string>> Store::jobs_without_estimate() {
+  std::lock_guard lock(mutex_);
+  std::vector<std::pair<Id, std::string>> out;
+  auto st = db_.prepare("SELECT id, params FROM jobs WHERE estimated_s IS NULL AND state IN ('queued', 'running')");
+  while (st.step()) out.emplace_back(st.integer(0), st.text(1));
+  return out;
+}
+
+void Store::set_estimate(Id job_id, double estimated_s) {
+  std::lock_guard lock(mutex_);
+  db_.prepare("UPDATE jobs SET estimated_s = ?2 WHERE id = ?1").bind(1, job_id).bind(2, estimated_s).run();
+}
+
+std::optional<Store::JobIdentity> Store::job_identity(Id id) {
+  std::lock_guard lock(mutex_);
+  auto st = db_.prepare("SELECT identity, pressure, gamma, mu, seed FROM jobs WHERE id = ?1");
+  st.bind(1, id);
+  if (!st.step()) return std::nullopt;
+  return JobIdentity{st.text(0), st.real(1), st.real(2), st.real(3), st.integer(4)};
 }
 
 HoldState Store::heartbeat(const Hold& h, const std::string& progress_json, double lease_s,

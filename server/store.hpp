@@ -24,6 +24,7 @@ struct NewJob {
   std::string params_json;  // canonical parameters (every ParamSpec key)
   double pressure = 0, gamma = 0, mu = 0;
   std::int64_t seed = 0;
+  double estimated_s = 0;   // dilatancy::estimate_cost(params).seconds
 };
 
 struct SweepCreated {
@@ -35,6 +36,20 @@ struct Claim {
   Id job_id = 0, sweep_id = 0;
   int attempt = 0;
   std::string params_json;
+  std::string identity;
+};
+
+// Who asks for a job, and what it can take.
+struct ClaimRequest {
+  std::string worker_id, host;
+  std::optional<std::string> slurm_job;     // the pilot's Slurm job ("12345_7")
+  std::optional<double> max_estimated_s;    // only jobs estimated to take no longer than this
+};
+
+struct ExportCreated {
+  Id id = 0;
+  double lease_expires = 0;
+  std::vector<Claim> jobs;
 };
 
 // A worker's hold on a job: the job, the worker and the attempt it was given.
@@ -59,6 +74,9 @@ struct ResultFilter {
   std::optional<Id> sweep;
 };
 
+// The worker id under which an export holds its jobs.
+std::string export_worker_id(Id export_id);
+
 enum class HoldState { current, cancelled, lost };
 
 struct JobChange {  // what changed, for the event stream
@@ -82,8 +100,13 @@ class Store {
   std::optional<Json> job(Id id, bool with_result);
   Json sweep_jobs(Id sweep, const std::optional<std::string>& state, int limit, int offset);
 
-  std::optional<Claim> claim(const std::string& worker_id, const std::string& host,
-                             double lease_s, double now);
+  std::optional<Claim> claim(const ClaimRequest& request, double lease_s, double now);
+  // Leases up to `limit` queued jobs (of one sweep, or any) to a new export under the worker
+  // id export_worker_id(id), all in one transaction: the claim of many at once.
+  ExportCreated export_jobs(int limit, std::optional<Id> sweep, double lease_s, double now);
+  // Jobs created before estimated_s existed: (id, params JSON); and filling one in.
+  std::vector<std::pair<Id, std::string>> jobs_without_estimate();
+  void set_estimate(Id job_id, double estimated_s);
   // Extends the lease when the hold is current; otherwise says why not.
   HoldState heartbeat(const Hold& h, const std::string& progress_json, double lease_s,
                       double now, Id* sweep_id);
@@ -108,6 +131,13 @@ class Store {
   bool job_exists(Id id);
   bool sweep_exists(Id id);
   std::optional<Json> job_event(Id id);    // {"id","sweep_id","state","progress"}
+  // The identity and current hold of a job, for checking an imported result against it.
+  struct JobIdentity {
+    std::string identity;
+    double pressure = 0, gamma = 0, mu = 0;
+    std::int64_t seed = 0;
+  };
+  std::optional<JobIdentity> job_identity(Id id);
 
  private:
   Json sweep_summary(sql::Statement& row, double now, double lease_s);

@@ -4,6 +4,7 @@
 #include <set>
 
 #include "api_error.hpp"
+#include "dilatancy/cost_model.hpp"
 #include "dilatancy/errors.hpp"
 #include "dilatancy/presets.hpp"
 #include "dilatancy/version.hpp"
@@ -113,6 +114,8 @@ std::vector<long long> seed_values(const Json& v) {
 
 std::string canonical_params(const ProtocolParams& p) { return json::to_json(p).dump(); }
 
+double estimated_seconds(const ProtocolParams& p) { return estimate_cost(p).seconds; }
+
 std::string job_identity(const ProtocolParams& p) {
   return "engine " + build_info().version + " " + canonical_params(p);
 }
@@ -206,7 +209,8 @@ SweepSpec parse_sweep(const Json& body) {
           }
           std::string identity = job_identity(p);
           if (!seen.insert(identity).second) continue;
-          spec.jobs.push_back({std::move(identity), canonical_params(p), pressure, gamma, mu, seed});
+          spec.jobs.push_back(
+              {std::move(identity), canonical_params(p), pressure, gamma, mu, seed, estimated_seconds(p)});
         }
   return spec;
 }

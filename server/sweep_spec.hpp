@@ -29,5 +29,8 @@ SweepSpec parse_sweep(const nlohmann::json& body);
 // so a default that changes between versions never reuses a stale result.
 std::string job_identity(const ProtocolParams& p);
 std::string canonical_params(const ProtocolParams& p);
+// A job's estimated seconds on one core (dilatancy::estimate_cost): the one place the service
+// asks the cost model, when a job is created (or, for older rows, when the server starts).
+double estimated_seconds(const ProtocolParams& p);
 
 }  // namespace dilatancy::service

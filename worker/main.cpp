@@ -1,6 +1,8 @@
 // dilatancy-worker: claims jobs from a dilatancy-server, runs them, reports back, loops
 // (server/API.md, "Processes" and "Worker routes").
 #include <algorithm>
+#include <chrono>
+#include <optional>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -60,10 +62,20 @@ class Worker {
         version_(build_info().version) {}
 
   int run() {
-    log_.info("started: engine " + version_ + ", server " + opt_.server);
+    log_.info("started: engine " + version_ + ", server " + opt_.server +
+              (opt_.slurm_job.empty() ? "" : ", Slurm job " + opt_.slurm_job) +
+              (opt_.time_budget_s > 0 ? ", time budget " + format_seconds(opt_.time_budget_s) + " s" : ""));
     double backoff = first_backoff();
     while (!stop_requested()) {
-      const Reply r = client_.claim(host_, version_);
+      std::optional<double> remaining;
+      if (opt_.time_budget_s > 0) {
+        remaining = opt_.time_budget_s - std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+        if (*remaining <= 0) {
+          log_.info("time budget spent; exiting");
+          return 0;
+        }
+      }
+      const Reply r = client_.claim(host_, version_, remaining, opt_.slurm_job);
       if (r.status == 204) {
         backoff = first_backoff();
         if (opt_.exit_when_idle) {
@@ -158,6 +170,7 @@ class Worker {
   ServerClient client_;
   const std::string host_;
   const std::string version_;
+  const std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
 };
 
 }  // namespace
@@ -174,6 +187,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "dilatancy-worker: %s\n", e.what());
     return 2;
   }
+  opt.slurm_job = w::slurm_job_from_environment();
   if (opt.help) {
     std::fputs(w::help_text().c_str(), stdout);
     return 0;

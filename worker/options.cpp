@@ -3,6 +3,8 @@
 #include <charconv>
 #include <cctype>
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <cstdio>
 #include <optional>
 #include <set>
@@ -100,9 +102,10 @@ Options parse_options(int argc, const char* const* argv, const char* env_token,
   if (opt.help || opt.version) return opt;
 
   static const std::set<std::string> toggles{"--exit-when-idle", "--quiet"};
-  static const std::set<std::string> valued{"--server", "--token", "--id", "--poll-s", "--max-backoff-s"};
+  static const std::set<std::string> valued{"--server",        "--token",         "--id",        "--poll-s",
+                                            "--max-backoff-s", "--time-budget-s", "--token-file"};
   std::set<std::string> seen;
-  std::optional<std::string> token;
+  std::optional<std::string> token, token_file;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg.size() < 3 || arg.compare(0, 2, "--") != 0)
@@ -134,6 +137,14 @@ Options parse_options(int argc, const char* const* argv, const char* env_token,
       token = value;
     } else if (flag == "--id") {
       opt.id = parse_id(value);
+    } else if (flag == "--token-file") {
+      token_file = value;
+    } else if (flag == "--time-budget-s") {
+      const auto v = parse_finite(value);
+      if (!v || *v <= 0 || *v > kMaxTimeBudgetS)
+        throw UsageError("--time-budget-s: must be a number of seconds in (0, " + format_number(kMaxTimeBudgetS) +
+                         "], got '" + value + "'");
+      opt.time_budget_s = *v;
     } else if (flag == "--poll-s") {
       opt.poll_s = parse_seconds(flag, value);
     } else {
@@ -141,7 +152,16 @@ Options parse_options(int argc, const char* const* argv, const char* env_token,
     }
   }
   if (opt.server.empty()) throw UsageError("--server: required (http://HOST:PORT); see --help");
-  if (token) {
+  if (token && token_file) throw UsageError("--token and --token-file: give one of them");
+  if (token_file) {
+    std::ifstream f(*token_file);
+    std::string line;
+    if (!f || !std::getline(f, line))
+      throw UsageError("--token-file: cannot read a token from '" + *token_file + "'");
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+    if (line.empty()) throw UsageError("--token-file: '" + *token_file + "' holds an empty first line");
+    opt.token = line;
+  } else if (token) {
     opt.token = *token;
   } else if (env_token && *env_token) {
     opt.token = env_token;
@@ -150,9 +170,27 @@ Options parse_options(int argc, const char* const* argv, const char* env_token,
   return opt;
 }
 
+std::string slurm_job_from_environment() {
+  const auto env = [](const char* name) {
+    const char* v = std::getenv(name);
+    return std::string(v ? v : "");
+  };
+  const auto digits = [](const std::string& s) {
+    if (s.empty() || s.size() > 40) return false;
+    for (char c : s)
+      if (c < '0' || c > '9') return false;
+    return true;
+  };
+  const std::string array = env("SLURM_ARRAY_JOB_ID"), task = env("SLURM_ARRAY_TASK_ID");
+  if (digits(array) && digits(task)) return array + "_" + task;
+  const std::string job = env("SLURM_JOB_ID");
+  return digits(job) ? job : "";
+}
+
 std::string help_text() {
-  return "usage: dilatancy-worker --server URL [--token T] [--id NAME] [--poll-s 1]\n"
-         "                        [--exit-when-idle] [--max-backoff-s 30] [--quiet]\n"
+  return "usage: dilatancy-worker --server URL [--token T | --token-file F] [--id NAME]\n"
+         "                        [--poll-s 1] [--exit-when-idle] [--max-backoff-s 30]\n"
+         "                        [--time-budget-s S] [--quiet]\n"
          "\n"
          "Claims jobs from a dilatancy-server, runs each with the engine, heartbeats its\n"
          "progress and reports the result or the failure, then claims the next one\n"
@@ -162,6 +200,11 @@ std::string help_text() {
          "\n"
          "  --server URL        the server, http://HOST:PORT (required)\n"
          "  --token T           sent as 'Authorization: Bearer T'; default $DILATANCY_TOKEN\n"
+         "  --token-file F      read the token from the first line of F (not on the command\n"
+         "                      line, so not in ps; Slurm pilots use this)\n"
+         "  --time-budget-s S   a pilot's budget from its start: claims only jobs the server\n"
+         "                      estimates to end in what is left; exits 0 when too little is\n"
+         "                      left. Under Slurm the claims also carry the Slurm job id.\n"
          "  --id NAME           this worker's id; default <hostname>-<pid>\n"
          "  --poll-s X          seconds to wait after a claim finds no job; default 1,\n"
          "                      in (0, 86400]\n"

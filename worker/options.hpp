@@ -21,17 +21,27 @@ struct Options {
   bool exit_when_idle = false;
   double max_backoff_s = 30;  // ceiling of the exponential backoff after network/5xx errors
   bool quiet = false;
+  // A pilot's time budget (seconds from start): each claim says what is left, so the server
+  // hands out only a job that fits; the worker exits 0 when too little is left. 0: none.
+  double time_budget_s = 0;
+  std::string slurm_job;  // from the Slurm environment ("12345_7"); empty outside Slurm
   bool help = false, version = false;  // when set, nothing else was checked
 };
+
+inline constexpr double kMaxTimeBudgetS = 366 * 86400.0;
 
 inline constexpr double kMaxSeconds = 86400;  // upper bound of --poll-s and --max-backoff-s
 inline constexpr std::size_t kMaxIdLength = 200;
 
-// `env_token` is DILATANCY_TOKEN (nullptr when unset); --token wins over it.
+// `env_token` is DILATANCY_TOKEN (nullptr when unset); --token and --token-file win over it
+// (the file's first line; given both, that is an error).
 // `default_id` is used when --id is absent.
 Options parse_options(int argc, const char* const* argv, const char* env_token,
                       const std::string& default_id);
 
 std::string help_text();
+
+// SLURM_ARRAY_JOB_ID_SLURM_ARRAY_TASK_ID for an array task, else SLURM_JOB_ID, else "".
+std::string slurm_job_from_environment();
 
 }  // namespace dilatancy::worker

@@ -87,9 +87,12 @@ ServerClient::ServerClient(Connection connection, Timeouts timeouts)
 
 ServerClient::~ServerClient() = default;
 
-Reply ServerClient::claim(const std::string& host, const std::string& engine_version) {
-  return post("/api/worker/claim",
-              {{"worker_id", connection_.worker_id}, {"host", host}, {"engine_version", engine_version}});
+Reply ServerClient::claim(const std::string& host, const std::string& engine_version,
+                          std::optional<double> remaining_s, const std::string& slurm_job) {
+  nlohmann::json body = {{"worker_id", connection_.worker_id}, {"host", host}, {"engine_version", engine_version}};
+  if (remaining_s) body["remaining_s"] = *remaining_s;
+  if (!slurm_job.empty()) body["slurm_job"] = slurm_job;
+  return post("/api/worker/claim", body);
 }
 
 Reply ServerClient::post_job(const ClaimedJob& job, std::string_view route, nlohmann::json fields) {

@@ -59,8 +59,9 @@ class ServerClient {
 
   const Connection& connection() const { return connection_; }
 
-  // POST /api/worker/claim {worker_id, host, engine_version}.
-  Reply claim(const std::string& host, const std::string& engine_version);
+  // POST /api/worker/claim {worker_id, host, engine_version[, remaining_s][, slurm_job]}.
+  Reply claim(const std::string& host, const std::string& engine_version,
+              std::optional<double> remaining_s = std::nullopt, const std::string& slurm_job = "");
 
   // POST /api/worker/jobs/{id}/{route} with `fields` plus worker_id and attempt.
   // route: "heartbeat", "result", "failure", "release".

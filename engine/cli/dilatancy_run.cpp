@@ -5,8 +5,10 @@
 // 3 unstable run; 130 interrupted (Ctrl-C during a protocol run); 1 anything else.
 // On failure nothing is written to --output or --dump.
 #include <signal.h>
+#include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -21,6 +23,7 @@
 
 #include "dilatancy/engine.hpp"
 #include "dilatancy/presets.hpp"
+#include "batch_json.hpp"
 #include "engine_json.hpp"
 #include "flags.hpp"
 #include "progress.hpp"
@@ -50,19 +53,19 @@ struct FileCloser {
 };
 using File = std::unique_ptr<std::FILE, FileCloser>;
 
-std::string read_scene_text(const std::string& path) {
+std::string read_scene_text(const std::string& path, const std::string& field = "scene") {
   File f(std::fopen(path.c_str(), "rb"));
-  if (!f) throw InvalidParameter("scene", "cannot open '" + path + "': " + std::strerror(errno));
+  if (!f) throw InvalidParameter(field, "cannot open '" + path + "': " + std::strerror(errno));
   std::string text;
   char buf[1 << 16];
   std::size_t got;
   while ((got = std::fread(buf, 1, sizeof buf, f.get())) > 0) {
     text.append(buf, got);
     if (text.size() > dj::kMaxTextBytes)  // read no further than the limit: it may be a pipe
-      throw InvalidParameter("scene", "'" + path + "' is larger than 256 MiB");
+      throw InvalidParameter(field, "'" + path + "' is larger than 256 MiB");
   }
   if (std::ferror(f.get()))  // e.g. a directory: EISDIR
-    throw InvalidParameter("scene", "cannot read '" + path + "': " + std::strerror(errno));
+    throw InvalidParameter(field, "cannot read '" + path + "': " + std::strerror(errno));
   return text;
 }
 
@@ -163,6 +166,55 @@ nlohmann::json presets_json() {
   return out;
 }
 
+double unix_now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+std::string host_name() {
+  char buf[256] = {};
+  if (::gethostname(buf, sizeof buf - 1) != 0) return "unknown";
+  return buf;
+}
+
+// The jobs of an offline batch, one after the other; their results and failures written to
+// --out all at once at the end. Ctrl-C stops the batch and writes nothing.
+int run_batch(const cli::Options& opt) {
+  const dj::Batch batch = dj::batch_from_json(dj::parse(read_scene_text(*opt.batch, "--batch"), "batch"));
+  StagedFile out(*opt.out, "--out");
+  cli::ProgressReporter progress(!opt.quiet);
+  const std::string host = host_name();
+  nlohmann::json results = nlohmann::json::array(), failures = nlohmann::json::array();
+  catch_first_interrupt();
+  for (std::size_t i = 0; i < batch.jobs.size(); ++i) {
+    const dj::BatchJob& job = batch.jobs[i];
+    progress.note("job " + std::to_string(job.job_id) + " (" + std::to_string(i + 1) + " of " +
+                  std::to_string(batch.jobs.size()) + ")");
+    const double started_at = unix_now();
+    try {
+      const dilatancy::ProtocolResult r =
+          dilatancy::run_protocol(job.params, [&](const dilatancy::ProtocolProgress& p) {
+            progress.update(p);
+            return g_interrupted == 0;
+          });
+      results.push_back(dj::batch_result_json(job, r, host, started_at, unix_now()));
+    } catch (const dilatancy::Cancelled&) {
+      throw;
+    } catch (const InvalidParameter& e) {
+      failures.push_back(dj::batch_failure_json(job, e, false));
+    } catch (const dilatancy::UnstableRun& e) {
+      failures.push_back(dj::batch_failure_json(job, e, false));  // the same on every machine
+    } catch (const std::exception& e) {
+      failures.push_back(dj::batch_failure_json(job, e, true));
+    }
+  }
+  std::signal(SIGINT, SIG_DFL);
+  progress.note("batch done: " + std::to_string(results.size()) + " results, " + std::to_string(failures.size()) +
+                " failures");
+  out.write(dj::batch_results_json(batch.export_id, std::move(results), std::move(failures)).dump() + "\n");
+  out.commit();
+  return 0;
+}
+
 int run(int argc, char** argv) {
   const cli::Options opt = cli::parse_flags(argc, argv);
   if (opt.help) {
@@ -178,6 +230,8 @@ int run(int argc, char** argv) {
     write_stdout(presets_json().dump() + "\n");
     return 0;
   }
+
+  if (opt.batch) return run_batch(opt);
 
   std::optional<dj::SceneFile> scene;
   if (opt.scene) scene = dj::scene_file_from_json(dj::parse(read_scene_text(*opt.scene), "scene"));

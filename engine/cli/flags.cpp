@@ -37,7 +37,8 @@ Flag split_flag(std::string_view arg) {
 std::optional<FlagKind> kind_of(const std::string& name) {
   if (find_param(name)) return FlagKind::parameter;
   if (name == "preset") return FlagKind::preset;
-  if (name == "scene" || name == "dump" || name == "output") return FlagKind::file;
+  if (name == "scene" || name == "dump" || name == "output" || name == "batch" || name == "out")
+    return FlagKind::file;
   if (name == "quiet" || name == "help" || name == "version" || name == "list_presets")
     return FlagKind::toggle;
   return std::nullopt;
@@ -108,7 +109,11 @@ Options parse_flags(int argc, const char* const* argv) {
       // "--output --quiet" is a forgotten file name far more often than a file called --quiet.
       if (value.empty() || value.rfind("--", 0) == 0)
         throw UsageError(flag.typed + ": needs a file name, got '" + value + "'");
-      (flag.name == "scene" ? opt.scene : flag.name == "dump" ? opt.dump : opt.output) = value;
+      (flag.name == "scene"   ? opt.scene
+       : flag.name == "dump"  ? opt.dump
+       : flag.name == "batch" ? opt.batch
+       : flag.name == "out"   ? opt.out
+                              : opt.output) = value;
       continue;
     }
     if (*kind == FlagKind::preset) {
@@ -121,6 +126,14 @@ Options parse_flags(int argc, const char* const* argv) {
     values.emplace_back(flag, *number);
   }
 
+  if (opt.batch || opt.out) {
+    if (!opt.batch) throw UsageError("--out needs --batch FILE (the jobs whose results it holds)");
+    if (!opt.out) throw UsageError("--batch needs --out RESULTS (where the results go)");
+    if (opt.scene || opt.preset || !values.empty() || opt.dump || opt.output)
+      throw UsageError("--batch runs the batch's own parameters; it takes only --out and --quiet");
+    if (*opt.batch == *opt.out) throw UsageError("--batch and --out must name different files");
+    return opt;
+  }
   if (opt.scene && opt.preset)
     throw UsageError("--scene cannot be combined with --preset; put the parameters in the scene file");
   if (opt.scene && !opt.params_given.empty())
@@ -156,6 +169,7 @@ std::string help_text() {
   std::string out =
       "usage: dilatancy-run [--preset NAME] [--KEY VALUE ...] [--dump FILE] [--output FILE] [--quiet]\n"
       "       dilatancy-run --scene FILE [--dump FILE] [--output FILE] [--quiet]\n"
+      "       dilatancy-run --batch FILE --out RESULTS [--quiet]\n"
       "       dilatancy-run --help | --version | --list-presets\n"
       "\n"
       "Runs the protocol of Ishima & Hayakawa (2021): 2D frictional disks between particle\n"
@@ -181,6 +195,9 @@ std::string help_text() {
       "                 or parameter flags\n"
       "  --dump FILE    write the final configuration and contact forces as JSON\n"
       "  --output FILE  write the result to FILE instead of stdout (nothing on failure)\n"
+      "  --batch FILE   run the jobs of an offline batch (POST /api/offline/export) one after\n"
+      "                 the other; --out RESULTS gets their results, all or nothing, for\n"
+      "                 POST /api/offline/import (a job that fails is listed as a failure)\n"
       "  --quiet        no progress on stderr\n"
       "  --help         this text\n"
       "  --version      engine version, git commit and build type\n"

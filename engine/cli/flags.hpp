@@ -24,6 +24,7 @@ struct Options {
   ProtocolParams params;  // defaults (or --preset's), overridden by the parameter flags
   std::vector<std::string> params_given;  // the keys of the parameter flags given
   std::optional<std::string> preset, scene, dump, output;
+  std::optional<std::string> batch, out;  // --batch FILE --out RESULTS (offline jobs)
   bool quiet = false;
   bool help = false, version = false, list_presets = false;  // when set, nothing else was checked
 };
