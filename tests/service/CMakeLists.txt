@@ -21,6 +21,7 @@ set(SERVICE_TESTS
   test_worker_routes
   test_cancel
   test_figures_data
+  test_offline
 )
 foreach(t ${SERVICE_TESTS})
   add_executable(${t} ${t}.cpp)
@@ -33,3 +34,7 @@ endforeach()
 # The migration tests build old databases with the sqlite3 C API from schema/migrations/.
 target_link_libraries(test_figures_data PRIVATE SQLite::SQLite3)
 target_compile_definitions(test_figures_data PRIVATE DILATANCY_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# The offline round trip runs the real dilatancy-run --batch.
+add_dependencies(test_offline dilatancy-run)
+target_compile_definitions(test_offline PRIVATE DILATANCY_RUN_BIN="$<TARGET_FILE:dilatancy-run>")
