@@ -32,6 +32,9 @@ endforeach()
 # End-to-end tests of the sweep service (dilatancy-server + dilatancy-worker): ctest -L service.
 add_subdirectory(service)
 
+# Pilots under a real Slurm: ctest -L slurm.
+add_subdirectory(slurm)
+
 # The web page (web/): its pure functions in node, and the page in Debian's chromium driven by
 # npm playwright-core against a real server and workers (ctest -L web). Needs `npm ci` and, for
 # web.page, /usr/bin/chromium (scripts/install-deps.sh test). Screenshots: build/web-artifacts/.

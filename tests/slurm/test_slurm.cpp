@@ -1,0 +1,187 @@
+// Pilot workers under a real Slurm (README, "Clusters (Slurm) and offline nodes"): the
+// one-node cluster of slurm_cluster.sh (SLURM_CONF), a real server on loopback with a
+// temporary SQLite file, real pilots started by sbatch through dilatancy-slurm and through
+// POST /api/slurm/pilots. Every pilot is cancelled (and every wait is bounded) before the
+// server goes, so no pilot outlives its test.
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <set>
+#include <string>
+
+#include "harness.hpp"
+
+namespace svc {
+namespace {
+
+const std::string kToken = "slurm-test-token-5f1c";
+
+class Slurm : public ServiceTest {
+ protected:
+  void SetUp() override {
+    ServiceTest::SetUp();
+    if (!std::getenv("SLURM_CONF")) GTEST_SKIP() << "SLURM_CONF unset: run through ctest (slurm_cluster.sh)";
+  }
+  void TearDown() override {
+    // Pilots first, while their server still answers: they release what they hold.
+    run_tool({SCANCEL_BIN, "--user=" + user()}, 20s);
+    wait_until([&] { return run_tool({SQUEUE_BIN, "-h", "-o", "%i"}, 10s).second.empty(); }, 30s, 200ms);
+    ServiceTest::TearDown();
+  }
+
+  static std::string user() {
+    const char* u = std::getenv("USER");
+    return u && *u ? u : "root";
+  }
+
+  // Runs a program to its end (bounded); its exit code and output.
+  std::pair<int, std::string> run_tool(const std::vector<std::string>& argv, std::chrono::milliseconds timeout) {
+    const std::string name = "tool-" + std::to_string(++tools_);
+    Child c(name, argv, dir_ / (name + ".log"));
+    const auto status = c.wait(timeout);
+    if (!status) throw std::runtime_error(argv[0] + " did not end in time");
+    return {WIFEXITED(*status) ? WEXITSTATUS(*status) : -1, c.log()};
+  }
+
+  std::string token_file() {
+    const std::string path = dir_ / "token";
+    std::ofstream(path) << kToken << "\n";
+    ::chmod(path.c_str(), 0600);
+    return path;
+  }
+
+  // The tasks of an array as dilatancy-slurm status reports them.
+  Json status(const std::string& array) {
+    const auto [rc, out] = run_tool({DILATANCY_SLURM_BIN, "status", array}, 30s);
+    if (rc != 0) throw std::runtime_error("dilatancy-slurm status: " + out);
+    return Json::parse(out);
+  }
+
+  int tools_ = 0;
+};
+
+TEST_F(Slurm, ADraftSweepThroughTheLauncherCompletesWithEveryResultOnce) {
+  Server& server = start_server({.workers = 0, .lease_s = 5, .token = kToken});
+  Api& api = server.api();
+  const Json answer = submit(api, {{"name", "slurm"}, {"mu", {0.1, 0.3, 0.5, 0.7, 0.9, 1.0}}, {"preset", "draft"},
+                                   {"params", tiny_params()}});
+  const long long sweep_id = answer["id"];
+  ASSERT_EQ(answer.value("jobs", -1), 6);
+
+  const auto t0 = Clock::now();
+  const auto [rc, out] = run_tool({DILATANCY_SLURM_BIN, "submit", "--server", server.url(), "--pilots", "3",
+                                   "--concurrent", "2", "--time-limit", "2", "--token-file", token_file(),
+                                   "--dir", dir_ / "pilots", "--worker-bin", DILATANCY_WORKER_BIN},
+                                  30s);
+  ASSERT_EQ(rc, 0) << out;
+  const Json submitted = Json::parse(out);
+  const std::string array = submitted.value("array_job_id", "");
+  ASSERT_FALSE(array.empty()) << out;
+  EXPECT_EQ(read_file(submitted.value("script", "")).find(kToken), std::string::npos)
+      << "the token is in the batch script";
+
+  wait_sweep_state(api, sweep_id, "done", 120s);
+  std::printf("[info] 6 jobs done through 3 pilots (2 at once) %.1f s after sbatch\n", seconds_since(t0));
+  const auto jobs = sweep_jobs(api, sweep_id);
+  ASSERT_EQ(jobs.size(), 6u);
+  std::set<std::string> pilots;
+  for (const Json& j : jobs) {
+    EXPECT_EQ(j.value("state", ""), "done") << j.dump();
+    EXPECT_FALSE(j.value("reused", true)) << j.dump();
+    const std::string slurm_job = j.value("slurm_job", "");
+    EXPECT_EQ(slurm_job.rfind(array + "_", 0), 0u) << "job " << j["id"] << " ran outside array " << array << ": " << j.dump();
+    EXPECT_FALSE(j.value("host", "").empty()) << j.dump();
+    pilots.insert(slurm_job);
+  }
+  std::printf("[info] pilots that ran jobs: %zu\n", pilots.size());
+  // Every result once: one stored result per job, each computed by its own job.
+  const Json all = api.get_ok("/api/results");
+  EXPECT_EQ(all.value("total", -1), 6) << all.dump().substr(0, 500);
+  std::set<long long> computed_by;
+  for (const Json& row : all["results"]) computed_by.insert(row.value("job_id", -1LL));
+  EXPECT_EQ(computed_by.size(), 6u);
+
+  // The pilots exit on their own once the queue is empty; scontrol reports them done.
+  Json s;
+  ASSERT_TRUE(wait_until([&] {
+    s = status(array);
+    return s["counts"].value("COMPLETED", 0) == 3;
+  }, 60s, 500ms)) << s.dump();
+  EXPECT_EQ(s["tasks"].size(), 3u) << s.dump();
+}
+
+TEST_F(Slurm, ScancelOfAPilotMidJobRequeuesTheJobAndAnotherPilotFinishesIt) {
+  Server& server = start_server({.workers = 0, .lease_s = 3, .token = kToken});
+  Api& api = server.api();
+  const Json answer = submit(api, {{"name", "scancel"}, {"mu", {0.2, 0.4, 0.6, 0.8}}, {"preset", "draft"},
+                                   {"params", slow_params()}});
+  const long long sweep_id = answer["id"];
+  // Through the API this time.
+  Reply r = api.post("/api/slurm/pilots", {{"pilots", 3}, {"concurrent", 2}, {"time_limit", "3"}});
+  ASSERT_EQ(r.status, 201) << r.describe();
+  const std::string array = r.json.value("array_job_id", "");
+  ASSERT_FALSE(array.empty()) << r.describe();
+
+  Json victim;
+  ASSERT_TRUE(wait_until([&] {
+    for (const Json& j : sweep_jobs(api, sweep_id, "running")) {
+      const Json& p = j["progress"];
+      if (j["slurm_job"].is_string() && p.is_object() && finite_number(p.value("fraction", Json())) &&
+          p["fraction"].get<double>() > 0.05) {
+        victim = j;
+        return true;
+      }
+    }
+    return false;
+  }, 90s, 100ms)) << sweep(api, sweep_id).dump();
+  const std::string pilot = victim["slurm_job"];
+  const long long victim_id = victim["id"];
+  EXPECT_LT(victim["progress"]["fraction"].get<double>(), 0.9) << "cancelled too late to tell";
+  const auto [rc, out] = run_tool({SCANCEL_BIN, pilot}, 30s);
+  ASSERT_EQ(rc, 0) << out;
+
+  wait_sweep_state(api, sweep_id, "done", 180s);
+  const Json j = job(api, victim_id);
+  EXPECT_EQ(j.value("state", ""), "done") << j.dump().substr(0, 600);
+  EXPECT_NE(j.value("slurm_job", ""), pilot) << "the cancelled pilot still finished it";
+  EXPECT_EQ(j["slurm_job"].get<std::string>().rfind(array + "_", 0), 0u) << j.dump().substr(0, 600);
+  EXPECT_EQ(api.get_ok("/api/results").value("total", -1), 4);
+  for (const Json& other : sweep_jobs(api, sweep_id)) EXPECT_EQ(other.value("state", ""), "done") << other.dump();
+
+  // The API reports the cancelled pilot, and cancels the array.
+  const Json tasks = api.get_ok("/api/slurm/pilots/" + array);
+  bool seen = false;
+  for (const Json& t : tasks["tasks"])
+    if (t.value("job_id", "") == pilot) {
+      seen = true;
+      EXPECT_EQ(t.value("state", ""), "CANCELLED") << tasks.dump();
+    }
+  EXPECT_TRUE(seen) << tasks.dump();
+  r = api.post("/api/slurm/pilots/" + array + "/cancel", Json::object());
+  EXPECT_EQ(r.status, 200) << r.describe();
+  r = api.get("/api/slurm/pilots/999999");
+  EXPECT_EQ(r.status, 404) << r.describe();
+}
+
+TEST_F(Slurm, APilotLeavesAJobItCannotFinishBeforeItsTimeLimit) {
+  Server& server = start_server({.workers = 0, .token = kToken});
+  Api& api = server.api();
+  // The paper preset: an estimate of many minutes, against a pilot of one (40 s of budget).
+  const Json answer = submit(api, {{"name", "too-long"}, {"preset", "paper"}});
+  const long long sweep_id = answer["id"];
+  const Json r = api.post_ok("/api/slurm/pilots", {{"pilots", 1}, {"time_limit", "1"}}, 201);
+  const std::string array = r.value("array_job_id", "");
+  Json s;
+  ASSERT_TRUE(wait_until([&] {
+    s = status(array);
+    return s["counts"].value("COMPLETED", 0) == 1;
+  }, 60s, 500ms)) << s.dump();
+  const Json j = sweep_jobs(api, sweep_id).at(0);
+  EXPECT_EQ(j.value("state", ""), "queued") << j.dump();
+  EXPECT_EQ(j.value("attempts", -1), 0) << j.dump();
+}
+
+}  // namespace
+}  // namespace svc
