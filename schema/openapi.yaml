@@ -68,6 +68,10 @@ tags:
     description: the server-sent change feed
   - name: worker
     description: the routes `dilatancy-worker` uses (same token rule as every POST)
+  - name: offline
+    description: jobs leased to a file for nodes that cannot reach the server, results imported
+  - name: slurm
+    description: pilot workers submitted to Slurm as one job array
 
 paths:
   /api/health:
@@ -628,7 +632,10 @@ paths:
       description: |
         Takes the queued job of highest priority (then lowest id), atomically: it becomes
         `running` under this worker with a lease of `lease_s` seconds and its attempt count
-        goes up by one. Records the worker as seen (for `workers.active` and the ETA).
+        goes up by one. Records the worker as seen (for `workers.active` and the ETA), and the
+        claim's `host` and `slurm_job` on the job. With `remaining_s` (a pilot with a time
+        limit) only a job with `estimated_s × 1.5 + 10 ≤ remaining_s` is taken: 204 when none
+        fits.
       security:
         - bearerAuth: []
       requestBody:
@@ -907,6 +914,205 @@ paths:
         '500':
           $ref: '#/components/responses/InternalError'
 
+  /api/offline/export:
+    description: 'Other methods answer 405 (`Allow: POST`).'
+    post:
+      tags: [offline]
+      operationId: exportJobs
+      summary: Lease queued jobs to a batch file
+      description: |
+        Up to `limit` queued jobs (of `sweep`, or of any sweep; highest priority first) become
+        `running` under the worker id `export-N` with a lease of `lease_s`, in one
+        transaction, and come back as a batch for `dilatancy-run --batch FILE --out RESULTS`.
+        Results not imported before the lease ends are lost to the queue (the jobs go back,
+        counting the attempt); imported later, they are still accepted.
+      security:
+        - bearerAuth: []
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/ExportRequest'
+            example:
+              limit: 100
+              lease_s: 86400
+      responses:
+        '200':
+          description: The batch (its jobs may be empty).
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Batch'
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '413':
+          $ref: '#/components/responses/PayloadTooLarge'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /api/offline/import:
+    description: 'Other methods answer 405 (`Allow: POST`). Send `Content-Type: application/json` (httplib caps form-encoded bodies at 8 KiB).'
+    post:
+      tags: [offline]
+      operationId: importResults
+      summary: Import the results file of a batch
+      description: |
+        Every entry is checked before anything is stored; one bad entry refuses the whole
+        file (400, its field) and stores nothing. A result must answer the job it names: its
+        `result.params`, made canonical, with the engine version, must equal the job's
+        identity. Results are stored once per identity, so importing a file again stores
+        nothing new (`duplicates`). Failures apply only while the export still holds the job.
+      security:
+        - bearerAuth: []
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/BatchResults'
+      responses:
+        '200':
+          description: What the import did.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ImportAnswer'
+              example:
+                stored: 98
+                duplicates: 0
+                failed: 2
+                ignored: 0
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '409':
+          description: 'A result from another engine version (`field`: its `provenance.engine.version`).'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+        '413':
+          $ref: '#/components/responses/ResultPayloadTooLarge'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /api/slurm/pilots:
+    description: 'Other methods answer 405 (`Allow: POST`).'
+    post:
+      tags: [slurm]
+      operationId: submitPilots
+      summary: Submit pilot workers as one Slurm job array
+      description: |
+        Runs `sbatch --array=1-K%M` (argument vector, no shell) of identical pilots: each is
+        `dilatancy-worker --exit-when-idle --time-budget-s B` (B: the time limit less
+        max(20 s, min(300 s, 10 %))) pointed at `server`, reading the token from
+        `DB_DIR/slurm/token` (0600). Scripts and logs in `DB_DIR/slurm/`. 502 when sbatch
+        fails (its message).
+      security:
+        - bearerAuth: []
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/PilotRequest'
+            example:
+              pilots: 20
+              concurrent: 8
+              time_limit: '4:00:00'
+              partition: compute
+      responses:
+        '201':
+          description: Submitted.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/PilotsSubmitted'
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '413':
+          $ref: '#/components/responses/PayloadTooLarge'
+        '500':
+          $ref: '#/components/responses/InternalError'
+        '502':
+          description: sbatch failed or is not installed.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+
+  /api/slurm/pilots/{array_job_id}:
+    description: 'Other methods answer 405 (`Allow: GET, HEAD`).'
+    parameters:
+      - $ref: '#/components/parameters/ArrayJobId'
+    get:
+      tags: [slurm]
+      operationId: getPilots
+      summary: The array's tasks, from scontrol
+      description: |
+        `scontrol -o show job ID`: finished tasks stay listed for slurmctld's MinJobAge
+        (300 s by default), then 404. Tasks still pending may be one record (`12_[3-8%2]`).
+      responses:
+        '200':
+          description: The tasks.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/PilotsState'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '502':
+          description: scontrol failed.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+
+  /api/slurm/pilots/{array_job_id}/cancel:
+    description: 'Other methods answer 405 (`Allow: POST`).'
+    parameters:
+      - $ref: '#/components/parameters/ArrayJobId'
+    post:
+      tags: [slurm]
+      operationId: cancelPilots
+      summary: scancel the array
+      description: |
+        Pending tasks go; running pilots get SIGTERM and release their job to the queue
+        (uncounted); a pilot killed outright costs its job's lease.
+      security:
+        - bearerAuth: []
+      responses:
+        '200':
+          description: Cancelled.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [array_job_id, cancelled]
+                properties:
+                  array_job_id:
+                    type: string
+                  cancelled:
+                    type: boolean
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '502':
+          description: scancel failed.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+
 components:
   securitySchemes:
     bearerAuth:
@@ -917,6 +1123,14 @@ components:
         required on every POST and PATCH when the server has a token; GETs are open.
 
   parameters:
+    ArrayJobId:
+      name: array_job_id
+      in: path
+      required: true
+      description: A Slurm array job id (digits).
+      schema:
+        type: string
+        pattern: '^[0-9]{1,18}$'
     SweepId:
       name: id
       in: path
@@ -1092,6 +1306,216 @@ components:
             field: null
 
   schemas:
+    ExportRequest:
+      type: object
+      additionalProperties: false
+      required: [limit, lease_s]
+      properties:
+        limit:
+          type: integer
+          minimum: 1
+          maximum: 100000
+        lease_s:
+          type: number
+          minimum: 60
+          maximum: 2592000
+          description: Seconds the batch has to bring its results back (30 days at most).
+        sweep:
+          type: integer
+          format: int64
+          description: Only this sweep's jobs (404 when unknown).
+
+    Batch:
+      type: object
+      required: [format, version, export_id, created_at, lease_expires, engine_version, jobs]
+      properties:
+        format:
+          type: string
+          enum: [dilatancy-batch]
+        version:
+          type: integer
+          enum: [1]
+        export_id:
+          type: integer
+          format: int64
+        created_at:
+          type: number
+        lease_expires:
+          type: number
+        engine_version:
+          type: string
+          description: dilatancy-run refuses a batch for another engine version.
+        jobs:
+          type: array
+          items:
+            type: object
+            required: [job_id, attempt, identity, params]
+            properties:
+              job_id:
+                type: integer
+                format: int64
+              attempt:
+                type: integer
+              identity:
+                type: string
+              params:
+                $ref: '#/components/schemas/EngineParams'
+
+    BatchResults:
+      type: object
+      additionalProperties: false
+      required: [format, version, export_id]
+      description: What `dilatancy-run --batch FILE --out RESULTS` writes.
+      properties:
+        format:
+          type: string
+          enum: [dilatancy-results]
+        version:
+          type: integer
+          enum: [1]
+        export_id:
+          type: integer
+          format: int64
+        results:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [job_id, result, provenance]
+            properties:
+              job_id:
+                type: integer
+                format: int64
+              attempt:
+                type: integer
+              result:
+                type: object
+                additionalProperties: true
+                description: The engine's result (`EngineResult`), its `params` included.
+              provenance:
+                type: object
+                additionalProperties: true
+                description: '`{"host", "started_at", "finished_at", "wall_time_s", "engine"}` as a worker sends it.'
+              snapshot:
+                type: object
+                nullable: true
+                additionalProperties: true
+        failures:
+          type: array
+          items:
+            type: object
+            required: [job_id, attempt, error, retryable]
+            properties:
+              job_id:
+                type: integer
+                format: int64
+              attempt:
+                type: integer
+              error:
+                type: object
+                additionalProperties: true
+              retryable:
+                type: boolean
+
+    ImportAnswer:
+      type: object
+      required: [stored, duplicates, failed, ignored]
+      properties:
+        stored:
+          type: integer
+          description: Results stored now.
+        duplicates:
+          type: integer
+          description: Results whose identity already had one (an import repeated, or computed elsewhere).
+        failed:
+          type: integer
+          description: Failures applied (requeued when retryable and attempts are left, else failed).
+        ignored:
+          type: integer
+          description: Failures for jobs the export no longer holds.
+
+    PilotRequest:
+      type: object
+      additionalProperties: false
+      required: [pilots, time_limit]
+      properties:
+        pilots:
+          type: integer
+          minimum: 1
+          maximum: 10000
+          description: K, the array's tasks.
+        concurrent:
+          type: integer
+          minimum: 1
+          description: M, at most this many at once (`%M`), at most K; default K.
+        time_limit:
+          type: string
+          description: Each pilot's limit in Slurm's forms M, M:S, H:M:S, D-H, D-H:M, D-H:M:S; 1 minute to 365 days.
+        partition:
+          type: string
+          pattern: '^[A-Za-z0-9_.-]{1,64}$'
+        account:
+          type: string
+          pattern: '^[A-Za-z0-9_.-]{1,64}$'
+        cpus_per_task:
+          type: integer
+          minimum: 1
+          maximum: 1024
+          description: Default 1 (the engine runs on one core).
+        server:
+          type: string
+          description: The server as compute nodes reach it; default the server's `--public-url`.
+
+    PilotsSubmitted:
+      type: object
+      required: [array_job_id, pilots, concurrent, time_limit_s, server, script, url]
+      properties:
+        array_job_id:
+          type: string
+        pilots:
+          type: integer
+        concurrent:
+          type: integer
+        time_limit_s:
+          type: number
+        server:
+          type: string
+        script:
+          type: string
+          description: The batch script (it holds no token).
+        url:
+          type: string
+
+    PilotsState:
+      type: object
+      required: [array_job_id, tasks, counts]
+      properties:
+        array_job_id:
+          type: string
+        tasks:
+          type: array
+          items:
+            type: object
+            required: [job_id, state, node, run_time, reason]
+            properties:
+              job_id:
+                type: string
+                description: '`12_3`, or `12_[4-8%2]` for tasks pending as one record.'
+              state:
+                type: string
+                description: Slurm's JobState (PENDING, RUNNING, COMPLETED, CANCELLED, TIMEOUT, ...).
+              node:
+                type: string
+              run_time:
+                type: string
+              reason:
+                type: string
+        counts:
+          type: object
+          additionalProperties:
+            type: integer
+          description: Tasks per state.
+
     Error:
       type: object
       description: The one error shape of every non-2xx answer.
@@ -1730,7 +2154,7 @@ components:
       description: A job as `/api/sweeps/{id}/jobs` lists it (no `result`, no `provenance`).
       required: [id, sweep_id, state, params, identity, pressure, gamma, mu, seed, attempts,
                  max_attempts, worker_id, progress, error, reused, created_at, started_at,
-                 finished_at]
+                 finished_at, host, slurm_job, estimated_s]
       properties:
         id:
           type: integer
@@ -1785,6 +2209,18 @@ components:
           type: number
           nullable: true
           description: Unix seconds the job became done, failed or cancelled.
+        host:
+          type: string
+          nullable: true
+          description: The host of the latest claim (`offline` while leased to an export); null before any.
+        slurm_job:
+          type: string
+          nullable: true
+          description: The Slurm job of the pilot that made the latest claim (`12345_7`); null outside Slurm.
+        estimated_s:
+          type: number
+          nullable: true
+          description: Estimated seconds on one core of the reference machine (the cost model).
 
     Job:
       description: A job with its result and provenance (both null unless the job is done).
@@ -2220,6 +2656,17 @@ components:
           minLength: 1
           maxLength: 100
           description: Must equal the server's engine version (409 otherwise).
+        remaining_s:
+          type: number
+          minimum: 0
+          maximum: 1000000000
+          description: |
+            Seconds the worker has left (a pilot's time budget); only a job that fits is
+            handed out (see the claim's description). Absent: any job.
+        slurm_job:
+          type: string
+          pattern: '^[0-9_]{1,100}$'
+          description: The pilot's Slurm job, `ARRAYJOB_TASK` or `JOBID`; recorded on the job.
 
     Claim:
       type: object

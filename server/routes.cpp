@@ -187,11 +187,14 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
   });
   // Errors httplib answers itself (413 for a body over the cap, 400 for a malformed request)
   // get the same JSON shape; those our handlers wrote keep their body.
-  server.set_error_handler(httplib::Server::HandlerWithResponse([](const Request&, Response& res) {
+  server.set_error_handler(httplib::Server::HandlerWithResponse([](const Request& req, Response& res) {
     if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
-    const std::string message = res.status == 413
-                                    ? "request body over " + std::to_string(kMaxResultBytes >> 20) + " MiB"
-                                    : "HTTP error " + std::to_string(res.status);
+    // httplib caps form-encoded bodies (curl -d's default type) at 8 KiB, whatever our cap.
+    const bool form = req.get_header_value("Content-Type").rfind("application/x-www-form-urlencoded", 0) == 0;
+    const std::string message =
+        res.status != 413 ? "HTTP error " + std::to_string(res.status)
+        : form ? std::string("form-encoded request bodies over 8 KiB are refused; send Content-Type: application/json")
+               : "request body over " + std::to_string(kMaxResultBytes >> 20) + " MiB";
     send_error(res, res.status, message, res.status == 413 ? std::optional<std::string>("body") : std::nullopt);
     return httplib::Server::HandlerResponse::Handled;
   }));

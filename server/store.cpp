@@ -629,13 +629,15 @@ int Store::active_workers(double now, double window) {
 
 std::optional<Json> Store::job_event(Id id) {
   std::lock_guard lock(mutex_);
-  auto st = db_.prepare("SELECT id, sweep_id, state, progress FROM jobs WHERE id = ?1");
+  auto st = db_.prepare("SELECT id, sweep_id, state, progress, host, slurm_job FROM jobs WHERE id = ?1");
   st.bind(1, id);
   if (!st.step()) return std::nullopt;
   return Json{{"id", st.integer(0)},
               {"sweep_id", st.integer(1)},
               {"state", st.text(2)},
-              {"progress", parse_or_null(st.optional_text(3))}};
+              {"progress", parse_or_null(st.optional_text(3))},
+              {"host", st.is_null(4) ? Json(nullptr) : Json(st.text(4))},
+              {"slurm_job", st.is_null(5) ? Json(nullptr) : Json(st.text(5))}};
 }
 
 }  // namespace dilatancy::service

@@ -130,7 +130,7 @@ class Store {
   int active_workers(double now, double window);
   bool job_exists(Id id);
   bool sweep_exists(Id id);
-  std::optional<Json> job_event(Id id);    // {"id","sweep_id","state","progress"}
+  std::optional<Json> job_event(Id id);    // {"id","sweep_id","state","progress","host","slurm_job"}
   // The identity and current hold of a job, for checking an imported result against it.
   struct JobIdentity {
     std::string identity;

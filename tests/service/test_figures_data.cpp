@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -460,8 +461,16 @@ TEST_F(FiguresData, MigratesAVersion1Database) {
   Api& api = server.api();
   {
     Db d(db, SQLITE_OPEN_READONLY);
-    EXPECT_EQ(d.column("SELECT version FROM schema_migrations ORDER BY version"),
-              (std::vector<std::string>{"1", "2"}));
+    // Every migration in schema/migrations/ ran, in order (1, 2, ... however many there are).
+    std::vector<std::string> expected;
+    for (const auto& f : std::filesystem::directory_iterator(std::string(DILATANCY_SOURCE_DIR) + "/schema/migrations"))
+      if (f.path().extension() == ".sql") expected.push_back(std::to_string(std::stoi(f.path().filename().string())));
+    std::sort(expected.begin(), expected.end(), [](const std::string& a, const std::string& b) { return std::stoi(a) < std::stoi(b); });
+    ASSERT_GE(expected.size(), 3u);
+    EXPECT_EQ(d.column("SELECT version FROM schema_migrations ORDER BY version"), expected);
+    const auto job_columns = d.column("SELECT name FROM pragma_table_info('jobs')");
+    for (const char* c : {"estimated_s", "host", "slurm_job"})
+      EXPECT_NE(std::find(job_columns.begin(), job_columns.end(), c), job_columns.end()) << "003 adds jobs." << c;
     EXPECT_EQ(d.column("SELECT name FROM schema_migrations WHERE version = 2"),
               (std::vector<std::string>{"002_snapshots.sql"}));
     const auto columns = d.column("SELECT name FROM pragma_table_info('results')");

@@ -109,7 +109,10 @@ function jobRow(j) {
     el('td', {}, num(j.pressure)), el('td', {}, num(j.gamma)), el('td', {}, num(j.mu)), el('td', {}, String(j.seed)),
     el('td', { class: 'job-progress' }, jobProgress(j)),
     el('td', {}, `${j.attempts}/${j.max_attempts}`),
-    el('td', {}, j.worker_id || ''));
+    el('td', {}, j.worker_id || ''),
+    // Where the latest claim ran: the host, and the pilot's Slurm job (array_task) under Slurm.
+    el('td', { class: 'job-host' }, j.host || ''),
+    el('td', { class: 'job-slurm' }, j.slurm_job || ''));
 }
 
 async function loadJobs() {
@@ -180,6 +183,8 @@ export function initSweepView() {
     }
     tr.querySelector('.job-state').replaceChildren(badge(j.state));
     tr.querySelector('.job-progress').textContent = jobProgress(j);
+    tr.querySelector('.job-host').textContent = j.host || '';
+    tr.querySelector('.job-slurm').textContent = j.slurm_job || '';
     if ($('jobs-state').value && $('jobs-state').value !== j.state) reloadJobs();
   });
   events.on('open', () => {
