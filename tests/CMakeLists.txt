@@ -23,11 +23,15 @@ foreach(t ${ENGINE_TESTS})
 endforeach()
 
 # The command line, driven as a user would.
-foreach(c two_disks protocol_scene flags_run bad_flags bad_scenes presets)
+foreach(c two_disks protocol_scene flags_run bad_flags bad_scenes presets batch)
   add_test(NAME cli.${c}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} ${c})
   set_tests_properties(cli.${c} PROPERTIES TIMEOUT 300)
 endforeach()
+
+# dilatancy-slurm's command line, refused before anything reaches Slurm (no cluster needed).
+add_test(NAME cli.slurm_flags COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/test_slurm_cli.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(cli.slurm_flags PROPERTIES TIMEOUT 60)
 
 # End-to-end tests of the sweep service (dilatancy-server + dilatancy-worker): ctest -L service.
 add_subdirectory(service)

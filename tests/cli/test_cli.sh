@@ -72,6 +72,35 @@ case "$case_name" in
     python3 -c "print('[' * 100000 + ']' * 100000)" >"$tmp/deep.json"
     expect_refused "scene" --scene "$tmp/deep.json"
     ;;
+  batch)
+    # An offline batch (POST /api/offline/export's shape) runs whole; bad ones are refused.
+    version=$("$bin" --version | awk '{print $2}')
+    params='{"n": 64, "frequency": 0.01, "transient_cycles": 1, "measured_cycles": 2, "samples_per_cycle": 10, "growth_steps": 1000}'
+    echo "{\"format\": \"dilatancy-batch\", \"version\": 1, \"export_id\": 7, \"engine_version\": \"$version\",
+      \"jobs\": [{\"job_id\": 3, \"attempt\": 1, \"params\": $params}, {\"job_id\": 4, \"attempt\": 2, \"params\": $params}]}" > "$tmp/batch.json"
+    "$bin" --quiet --batch "$tmp/batch.json" --out "$tmp/results.json" || fail "batch exit $?"
+    json_get "$tmp/results.json" "d['format'] == 'dilatancy-results' and d['export_id'] == 7 and [r['job_id'] for r in d['results']] == [3, 4] and d['failures'] == []" | grep -q True || fail "results file: $(head -c 300 "$tmp/results.json")"
+    json_get "$tmp/results.json" "d['results'][1]['attempt'] == 2 and d['results'][0]['result']['params']['n'] == 64 and d['results'][0]['provenance']['engine']['version'] == '$version'" | grep -q True || fail "result entries"
+    [ ! -e "$tmp/results.json.tmp" ] || fail "left a temporary file"
+    refused_batch() {  # refused_batch FIELD ARGS...: exit 2, FIELD named, no results written
+      local field="$1"; shift
+      rm -f "$tmp/out.json"
+      "$bin" --quiet "$@" >"$tmp/stdout" 2>"$tmp/stderr"
+      local rc=$?
+      [ "$rc" = 2 ] || fail "$* exited $rc, expected 2; stderr: $(cat "$tmp/stderr")"
+      grep -q -- "$field" "$tmp/stderr" || fail "$*: message does not name $field: $(cat "$tmp/stderr")"
+      [ ! -e "$tmp/out.json" ] || fail "$*: wrote results despite the error"
+      echo "refused as expected: $* -> $(head -c 200 "$tmp/stderr")"
+    }
+    refused_batch "--out" --batch "$tmp/batch.json"
+    refused_batch "--batch" --out "$tmp/out.json"
+    refused_batch "--batch" --batch "$tmp/batch.json" --out "$tmp/out.json" --mu 0.5
+    sed "s/\"engine_version\": \"$version\"/\"engine_version\": \"0.0.0-other\"/" "$tmp/batch.json" > "$tmp/other.json"
+    refused_batch "engine_version" --batch "$tmp/other.json" --out "$tmp/out.json"
+    sed 's/"n": 64, "frequency"/"n": 63, "frequency"/' "$tmp/batch.json" > "$tmp/bad_n.json"
+    refused_batch "jobs\[0\].params.n" --batch "$tmp/bad_n.json" --out "$tmp/out.json"
+    refused_batch "--batch" --batch "$tmp/nonexistent.json" --out "$tmp/out.json"
+    ;;
   presets)
     "$bin" --list-presets >"$tmp/presets.json" 2>"$tmp/stderr" || fail "--list-presets exit $?: $(cat "$tmp/stderr")"
     json_get "$tmp/presets.json" "[p['name'] for p in d['presets']][:3] == ['draft', 'standard', 'paper']" \
