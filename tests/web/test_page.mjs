@@ -288,6 +288,21 @@ async function run() {
     check(/6 done/.test(doneText), `counts "${doneText}"`);
     await shot(page, 'sweeps.png', { fullPage: false });
 
+    // -- the sweep's job table shows where each job ran: the host (and the Slurm job, under Slurm) --
+    await page.goto(`${base}/#/sweeps/${sweepId}`);
+    await page.waitForFunction(() => document.querySelectorAll('#jobs-table tbody tr').length === 6, null, { timeout: 15000 });
+    const apiJobs = (await api('GET', `/api/sweeps/${sweepId}/jobs`)).json.jobs;
+    const placed = await page.$$eval('#jobs-table tbody tr', (rs) => rs.map((r) => ({
+      id: Number(r.dataset.jobId), host: r.querySelector('.job-host').textContent, slurm: r.querySelector('.job-slurm').textContent,
+    })));
+    check(placed.length === 6, `the job table shows ${placed.length} rows`);
+    for (const p of placed) {
+      const j = apiJobs.find((x) => x.id === p.id);
+      check(j && p.host !== '' && p.host === j.host && p.slurm === (j.slurm_job || ''),
+        `job ${p.id}: the table shows host "${p.host}", Slurm job "${p.slurm}"; the API ${JSON.stringify(j && { host: j.host, slurm_job: j.slurm_job })}`);
+    }
+    log(`job table: ran on ${[...new Set(placed.map((p) => p.host))].join(', ')}`);
+
     // -- the figures against /api/results --
     const results = (await api('GET', `/api/results?sweep=${sweepId}&limit=10000`)).json;
     check(results.total === 6 && results.results.length === 6, `/api/results has ${results.total} rows`);
