@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 
 #include <cerrno>
 #include <charconv>
@@ -206,7 +207,7 @@ Submitted submit(const PilotSpec& spec) {
   if (::mkdir(spec.dir.c_str(), 0700) != 0 && errno != EEXIST)
     throw SlurmError("cannot create " + spec.dir + ": " + std::strerror(errno));
   // One script per submission, written whole before sbatch reads it (sbatch copies it).
-  static int counter = 0;
+  static std::atomic<int> counter{0};  // the server may submit from several request threads
   Submitted out;
   const std::string tmp = spec.dir + "/pilot-" + std::to_string(::getpid()) + "-" + std::to_string(++counter) + ".sh";
   {

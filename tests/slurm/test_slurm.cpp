@@ -59,6 +59,8 @@ class Slurm : public ServiceTest {
     return Json::parse(out);
   }
 
+  void stop_a_pilot_mid_job(const std::vector<std::string>& how, int attempts);
+
   int tools_ = 0;
 };
 
@@ -112,7 +114,10 @@ TEST_F(Slurm, ADraftSweepThroughTheLauncherCompletesWithEveryResultOnce) {
   EXPECT_EQ(s["tasks"].size(), 3u) << s.dump();
 }
 
-TEST_F(Slurm, ScancelOfAPilotMidJobRequeuesTheJobAndAnotherPilotFinishesIt) {
+// Pilots submitted through the API run a sweep; once one is mid-job it gets `scancel HOW...
+// PILOT`. The job must come back to the queue and be finished by another pilot of the array,
+// as its attempt number `attempts` (1: released, uncounted; 2: its lease ran out).
+void Slurm::stop_a_pilot_mid_job(const std::vector<std::string>& how, int attempts) {
   Server& server = start_server({.workers = 0, .lease_s = 3, .token = kToken});
   Api& api = server.api();
   const Json answer = submit(api, {{"name", "scancel"}, {"mu", {0.2, 0.4, 0.6, 0.8}}, {"preset", "draft"},
@@ -139,30 +144,46 @@ TEST_F(Slurm, ScancelOfAPilotMidJobRequeuesTheJobAndAnotherPilotFinishesIt) {
   const std::string pilot = victim["slurm_job"];
   const long long victim_id = victim["id"];
   EXPECT_LT(victim["progress"]["fraction"].get<double>(), 0.9) << "cancelled too late to tell";
-  const auto [rc, out] = run_tool({SCANCEL_BIN, pilot}, 30s);
+  std::vector<std::string> argv{SCANCEL_BIN};
+  argv.insert(argv.end(), how.begin(), how.end());
+  argv.push_back(pilot);
+  const auto [rc, out] = run_tool(argv, 30s);
   ASSERT_EQ(rc, 0) << out;
 
   wait_sweep_state(api, sweep_id, "done", 180s);
   const Json j = job(api, victim_id);
   EXPECT_EQ(j.value("state", ""), "done") << j.dump().substr(0, 600);
-  EXPECT_NE(j.value("slurm_job", ""), pilot) << "the cancelled pilot still finished it";
+  EXPECT_NE(j.value("slurm_job", ""), pilot) << "the stopped pilot still finished it";
+  EXPECT_EQ(j.value("attempts", -1), attempts) << j.dump().substr(0, 600);
   EXPECT_EQ(j["slurm_job"].get<std::string>().rfind(array + "_", 0), 0u) << j.dump().substr(0, 600);
   EXPECT_EQ(api.get_ok("/api/results").value("total", -1), 4);
   for (const Json& other : sweep_jobs(api, sweep_id)) EXPECT_EQ(other.value("state", ""), "done") << other.dump();
 
-  // The API reports the cancelled pilot, and cancels the array.
+  // The API reports the stopped pilot as ended, and cancels the array.
   const Json tasks = api.get_ok("/api/slurm/pilots/" + array);
   bool seen = false;
   for (const Json& t : tasks["tasks"])
     if (t.value("job_id", "") == pilot) {
       seen = true;
-      EXPECT_EQ(t.value("state", ""), "CANCELLED") << tasks.dump();
+      const std::string state = t.value("state", "");
+      EXPECT_TRUE(state == "CANCELLED" || state == "FAILED") << tasks.dump();
     }
   EXPECT_TRUE(seen) << tasks.dump();
   r = api.post("/api/slurm/pilots/" + array + "/cancel", Json::object());
   EXPECT_EQ(r.status, 200) << r.describe();
   r = api.get("/api/slurm/pilots/999999");
   EXPECT_EQ(r.status, 404) << r.describe();
+}
+
+TEST_F(Slurm, ScancelOfAPilotMidJobRequeuesTheJobAndAnotherPilotFinishesIt) {
+  // SIGTERM (then SIGKILL after KillWait): the pilot releases its job at once.
+  stop_a_pilot_mid_job({}, 1);
+}
+
+TEST_F(Slurm, APilotKilledOutrightCostsOnlyItsJobsLease) {
+  // SIGKILL to the pilot itself, as when a node is lost: nothing is released; the lease (3 s)
+  // runs out and another pilot takes the job, the attempt counted.
+  stop_a_pilot_mid_job({"--batch", "--signal=KILL"}, 2);
 }
 
 TEST_F(Slurm, APilotLeavesAJobItCannotFinishBeforeItsTimeLimit) {
