@@ -15,6 +15,10 @@ add_library(dilatancy_service STATIC
   ${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp
   sweep_spec.cpp
   service.cpp
+  request_fields.cpp
+  result_row.cpp
+  offline.cpp
+  pilots.cpp
   events.cpp
   routes.cpp
   supervisor.cpp

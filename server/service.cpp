@@ -1,16 +1,11 @@
 #include "service.hpp"
 
-#include <sys/stat.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <algorithm>
-#include <limits>
 #include <map>
 #include <tuple>
-#include <fstream>
 #include <vector>
 
 #include "api_error.hpp"
@@ -18,7 +13,8 @@
 #include "dilatancy/presets.hpp"
 #include "dilatancy/version.hpp"
 #include "engine_json.hpp"
-#include "launcher.hpp"
+#include "request_fields.hpp"
+#include "result_row.hpp"
 #include "sweep_spec.hpp"
 
 namespace dilatancy::service {
@@ -66,37 +62,7 @@ class Body {
   const Json& j_;
 };
 
-[[noreturn]] void no_sweep(Id id, const char* field = "id") {
-  throw ApiError(404, "no sweep " + std::to_string(id), field);
-}
-
-[[noreturn]] void no_job(Id id) { throw ApiError(404, "no job " + std::to_string(id), "id"); }
-
 Hold hold_of(Id job, const Body& b) { return Hold{job, b.text("worker_id"), b.attempt()}; }
-
-// A number of the engine's result: null stays null (the engine writes non-finite values so).
-std::optional<double> result_number(const Json& result, const char* key) {
-  const std::string field = std::string("result.") + key;
-  if (!result.contains(key)) throw InvalidParameter(field, "is required: a number or null");
-  const Json& v = result[key];
-  if (v.is_null()) return std::nullopt;
-  if (!v.is_number()) throw InvalidParameter(field, "must be a number or null");
-  return v.get<double>();
-}
-
-double provenance_number(const Json& p, const char* key) {
-  const std::string field = std::string("provenance.") + key;
-  if (!p.contains(key) || !p[key].is_number()) throw InvalidParameter(field, "is required: a number");
-  const double v = p[key].get<double>();
-  if (!std::isfinite(v) || v < 0) throw InvalidParameter(field, "must be a finite number >= 0");
-  return v;
-}
-
-std::string provenance_text(const Json& p, const char* key, const std::string& prefix) {
-  const std::string field = prefix + key;
-  if (!p.contains(key) || !p[key].is_string()) throw InvalidParameter(field, "is required: a string");
-  return p[key].get<std::string>();
-}
 
 // Only these progress fields are kept, each checked: the row is rewritten at every beat.
 Json progress_of(const Json& p) {
@@ -359,66 +325,6 @@ Json Service::heartbeat(Id job, const Json& body) {
   return {{"continue", false}, {"reason", s == HoldState::cancelled ? "cancelled" : "lease lost"}};
 }
 
-namespace {
-
-// A result as the store keeps it, from a worker's report or an imported file; `at` prefixes
-// the fields named in errors ("" for a worker, "results[3]." for an import).
-ResultRow result_row_of(const Store::JobIdentity& job, const Json& result, const Json& prov,
-                        const Json* snapshot, const std::string& worker_id, const std::string& at) {
-  const auto field = [&](const std::string& f) { return at + f; };
-  const auto wrap = [&](auto&& read) {
-    try {
-      return read();
-    } catch (const InvalidParameter& e) {
-      if (at.empty()) throw;
-      const std::string what = e.what();
-      throw InvalidParameter(field(e.field()), what.substr(std::min(what.size(), e.field().size() + 2)));
-    }
-  };
-  ResultRow row;
-  row.pressure = job.pressure;
-  row.gamma = job.gamma;
-  row.mu = job.mu;
-  row.seed = job.seed;
-  wrap([&] {
-    row.delta_phi = result_number(result, "delta_phi");
-    row.delta_phi_err = result_number(result, "delta_phi_err");
-    row.phi0 = result_number(result, "phi0");
-    row.storage_modulus = result_number(result, "storage_modulus");
-    row.loss_modulus = result_number(result, "loss_modulus");
-    return 0;
-  });
-  row.result_json = result.dump();
-  if (snapshot && !snapshot->is_null()) {
-    if (!snapshot->is_object()) throw InvalidParameter(field("snapshot"), "must be an object (dump_json) or null");
-    row.snapshot_json = snapshot->dump();
-  }
-  if (!prov.contains("engine") || !prov["engine"].is_object())
-    throw InvalidParameter(field("provenance.engine"), "is required: {\"version\", \"git_commit\", \"build_type\"}");
-  const Json& engine = prov["engine"];
-  wrap([&] {
-    row.engine_version = provenance_text(engine, "version", "provenance.engine.");
-    return 0;
-  });
-  // The result is stored under the job's identity, which names the server's engine version.
-  if (row.engine_version != build_info().version)
-    throw ApiError(409, "the result comes from engine " + row.engine_version + ", the job is for engine " +
-                            build_info().version, field("provenance.engine.version"));
-  wrap([&] {
-    row.git_commit = provenance_text(engine, "git_commit", "provenance.engine.");
-    row.build_type = provenance_text(engine, "build_type", "provenance.engine.");
-    row.host = provenance_text(prov, "host", "provenance.");
-    row.started_at = provenance_number(prov, "started_at");
-    row.finished_at = provenance_number(prov, "finished_at");
-    row.wall_time_s = provenance_number(prov, "wall_time_s");
-    return 0;
-  });
-  row.worker_id = worker_id;
-  return row;
-}
-
-}  // namespace
-
 Json Service::report_result(Id job, const Json& body) {
   const Body b(body, {"worker_id", "attempt", "result", "provenance", "snapshot"});
   const Hold h = hold_of(job, b);
@@ -480,262 +386,6 @@ void Service::publish_sweep(Id sweep_id) {
                             {"counts", (*s)["counts"]},
                             {"progress", (*s)["progress"]},
                             {"eta_s", (*s)["eta_s"]}});
-}
-
-namespace {
-
-// An integer body field in [lo, hi] (5.0 is 5); `fallback` when absent.
-long long integer_field(const Json& body, const char* key, long long lo, long long hi,
-                        std::optional<long long> fallback) {
-  const std::string range = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-  if (!body.contains(key)) {
-    if (fallback) return *fallback;
-    throw InvalidParameter(key, "is required: " + range);
-  }
-  const Json& v = body[key];
-  const double d = v.is_number() ? v.get<double>() : NAN;
-  if (!(d == std::floor(d) && d >= static_cast<double>(lo) && d <= static_cast<double>(hi)))
-    throw InvalidParameter(key, "must be " + range + ", got " + v.dump());
-  return static_cast<long long>(d);
-}
-
-std::optional<std::string> text_field(const Json& body, const char* key) {
-  if (!body.contains(key)) return std::nullopt;
-  if (!body[key].is_string()) throw InvalidParameter(key, "must be a string, got " + body[key].dump());
-  return body[key].get<std::string>();
-}
-
-void check_keys(const Json& body, std::initializer_list<const char*> known) {
-  if (!body.is_object()) throw InvalidParameter("body", "must be a JSON object");
-  std::string list;
-  for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-  for (const auto& item : body.items()) {
-    bool ok = false;
-    for (const char* k : known) ok = ok || item.key() == k;
-    if (!ok) throw InvalidParameter(item.key(), "unknown key; known: " + list);
-  }
-}
-
-constexpr double kMinExportLeaseS = 60;
-constexpr double kMaxExportLeaseS = 30 * 86400.0;
-constexpr long long kMaxExportJobs = 100000;
-
-}  // namespace
-
-Json Service::export_jobs(const Json& body) {
-  check_keys(body, {"limit", "lease_s", "sweep"});
-  const int limit = static_cast<int>(integer_field(body, "limit", 1, kMaxExportJobs, std::nullopt));
-  if (!body.contains("lease_s") || !body["lease_s"].is_number() ||
-      !(body["lease_s"].get<double>() >= kMinExportLeaseS && body["lease_s"].get<double>() <= kMaxExportLeaseS))
-    throw InvalidParameter("lease_s", "is required: seconds in [60, 2592000] (30 days) the file has to bring its results back, got " +
-                                          (body.contains("lease_s") ? body["lease_s"].dump() : std::string("nothing")));
-  std::optional<Id> sweep;
-  if (body.contains("sweep")) {
-    sweep = integer_field(body, "sweep", 1, std::numeric_limits<Id>::max() / 2, std::nullopt);
-    if (!store_.sweep_exists(*sweep)) no_sweep(*sweep, "sweep");
-  }
-  const double now = now_seconds();
-  const ExportCreated e = store_.export_jobs(limit, sweep, body["lease_s"].get<double>(), now);
-  Json jobs = Json::array();
-  std::vector<Id> sweeps;
-  for (const Claim& c : e.jobs) {
-    jobs.push_back({{"job_id", c.job_id}, {"attempt", c.attempt}, {"identity", c.identity},
-                    {"params", Json::parse(c.params_json)}});
-    if (std::find(sweeps.begin(), sweeps.end(), c.sweep_id) == sweeps.end()) sweeps.push_back(c.sweep_id);
-  }
-  for (const Claim& c : e.jobs)
-    if (auto ev = store_.job_event(c.job_id)) events_.publish("job", *ev);
-  for (Id sw : sweeps) publish_sweep(sw);
-  return {{"format", "dilatancy-batch"}, {"version", 1}, {"export_id", e.id}, {"created_at", now},
-          {"lease_expires", e.lease_expires}, {"engine_version", build_info().version}, {"jobs", jobs}};
-}
-
-Json Service::import_results(const Json& body) {
-  check_keys(body, {"format", "version", "export_id", "results", "failures"});
-  if (!body.contains("format") || body["format"] != "dilatancy-results")
-    throw InvalidParameter("format", "must be \"dilatancy-results\" (what dilatancy-run --batch writes)");
-  if (integer_field(body, "version", 1, 1, std::nullopt) != 1) throw InvalidParameter("version", "must be 1");
-  const Id export_id = integer_field(body, "export_id", 1, std::numeric_limits<Id>::max() / 2, std::nullopt);
-  const std::string worker = export_worker_id(export_id);
-  const auto list = [&](const char* key) -> const Json& {
-    static const Json empty = Json::array();
-    if (!body.contains(key)) return empty;
-    if (!body[key].is_array()) throw InvalidParameter(key, "must be an array");
-    return body[key];
-  };
-  const Json& results = list("results");
-  const Json& failures = list("failures");
-
-  // Everything is checked before anything is stored: a bad entry changes nothing.
-  struct Checked {
-    Id job;
-    ResultRow row;
-  };
-  std::vector<Checked> rows;
-  for (std::size_t i = 0; i < results.size(); ++i) {
-    const std::string at = "results[" + std::to_string(i) + "].";
-    const Json& r = results[i];
-    if (!r.is_object()) throw InvalidParameter("results[" + std::to_string(i) + "]", "must be an object");
-    for (const auto& item : r.items())
-      if (item.key() != "job_id" && item.key() != "attempt" && item.key() != "result" &&
-          item.key() != "provenance" && item.key() != "snapshot")
-        throw InvalidParameter(at + item.key(), "unknown key; known: job_id, attempt, result, provenance, snapshot");
-    if (!r.contains("job_id") || !r["job_id"].is_number_integer())
-      throw InvalidParameter(at + "job_id", "is required: the job's id");
-    const Id job = r["job_id"].get<Id>();
-    const auto identity = store_.job_identity(job);
-    if (!identity) throw InvalidParameter(at + "job_id", "no job " + std::to_string(job) + " on this server");
-    if (!r.contains("result") || !r["result"].is_object()) throw InvalidParameter(at + "result", "is required: an object");
-    if (!r.contains("provenance") || !r["provenance"].is_object())
-      throw InvalidParameter(at + "provenance", "is required: an object");
-    const Json& result = r["result"];
-    // The result must answer its job: the parameters it ran, made canonical, are the job's.
-    if (!result.contains("params")) throw InvalidParameter(at + "result.params", "is required: the parameters that ran");
-    ProtocolParams ran;
-    try {
-      ran = json::protocol_params_from_json(result["params"]);
-    } catch (const InvalidParameter& e) {
-      throw InvalidParameter(at + "result.params", e.what());
-    }
-    if (job_identity(ran) != identity->identity)
-      throw InvalidParameter(at + "result.params", "answers other parameters than job " + std::to_string(job) +
-                                                       " (its identity is " + identity->identity + ")");
-    rows.push_back({job, result_row_of(*identity, result, r["provenance"],
-                                       r.contains("snapshot") ? &r["snapshot"] : nullptr, worker, at)});
-  }
-  struct Failure {
-    Hold hold;
-    std::string error;
-    bool retryable;
-  };
-  std::vector<Failure> fails;
-  for (std::size_t i = 0; i < failures.size(); ++i) {
-    const std::string at = "failures[" + std::to_string(i) + "].";
-    const Json& f = failures[i];
-    if (!f.is_object() || !f.contains("job_id") || !f["job_id"].is_number_integer())
-      throw InvalidParameter(at + "job_id", "is required: the job's id");
-    if (!f.contains("attempt") || !f["attempt"].is_number_integer())
-      throw InvalidParameter(at + "attempt", "is required: the attempt from the batch file");
-    if (!f.contains("error") || !f["error"].is_object()) throw InvalidParameter(at + "error", "is required: an object");
-    if (!f.contains("retryable") || !f["retryable"].is_boolean())
-      throw InvalidParameter(at + "retryable", "is required: true or false");
-    const Json& e = f["error"];
-    std::string message = e.contains("error") && e["error"].is_string() ? e["error"].get<std::string>() : e.dump();
-    if (message.size() > 2000) message.resize(2000);
-    fails.push_back({Hold{f["job_id"].get<Id>(), worker, f["attempt"].get<int>()}, message, f["retryable"].get<bool>()});
-  }
-
-  int stored = 0, duplicates = 0, failed = 0, ignored = 0;
-  const double now = now_seconds();
-  for (const Checked& c : rows) {
-    bool duplicate = false, found = false;
-    const auto changed = store_.store_result(c.job, c.row, now, &duplicate, &found);
-    (duplicate ? duplicates : stored) += 1;
-    for (const JobChange& ch : changed) publish_changes(ch.job_id, ch.sweep_id);
-  }
-  for (const Failure& f : fails) {
-    auto c = store_.fail(f.hold, f.error, f.retryable, now);
-    if (!c) {
-      ++ignored;  // no longer the export's attempt (its lease ran out, another worker took it)
-      continue;
-    }
-    ++failed;
-    publish_changes(c->job_id, c->sweep_id);
-  }
-  return {{"stored", stored}, {"duplicates", duplicates}, {"failed", failed}, {"ignored", ignored}};
-}
-
-int Service::fill_in_estimates() {
-  int n = 0;
-  for (const auto& [id, params] : store_.jobs_without_estimate()) {
-    try {
-      store_.set_estimate(id, estimated_seconds(json::protocol_params_from_json(Json::parse(params))));
-      ++n;
-    } catch (const std::exception&) {
-      // Parameters this engine no longer reads: the job fails when a worker tries it.
-    }
-  }
-  return n;
-}
-
-namespace {
-
-[[noreturn]] void slurm_failed(const slurm::SlurmError& e, const std::string& id) {
-  if (e.unknown_job()) throw ApiError(404, "Slurm knows no job " + id + " (finished pilots are forgotten after slurmctld's MinJobAge)", "id");
-  throw ApiError(502, e.what());
-}
-
-}  // namespace
-
-Json Service::submit_pilots(const Json& body) {
-  check_keys(body, {"pilots", "concurrent", "time_limit", "partition", "account", "cpus_per_task", "server"});
-  slurm::PilotSpec spec;
-  spec.pilots = static_cast<int>(integer_field(body, "pilots", 1, slurm::kMaxPilots, std::nullopt));
-  if (body.contains("concurrent"))
-    spec.concurrent = static_cast<int>(integer_field(body, "concurrent", 1, spec.pilots, std::nullopt));
-  const auto limit = text_field(body, "time_limit");
-  if (!limit) throw InvalidParameter("time_limit", "is required: M, M:S, H:M:S, D-H, D-H:M or D-H:M:S");
-  spec.time_limit = *limit;
-  spec.cpus_per_task = static_cast<int>(integer_field(body, "cpus_per_task", 1, slurm::kMaxCpusPerTask, 1));
-  spec.partition = text_field(body, "partition");
-  spec.account = text_field(body, "account");
-  spec.server = text_field(body, "server").value_or(pilots_.public_url);
-  spec.worker_bin = pilots_.worker_bin;
-  spec.dir = pilots_.dir;
-  slurm::validate(spec);  // before the token file is written
-  if (!pilots_.token.empty()) {
-    ::mkdir(spec.dir.c_str(), 0700);
-    const std::string path = spec.dir + "/token";
-    const std::string tmp = path + ".tmp";
-    const mode_t old = ::umask(077);
-    {
-      std::ofstream f(tmp, std::ios::trunc);
-      f << pilots_.token << "\n";
-      f.flush();
-    }
-    ::umask(old);
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) throw ApiError(500, "cannot write the pilots' token file " + path);
-    spec.token_file = path;
-  }
-  slurm::Submitted out;
-  try {
-    out = slurm::submit(spec);
-  } catch (const slurm::SlurmError& e) {
-    slurm_failed(e, "");
-  }
-  return {{"array_job_id", out.array_job_id},
-          {"pilots", spec.pilots},
-          {"concurrent", spec.concurrent.value_or(spec.pilots)},
-          {"time_limit_s", slurm::parse_time_limit(spec.time_limit)},
-          {"server", spec.server},
-          {"script", out.script_path},
-          {"url", "/api/slurm/pilots/" + out.array_job_id}};
-}
-
-Json Service::pilots(const std::string& id) {
-  std::vector<slurm::PilotState> tasks;
-  try {
-    tasks = slurm::status(id);
-  } catch (const slurm::SlurmError& e) {
-    slurm_failed(e, id);
-  }
-  Json list = Json::array();
-  Json counts = Json::object();
-  for (const slurm::PilotState& p : tasks) {
-    list.push_back({{"job_id", p.job_id}, {"state", p.state}, {"node", p.node}, {"run_time", p.run_time},
-                    {"reason", p.reason}});
-    counts[p.state] = counts.value(p.state, 0) + 1;
-  }
-  return {{"array_job_id", id}, {"tasks", list}, {"counts", counts}};
-}
-
-Json Service::cancel_pilots(const std::string& id) {
-  try {
-    slurm::cancel(id);
-  } catch (const slurm::SlurmError& e) {
-    slurm_failed(e, id);
-  }
-  return {{"array_job_id", id}, {"cancelled", true}};
 }
 
 }  // namespace dilatancy::service
