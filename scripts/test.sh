@@ -4,4 +4,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh test
 scripts/build.sh
+set +e
 ctest --test-dir build --output-on-failure -j"$(nproc)"
+ctest_rc=$?
+set -e
+# libFuzzer on the scene and sweep parsers, a bounded time per target (issue 6).
+scripts/fuzz.sh "${FUZZ_SECONDS:-20}"
+exit "$ctest_rc"

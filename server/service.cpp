@@ -32,7 +32,11 @@ class Body {
     for (const auto& item : j.items()) {
       bool ok = false;
       for (const char* k : known) ok = ok || item.key() == k;
-      if (!ok) throw InvalidParameter(item.key(), "unknown key");
+      if (!ok) {
+        std::string list;
+        for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+        throw unknown_key("", item.key(), list);
+      }
     }
   }
   std::string text(const char* key, std::size_t max = 200) const {
@@ -190,7 +194,7 @@ Json Service::retry_sweep(Id id) {
 Json Service::update_sweep(Id id, const Json& body) {
   if (!body.is_object()) throw InvalidParameter("body", "must be a JSON object");
   for (const auto& item : body.items())
-    if (item.key() != "priority") throw InvalidParameter(item.key(), "unknown key; known: priority");
+    if (item.key() != "priority") throw unknown_key("", item.key(), "priority");
   if (!body.contains("priority")) throw InvalidParameter("priority", "is required");
   // Read as a double, as POST /api/sweeps does: 5.0 is 5, and 2^64 − 1 cannot wrap around.
   const Json& p = body["priority"];

@@ -123,8 +123,7 @@ SweepSpec parse_sweep(const Json& body) {
                                            "seeds", "preset",   "params", "priority"};
   for (const auto& item : body.items())
     if (!known.count(item.key()))
-      throw InvalidParameter(item.key(), "unknown key; known: name, pressure, gamma, mu, seeds, "
-                                         "preset, params, priority");
+      throw unknown_key("", item.key(), "name, pressure, gamma, mu, seeds, preset, params, priority");
   SweepSpec spec;
   if (!body.contains("name")) throw InvalidParameter("name", "is required: a string of 1 to 200 characters");
   if (!body["name"].is_string())
@@ -160,7 +159,7 @@ SweepSpec parse_sweep(const Json& body) {
           if (std::string(s.key) != "pressure" && std::string(s.key) != "gamma" &&
               std::string(s.key) != "mu" && std::string(s.key) != "seed")
             list += (list.empty() ? "" : ", ") + std::string(s.key);
-        throw InvalidParameter(field, "unknown parameter; known: " + list);
+        throw unknown_key("params", item.key(), list);
       }
       const double v = number_at(item.value(), field);
       check_param(item.key().c_str(), v, field);

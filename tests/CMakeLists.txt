@@ -23,7 +23,7 @@ foreach(t ${ENGINE_TESTS})
 endforeach()
 
 # The command line, driven as a user would.
-foreach(c two_disks protocol_scene flags_run bad_flags bad_scenes presets)
+foreach(c two_disks protocol_scene flags_run bad_flags bad_scenes presets unstable)
   add_test(NAME cli.${c}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} ${c})
   set_tests_properties(cli.${c} PROPERTIES TIMEOUT 300)

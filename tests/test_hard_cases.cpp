@@ -396,8 +396,9 @@ TEST(HardCases, TimeStepJustBelowTheValidatedBound) {
 // stability.hpp is for one contact; a disk with z contacts has z times the stiffness and the
 // damping, and the damping's extrapolated velocity u makes a purely dissipative mode stable only
 // for (damping rate) × dt < 1: for a 0.7 disk (m = 0.49) with four contacts, 4 ξ/m × dt < 1,
-// dt < 0.12 — where the frictionless heating starts. Neither the NaN check nor the overlap
-// bound notices a packing that boils at bounded energy; the engine has no energy check.
+// dt < 0.12 — where the frictionless heating starts. None of the health checks (NaN, overlap,
+// the kinetic-energy bound of check_kinetic_energy) notices a packing that boils at bounded
+// energy: its disks move ~1e-3 per step, far below half the skin; only validate() can refuse it.
 // Measured (N = 128, seed 7, P̂ = 2e-3, γ0 = 1e-6, growth over the same physical time):
 //   μ = 1, dt = 0.107: relaxation not converged after 4e5 steps, φ0 = 0.708 (0.820 at
 //     dt = 0.05), kinetic energy per disk 1.7e-4 (1.3e-11), 28 % of contacts sliding (0).
@@ -635,6 +636,54 @@ TEST(HardCases, BlowUpIsReportedAsUnstable) {
     std::printf("dt %.4f: %s\n", sc.dt, e.what());
     EXPECT_EQ(std::string(e.what()).rfind("unstable: ", 0), 0u);
     EXPECT_GT(e.step(), 0);
+  }
+}
+
+// The energy check on its own: the same blow-up with the overlap bound out of reach. The run
+// must still stop, at the kinetic-energy bound ½ m (skin/2dt)² (check_kinetic_energy), long
+// before a number turns non-finite; and the step it names is a step of the run.
+TEST(HardCases, EnergyBlowUpIsCaughtWithoutTheOverlapBound) {
+  Scene sc = testing::periodic_packing(256, 0.86, 0.05, 0.0, 3);
+  sc.dt = 0.97 * stable_dt_limit(ContactParams{}, 0.7, false);
+  SceneSetup s = prepare_scene(sc);
+  s.settings.max_overlap = 1e9;
+  long long done = 0;
+  try {
+    for (; done < 20000; done += 100) {
+      StepSums sums;
+      ContactObservation obs;
+      advance(s.state, s.effects, s.settings, 100, sums, &obs);
+    }
+    ADD_FAILURE() << "dt " << sc.dt << " should have blown up";
+  } catch (const UnstableRun& e) {
+    std::printf("dt %.4f, overlap bound off: %s\n", sc.dt, e.what());
+    EXPECT_NE(std::string(e.what()).find("energy blow-up"), std::string::npos) << e.what();
+    EXPECT_EQ(e.step(), done + 100);
+  }
+}
+
+// The bound itself, on one free disk (no neighbour: nothing else can fire): a disk that moves
+// 0.98 × half the skin per step runs on; 1.02 × is stopped at the first check.
+TEST(HardCases, EnergyBoundIsHalfTheSkinPerStep) {
+  for (double factor : {0.98, 1.02}) {
+    Scene sc;
+    sc.lx = sc.ly = 20;
+    sc.dt = 0.05;
+    sc.particles.push_back({.x = 1, .y = 1, .vx = factor * 0.5 * sc.skin / sc.dt, .diameter = 1});
+    SceneSetup s = prepare_scene(sc);
+    StepSums sums;
+    if (factor < 1) {
+      EXPECT_NO_THROW(advance(s.state, s.effects, s.settings, 10, sums));
+    } else {
+      try {
+        advance(s.state, s.effects, s.settings, 10, sums);
+        ADD_FAILURE() << "a disk moving " << factor << " x half the skin per step was not stopped";
+      } catch (const UnstableRun& e) {
+        EXPECT_NE(std::string(e.what()).find("kinetic energy"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("disk 0"), std::string::npos) << e.what();
+        EXPECT_EQ(e.step(), 10);
+      }
+    }
   }
 }
 

@@ -179,7 +179,7 @@ class Fields {
       if (!ok) {
         std::string list;
         for (std::string_view k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-        throw InvalidParameter(join(path_, item.key()), "unknown key; known: " + list);
+        throw unknown_key(path_, item.key(), list, "scene");
       }
     }
   }
@@ -283,7 +283,7 @@ ProtocolParams protocol_params_from_json(const Json& j) {
       std::string known;
       for (const ParamSpec& spec : protocol_param_specs())
         known += (known.empty() ? "" : ", ") + std::string(spec.key);
-      throw InvalidParameter(key, "unknown parameter; known: " + known);
+      throw unknown_key("", key, known, "protocol");
     }
     set_param(p, key, as_number(item.value(), key));
   }

@@ -21,11 +21,18 @@ struct Axis {
     a.origin = lo;
     a.periodic = periodic;
     const double length = std::max(hi - lo, 1e-12);
-    a.cells = std::max(1, static_cast<int>(std::floor(length / cutoff)));
+    // Clamped as a double first: the cast of a huge quotient to int is undefined behaviour.
+    a.cells = static_cast<int>(std::clamp(std::floor(length / cutoff), 1.0, double{1 << 15}));
     if (periodic && a.cells < 3) a.cells = 1;
-    a.cells = std::min(a.cells, 1 << 15);
     a.width = length / a.cells;
     return a;
+  }
+  // Fewer, wider cells: still at least the cutoff wide, so the ±1 stencil finds every pair.
+  void coarsen(int to) {
+    const double length = width * cells;
+    cells = std::max(1, to);
+    if (periodic && cells < 3) cells = 1;
+    width = length / cells;
   }
   int cell_of(double v) const {
     const int c = static_cast<int>(std::floor((v - origin) / width));
@@ -75,8 +82,17 @@ void build_pairs(State& s) {
     }
   }
   const double cutoff = 2 * r_max + skin;
-  const Axis ax = Axis::make(0, lx, cutoff, true);
-  const Axis ay = Axis::make(y_lo, y_hi, cutoff, s.box.periodic_y);
+  Axis ax = Axis::make(0, lx, cutoff, true);
+  Axis ay = Axis::make(y_lo, y_hi, cutoff, s.box.periodic_y);
+  // A sparse scene (a few disks in a huge box) would otherwise allocate a cell per cutoff²
+  // of empty space: keep at most a few cells per particle, coarsening both axes alike.
+  const double max_cells = 4.0 * static_cast<double>(n) + 64;
+  const double grid = static_cast<double>(ax.cells) * ay.cells;
+  if (grid > max_cells) {
+    const double shrink = std::sqrt(max_cells / grid);
+    ax.coarsen(static_cast<int>(ax.cells * shrink));
+    ay.coarsen(static_cast<int>(ay.cells * shrink));
+  }
 
   // Counting sort of particles into cells.
   const std::size_t n_cells = static_cast<std::size_t>(ax.cells) * ay.cells;

@@ -1,6 +1,8 @@
 #include "dilatancy/observables.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <string>
 
@@ -67,6 +69,32 @@ void check_finite(const State& s) {
       throw UnstableRun("disk " + std::to_string(i) + " left the space between the walls (y = " +
                             std::to_string(p.y[i]) + ")",
                         s.step);
+}
+
+void check_kinetic_energy(const State& s, double dt) {
+  const auto& p = s.particles;
+  // Compared as speeds (translational and the rim's), so one bound serves every mass.
+  const double v_max = 0.5 * s.pairs.skin / dt;
+  const double v2_max = v_max * v_max;
+  auto report = [&](const std::string& who, double mass, double v2) {
+    char b[320];
+    std::snprintf(b, sizeof b,
+                  "energy blow-up: kinetic energy %.6g of %s exceeds the bound %.6g = m (skin/2dt)^2 / 2 "
+                  "(it moves %.3g per step, more than half the skin %.3g)",
+                  0.5 * mass * v2, who.c_str(), 0.5 * mass * v2_max, std::sqrt(v2) * dt, s.pairs.skin);
+    throw UnstableRun(b, s.step);
+  };
+  for (std::size_t i = 0; i < s.n_bulk; ++i) {
+    const double v2 = p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i];
+    const double rim = p.spin[i] * p.radius[i];
+    if (v2 > v2_max || rim * rim > v2_max)
+      report("disk " + std::to_string(i), 1 / p.inv_mass[i], std::max(v2, rim * rim));
+  }
+  if (!s.walls.present) return;
+  const double vt2 = s.walls.v_top * s.walls.v_top + s.walls.vx_top * s.walls.vx_top;
+  const double vb2 = s.walls.v_bottom * s.walls.v_bottom + s.walls.vx_bottom * s.walls.vx_bottom;
+  if (vt2 > v2_max) report("the top wall", s.walls.mass, vt2);
+  if (vb2 > v2_max) report("the bottom wall", s.walls.mass, vb2);
 }
 
 }  // namespace dilatancy

@@ -15,7 +15,7 @@ namespace {
   [](const ProtocolParams& p) { return static_cast<double>(p.name); },        \
       [](ProtocolParams& p, double v) { p.name = static_cast<decltype(p.name)>(v); }
 
-const std::array<ParamSpec, 14> kSpecs{{
+const std::array<ParamSpec, 15> kSpecs{{
     {"n", "number of bulk disks, a multiple of 4", 4, 1000000, false, true, DILATANCY_FIELD(n)},
     {"pressure", "confining pressure P/kn (paper: 2e-5 to 2e-3)", 1e-7, 0.1, false, false,
      DILATANCY_FIELD(pressure)},
@@ -42,6 +42,8 @@ const std::array<ParamSpec, 14> kSpecs{{
      false, true, DILATANCY_FIELD(growth_steps)},
     {"relax_max_steps", "most steps the relaxation under pressure may take", 1000, 1e10, false,
      true, DILATANCY_FIELD(relax_max_steps)},
+    {"max_overlap", "health bound: an overlap delta/d_ij beyond it stops the run as unstable", 1e-3,
+     0.5, false, false, DILATANCY_FIELD(max_overlap)},
 }};
 
 #undef DILATANCY_FIELD

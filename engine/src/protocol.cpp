@@ -106,6 +106,7 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
   StepSettings set;
   set.dt = prm.dt;
   set.contact.mu = prm.mu;
+  set.max_overlap = prm.max_overlap;
   set.drive.pressure = prm.pressure;
   StepSums sums;
 

@@ -14,6 +14,11 @@ namespace dilatancy {
 
 namespace {
 
+// Beyond these a scene is a typo, not a physics question, and its cell grid or wall rows would
+// need gigabytes: refused with the bound named.
+constexpr double kMaxLength = 1e6;     // |coordinate|, box lengths, wall separation
+constexpr double kMaxWallDisks = 1e6;  // per wall
+
 std::string num(double v) {
   char b[64];
   std::snprintf(b, sizeof b, "%.10g", v);
@@ -55,8 +60,9 @@ SceneSetup prepare_scene(const Scene& sc) {
     const DiskSpec& d = sc.particles[i];
     const std::string f = "particles[" + std::to_string(i) + "].";
     require_range(d.diameter, 0.05, 20, f + "diameter");
-    for (auto [v, name] : {std::pair{d.x, "x"}, {d.y, "y"}, {d.vx, "vx"}, {d.vy, "vy"}, {d.spin, "spin"}})
-      require_finite(v, f + name);
+    require_range(d.x, -kMaxLength, kMaxLength, f + "x");
+    require_range(d.y, -kMaxLength, kMaxLength, f + "y");
+    for (auto [v, name] : {std::pair{d.vx, "vx"}, {d.vy, "vy"}, {d.spin, "spin"}}) require_finite(v, f + name);
     d_min = std::min(d_min, d.diameter);
     d_max = std::max(d_max, d.diameter);
   }
@@ -65,8 +71,9 @@ SceneSetup prepare_scene(const Scene& sc) {
   // wider than that (one huge disk as a flat floor) see a bulk disk through its nearest image.
   const double reach = d_max + sc.skin;
   require_finite(sc.lx, "box.lx");
-  require(sc.lx > 2 * reach && sc.lx <= 1e6, "box.lx",
-          "must exceed twice the largest diameter plus the skin (" + num(2 * reach) + ")", sc.lx);
+  require(sc.lx > 2 * reach && sc.lx <= kMaxLength, "box.lx",
+          "must be in (" + num(2 * reach) + ", " + num(kMaxLength) +
+              "]: more than twice the largest diameter plus the skin", sc.lx);
 
   const double limit = stable_dt_limit(sc.contact, d_min, sc.contact.mu > 0);
   require_finite(sc.dt, "dt");
@@ -85,8 +92,12 @@ SceneSetup prepare_scene(const Scene& sc) {
     const double count = sc.lx / w.diameter;
     require(std::fabs(count - std::round(count)) < 1e-9 * count && count >= 1, "walls.diameter",
             "must divide box.lx (the wall disks touch in a row of lx/diameter)", w.diameter);
-    require_finite(w.y_bottom, "walls.y_bottom");
-    require_finite(w.y_top, "walls.y_top");
+    require(count <= kMaxWallDisks, "walls.diameter",
+            "must be at least box.lx / " + num(kMaxWallDisks) + " = " + num(sc.lx / kMaxWallDisks) +
+                " (at most " + num(kMaxWallDisks) + " disks per wall)",
+            w.diameter);
+    require_range(w.y_bottom, -kMaxLength, kMaxLength, "walls.y_bottom");
+    require_range(w.y_top, -kMaxLength, kMaxLength, "walls.y_top");
     require(w.y_top - w.y_bottom > w.diameter, "walls.y_top",
             "must lie more than one wall diameter above walls.y_bottom", w.y_top);
     require_range(w.damping, 0, 1e6, "walls.damping");
@@ -110,8 +121,9 @@ SceneSetup prepare_scene(const Scene& sc) {
     }
   } else {
     require_finite(sc.ly, "box.ly");
-    require(sc.ly > 2 * reach && sc.ly <= 1e6, "box.ly",
-            "must exceed twice the largest diameter plus the skin (" + num(2 * reach) + ")", sc.ly);
+    require(sc.ly > 2 * reach && sc.ly <= kMaxLength, "box.ly",
+            "must be in (" + num(2 * reach) + ", " + num(kMaxLength) +
+                "]: more than twice the largest diameter plus the skin", sc.ly);
     s.box.ly = sc.ly;
     s.box.periodic_y = true;
     if (sc.gamma != 0 || sc.frequency != 0)

@@ -76,6 +76,7 @@ void advance(State& s, const EffectSet& effects, const StepSettings& settings, l
   if (steps <= 0) return;
   pick(effects)(s, settings, steps, sums, observe);
   check_finite(s);
+  check_kinetic_energy(s, settings.dt);
   if (observe && observe->max_overlap > settings.max_overlap)
     throw UnstableRun("overlap " + std::to_string(observe->max_overlap) +
                           " of the contact diameter exceeds the bound " +

@@ -56,6 +56,57 @@ case "$case_name" in
     expect_refused bogus --bogus 1
     expect_refused mu --mu 1 --mu 2
     expect_refused pressure --pressure
+    # Table of malformed and extreme values: every one refused with the field named.
+    while read -r field value; do
+      expect_refused "$field" "--$field" "$value"
+    done <<'TABLE'
+pressure NaN
+pressure -inf
+pressure 1e400
+pressure 0
+pressure 0x10
+pressure 2e-3,4e-3
+n 0
+n -4
+n 4.5
+n 2000000
+n 1e30
+dt 0
+dt -0.05
+dt 0.06
+mu 11
+gamma -1e-3
+frequency 0
+seed -1
+seed 1e300
+phi_ini 0.95
+max_overlap 0
+max_overlap 0.6
+transient_cycles -1
+measured_cycles 0
+growth_steps 10
+TABLE
+    expect_refused gamma --gamma ""
+    expect_refused n --n " 400"
+    ;;
+  unstable)
+    # A disk that moves more than half the skin per step: the run stops with exit 3 and the
+    # health check's message (what, at which step), and writes nothing.
+    echo '{"box": {"lx": 20, "ly": 20}, "particles": [{"x": 1, "y": 1, "diameter": 1, "vx": 2}], "dt": 0.05, "steps": 100}' >"$tmp/fast.json"
+    "$bin" --quiet --scene "$tmp/fast.json" --output "$tmp/out.json" >"$tmp/stdout" 2>"$tmp/stderr"
+    rc=$?
+    [ "$rc" = 3 ] || fail "fast disk exited $rc, expected 3: $(cat "$tmp/stderr")"
+    grep -q "unstable: energy blow-up: kinetic energy .* of disk 0 .* at step [0-9]" "$tmp/stderr" \
+      || fail "fast disk message: $(cat "$tmp/stderr")"
+    [ ! -e "$tmp/out.json" ] || fail "an unstable run wrote its output"
+    # A protocol run whose overlaps pass its stated bound.
+    "$bin" --quiet --preset draft --n 40 --max_overlap 0.001 --output "$tmp/out.json" >"$tmp/stdout" 2>"$tmp/stderr"
+    rc=$?
+    [ "$rc" = 3 ] || fail "max_overlap 0.001 exited $rc, expected 3: $(cat "$tmp/stderr")"
+    grep -q "unstable: overlap .* exceeds the bound 0.001000 at step [0-9]" "$tmp/stderr" \
+      || fail "overlap message: $(cat "$tmp/stderr")"
+    [ ! -e "$tmp/out.json" ] || fail "an unstable run wrote its output"
+    echo "unstable runs stopped as expected: $(cat "$tmp/stderr")"
     ;;
   bad_scenes)
     expect_refused nonexistent --scene "$tmp/nonexistent.json"
@@ -71,6 +122,45 @@ case "$case_name" in
     expect_refused "scene: not valid JSON" --scene "$tmp/truncated.json"
     python3 -c "print('[' * 100000 + ']' * 100000)" >"$tmp/deep.json"
     expect_refused "scene" --scene "$tmp/deep.json"
+    : >"$tmp/empty.json"
+    expect_refused "scene" --scene "$tmp/empty.json"
+    # Table of malformed and extreme scenes: FIELD (a grep pattern) and the scene's JSON.
+    disk='{"x": 1, "y": 1, "diameter": 1}'
+    i=0
+    while IFS=$'\t' read -r field json; do
+      i=$((i + 1))
+      printf '%s\n' "${json//DISK/$disk}" >"$tmp/t$i.json"
+      expect_refused "$field" --scene "$tmp/t$i.json"
+    done <<'TABLE'
+scene	null
+scene	[]
+scene	"a scene"
+particles	{"box": {"lx": 20, "ly": 20}, "particles": [], "steps": 10}
+particles	{"box": {"lx": 20, "ly": 20}, "particles": {}, "steps": 10}
+particles\[0\].x	{"box": {"lx": 20, "ly": 20}, "particles": [{"x": "NaN", "y": 1, "diameter": 1}], "steps": 10}
+number overflow parsing .1e400	{"box": {"lx": 20, "ly": 20}, "particles": [{"x": 1e400, "y": 1, "diameter": 1}], "steps": 10}
+particles\[0\].y	{"box": {"lx": 20, "ly": 20}, "particles": [{"x": 1, "y": -1e7, "diameter": 1}], "steps": 10}
+particles\[0\].vx	{"box": {"lx": 20, "ly": 20}, "particles": [{"x": 1, "y": 1, "diameter": 1, "vx": "Infinity"}], "steps": 10}
+particles\[0\].diameter	{"box": {"lx": 20, "ly": 20}, "particles": [{"x": 1, "y": 1, "diameter": 0}], "steps": 10}
+particles\[0\].diameter	{"box": {"lx": 20, "ly": 20}, "particles": [{"x": 1, "y": 1, "diameter": true}], "steps": 10}
+box.lx	{"box": {"lx": 1e7, "ly": 20}, "particles": [DISK], "steps": 10}
+box.lx	{"box": {"lx": -20, "ly": 20}, "particles": [DISK], "steps": 10}
+box.ly	{"box": {"lx": 20, "ly": 0}, "particles": [DISK], "steps": 10}
+box	{"box": {"lx": 20, "ly": 20, "": 1}, "particles": [DISK], "steps": 10}
+scene	{"": 1, "box": {"lx": 20, "ly": 20}, "particles": [DISK], "steps": 10}
+steps	{"box": {"lx": 20, "ly": 20}, "particles": [DISK], "steps": -1}
+steps	{"box": {"lx": 20, "ly": 20}, "particles": [DISK], "steps": 1e30}
+steps	{"box": {"lx": 20, "ly": 20}, "particles": [DISK], "steps": 2.5}
+dt	{"box": {"lx": 20, "ly": 20}, "particles": [DISK], "steps": 10, "dt": 0}
+dt	{"box": {"lx": 20, "ly": 20}, "particles": [DISK], "steps": 10, "dt": "0.05"}
+contact.mu	{"box": {"lx": 20, "ly": 20}, "particles": [DISK], "steps": 10, "contact": {"mu": -1}}
+walls.diameter	{"box": {"lx": 1e6}, "particles": [DISK], "walls": {"diameter": 0.05, "y_bottom": -1, "y_top": 3}, "steps": 0}
+walls.y_bottom	{"box": {"lx": 10}, "particles": [DISK], "walls": {"y_bottom": -1e300, "y_top": 1e300}, "steps": 0}
+walls.y_top	{"box": {"lx": 10}, "particles": [DISK], "walls": {"y_bottom": 0, "y_top": 0.5}, "steps": 0}
+protocol.n	{"protocol": {"n": 2000000}}
+protocol	{"protocol": {"colour": 1}}
+protocol	{"protocol": []}
+TABLE
     ;;
   presets)
     "$bin" --list-presets >"$tmp/presets.json" 2>"$tmp/stderr" || fail "--list-presets exit $?: $(cat "$tmp/stderr")"

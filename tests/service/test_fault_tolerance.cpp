@@ -92,6 +92,34 @@ TEST_F(FaultTolerance, WorkerKilledMidJobIsRetried) {
   expect_one_row_per_job(api, sweep_id, 1);
 }
 
+// An unstable run (issue 6): the engine's health check stops it, the worker reports a failure
+// that is not retryable, and the job is failed at its first attempt with the engine's message
+// as its reason — not requeued as if the worker had crashed (max_attempts 3 here). The bound
+// is the job's own max_overlap: 0.001 is passed in the growth of any packing, so the run is
+// unstable for real, through the same check that guards every run.
+TEST_F(FaultTolerance, UnstableRunFailsAtOnceWithItsReason) {
+  Server& server = start_server({.workers = 1, .lease_s = 1, .extra = {"--max-attempts", "3"}});
+  Api& api = server.api();
+  const Json answer = submit(api, {{"name", "unstable"}, {"preset", "draft"},
+                                   {"params", {{"n", 40}, {"max_overlap", 0.001}}}});
+  ASSERT_EQ(answer.value("jobs", -1), 1) << answer.dump();
+  const long long sweep_id = answer["id"];
+  const long long job_id = sweep_jobs(api, sweep_id).at(0)["id"];
+  const Json summary = wait_sweep_state(api, sweep_id, "failed", 60s);
+  EXPECT_EQ(summary["counts"].value("failed", -1), 1) << summary.dump();
+  const Json j = job(api, job_id);
+  EXPECT_EQ(j.value("state", ""), "failed") << j.dump().substr(0, 1000);
+  EXPECT_EQ(j.value("attempts", -1), 1) << "an unstable run was retried: " << j.dump().substr(0, 1000);
+  const std::string reason = j["error"].is_string() ? j["error"].get<std::string>() : j["error"].dump();
+  EXPECT_NE(reason.find("unstable: overlap"), std::string::npos) << reason;
+  EXPECT_NE(reason.find("exceeds the bound 0.001"), std::string::npos) << reason;
+  EXPECT_NE(reason.find("at step "), std::string::npos) << reason;
+  EXPECT_EQ(api.get_ok("/api/results").value("total", -1), 0) << "an unstable run left a result";
+  // And it stays failed: a second look after a lease's worth of time finds it unchanged.
+  std::this_thread::sleep_for(1500ms);
+  EXPECT_EQ(job(api, job_id).value("attempts", -1), 1);
+}
+
 // Test 3: a local worker (a child of the server) SIGKILLed: the server starts a new one.
 TEST_F(FaultTolerance, LocalWorkerKilledIsRestarted) {
   Server& server = start_server({.workers = 2, .lease_s = 2});

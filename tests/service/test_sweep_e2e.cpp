@@ -321,11 +321,18 @@ TEST_F(SweepE2E, PresetsAndPriority) {
   Server& server = start_server({.workers = 0});
   Api& api = server.api();
   const Json presets = api.get_ok("/api/presets");
-  std::set<std::string> names;
+  std::set<std::string> names, key_set;
   for (const auto& p : presets.at("presets")) {
     names.insert(p.value("name", ""));
     EXPECT_TRUE(p.contains("description")) << p.dump();
-    EXPECT_TRUE(p.contains("params") && p["params"].size() == 14u) << "every ParamSpec key: " << p.dump();
+    ASSERT_TRUE(p.contains("params") && p["params"].is_object()) << p.dump();
+    // Every ParamSpec key, so each preset lists the same keys, the swept ones among them.
+    std::set<std::string> keys;
+    for (const auto& item : p["params"].items()) keys.insert(item.key());
+    if (key_set.empty()) key_set = keys;
+    EXPECT_EQ(keys, key_set) << p.dump();
+    for (const char* k : {"pressure", "gamma", "mu", "seed", "n", "dt", "max_overlap"})
+      EXPECT_TRUE(keys.count(k)) << k << " missing: " << p.dump();
   }
   for (const char* n : {"draft", "standard", "paper"}) EXPECT_TRUE(names.count(n)) << n;
 

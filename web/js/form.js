@@ -18,7 +18,7 @@ const AXES = [
 const PARAM_HINTS = {
   n: 'bulk disks, a multiple of 4 (4 … 10⁶)',
   frequency: 'Ω/2π (paper 1e-4)',
-  dt: 'time step, below the stability limit (0.119 with friction)',
+  dt: 'time step, below the packing stability limit (0.054 with friction, 0.107 without)',
   transient_cycles: 'N_ini, cycles before measuring',
   measured_cycles: 'cycles whose φ(Ωt = 2nπ) give δφ',
   phi_ini: 'area fraction reached by growth (0.3 … 0.9)',
@@ -26,6 +26,7 @@ const PARAM_HINTS = {
   samples_per_cycle: 'series resolution',
   growth_steps: 'duration of the growth',
   relax_max_steps: 'cap on the relaxation under P',
+  max_overlap: 'overlap δ/d that stops a run as unstable',
 };
 const AXIS_KEYS = new Set(['pressure', 'gamma', 'mu', 'seed']);
 

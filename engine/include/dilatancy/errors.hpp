@@ -17,6 +17,18 @@ class InvalidParameter : public std::runtime_error {
   std::string field_;
 };
 
+// A key no one asked for. `parent` is the dotted path of the object holding it ("" at the top,
+// named `top` there). An empty key has no path of its own, so the object holding it is named;
+// the key itself is quoted in the message either way.
+inline InvalidParameter unknown_key(const std::string& parent, const std::string& key,
+                                    const std::string& known, const std::string& top = "body") {
+  std::string quoted = "\"";
+  for (char c : key) quoted += (c == '"' || c == '\\') ? std::string{'\\', c} : std::string{c};
+  quoted += '"';
+  std::string field = key.empty() ? (parent.empty() ? top : parent) : (parent.empty() ? key : parent + "." + key);
+  return InvalidParameter(std::move(field), "unknown key " + quoted + (known.empty() ? "" : "; known: " + known));
+}
+
 // The integration went wrong (NaN, runaway overlap, energy blow-up). Reported instead of numbers.
 class UnstableRun : public std::runtime_error {
  public:

@@ -37,4 +37,11 @@ double bulk_momentum_y(const State& s);
 // walls; throws UnstableRun otherwise.
 void check_finite(const State& s);
 
+// Energy blow-up: the kinetic energy of a disk (or a wall) past the energy at which one step of
+// length dt moves it more than half the Verlet skin, ½ m (skin / 2dt)². Beyond it the pair list
+// and the contact law no longer see its collisions (it can pass through a neighbour between two
+// steps), so the numbers mean nothing; a linear instability crosses it within a few hundred
+// steps of its onset. Throws UnstableRun naming the disk, its energy and the bound.
+void check_kinetic_energy(const State& s, double dt);
+
 }  // namespace dilatancy

@@ -23,6 +23,7 @@ struct ProtocolParams {
   int samples_per_cycle = 100;   // series resolution during shear
   long long growth_steps = 20000;
   long long relax_max_steps = 2000000;
+  double max_overlap = 0.25;     // δ/d_ij beyond this stops the run as unstable (issue 6)
 };
 
 struct ParamSpec {

@@ -18,7 +18,8 @@ struct StepSettings {
 
 // Runs `steps` steps. Wall readings of every step are added to `sums`; when `observe` is given
 // the last step also fills it from the pair loop. Throws UnstableRun when the state stops being
-// finite or an overlap passes settings.max_overlap (checked after the chunk).
+// finite, a kinetic energy blows up (check_kinetic_energy) or an overlap passes
+// settings.max_overlap — checked after the chunk, so callers choose how often by its length.
 void advance(State& s, const EffectSet& effects, const StepSettings& settings, long long steps,
              StepSums& sums, ContactObservation* observe = nullptr);
 
