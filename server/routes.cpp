@@ -44,6 +44,15 @@ Json body_json(const Request& req, std::size_t max_bytes = kMaxBodyBytes) {
   return json::parse(req.body, "body");
 }
 
+// Actions without parameters (cancel, retry): no body, or an empty JSON object. Anything else
+// is refused before the action runs, so a garbled request changes nothing.
+void no_body_fields(const Request& req) {
+  if (req.body.empty()) return;
+  const Json b = body_json(req);
+  if (!b.is_object()) throw InvalidParameter("body", "must be empty or {}");
+  if (!b.empty()) throw unknown_key("", b.begin().key(), "none: this action takes no parameters");
+}
+
 // Query parameters: only `allowed` ones, each at most once.
 class Query {
  public:
@@ -236,10 +245,14 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
     const Id id = path_id(req);
     send_json(res, s->update_sweep(id, body_json(req)));
   });
-  r.post(R"(/api/sweeps/(\d+)/cancel)",
-         [s](const Request& req, Response& res) { send_json(res, s->cancel_sweep(path_id(req))); });
-  r.post(R"(/api/sweeps/(\d+)/retry)",
-         [s](const Request& req, Response& res) { send_json(res, s->retry_sweep(path_id(req))); });
+  r.post(R"(/api/sweeps/(\d+)/cancel)", [s](const Request& req, Response& res) {
+    no_body_fields(req);
+    send_json(res, s->cancel_sweep(path_id(req)));
+  });
+  r.post(R"(/api/sweeps/(\d+)/retry)", [s](const Request& req, Response& res) {
+    no_body_fields(req);
+    send_json(res, s->retry_sweep(path_id(req)));
+  });
   r.get(R"(/api/sweeps/(\d+)/jobs)", [s](const Request& req, Response& res) {
     const Query q(req, {"state", "limit", "offset"});
     auto state = q.text("state");

@@ -320,6 +320,10 @@ Reply Api::patch(const std::string& path, const Json& body) {
   return wrap(client_->Patch(path.c_str(), auth(), body.dump(), "application/json"));
 }
 
+Reply Api::patch_raw(const std::string& path, const std::string& body) {
+  return wrap(client_->Patch(path.c_str(), auth(), body, "application/json"));
+}
+
 Reply Api::del(const std::string& path) { return wrap(client_->Delete(path.c_str(), auth())); }
 
 Json Api::get_ok(const std::string& path) {

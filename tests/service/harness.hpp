@@ -135,6 +135,7 @@ class Api {
   Reply post_raw(const std::string& path, const std::string& body,
                  const std::string& content_type = "application/json");
   Reply patch(const std::string& path, const Json& body);
+  Reply patch_raw(const std::string& path, const std::string& body);
   Reply del(const std::string& path);
 
   // Throwing shortcuts for the happy path: the JSON body of a reply with the expected status.

@@ -171,6 +171,187 @@ TEST_F(BadRequests, RefusedAndNothingWritten) {
   EXPECT_EQ(api.get_ok("/api/results").value("total", -1), 0);
 }
 
+// Every route that reads a body or a path id, through a table of malformed and extreme
+// inputs (issue 6): wrong types, NaN and infinities (as JSON can't hold them: bare words, and
+// as strings), negative and zero values, a huge N, empty, enormous and deeply nested bodies,
+// unknown and empty keys. Each answer is 4xx with {"error", "field"} naming the field where
+// one is at fault; the server keeps answering; and nothing changes — no sweep, no result, the
+// claimed job still running at attempt 1 with no result, the queued one still queued.
+TEST_F(BadRequests, EveryDoorRefusesMalformedAndExtremeInput) {
+  Server& server = start_server({.workers = 0});
+  Api& api = server.api();
+  const std::string version = api.get_ok("/api/health")["engine"].at("version");
+  const long long sweep_id = submit(api, {{"name", "two"}, {"preset", "draft"}, {"params", tiny_params()},
+                                          {"seeds", 2}})["id"];
+  const Json claimed = api.post_ok("/api/worker/claim",
+                                   {{"worker_id", "w"}, {"host", "h"}, {"engine_version", version}});
+  const long long job_id = claimed["job"]["id"];
+  const int attempt = claimed["job"]["attempt"];
+  const std::string sw = "/api/sweeps/" + std::to_string(sweep_id);
+  const std::string wj = "/api/worker/jobs/" + std::to_string(job_id);
+  const Json null = nullptr;
+  const std::vector<Json> whole{null, "json", "body"};  // no single field, or the whole body
+
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  const std::string deep_object = [] {
+    std::string b;
+    for (int k = 0; k < 5000; ++k) b += R"({"a":)";
+    b += "1";
+    for (int k = 0; k < 5000; ++k) b += "}";
+    return b;
+  }();
+  const std::string mib2(2 << 20, 'x');          // over the 1 MiB cap of people's routes
+  const std::string mib65((65 << 20) + 7, 'x');  // over the 64 MiB cap of the result route
+
+  const auto sweep_with = [](const char* key, const Json& v) {
+    Json b = {{"name", "x"}, {"preset", "draft"}, {"params", tiny_params()}};
+    b[key] = v;
+    return b.dump();
+  };
+  const auto param = [](const char* key, const Json& v) {
+    Json b = {{"name", "x"}, {"preset", "draft"}, {"params", tiny_params()}};
+    b["params"][key] = v;
+    return b.dump();
+  };
+  const auto heartbeat = [&](const Json& progress) {
+    return Json{{"worker_id", "w"}, {"attempt", attempt}, {"progress", progress}}.dump();
+  };
+  const auto result_with = [&](const Json& result) {
+    return Json{{"worker_id", "w"}, {"attempt", attempt}, {"result", result},
+                {"provenance", {{"host", "h"}, {"started_at", 1}, {"finished_at", 2}, {"wall_time_s", 1},
+                                {"engine", {{"version", version}, {"git_commit", "x"}, {"build_type", "x"}}}}}}
+        .dump();
+  };
+
+  struct Door {
+    std::string what, method, path, body;
+    std::vector<int> statuses;  // any one of them
+    std::vector<Json> fields;   // any one of them; empty: not checked
+  };
+  std::vector<Door> doors{
+      // POST /api/sweeps
+      {"NaN as a bare word", "POST", "/api/sweeps", R"({"name": "x", "gamma": [NaN]})", {400}, whole},
+      {"Infinity as a bare word", "POST", "/api/sweeps", R"({"name": "x", "mu": [Infinity]})", {400}, whole},
+      {"NaN as a string", "POST", "/api/sweeps", sweep_with("gamma", {"NaN"}), {400}, {"gamma[0]"}},
+      {"Infinity as a string", "POST", "/api/sweeps", sweep_with("pressure", {"Infinity"}), {400}, {"pressure[0]"}},
+      {"-inf as a string in params", "POST", "/api/sweeps", param("dt", "-inf"), {400}, {"params.dt"}},
+      {"huge N", "POST", "/api/sweeps", param("n", 2000000), {400}, {"params.n"}},
+      {"N 1e300", "POST", "/api/sweeps", param("n", 1e300), {400}, {"params.n"}},
+      {"negative N", "POST", "/api/sweeps", param("n", -4), {400}, {"params.n"}},
+      {"zero dt", "POST", "/api/sweeps", param("dt", 0), {400}, {"params.dt"}},
+      {"negative frequency", "POST", "/api/sweeps", param("frequency", -1e-3), {400}, {"params.frequency"}},
+      {"zero pressure", "POST", "/api/sweeps", sweep_with("pressure", {0}), {400}, {"pressure[0]"}},
+      {"negative gamma", "POST", "/api/sweeps", sweep_with("gamma", {-0.1}), {400}, {"gamma[0]"}},
+      {"max_overlap 0", "POST", "/api/sweeps", param("max_overlap", 0), {400}, {"params.max_overlap"}},
+      {"bool for a number", "POST", "/api/sweeps", param("n", true), {400}, {"params.n"}},
+      {"null for a number", "POST", "/api/sweeps", param("mu", nullptr), {400}, {"params.mu"}},
+      {"array for a number", "POST", "/api/sweeps", param("n", {64}), {400}, {"params.n"}},
+      {"seed list negative", "POST", "/api/sweeps", sweep_with("seeds", {-1}), {400}, {"seeds[0]"}},
+      {"seeds huge count", "POST", "/api/sweeps", sweep_with("seeds", 1e12), {400}, {"seeds", null}},
+      {"empty key", "POST", "/api/sweeps", sweep_with("", 1), {400}, {"body", null}},
+      {"empty key in params", "POST", "/api/sweeps", param("", 1), {400}, {"params"}},
+      {"deep array", "POST", "/api/sweeps", deep, {400}, whole},
+      {"deep object", "POST", "/api/sweeps", deep_object, {400}, whole},
+      {"2 MiB body", "POST", "/api/sweeps", mib2, {413}, {}},
+      {"nul bytes", "POST", "/api/sweeps", std::string("{\"name\": \"a\0b\"}", 15), {400}, whole},
+      {"invalid UTF-8", "POST", "/api/sweeps", "{\"name\": \"\xff\xfe\"}", {400}, whole},
+      // PATCH /api/sweeps/{id}
+      {"patch empty", "PATCH", sw, "", {400}, whole},
+      {"patch not an object", "PATCH", sw, "[]", {400}, whole},
+      {"patch deep", "PATCH", sw, deep, {400}, whole},
+      {"patch 2 MiB", "PATCH", sw, mib2, {413}, {}},
+      {"patch priority NaN string", "PATCH", sw, R"({"priority": "NaN"})", {400}, {"priority"}},
+      {"patch priority 1e300", "PATCH", sw, R"({"priority": 1e300})", {400}, {"priority"}},
+      {"patch empty key", "PATCH", sw, R"({"": 1})", {400}, {"body", null}},
+      // cancel and retry take no body fields
+      {"cancel with garbage", "POST", sw + "/cancel", "{", {400}, whole},
+      {"cancel with a key", "POST", sw + "/cancel", R"({"all": true})", {400}, {"all"}},
+      {"retry deep", "POST", sw + "/retry", deep, {400}, whole},
+      // path ids
+      {"id not a number", "GET", "/api/sweeps/abc", "", {404}, {}},
+      {"id overflows", "GET", "/api/sweeps/99999999999999999999999", "", {404}, {"id"}},
+      {"negative id", "GET", "/api/jobs/-1", "", {404}, {}},
+      {"job id overflows", "GET", "/api/jobs/99999999999999999999999/snapshot", "", {404}, {"id"}},
+      {"snapshot of a queued job", "GET", "/api/jobs/" + std::to_string(job_id) + "/snapshot", "", {404}, {"id"}},
+      // queries
+      {"jobs state bogus", "GET", sw + "/jobs?state=bogus", "", {400}, {"state"}},
+      {"jobs limit -1", "GET", sw + "/jobs?limit=-1", "", {400}, {"limit"}},
+      {"results pressure NaN", "GET", "/api/results?pressure=NaN", "", {400}, {"pressure"}},
+      {"results gamma_min inf", "GET", "/api/results?gamma_min=inf", "", {400}, {"gamma_min"}},
+      {"results offset huge", "GET", "/api/results?offset=1e300", "", {400}, {"offset"}},
+      {"results given twice", "GET", "/api/results?mu=1&mu=0", "", {400}, {"mu"}},
+      {"aggregate mu string", "GET", "/api/results/aggregate?mu=abc", "", {400}, {"mu"}},
+      {"aggregate unknown", "GET", "/api/results/aggregate?colour=1", "", {400}, {"colour"}},
+      {"sweeps takes no query", "GET", "/api/sweeps?x=1", "", {400}, {"x"}},
+      // worker routes
+      {"claim empty", "POST", "/api/worker/claim", "", {400}, whole},
+      {"claim deep", "POST", "/api/worker/claim", deep, {400}, whole},
+      {"claim worker_id a number", "POST", "/api/worker/claim", R"({"worker_id": 5, "host": "h", "engine_version": "x"})", {400}, {"worker_id"}},
+      {"claim worker_id huge", "POST", "/api/worker/claim",
+       Json{{"worker_id", std::string(100000, 'w')}, {"host", "h"}, {"engine_version", version}}.dump(), {400}, {"worker_id"}},
+      {"claim unknown key", "POST", "/api/worker/claim", R"({"worker_id": "w2", "host": "h", "engine_version": "x", "cores": 4})", {400}, {"cores"}},
+      {"claim empty key", "POST", "/api/worker/claim", R"({"": 1})", {400}, {"body", null}},
+      {"claim 2 MiB", "POST", "/api/worker/claim", mib2, {413}, {}},
+      {"heartbeat attempt NaN string", "POST", wj + "/heartbeat", R"({"worker_id": "w", "attempt": "NaN", "progress": {}})", {400}, {"attempt"}},
+      {"heartbeat attempt 1e300", "POST", wj + "/heartbeat", R"({"worker_id": "w", "attempt": 1e300, "progress": {}})", {400}, {"attempt"}},
+      {"heartbeat progress a number", "POST", wj + "/heartbeat", heartbeat(5), {400}, {"progress"}},
+      {"heartbeat deep progress", "POST", wj + "/heartbeat",
+       R"({"worker_id": "w", "attempt": 1, "progress": )" + deep + "}", {400}, whole},
+      {"heartbeat 65 MiB", "POST", wj + "/heartbeat", mib65, {413}, {}},
+      {"heartbeat unknown job", "POST", "/api/worker/jobs/999999/heartbeat", heartbeat(Json::object()), {404}, {}},
+      {"result not an object", "POST", wj + "/result", result_with(5), {400}, {"result"}},
+      {"result without delta_phi", "POST", wj + "/result", result_with(Json::object()), {400}, {}},
+      {"result 65 MiB", "POST", wj + "/result", mib65, {413}, {}},
+      {"result deep", "POST", wj + "/result", deep, {400}, whole},
+      {"failure error a string", "POST", wj + "/failure",
+       R"({"worker_id": "w", "attempt": 1, "error": "x", "retryable": "yes"})", {400}, {"error", "retryable"}},
+      {"failure retryable a number", "POST", wj + "/failure",
+       R"({"worker_id": "w", "attempt": 1, "error": {"error": "x", "kind": "x"}, "retryable": 1})", {400}, {"retryable"}},
+      {"release attempt negative", "POST", wj + "/release", R"({"worker_id": "w", "attempt": -1})", {400, 409}, {}},
+      {"release empty", "POST", wj + "/release", "", {400}, whole},
+  };
+
+  const auto state = [&] {
+    const Json j = job(api, job_id);
+    const Json s = sweep(api, sweep_id);
+    return Json{{"sweeps", api.get_ok("/api/sweeps")["sweeps"].size()},
+                {"results", api.get_ok("/api/results").value("total", -1)},
+                {"job_state", j["state"]}, {"attempts", j["attempts"]}, {"worker", j["worker_id"]},
+                {"result", j["result"]}, {"counts", s["counts"]}, {"priority", s["priority"]}};
+  };
+  const Json before = state();
+  ASSERT_EQ(before["job_state"], "running") << before.dump();
+
+  for (const Door& d : doors) {
+    SCOPED_TRACE(d.what + ": " + d.method + " " + d.path + " " + d.body.substr(0, 120));
+    Reply r;
+    if (d.method == "GET") r = api.get(d.path);
+    else if (d.method == "POST") r = api.post_raw(d.path, d.body);
+    else r = api.patch_raw(d.path, d.body);
+    const bool big = d.body.size() > (1u << 20);
+    if (r.status == -1 && big) {
+      // The server may answer 413 and close before the client has sent the whole body.
+      std::printf("[info] %s: no answer (%s); counted as refused\n", d.what.c_str(), r.error.c_str());
+    } else {
+      ASSERT_NE(r.status, -1) << r.describe();
+      EXPECT_NE(std::find(d.statuses.begin(), d.statuses.end(), r.status), d.statuses.end()) << r.describe();
+      if (r.status != 413) {
+        ASSERT_TRUE(r.is_json() && r.json.is_object()) << r.describe();
+        EXPECT_TRUE(r.json.contains("error") && r.json["error"].is_string() &&
+                    !r.json["error"].get<std::string>().empty()) << r.describe();
+        EXPECT_TRUE(r.json.contains("field")) << r.describe();
+        if (!d.fields.empty()) {
+          const Json got = r.json.value("field", Json("<absent>"));
+          EXPECT_NE(std::find(d.fields.begin(), d.fields.end(), got), d.fields.end())
+              << "field " << got.dump() << ", expected one of " << Json(d.fields).dump() << "; " << r.describe();
+        }
+      }
+    }
+    ASSERT_EQ(state(), before) << "a refused request changed something";
+  }
+  EXPECT_TRUE(server.proc().running()) << "the server died";
+}
+
 TEST_F(BadRequests, TokenGuardsWritesOnly) {
   Server& server = start_server({.workers = 0, .token = "secret"});
   Api& api = server.api();  // carries the token
