@@ -261,8 +261,8 @@ paths:
       summary: Cancel a sweep's queued and running jobs
       description: |
         Queued and running jobs become `cancelled`; running workers are told to stop at their
-        next heartbeat (`{"continue": false, "reason": "cancelled"}`). Takes no body (a body is
-        ignored). Cancelling a sweep with nothing left to cancel answers 200 with
+        next heartbeat (`{"continue": false, "reason": "cancelled"}`). Takes no body, or `{}`;
+        any other body is refused with 400 and nothing is cancelled. Cancelling a sweep with nothing left to cancel answers 200 with
         `cancelled: 0`.
       security:
         - bearerAuth: []
@@ -273,6 +273,8 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/CancelResult'
+        '400':
+          $ref: '#/components/responses/BadRequest'
         '401':
           $ref: '#/components/responses/Unauthorized'
         '404':
@@ -292,8 +294,8 @@ paths:
       summary: Requeue a sweep's failed jobs
       description: |
         Failed jobs only go back to `queued` with attempts reset (worker, progress and times
-        cleared; the last error is kept until the job succeeds). Takes no body (a body is
-        ignored).
+        cleared; the last error is kept until the job succeeds). Takes no body, or `{}`; any
+        other body is refused with 400 and nothing is requeued.
       security:
         - bearerAuth: []
       responses:
@@ -303,6 +305,8 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/RetryResult'
+        '400':
+          $ref: '#/components/responses/BadRequest'
         '401':
           $ref: '#/components/responses/Unauthorized'
         '404':

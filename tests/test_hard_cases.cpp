@@ -26,6 +26,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <numbers>
 #include <ostream>
@@ -38,6 +39,18 @@
 #include "scenes.hpp"
 
 namespace dilatancy {
+namespace {
+
+std::string field_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InvalidParameter& e) {
+    return e.field();
+  }
+  return "<accepted>";
+}
+
+}  // namespace
 namespace {
 
 // ---- what every run is checked for -------------------------------------------------------
@@ -425,16 +438,16 @@ TEST(HardCases, TimeStepNearThePairBoundIsRefused) {
 // then decays to 0 without crossing it: no overshoot, restitution 0 (the disks end at rest
 // relative to each other, just touching). Checked step by step: momentum exactly conserved,
 // after the peak δ never rises again and the pair never re-touches once apart, the relative
-// speed left is below 1e-3 v0, the peak within 30 % of the exact one (the peak, 0.5 time units
-// wide, is sampled every dt from a random entry phase: measured −22 % to +10 % for dt ≤ 0.19).
+// speed left is below 1e-3 v0, the peak within 2.5 dt (relative) of the exact one (the peak,
+// 0.5 time units wide, is sampled every dt; 8 entry phases within a step).
 struct PairRun {
   double peak = 0, restitution = 0;
   int rises_after_peak = 0, retouches = 0;
   double momentum = 0;
 };
 
-PairRun overdamped_pair(double dt, double speed) {
-  Scene sc = testing::head_on_pair(0.7, dt, 0.1, speed);
+PairRun overdamped_pair(double dt, double speed, double gap) {
+  Scene sc = testing::head_on_pair(0.7, dt, gap, speed);
   SceneSetup s = prepare_scene(sc);
   const auto& p = s.state.particles;
   PairRun out;
@@ -473,8 +486,9 @@ double exact_overdamped_peak(double v0) {
 }
 
 void check_overdamped_pair(double dt) {
-  for (double speed : {0.05, 0.2}) {  // relative speeds 0.1 and 0.4: peaks 2.6 % and 10 % of d
-    const PairRun r = overdamped_pair(dt, speed);
+  for (double speed : {0.05, 0.2})  // relative speeds 0.1 and 0.4: peaks 2.6 % and 10 % of d
+  for (int phase = 0; phase < 8; ++phase) {  // the first touch at 8 points within a step
+    const PairRun r = overdamped_pair(dt, speed, 0.1 + phase * 2 * speed * dt / 8);
     const double exact = exact_overdamped_peak(2 * speed);
     std::printf("dt %.4g, v0 %.2g: peak %.4e (exact %.4e), rises after peak %d, retouches %d, "
                 "restitution %.2e, |momentum| %.1e\n",
@@ -485,31 +499,29 @@ void check_overdamped_pair(double dt) {
     EXPECT_EQ(r.retouches, 0) << "dt " << dt;
     EXPECT_GE(r.restitution, -1e-12) << "dt " << dt << ": the disks must not pass through";
     EXPECT_LT(r.restitution, 1e-3) << "dt " << dt << ": an overdamped pair must not bounce";
-    EXPECT_NEAR(r.peak, exact, 0.3 * exact) << "dt " << dt;
+    // Sampled every dt, the peak's error grows with dt: measured over the 8 entry phases
+    // −8/+10 % at dt = 0.05, −22/+18 % at 0.1, −29/+20 % at 0.139, −35/+24 % at 0.16.
+    EXPECT_NEAR(r.peak, exact, 2.5 * dt * exact) << "dt " << dt;
   }
 }
 
 TEST(HardCases, OverdampedSmallestPairDoesNotOvershoot) {
   const double limit = stable_dt_limit(ContactParams{}, 0.7, false);  // 0.232, normal mode
-  for (double dt : {0.05, 0.1, 0.8 * limit}) check_overdamped_pair(dt);
+  for (double dt : {0.05, 0.1, 0.6 * limit}) check_overdamped_pair(dt);
 }
 
-// ENGINE PROBLEM (of the scheme), disabled to keep CI green. Near its stability bound the
-// normal mode's eigenvalues approach −1, so the overdamped pair rings instead of creeping:
-// at dt = 0.9 × 0.232 = 0.208 (accepted by prepare_scene) δ rises again 6–8 times after its
-// peak and the disks part with restitution 0.017–0.019 instead of 0 (exact solution). Onset
-// between dt = 0.19 (no rise, restitution 3e-5) and 0.20 (4 rises, 1e-3), i.e. 0.82–0.86 × the
-// bound. Passing needs a tighter accepted dt for overdamped contacts, or a scheme that keeps
-// them overdamped; the lead decides.
-TEST(HardCases, DISABLED_OverdampedSmallestPairNearTheStabilityLimit) {
-  const double dt = 0.9 * stable_dt_limit(ContactParams{}, 0.7, false);
-  try {
-    prepare_scene(testing::head_on_pair(0.7, dt));
-  } catch (const InvalidParameter& e) {  // refusing the dt is an answer too
-    EXPECT_EQ(e.field(), "dt");
-    return;
-  }
-  check_overdamped_pair(dt);
+// Near its stability bound the scheme's overdamped eigenvalue turns negative, so the pair
+// rings instead of creeping: at dt = 0.9 × 0.232 = 0.208 δ rose again after its peak (by up to
+// 23 % of it over 16 entry phases) and the disks parted with restitution up to 0.02 instead of
+// 0; the first rise appears at 0.74 × the bound (0.7 % of the peak), none up to 0.72 ×. Found
+// by this test; explicit scenes are now held to kSceneSafety = 0.7 of the pair bound
+// (stability.hpp): such a dt is refused naming "dt", and just below the bound the pair
+// creeps as it should, at every entry phase.
+TEST(HardCases, OverdampedSmallestPairNearTheStabilityLimit) {
+  const double pair = stable_dt_limit(ContactParams{}, 0.7, false);
+  for (double f : {0.9, 0.74, kSceneSafety})
+    EXPECT_EQ(field_of([&] { prepare_scene(testing::head_on_pair(0.7, f * pair)); }), "dt") << f;
+  check_overdamped_pair(0.99 * scene_dt_limit(ContactParams{}, 0.7, false));
 }
 
 // ---- walls started far from the packing ------------------------------------------------------
@@ -621,32 +633,18 @@ TEST(HardCases, FrictionFive) {
 
 // ---- the engine reports a blow-up --------------------------------------------------------------
 
-// Frictionless, dt = 0.97 × the pair bound (accepted for explicit scenes, which are held to
-// the pair bound only): a dense periodic packing blows up, and the engine must stop with
-// UnstableRun naming the step rather than return numbers.
-TEST(HardCases, BlowUpIsReportedAsUnstable) {
+// Frictionless, dt = 0.97 × the pair bound — past what prepare_scene accepts (kSceneSafety),
+// set on the prepared state, as a bug or an unforeseen case would: a dense periodic packing
+// blows up, and the engine must stop with UnstableRun naming the step rather than return
+// numbers. `max_overlap` 0.25 is the default bound; 1e9 takes the overlap check out, leaving
+// the energy check (check_kinetic_energy) alone to catch it, long before a number turns
+// non-finite. Returns the message.
+std::string blow_up(double max_overlap, long long* step_reported, long long* steps_run) {
   Scene sc = testing::periodic_packing(256, 0.86, 0.05, 0.0, 3);
-  sc.dt = 0.97 * stable_dt_limit(ContactParams{}, 0.7, false);
-  sc.steps = 20000;
-  sc.sample_every = 100;
-  try {
-    run_scene(sc);
-    ADD_FAILURE() << "dt " << sc.dt << " should have blown up";
-  } catch (const UnstableRun& e) {
-    std::printf("dt %.4f: %s\n", sc.dt, e.what());
-    EXPECT_EQ(std::string(e.what()).rfind("unstable: ", 0), 0u);
-    EXPECT_GT(e.step(), 0);
-  }
-}
-
-// The energy check on its own: the same blow-up with the overlap bound out of reach. The run
-// must still stop, at the kinetic-energy bound ½ m (skin/2dt)² (check_kinetic_energy), long
-// before a number turns non-finite; and the step it names is a step of the run.
-TEST(HardCases, EnergyBlowUpIsCaughtWithoutTheOverlapBound) {
-  Scene sc = testing::periodic_packing(256, 0.86, 0.05, 0.0, 3);
-  sc.dt = 0.97 * stable_dt_limit(ContactParams{}, 0.7, false);
+  sc.dt = 0.05;
   SceneSetup s = prepare_scene(sc);
-  s.settings.max_overlap = 1e9;
+  s.settings.dt = 0.97 * stable_dt_limit(ContactParams{}, 0.7, false);
+  s.settings.max_overlap = max_overlap;
   long long done = 0;
   try {
     for (; done < 20000; done += 100) {
@@ -654,12 +652,29 @@ TEST(HardCases, EnergyBlowUpIsCaughtWithoutTheOverlapBound) {
       ContactObservation obs;
       advance(s.state, s.effects, s.settings, 100, sums, &obs);
     }
-    ADD_FAILURE() << "dt " << sc.dt << " should have blown up";
   } catch (const UnstableRun& e) {
-    std::printf("dt %.4f, overlap bound off: %s\n", sc.dt, e.what());
-    EXPECT_NE(std::string(e.what()).find("energy blow-up"), std::string::npos) << e.what();
-    EXPECT_EQ(e.step(), done + 100);
+    *step_reported = e.step();
+    *steps_run = done + 100;
+    std::printf("dt %.4f, max_overlap %g: %s\n", s.settings.dt, max_overlap, e.what());
+    return e.what();
   }
+  return "";
+}
+
+TEST(HardCases, BlowUpIsReportedAsUnstable) {
+  long long step = -1, run = -1;
+  const std::string what = blow_up(0.25, &step, &run);
+  ASSERT_FALSE(what.empty()) << "dt 0.97 x the pair bound should have blown up";
+  EXPECT_EQ(what.rfind("unstable: ", 0), 0u) << what;
+  EXPECT_EQ(step, run) << "the step named is the step the check ran at";
+}
+
+TEST(HardCases, EnergyBlowUpIsCaughtWithoutTheOverlapBound) {
+  long long step = -1, run = -1;
+  const std::string what = blow_up(1e9, &step, &run);
+  ASSERT_FALSE(what.empty()) << "dt 0.97 x the pair bound should have blown up";
+  EXPECT_NE(what.find("energy blow-up"), std::string::npos) << what;
+  EXPECT_EQ(step, run);
 }
 
 // The bound itself, on one free disk (no neighbour: nothing else can fire): a disk that moves

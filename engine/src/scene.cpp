@@ -75,10 +75,12 @@ SceneSetup prepare_scene(const Scene& sc) {
           "must be in (" + num(2 * reach) + ", " + num(kMaxLength) +
               "]: more than twice the largest diameter plus the skin", sc.lx);
 
-  const double limit = stable_dt_limit(sc.contact, d_min, sc.contact.mu > 0);
+  const double limit = scene_dt_limit(sc.contact, d_min, sc.contact.mu > 0);
   require_finite(sc.dt, "dt");
   require(sc.dt > 0 && sc.dt < limit, "dt",
-          "must be in (0, " + num(limit) + "), below the stability limit of the stiffest contact", sc.dt);
+          "must be in (0, " + num(limit) + "), 0.7 x the stability limit of the stiffest contact (the " +
+              num(d_min) + "-" + num(d_min) + " pair)",
+          sc.dt);
 
   SceneSetup out;
   State& s = out.state;

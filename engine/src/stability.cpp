@@ -74,6 +74,10 @@ double stable_dt_limit(const ContactParams& c, double d_min, bool friction) {
   return limit;
 }
 
+double scene_dt_limit(const ContactParams& c, double d_min, bool friction) {
+  return kSceneSafety * stable_dt_limit(c, d_min, friction);
+}
+
 double packing_dt_limit(const ContactParams& c, double d_min, bool friction, int contacts) {
   const double m = d_min * d_min;
   const double z = contacts;

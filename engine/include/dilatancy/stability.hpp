@@ -26,6 +26,14 @@ double tangential_mode_dt_limit(double stiffness, double damping, double m_eff);
 // d_min: the smallest diameter (masses ∝ d², m0 = 1 at d0 = 1); the d_min–d_min pair.
 double stable_dt_limit(const ContactParams& c, double d_min, bool friction);
 
+// Explicit scenes (a few disks, a floor) are held to kSceneSafety of the pair bound. Past
+// about 0.72 of it the overdamped mode's eigenvalue turns negative: the scheme stays stable,
+// but an overdamped pair (the 0.7–0.7 pair at ξn = 1) rings instead of creeping — δ rises
+// again after its peak, by 0.7 % of the peak at 0.74 × the bound, 23 % at 0.9 ×, where the
+// pair parts with restitution 0.02 instead of 0 (16 entry phases, tests/test_hard_cases.cpp).
+inline constexpr double kSceneSafety = 0.7;
+double scene_dt_limit(const ContactParams& c, double d_min, bool friction);
+
 // In a packing the pair bound is not enough: a disk pressed by several neighbours at once is
 // a stiffer and more strongly damped mode. Measured (tests/test_hard_cases.cpp, N = 128–400):
 // at dt = 0.9 × the pair bound a relaxed packing never settles — it heats itself to kinetic
