@@ -6,6 +6,7 @@
 // number of steps on one core, `repeats` times. It prints JSON; times are medians.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <numbers>
@@ -92,6 +93,12 @@ std::string kernel_isa() {
 #endif
 }
 
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t m = v.size() / 2;
@@ -120,14 +127,17 @@ nlohmann::json run_case(const Options& o, double mu) {
 
   StepSums sums;
   advance(s, e, set, o.warmup, sums);
-  std::vector<double> ns, sps;
+  std::vector<double> ns, cpu_ns, sps;
   long long rebuilds = 0;
   for (int r = 0; r < o.repeats; ++r) {
     const long long builds0 = s.pairs.builds;
     const auto t0 = std::chrono::steady_clock::now();
+    const double cpu0 = thread_cpu_s();
     advance(s, e, set, o.steps, sums);
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double cpu = thread_cpu_s() - cpu0;
     ns.push_back(sec * 1e9 / (static_cast<double>(o.steps) * s.n_bulk));
+    cpu_ns.push_back(cpu * 1e9 / (static_cast<double>(o.steps) * s.n_bulk));
     sps.push_back(o.steps / sec);
     rebuilds = s.pairs.builds - builds0;
   }
@@ -142,6 +152,9 @@ nlohmann::json run_case(const Options& o, double mu) {
   c["repeats"] = o.repeats;
   c["ns_per_particle_step"] = median(ns);
   c["ns_per_particle_step_all"] = ns;
+  // The same on the thread's CPU clock: on a shared machine wall time also counts the time the
+  // thread waited for a core; the two agree on a quiet one.
+  c["cpu_ns_per_particle_step"] = median(cpu_ns);
   c["steps_per_s"] = median(sps);
   c["contacts_per_particle"] = static_cast<double>(obs.contacts) / s.n_bulk;
   c["pairs_per_particle"] = static_cast<double>(s.pairs.size()) / s.n_bulk;
