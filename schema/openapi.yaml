@@ -265,8 +265,8 @@ paths:
       summary: Cancel a sweep's queued and running jobs
       description: |
         Queued and running jobs become `cancelled`; running workers are told to stop at their
-        next heartbeat (`{"continue": false, "reason": "cancelled"}`). Takes no body (a body is
-        ignored). Cancelling a sweep with nothing left to cancel answers 200 with
+        next heartbeat (`{"continue": false, "reason": "cancelled"}`). Takes no body, or `{}`;
+        any other body is refused with 400 and nothing is cancelled. Cancelling a sweep with nothing left to cancel answers 200 with
         `cancelled: 0`.
       security:
         - bearerAuth: []
@@ -277,6 +277,8 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/CancelResult'
+        '400':
+          $ref: '#/components/responses/BadRequest'
         '401':
           $ref: '#/components/responses/Unauthorized'
         '404':
@@ -296,8 +298,8 @@ paths:
       summary: Requeue a sweep's failed jobs
       description: |
         Failed jobs only go back to `queued` with attempts reset (worker, progress and times
-        cleared; the last error is kept until the job succeeds). Takes no body (a body is
-        ignored).
+        cleared; the last error is kept until the job succeeds). Takes no body, or `{}`; any
+        other body is refused with 400 and nothing is requeued.
       security:
         - bearerAuth: []
       responses:
@@ -307,6 +309,8 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/RetryResult'
+        '400':
+          $ref: '#/components/responses/BadRequest'
         '401':
           $ref: '#/components/responses/Unauthorized'
         '404':
@@ -2148,6 +2152,10 @@ components:
           type: integer
           format: int64
           description: The job whose worker computed the result.
+        slurm_job:
+          type: string
+          nullable: true
+          description: The Slurm job of the pilot that computed the result (`12345_7`); null outside Slurm.
 
     JobSummary:
       type: object
@@ -2837,6 +2845,11 @@ components:
           minimum: 0
         engine:
           $ref: '#/components/schemas/EngineInfo'
+        slurm_job:
+          type: string
+          nullable: true
+          pattern: '^[0-9_]{1,100}$'
+          description: The pilot's Slurm job; kept with the result.
 
     ResultRequest:
       type: object

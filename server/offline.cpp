@@ -82,7 +82,7 @@ Json Service::import_results(const Json& body) {
     for (const auto& item : r.items())
       if (item.key() != "job_id" && item.key() != "attempt" && item.key() != "result" &&
           item.key() != "provenance" && item.key() != "snapshot")
-        throw InvalidParameter(at + item.key(), "unknown key; known: job_id, attempt, result, provenance, snapshot");
+        throw unknown_key("results[" + std::to_string(i) + "]", item.key(), "job_id, attempt, result, provenance, snapshot");
     if (!r.contains("job_id") || !r["job_id"].is_number_integer())
       throw InvalidParameter(at + "job_id", "is required: the job's id");
     const Id job = r["job_id"].get<Id>();
@@ -115,7 +115,11 @@ Json Service::import_results(const Json& body) {
   for (std::size_t i = 0; i < failures.size(); ++i) {
     const std::string at = "failures[" + std::to_string(i) + "].";
     const Json& f = failures[i];
-    if (!f.is_object() || !f.contains("job_id") || !f["job_id"].is_number_integer())
+    if (!f.is_object()) throw InvalidParameter("failures[" + std::to_string(i) + "]", "must be an object");
+    for (const auto& item : f.items())
+      if (item.key() != "job_id" && item.key() != "attempt" && item.key() != "error" && item.key() != "retryable")
+        throw unknown_key("failures[" + std::to_string(i) + "]", item.key(), "job_id, attempt, error, retryable");
+    if (!f.contains("job_id") || !f["job_id"].is_number_integer())
       throw InvalidParameter(at + "job_id", "is required: the job's id");
     if (!f.contains("attempt") || !f["attempt"].is_number_integer())
       throw InvalidParameter(at + "attempt", "is required: the attempt from the batch file");

@@ -40,7 +40,7 @@ void check_keys(const Json& body, std::initializer_list<const char*> known) {
   for (const auto& item : body.items()) {
     bool ok = false;
     for (const char* k : known) ok = ok || item.key() == k;
-    if (!ok) throw InvalidParameter(item.key(), "unknown key; known: " + list);
+    if (!ok) throw unknown_key("", item.key(), list);
   }
 }
 

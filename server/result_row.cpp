@@ -88,6 +88,14 @@ ResultRow result_row_of(const Store::JobIdentity& job, const Json& result, const
     row.wall_time_s = provenance_number(prov, "wall_time_s");
     return 0;
   });
+  if (prov.contains("slurm_job") && !prov["slurm_job"].is_null()) {
+    const Json& v = prov["slurm_job"];
+    bool ok = v.is_string() && !v.get<std::string>().empty() && v.get<std::string>().size() <= 100;
+    if (ok)
+      for (char c : v.get<std::string>()) ok = ok && ((c >= '0' && c <= '9') || c == '_');
+    if (!ok) throw InvalidParameter(field("provenance.slurm_job"), "must be a Slurm job id (digits, '_'), got " + v.dump());
+    row.slurm_job = v.get<std::string>();
+  }
   row.worker_id = worker_id;
   return row;
 }

@@ -336,7 +336,7 @@ std::optional<Json> Store::job(Id id, bool with_result) {
   if (!st.is_null(18)) {
     auto r = db_.prepare(
         "SELECT result, engine_version, git_commit, build_type, seed, host, worker_id,"
-        " started_at, finished_at, wall_time_s, job_id FROM results WHERE id = ?1");
+        " started_at, finished_at, wall_time_s, job_id, slurm_job FROM results WHERE id = ?1");
     r.bind(1, st.integer(18));
     if (r.step()) {
       if (with_result) j["result"] = Json::parse(r.text(0));
@@ -344,7 +344,8 @@ std::optional<Json> Store::job(Id id, bool with_result) {
                          {"build_type", r.text(3)},     {"seed", r.integer(4)},
                          {"host", r.text(5)},           {"worker_id", r.text(6)},
                          {"started_at", r.real(7)},     {"finished_at", r.real(8)},
-                         {"wall_time_s", r.real(9)},    {"computed_by_job", r.integer(10)}};
+                         {"wall_time_s", r.real(9)},    {"computed_by_job", r.integer(10)},
+                         {"slurm_job", r.is_null(11) ? Json(nullptr) : Json(r.text(11))}};
     }
   }
   return j;
@@ -496,15 +497,15 @@ std::vector<JobChange> Store::store_result(Id job_id, const ResultRow& r, double
   auto ins = db_.prepare(
       "INSERT INTO results (identity, job_id, pressure, gamma, mu, seed, delta_phi, delta_phi_err,"
       " phi0, storage_modulus, loss_modulus, result, engine_version, git_commit, build_type, host,"
-      " worker_id, started_at, finished_at, wall_time_s, snapshot)"
+      " worker_id, started_at, finished_at, wall_time_s, snapshot, slurm_job)"
       " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18,"
-      " ?19, ?20, ?21) ON CONFLICT (identity) DO NOTHING");
+      " ?19, ?20, ?21, ?22) ON CONFLICT (identity) DO NOTHING");
   ins.bind(1, identity).bind(2, job_id).bind(3, r.pressure).bind(4, r.gamma).bind(5, r.mu);
   ins.bind(6, r.seed).bind(7, r.delta_phi).bind(8, r.delta_phi_err).bind(9, r.phi0);
   ins.bind(10, r.storage_modulus).bind(11, r.loss_modulus).bind(12, r.result_json);
   ins.bind(13, r.engine_version).bind(14, r.git_commit).bind(15, r.build_type).bind(16, r.host);
   ins.bind(17, r.worker_id).bind(18, r.started_at).bind(19, r.finished_at).bind(20, r.wall_time_s);
-  ins.bind(21, r.snapshot_json);
+  ins.bind(21, r.snapshot_json).bind(22, r.slurm_job);
   ins.run();
   *duplicate = db_.changes() == 0;
 

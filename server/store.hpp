@@ -66,6 +66,7 @@ struct ResultRow {
   std::string result_json;
   std::optional<std::string> snapshot_json;  // the final configuration (dump_json)
   std::string engine_version, git_commit, build_type, host, worker_id;
+  std::optional<std::string> slurm_job;  // the pilot's Slurm job, when one computed it
   double started_at = 0, finished_at = 0, wall_time_s = 0;
 };
 

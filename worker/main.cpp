@@ -144,6 +144,7 @@ class Worker {
         return kGoOn;
       case JobOutcome::Kind::done: {
         log_.info("done job " + job.id + " in " + format_seconds(out.wall_time_s) + " s");
+        if (!opt_.slurm_job.empty()) out.provenance["slurm_job"] = opt_.slurm_job;  // which pilot computed it
         const nlohmann::json fields = {{"result", std::move(out.result)},
                                        {"provenance", std::move(out.provenance)},
                                        {"snapshot", std::move(out.snapshot)}};

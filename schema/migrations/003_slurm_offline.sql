@@ -7,6 +7,8 @@ ALTER TABLE jobs ADD COLUMN estimated_s REAL;
 -- ("12345_7" for an array task, "12345" otherwise; NULL outside Slurm).
 ALTER TABLE jobs ADD COLUMN host TEXT;
 ALTER TABLE jobs ADD COLUMN slurm_job TEXT;
+-- The Slurm job of the pilot that computed a result (its provenance; NULL outside Slurm).
+ALTER TABLE results ADD COLUMN slurm_job TEXT;
 
 -- Jobs leased to a file for nodes that cannot reach the server. The jobs themselves are
 -- 'running' under worker_id 'export-<id>' until their lease (the export's) runs out.

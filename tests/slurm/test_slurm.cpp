@@ -96,6 +96,9 @@ TEST_F(Slurm, ADraftSweepThroughTheLauncherCompletesWithEveryResultOnce) {
     EXPECT_EQ(slurm_job.rfind(array + "_", 0), 0u) << "job " << j["id"] << " ran outside array " << array << ": " << j.dump();
     EXPECT_FALSE(j.value("host", "").empty()) << j.dump();
     pilots.insert(slurm_job);
+    // The result's provenance names the pilot that computed it.
+    const Json full = job(api, j["id"]);
+    EXPECT_EQ(full["provenance"].value("slurm_job", ""), slurm_job) << full["provenance"].dump();
   }
   std::printf("[info] pilots that ran jobs: %zu\n", pilots.size());
   // Every result once: one stored result per job, each computed by its own job.
@@ -155,6 +158,7 @@ void Slurm::stop_a_pilot_mid_job(const std::vector<std::string>& how, int attemp
   EXPECT_EQ(j.value("state", ""), "done") << j.dump().substr(0, 600);
   EXPECT_NE(j.value("slurm_job", ""), pilot) << "the stopped pilot still finished it";
   EXPECT_EQ(j.value("attempts", -1), attempts) << j.dump().substr(0, 600);
+  EXPECT_EQ(j["provenance"].value("slurm_job", ""), j.value("slurm_job", "")) << j["provenance"].dump();
   EXPECT_EQ(j["slurm_job"].get<std::string>().rfind(array + "_", 0), 0u) << j.dump().substr(0, 600);
   EXPECT_EQ(api.get_ok("/api/results").value("total", -1), 4);
   for (const Json& other : sweep_jobs(api, sweep_id)) EXPECT_EQ(other.value("state", ""), "done") << other.dump();
