@@ -79,7 +79,8 @@ class Worker {
       if (r.status == 204) {
         backoff = first_backoff();
         if (opt_.exit_when_idle) {
-          log_.info("no job; exiting (--exit-when-idle)");
+          log_.info(remaining ? "no job that fits in the " + format_seconds(*remaining) + " s left; exiting (--exit-when-idle)"
+                              : std::string("no job; exiting (--exit-when-idle)"));
           return 0;
         }
         sleep_unless_stopped(opt_.poll_s);
