@@ -87,6 +87,17 @@ TEST(Params, CrossFieldConstraints) {
   p.frequency = 0.01;
   p.samples_per_cycle = 5000;  // more than 2000 steps per cycle
   EXPECT_EQ(field_of([&] { validate(p); }), "samples_per_cycle");
+  // N = 4000 at φ_ini = 0.82: N_w = L0 = 53 (sqrt of the disks' area 2309 / 0.82). At γ = 1 the
+  // walls' top speed A Ω = 26.5 × 2π f: at f = 1e-2 and dt = 0.05 they move 0.083 per step,
+  // past half the skin (0.075): refused; at f = 5e-3, 0.042: accepted.
+  EXPECT_EQ(protocol_wall_disks(4000, 0.82), 53);
+  p = ProtocolParams{};
+  p.gamma = 1;
+  p.frequency = 1e-2;
+  p.samples_per_cycle = 10;
+  EXPECT_EQ(field_of([&] { validate(p); }), "gamma");
+  p.frequency = 5e-3;
+  EXPECT_NO_THROW(validate(p));
 }
 
 TEST(Stability, LimitsOfTheStiffestContact) {

@@ -2,9 +2,11 @@
 
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <sstream>
 
 #include "dilatancy/errors.hpp"
+#include "dilatancy/protocol.hpp"
 #include "dilatancy/stability.hpp"
 
 namespace dilatancy {
@@ -113,6 +115,16 @@ void validate(const ProtocolParams& p) {
     throw InvalidParameter("samples_per_cycle", "must not exceed the steps per cycle (" +
                                                     num(std::floor(steps_per_cycle)) + "), got " +
                                                     num(p.samples_per_cycle));
+  // The walls oscillate at x_G = ±A sin Ωt with A = γ L0 / 2: at their fastest they must move
+  // less than half the skin per step, or the health check stops the run (an energy blow-up by
+  // check_kinetic_energy's bound) — refused here, before any work.
+  const double amplitude = p.gamma * protocol_wall_disks(p.n, p.phi_ini) / 2;
+  const double wall_step = amplitude * 2 * std::numbers::pi * p.frequency * p.dt;
+  if (wall_step >= 0.5 * p.skin)
+    throw InvalidParameter("gamma", "with frequency " + num(p.frequency) + " and dt " + num(p.dt) +
+                                        " the walls would move " + num(wall_step) +
+                                        " per step at their fastest (A Omega dt, A = gamma L0/2), not below "
+                                        "half the skin (" + num(0.5 * p.skin) + "); lower gamma, frequency or dt");
   const double total_steps = steps_per_cycle * (p.transient_cycles + p.measured_cycles);
   if (total_steps > 1e13)
     throw InvalidParameter("measured_cycles", "the shear would take " + num(total_steps) +

@@ -35,6 +35,14 @@ void call_progress(const ProgressFn& progress, const ProtocolProgress& p) {
 
 }  // namespace
 
+int protocol_wall_disks(int n, double phi_ini) {
+  double area = 0;  // N/4 disks of each size
+  for (double d : kDiameters) area += (n / 4) * std::numbers::pi * d * d / 4.0;
+  // L0 = N_w d0: the wall disks touch, giving a rough wall; N_w is chosen so the box is about
+  // square at φ_ini (L_y ≈ L0), and at least 4 so the periodic cell list has room.
+  return std::max(4, static_cast<int>(std::lround(std::sqrt(area / phi_ini))));
+}
+
 State make_protocol_state(const ProtocolParams& prm) {
   validate(prm);
   State s;
@@ -46,10 +54,8 @@ State make_protocol_state(const ProtocolParams& prm) {
     d[i] = kDiameters[(4 * i) / n];  // N/4 disks of each size
     area += std::numbers::pi * d[i] * d[i] / 4.0;
   }
-  // L0 = N_w d0: the wall disks touch, giving a rough wall; N_w is chosen so the box is about
-  // square at φ_ini (L_y ≈ L0), and at least 4 so the periodic cell list has room.
   const double d0 = 1.0;
-  const int n_wall = std::max(4, static_cast<int>(std::lround(std::sqrt(area / prm.phi_ini) / d0)));
+  const int n_wall = protocol_wall_disks(prm.n, prm.phi_ini);
   const double l0 = n_wall * d0;
   const double ly = (area + n_wall * std::numbers::pi * d0 * d0 / 4.0) / (prm.phi_ini * l0);
 

@@ -62,6 +62,9 @@ struct ProtocolResult {
 
 ProtocolResult run_protocol(const ProtocolParams& params, const ProgressFn& progress = {});
 
+// N_w, the disks of each wall row: L0 = N_w d0, chosen so the box is about square at φ_ini.
+int protocol_wall_disks(int n, double phi_ini);
+
 // The state after placement (before growth): sizes, box, walls. Exposed for tests.
 State make_protocol_state(const ProtocolParams& params);
 
