@@ -543,6 +543,38 @@ void expect_newer_schema_refused(Child& c, const std::string& db, const std::str
   }
 }
 
+
+// A job queued before migration 003 has no estimate; the server fills it in at start, so a
+// pilot's claim rule applies to it as to new jobs.
+TEST_F(FiguresData, QueuedJobsOfAnOlderDatabaseGetTheirEstimateAtStart) {
+  const std::string db = dir_ / "v1-queued.sqlite";
+  create_v1_database(db, {1}, "");
+  const Json params = {{"n", 64}, {"frequency", 0.01}, {"transient_cycles", 1}, {"measured_cycles", 2},
+                       {"samples_per_cycle", 10}, {"growth_steps", 1000}};
+  {
+    Db d(db);
+    d.exec("INSERT INTO sweeps (id, name, priority, spec, created_at) VALUES (1, 'old', 0, '{}', 1700000000)");
+    d.exec("INSERT INTO jobs (id, sweep_id, priority, identity, params, pressure, gamma, mu, seed, state,"
+           " attempts, max_attempts, created_at) VALUES (1, 1, 0, 'old-queued', '" + params.dump() +
+           "', 2e-3, 0.01, 1, 1, 'queued', 0, 3, 1700000000)");
+  }
+  Server& server = start_server({.workers = 0}, db);
+  Api& api = server.api();
+  const Json j = job(api, 1);
+  ASSERT_TRUE(finite_number(j["estimated_s"])) << j.dump();
+  const double estimate = j["estimated_s"].get<double>();
+  EXPECT_GT(estimate, 0) << j.dump();
+  const std::string version = api.get_ok("/api/health")["engine"]["version"];
+  const Json claim = {{"worker_id", "pilot"}, {"host", "h"}, {"engine_version", version}};
+  Json short_of = claim;
+  short_of["remaining_s"] = estimate * 1.5 + 9;  // a second short of the rule's margin
+  EXPECT_EQ(api.post("/api/worker/claim", short_of).status, 204);
+  Json enough = claim;
+  enough["remaining_s"] = estimate * 1.5 + 11;
+  const Reply r = api.post("/api/worker/claim", enough);
+  ASSERT_EQ(r.status, 200) << r.describe();
+  EXPECT_EQ(r.json["job"].value("id", -1), 1);
+}
 TEST_F(FiguresData, NewerSchemaIsRefusedAndAWalDatabaseIsLeftAlone) {
   const std::string db = dir_ / "future-wal.sqlite";
   create_v1_database(db, {1, 99}, "wal");  // WAL, as every database a server wrote
