@@ -15,12 +15,16 @@ add_library(dilatancy_service STATIC
   ${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp
   sweep_spec.cpp
   service.cpp
+  request_fields.cpp
+  result_row.cpp
+  offline.cpp
+  pilots.cpp
   events.cpp
   routes.cpp
   supervisor.cpp
 )
 target_include_directories(dilatancy_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dilatancy_service PUBLIC dilatancy_json SQLite::SQLite3 PkgConfig::HTTPLIB
+target_link_libraries(dilatancy_service PUBLIC dilatancy_json dilatancy_slurm SQLite::SQLite3 PkgConfig::HTTPLIB
                       Threads::Threads)
 
 add_executable(dilatancy-server main.cpp)

@@ -13,6 +13,8 @@
 #include "dilatancy/presets.hpp"
 #include "dilatancy/version.hpp"
 #include "engine_json.hpp"
+#include "request_fields.hpp"
+#include "result_row.hpp"
 #include "sweep_spec.hpp"
 
 namespace dilatancy::service {
@@ -64,37 +66,7 @@ class Body {
   const Json& j_;
 };
 
-[[noreturn]] void no_sweep(Id id, const char* field = "id") {
-  throw ApiError(404, "no sweep " + std::to_string(id), field);
-}
-
-[[noreturn]] void no_job(Id id) { throw ApiError(404, "no job " + std::to_string(id), "id"); }
-
 Hold hold_of(Id job, const Body& b) { return Hold{job, b.text("worker_id"), b.attempt()}; }
-
-// A number of the engine's result: null stays null (the engine writes non-finite values so).
-std::optional<double> result_number(const Json& result, const char* key) {
-  const std::string field = std::string("result.") + key;
-  if (!result.contains(key)) throw InvalidParameter(field, "is required: a number or null");
-  const Json& v = result[key];
-  if (v.is_null()) return std::nullopt;
-  if (!v.is_number()) throw InvalidParameter(field, "must be a number or null");
-  return v.get<double>();
-}
-
-double provenance_number(const Json& p, const char* key) {
-  const std::string field = std::string("provenance.") + key;
-  if (!p.contains(key) || !p[key].is_number()) throw InvalidParameter(field, "is required: a number");
-  const double v = p[key].get<double>();
-  if (!std::isfinite(v) || v < 0) throw InvalidParameter(field, "must be a finite number >= 0");
-  return v;
-}
-
-std::string provenance_text(const Json& p, const char* key, const std::string& prefix) {
-  const std::string field = prefix + key;
-  if (!p.contains(key) || !p[key].is_string()) throw InvalidParameter(field, "is required: a string");
-  return p[key].get<std::string>();
-}
 
 // Only these progress fields are kept, each checked: the row is rewritten at every beat.
 Json progress_of(const Json& p) {
@@ -310,14 +282,32 @@ std::string Service::snapshot(Id job) {
 }
 
 std::optional<Json> Service::claim(const Json& body) {
-  const Body b(body, {"worker_id", "host", "engine_version"});
-  const std::string worker = b.text("worker_id"), host = b.text("host", 255);
+  const Body b(body, {"worker_id", "host", "engine_version", "remaining_s", "slurm_job"});
+  ClaimRequest q;
+  q.worker_id = b.text("worker_id");
+  q.host = b.text("host", 255);
   const std::string version = b.text("engine_version", 100);
   if (version != build_info().version)
     throw ApiError(409, "worker engine version " + version + " differs from the server's " +
                             build_info().version + "; job identities carry the version",
                    "engine_version");
-  auto c = store_.claim(worker, host, config_.lease_s, now_seconds());
+  if (b.has("slurm_job")) {
+    const std::string job = b.text("slurm_job", 100);
+    for (char c : job)
+      if (!((c >= '0' && c <= '9') || c == '_'))
+        throw InvalidParameter("slurm_job", "must be a Slurm job id (digits, '_' for an array task), got \"" + job + "\"");
+    q.slurm_job = job;
+  }
+  if (b.has("remaining_s")) {
+    const Json& r = body["remaining_s"];
+    if (!r.is_number() || !std::isfinite(r.get<double>()) || r.get<double>() < 0 || r.get<double>() > 1e9)
+      throw InvalidParameter("remaining_s", "must be a number of seconds in [0, 1e9], got " + r.dump());
+    // Only jobs that fit, with room for a slower node; nothing at all when too little is left.
+    const double fits = (r.get<double>() - kPilotMarginS) / kPilotSafetyFactor;
+    if (fits <= 0) return std::nullopt;
+    q.max_estimated_s = fits;
+  }
+  auto c = store_.claim(q, config_.lease_s, now_seconds());
   if (!c) return std::nullopt;
   publish_changes(c->job_id, c->sweep_id);
   return Json{{"job", {{"id", c->job_id}, {"attempt", c->attempt}, {"params", Json::parse(c->params_json)}}},
@@ -344,40 +334,10 @@ Json Service::report_result(Id job, const Json& body) {
   const Hold h = hold_of(job, b);
   const Json& result = b.object("result");
   const Json& prov = b.object("provenance");
-  auto j = store_.job(job, false);
+  auto j = store_.job_identity(job);
   if (!j) no_job(job);
-
-  ResultRow row;
-  row.pressure = (*j)["pressure"].get<double>();
-  row.gamma = (*j)["gamma"].get<double>();
-  row.mu = (*j)["mu"].get<double>();
-  row.seed = (*j)["seed"].get<std::int64_t>();
-  row.delta_phi = result_number(result, "delta_phi");
-  row.delta_phi_err = result_number(result, "delta_phi_err");
-  row.phi0 = result_number(result, "phi0");
-  row.storage_modulus = result_number(result, "storage_modulus");
-  row.loss_modulus = result_number(result, "loss_modulus");
-  row.result_json = result.dump();
-  if (b.has("snapshot") && !body["snapshot"].is_null()) {
-    if (!body["snapshot"].is_object()) throw InvalidParameter("snapshot", "must be an object (dump_json) or null");
-    row.snapshot_json = body["snapshot"].dump();
-  }
-  if (!prov.contains("engine") || !prov["engine"].is_object())
-    throw InvalidParameter("provenance.engine", "is required: {\"version\", \"git_commit\", \"build_type\"}");
-  const Json& engine = prov["engine"];
-  row.engine_version = provenance_text(engine, "version", "provenance.engine.");
-  // The result is stored under the job's identity, which names the server's engine version.
-  if (row.engine_version != build_info().version)
-    throw ApiError(409, "the result comes from engine " + row.engine_version + ", the job is for engine " +
-                            build_info().version, "provenance.engine.version");
-  row.git_commit = provenance_text(engine, "git_commit", "provenance.engine.");
-  row.build_type = provenance_text(engine, "build_type", "provenance.engine.");
-  row.host = provenance_text(prov, "host", "provenance.");
-  row.worker_id = h.worker_id;
-  row.started_at = provenance_number(prov, "started_at");
-  row.finished_at = provenance_number(prov, "finished_at");
-  row.wall_time_s = provenance_number(prov, "wall_time_s");
-
+  const ResultRow row = result_row_of(*j, result, prov, b.has("snapshot") ? &body["snapshot"] : nullptr,
+                                      h.worker_id, "");
   bool duplicate = false, found = false;
   const auto changed = store_.store_result(job, row, now_seconds(), &duplicate, &found);
   for (const JobChange& c : changed) publish_changes(c.job_id, c.sweep_id);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -460,8 +461,16 @@ TEST_F(FiguresData, MigratesAVersion1Database) {
   Api& api = server.api();
   {
     Db d(db, SQLITE_OPEN_READONLY);
-    EXPECT_EQ(d.column("SELECT version FROM schema_migrations ORDER BY version"),
-              (std::vector<std::string>{"1", "2"}));
+    // Every migration in schema/migrations/ ran, in order (1, 2, ... however many there are).
+    std::vector<std::string> expected;
+    for (const auto& f : std::filesystem::directory_iterator(std::string(DILATANCY_SOURCE_DIR) + "/schema/migrations"))
+      if (f.path().extension() == ".sql") expected.push_back(std::to_string(std::stoi(f.path().filename().string())));
+    std::sort(expected.begin(), expected.end(), [](const std::string& a, const std::string& b) { return std::stoi(a) < std::stoi(b); });
+    ASSERT_GE(expected.size(), 3u);
+    EXPECT_EQ(d.column("SELECT version FROM schema_migrations ORDER BY version"), expected);
+    const auto job_columns = d.column("SELECT name FROM pragma_table_info('jobs')");
+    for (const char* c : {"estimated_s", "host", "slurm_job"})
+      EXPECT_NE(std::find(job_columns.begin(), job_columns.end(), c), job_columns.end()) << "003 adds jobs." << c;
     EXPECT_EQ(d.column("SELECT name FROM schema_migrations WHERE version = 2"),
               (std::vector<std::string>{"002_snapshots.sql"}));
     const auto columns = d.column("SELECT name FROM pragma_table_info('results')");
@@ -534,6 +543,38 @@ void expect_newer_schema_refused(Child& c, const std::string& db, const std::str
   }
 }
 
+
+// A job queued before migration 003 has no estimate; the server fills it in at start, so a
+// pilot's claim rule applies to it as to new jobs.
+TEST_F(FiguresData, QueuedJobsOfAnOlderDatabaseGetTheirEstimateAtStart) {
+  const std::string db = dir_ / "v1-queued.sqlite";
+  create_v1_database(db, {1}, "");
+  const Json params = {{"n", 64}, {"frequency", 0.01}, {"transient_cycles", 1}, {"measured_cycles", 2},
+                       {"samples_per_cycle", 10}, {"growth_steps", 1000}};
+  {
+    Db d(db);
+    d.exec("INSERT INTO sweeps (id, name, priority, spec, created_at) VALUES (1, 'old', 0, '{}', 1700000000)");
+    d.exec("INSERT INTO jobs (id, sweep_id, priority, identity, params, pressure, gamma, mu, seed, state,"
+           " attempts, max_attempts, created_at) VALUES (1, 1, 0, 'old-queued', '" + params.dump() +
+           "', 2e-3, 0.01, 1, 1, 'queued', 0, 3, 1700000000)");
+  }
+  Server& server = start_server({.workers = 0}, db);
+  Api& api = server.api();
+  const Json j = job(api, 1);
+  ASSERT_TRUE(finite_number(j["estimated_s"])) << j.dump();
+  const double estimate = j["estimated_s"].get<double>();
+  EXPECT_GT(estimate, 0) << j.dump();
+  const std::string version = api.get_ok("/api/health")["engine"]["version"];
+  const Json claim = {{"worker_id", "pilot"}, {"host", "h"}, {"engine_version", version}};
+  Json short_of = claim;
+  short_of["remaining_s"] = estimate * 1.5 + 9;  // a second short of the rule's margin
+  EXPECT_EQ(api.post("/api/worker/claim", short_of).status, 204);
+  Json enough = claim;
+  enough["remaining_s"] = estimate * 1.5 + 11;
+  const Reply r = api.post("/api/worker/claim", enough);
+  ASSERT_EQ(r.status, 200) << r.describe();
+  EXPECT_EQ(r.json["job"].value("id", -1), 1);
+}
 TEST_F(FiguresData, NewerSchemaIsRefusedAndAWalDatabaseIsLeftAlone) {
   const std::string db = dir_ / "future-wal.sqlite";
   create_v1_database(db, {1, 99}, "wal");  // WAL, as every database a server wrote
