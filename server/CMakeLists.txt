@@ -13,7 +13,10 @@ add_library(dilatancy_service STATIC
   sqlite.cpp
   store.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp
+  spec_values.cpp
   sweep_spec.cpp
+  study_spec.cpp
+  study_analysis.cpp
   service.cpp
   events.cpp
   routes.cpp

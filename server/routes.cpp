@@ -250,6 +250,16 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
     const int offset = static_cast<int>(q.integer("offset", 0, 1000000000).value_or(0));
     send_json(res, s->sweep_jobs(path_id(req), state, limit, offset));
   });
+  r.get(R"(/api/sweeps/(\d+)/study)", [s](const Request& req, Response& res) {
+    Query(req, {});
+    send_json(res, s->study(path_id(req)));
+  });
+  r.get(R"(/api/sweeps/(\d+)/study\.csv)", [s](const Request& req, Response& res) {
+    Query(req, {});
+    const Id id = path_id(req);
+    res.set_content(s->study_csv(id), "text/csv");
+    res.set_header("Content-Disposition", "attachment; filename=\"dilatancy-study-" + std::to_string(id) + ".csv\"");
+  });
   r.get(R"(/api/jobs/(\d+))", [s](const Request& req, Response& res) { send_json(res, s->job(path_id(req))); });
   r.get(R"(/api/jobs/(\d+)/snapshot)", [s](const Request& req, Response& res) {
     res.set_content(s->snapshot(path_id(req)), "application/json");  // stored JSON text, as is

@@ -13,6 +13,7 @@
 #include "dilatancy/presets.hpp"
 #include "dilatancy/version.hpp"
 #include "engine_json.hpp"
+#include "study_analysis.hpp"
 #include "sweep_spec.hpp"
 
 namespace dilatancy::service {
@@ -146,17 +147,42 @@ Json Service::health() {
 Json Service::presets() {
   Json list = Json::array();
   for (const Preset& p : dilatancy::presets())
-    list.push_back({{"name", p.name}, {"description", p.description}, {"params", json::to_json(preset_params(p.name))}});
+    list.push_back({{"name", p.name},
+                    {"description", p.description},
+                    {"params", json::to_json(preset_params(p.name))},
+                    {"seconds_per_job", p.seconds_per_job > 0 ? Json(p.seconds_per_job) : Json(nullptr)},
+                    {"measured_error", std::isfinite(p.measured_error) ? Json(p.measured_error) : Json(nullptr)},
+                    {"error_basis", p.error_basis}});
   return {{"presets", list}};
 }
 
 Json Service::submit_sweep(const Json& body) {
   const SweepSpec spec = parse_sweep(body);
-  const SweepCreated c =
-      store_.create_sweep(spec.name, spec.priority, body.dump(), spec.jobs, config_.max_attempts, now_seconds());
+  const double per_job = spec.jobs.empty() ? 0 : spec.estimated_seconds / static_cast<double>(spec.jobs.size());
+  const SweepCreated c = store_.create_sweep(spec.name, spec.priority, body.dump(), spec.jobs, config_.max_attempts,
+                                             now_seconds(), per_job, spec.estimate_measured, spec.study);
   publish_sweep(c.id);
-  return {{"id", c.id}, {"jobs", c.jobs}, {"reused", c.reused}, {"url", "/api/sweeps/" + std::to_string(c.id)}};
+  return {{"id", c.id},
+          {"jobs", c.jobs},
+          {"reused", c.reused},
+          {"url", "/api/sweeps/" + std::to_string(c.id)},
+          {"estimated_cpu_s", spec.estimated_seconds},
+          {"estimate_measured", spec.estimate_measured}};
 }
+
+Json Service::study(Id id) {
+  auto s = store_.sweep(id, now_seconds(), config_.lease_s);
+  if (!s) no_sweep(id);
+  const Json& spec = (*s)["spec"];
+  if (!spec.contains("study")) throw ApiError(404, "sweep " + std::to_string(id) + " is no study", "id");
+  Json out = analyse_study(store_.study_rows(id), spec["study"]);
+  out["sweep_id"] = id;
+  out["name"] = (*s)["name"];
+  out["state"] = (*s)["state"];
+  return out;
+}
+
+std::string Service::study_csv(Id id) { return service::study_csv(study(id)); }
 
 Json Service::sweeps() {
   Json list = Json::array();
@@ -373,6 +399,7 @@ Json Service::report_result(Id job, const Json& body) {
   row.started_at = provenance_number(prov, "started_at");
   row.finished_at = provenance_number(prov, "finished_at");
   row.wall_time_s = provenance_number(prov, "wall_time_s");
+  if (prov.contains("cpu_time_s") && !prov["cpu_time_s"].is_null()) row.cpu_time_s = provenance_number(prov, "cpu_time_s");
 
   bool duplicate = false, found = false;
   const auto changed = store_.store_result(job, row, now_seconds(), &duplicate, &found);

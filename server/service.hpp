@@ -34,6 +34,8 @@ class Service {
   Json update_sweep(Id id, const Json& body);
   Json sweep_jobs(Id id, const std::optional<std::string>& state, int limit, int offset);
   Json job(Id id);
+  Json study(Id id);              // a study sweep's analysis (study_analysis.hpp); 404 for others
+  std::string study_csv(Id id);   // its points as CSV
 
   Json results(const ResultFilter& f, int limit, int offset);
   std::string results_csv(const ResultFilter& f);

@@ -2,12 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include "migrations.hpp"
 
 namespace dilatancy::service {
 
 namespace {
+
+// From this many results of its own a sweep's ETA uses its own mean time per job.
+constexpr long long kEtaOwnJobs = 3;
 
 constexpr const char* kStates[] = {"queued", "running", "done", "failed", "cancelled"};
 
@@ -114,9 +118,16 @@ Store::Store(const std::string& path) : db_(path) {
   db_.exec("PRAGMA foreign_keys = ON");
   db_.exec("CREATE TABLE IF NOT EXISTS schema_migrations (version INTEGER PRIMARY KEY,"
            " name TEXT NOT NULL, applied_at REAL NOT NULL)");
-  const int current = schema_version();
+  // Every migration not recorded yet, in number order, rather than those above the highest
+  // recorded: branches number their migrations apart (003 on one, 004 on another), and a
+  // database that has 004 from one branch must still get 003 from the other once they merge.
+  std::set<int> applied;
+  {
+    auto st = db_.prepare("SELECT version FROM schema_migrations");
+    while (st.step()) applied.insert(static_cast<int>(st.integer(0)));
+  }
   for (const Migration& m : migrations()) {
-    if (m.version <= current) continue;
+    if (applied.count(m.version)) continue;
     sql::Transaction tx(db_);
     db_.exec(m.sql);
     db_.prepare("INSERT INTO schema_migrations (version, name, applied_at) VALUES (?1, ?2, (julianday('now') - 2440587.5) * 86400.0)")
@@ -134,17 +145,24 @@ int Store::schema_version() {
 }
 
 SweepCreated Store::create_sweep(const std::string& name, int priority, const std::string& spec_json,
-                                 const std::vector<NewJob>& jobs, int max_attempts, double now) {
+                                 const std::vector<NewJob>& jobs, int max_attempts, double now,
+                                 double estimated_job_s, bool estimate_measured,
+                                 const std::vector<StudyTag>& study) {
   std::lock_guard lock(mutex_);
   sql::Transaction tx(db_);
-  db_.prepare("INSERT INTO sweeps (name, priority, spec, created_at) VALUES (?1, ?2, ?3, ?4)")
+  db_.prepare("INSERT INTO sweeps (name, priority, spec, created_at, estimated_job_s, estimate_measured)"
+              " VALUES (?1, ?2, ?3, ?4, ?5, ?6)")
       .bind(1, name)
       .bind(2, priority)
       .bind(3, spec_json)
       .bind(4, now)
+      .bind(5, estimated_job_s > 0 ? std::optional<double>(estimated_job_s) : std::nullopt)
+      .bind(6, estimate_measured ? 1 : 0)
       .run();
   SweepCreated out;
   out.id = db_.last_insert_id();
+  std::vector<Id> job_ids;  // by index in `jobs`, for the study's tags
+  job_ids.reserve(jobs.size());
   auto find = db_.prepare("SELECT id FROM results WHERE identity = ?1");
   auto insert = db_.prepare(
       "INSERT INTO jobs (sweep_id, priority, identity, params, pressure, gamma, mu, seed, state,"
@@ -165,11 +183,54 @@ SweepCreated Store::create_sweep(const std::string& name, int priority, const st
     else
       insert.bind_null(14);
     insert.run();
+    job_ids.push_back(db_.last_insert_id());
     ++out.jobs;
     if (result) ++out.reused;
   }
+  auto tag = db_.prepare(
+      "INSERT INTO study_points (sweep_id, job_id, reference, knob, value, preset) VALUES (?1, ?2, ?3, ?4, ?5, ?6)");
+  for (const StudyTag& t : study) {
+    tag.reset();
+    tag.bind(1, out.id).bind(2, job_ids.at(t.job)).bind(3, t.reference).bind(4, t.knob).bind(5, t.value);
+    if (t.preset.empty())
+      tag.bind_null(6);
+    else
+      tag.bind(6, t.preset);
+    tag.run();
+  }
   tx.commit();
   return out;
+}
+
+std::vector<StudyRow> Store::study_rows(Id sweep) {
+  std::lock_guard lock(mutex_);
+  std::vector<StudyRow> rows;
+  auto st = db_.prepare(
+      "SELECT p.reference, p.knob, p.value, p.preset, j.id, j.state, j.params, j.pressure, j.gamma, j.mu,"
+      " j.seed, r.delta_phi, r.delta_phi_err, r.cpu_time_s, r.wall_time_s"
+      " FROM study_points p JOIN jobs j ON j.id = p.job_id LEFT JOIN results r ON r.id = j.result_id"
+      " WHERE p.sweep_id = ?1 ORDER BY p.reference, p.knob, p.value, p.preset, j.seed, j.id");
+  st.bind(1, sweep);
+  while (st.step()) {
+    StudyRow r;
+    r.reference = static_cast<int>(st.integer(0));
+    r.knob = st.text(1);
+    r.value = st.optional_real(2);
+    r.preset = st.is_null(3) ? "" : st.text(3);
+    r.job_id = st.integer(4);
+    r.state = st.text(5);
+    r.params_json = st.text(6);
+    r.pressure = st.real(7);
+    r.gamma = st.real(8);
+    r.mu = st.real(9);
+    r.seed = st.integer(10);
+    r.delta_phi = st.optional_real(11);
+    r.delta_phi_err = st.optional_real(12);
+    r.cpu_time_s = st.optional_real(13);
+    r.wall_time_s = st.optional_real(14);
+    rows.push_back(std::move(r));
+  }
+  return rows;
 }
 
 std::vector<Id> Store::sweep_ids() {
@@ -196,7 +257,8 @@ bool Store::job_exists(Id id) {
 
 std::optional<Json> Store::sweep(Id id, double now, double lease_s) {
   std::lock_guard lock(mutex_);
-  auto st = db_.prepare("SELECT id, name, priority, spec, created_at FROM sweeps WHERE id = ?1");
+  auto st = db_.prepare(
+      "SELECT id, name, priority, spec, created_at, estimated_job_s, estimate_measured FROM sweeps WHERE id = ?1");
   st.bind(1, id);
   if (!st.step()) return std::nullopt;
   return sweep_summary(st, now, lease_s);
@@ -244,27 +306,50 @@ Json Store::sweep_summary(sql::Statement& row, double now, double lease_s) {
   else
     state = "queued";
 
-  // ETA: the work left (queued jobs, and what running jobs have left) times the measured time
-  // per job, spread over the workers seen within one lease. The time per job is this sweep's
-  // mean over the last 50 jobs it computed, else the last 50 results of any sweep, else extrapolated from
-  // the running jobs' progress.
+  // ETA: the work left (queued jobs, and what running jobs have left) times the time per job,
+  // spread over the workers seen within one lease. The time per job is this sweep's own mean
+  // wall time over the last 50 jobs it computed once it has kEtaOwnJobs of them (fewer are
+  // too few on a noisy machine); before that the sweep's estimate from submission (a preset's
+  // measured cost, or the cost model); else, for sweeps older than that estimate, its own
+  // jobs, the last 50 results of any sweep, or the running jobs' progress extrapolated.
   Json eta = nullptr;
+  std::string eta_basis;
   const double remaining = queued + running - running_fraction;
   if (remaining <= 0) {
     eta = 0.0;
   } else {
     double per_job = 0;
+    long long own_jobs = 0;
+    double own_mean = 0;
     auto own = db_.prepare(
-        "SELECT AVG(wall_time_s) FROM (SELECT r.wall_time_s FROM results r JOIN jobs j ON j.id = r.job_id"
+        "SELECT COUNT(*), AVG(wall_time_s) FROM (SELECT r.wall_time_s FROM results r JOIN jobs j ON j.id = r.job_id"
         " WHERE j.sweep_id = ?1 ORDER BY r.id DESC LIMIT 50)");
     own.bind(1, id);
-    if (own.step() && !own.is_null(0)) per_job = own.real(0);
+    if (own.step() && !own.is_null(1)) {
+      own_jobs = own.integer(0);
+      own_mean = own.real(1);
+    }
+    const std::optional<double> estimate = row.optional_real(5);
+    if (own_jobs >= kEtaOwnJobs && own_mean > 0) {
+      per_job = own_mean;
+      eta_basis = "own jobs";
+    } else if (estimate && *estimate > 0) {
+      per_job = *estimate;
+      eta_basis = !row.is_null(6) && row.integer(6) != 0 ? "preset cost" : "cost model";
+    } else if (own_mean > 0) {
+      per_job = own_mean;
+      eta_basis = "own jobs";
+    }
     if (per_job <= 0) {
       auto recent = db_.prepare(
           "SELECT AVG(wall_time_s) FROM (SELECT wall_time_s FROM results ORDER BY id DESC LIMIT 50)");
       if (recent.step() && !recent.is_null(0)) per_job = recent.real(0);
+      if (per_job > 0) eta_basis = "recent results";
     }
-    if (per_job <= 0) per_job = running_elapsed_per_fraction;
+    if (per_job <= 0) {
+      per_job = running_elapsed_per_fraction;
+      if (per_job > 0) eta_basis = "running jobs";
+    }
     auto w = db_.prepare("SELECT COUNT(*) FROM workers WHERE last_seen >= ?1");
     w.bind(1, now - lease_s);
     w.step();
@@ -283,6 +368,8 @@ Json Store::sweep_summary(sql::Statement& row, double now, double lease_s) {
           {"reused", reused},
           {"progress", progress},
           {"eta_s", eta},
+          {"eta_basis", eta_basis.empty() ? Json(nullptr) : Json(eta_basis)},
+          {"estimated_job_s", optional_number(row.optional_real(5))},
           {"state", state}};
 }
 
@@ -332,7 +419,7 @@ std::optional<Json> Store::job(Id id, bool with_result) {
   if (!st.is_null(18)) {
     auto r = db_.prepare(
         "SELECT result, engine_version, git_commit, build_type, seed, host, worker_id,"
-        " started_at, finished_at, wall_time_s, job_id FROM results WHERE id = ?1");
+        " started_at, finished_at, wall_time_s, job_id, cpu_time_s FROM results WHERE id = ?1");
     r.bind(1, st.integer(18));
     if (r.step()) {
       if (with_result) j["result"] = Json::parse(r.text(0));
@@ -340,7 +427,8 @@ std::optional<Json> Store::job(Id id, bool with_result) {
                          {"build_type", r.text(3)},     {"seed", r.integer(4)},
                          {"host", r.text(5)},           {"worker_id", r.text(6)},
                          {"started_at", r.real(7)},     {"finished_at", r.real(8)},
-                         {"wall_time_s", r.real(9)},    {"computed_by_job", r.integer(10)}};
+                         {"wall_time_s", r.real(9)},    {"computed_by_job", r.integer(10)},
+                         {"cpu_time_s", optional_number(r.optional_real(11))}};
     }
   }
   return j;
@@ -435,15 +523,16 @@ std::vector<JobChange> Store::store_result(Id job_id, const ResultRow& r, double
   auto ins = db_.prepare(
       "INSERT INTO results (identity, job_id, pressure, gamma, mu, seed, delta_phi, delta_phi_err,"
       " phi0, storage_modulus, loss_modulus, result, engine_version, git_commit, build_type, host,"
-      " worker_id, started_at, finished_at, wall_time_s, snapshot)"
+      " worker_id, started_at, finished_at, wall_time_s, snapshot, cpu_time_s)"
       " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18,"
-      " ?19, ?20, ?21) ON CONFLICT (identity) DO NOTHING");
+      " ?19, ?20, ?21, ?22) ON CONFLICT (identity) DO NOTHING");
   ins.bind(1, identity).bind(2, job_id).bind(3, r.pressure).bind(4, r.gamma).bind(5, r.mu);
   ins.bind(6, r.seed).bind(7, r.delta_phi).bind(8, r.delta_phi_err).bind(9, r.phi0);
   ins.bind(10, r.storage_modulus).bind(11, r.loss_modulus).bind(12, r.result_json);
   ins.bind(13, r.engine_version).bind(14, r.git_commit).bind(15, r.build_type).bind(16, r.host);
   ins.bind(17, r.worker_id).bind(18, r.started_at).bind(19, r.finished_at).bind(20, r.wall_time_s);
   ins.bind(21, r.snapshot_json);
+  ins.bind(22, r.cpu_time_s);
   ins.run();
   *duplicate = db_.changes() == 0;
 

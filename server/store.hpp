@@ -26,6 +26,28 @@ struct NewJob {
   std::int64_t seed = 0;
 };
 
+// One point of a study a job serves (study_spec.hpp): `job` indexes the sweep's jobs.
+struct StudyTag {
+  std::size_t job = 0;
+  int reference = 0;
+  std::string knob;             // a knob, or "preset"
+  std::optional<double> value;  // the knob's value; none for a preset
+  std::string preset;           // the preset's name for knob "preset"
+};
+
+// A study point's job as stored, with its result when done (study_analysis.hpp).
+struct StudyRow {
+  int reference = 0;
+  std::string knob;
+  std::optional<double> value;
+  std::string preset;
+  Id job_id = 0;
+  std::string state, params_json;
+  double pressure = 0, gamma = 0, mu = 0;
+  std::int64_t seed = 0;
+  std::optional<double> delta_phi, delta_phi_err, cpu_time_s, wall_time_s;
+};
+
 struct SweepCreated {
   Id id = 0;
   int jobs = 0, reused = 0;
@@ -52,6 +74,7 @@ struct ResultRow {
   std::optional<std::string> snapshot_json;  // the final configuration (dump_json)
   std::string engine_version, git_commit, build_type, host, worker_id;
   double started_at = 0, finished_at = 0, wall_time_s = 0;
+  std::optional<double> cpu_time_s;  // the engine thread's CPU time; older workers send none
 };
 
 struct ResultFilter {
@@ -71,8 +94,15 @@ class Store {
 
   int schema_version();
 
+  // estimated_job_s: the expected seconds per job (the ETA's figure until the sweep's own
+  // jobs give one; 0: none); study: the points a study's jobs serve.
   SweepCreated create_sweep(const std::string& name, int priority, const std::string& spec_json,
-                            const std::vector<NewJob>& jobs, int max_attempts, double now);
+                            const std::vector<NewJob>& jobs, int max_attempts, double now,
+                            double estimated_job_s = 0, bool estimate_measured = false,
+                            const std::vector<StudyTag>& study = {});
+  // A sweep's study points in (reference, knob, value, preset, seed) order; empty when the
+  // sweep is no study.
+  std::vector<StudyRow> study_rows(Id sweep);
   std::vector<Id> sweep_ids();  // newest first
   std::optional<Json> sweep(Id id, double now, double lease_s);
   int cancel_sweep(Id id, double now);

@@ -1,94 +1,24 @@
 #include "sweep_spec.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 
 #include "api_error.hpp"
+#include "dilatancy/cost_model.hpp"
 #include "dilatancy/errors.hpp"
 #include "dilatancy/presets.hpp"
 #include "dilatancy/version.hpp"
 #include "engine_json.hpp"
+#include "spec_values.hpp"
+#include "study_spec.hpp"
 
 namespace dilatancy::service {
 
 namespace {
 
 using Json = nlohmann::json;
-
-std::string type_name(const Json& v) {
-  if (v.is_number()) return "a number";
-  if (v.is_string()) return "a string";
-  if (v.is_boolean()) return "a boolean";
-  if (v.is_array()) return "an array";
-  if (v.is_object()) return "an object";
-  return "null";
-}
-
-double number_at(const Json& v, const std::string& field) {
-  if (!v.is_number()) throw InvalidParameter(field, "must be a number, got " + type_name(v));
-  const double x = v.get<double>();
-  if (!std::isfinite(x)) throw InvalidParameter(field, "must be a finite number");
-  return x;
-}
-
-long long integer_at(const Json& v, const std::string& field, long long lo, long long hi) {
-  const double x = number_at(v, field);
-  if (x != std::floor(x) || x < static_cast<double>(lo) || x > static_cast<double>(hi))
-    throw InvalidParameter(field, "must be an integer in [" + std::to_string(lo) + ", " +
-                                      std::to_string(hi) + "], got " + v.dump());
-  return static_cast<long long>(x);
-}
-
-// A parameter value checked against the engine's range, the error naming `field`.
-void check_param(const char* key, double v, const std::string& field) {
-  ProtocolParams scratch;
-  try {
-    set_param(scratch, key, v);
-  } catch (const InvalidParameter& e) {
-    const std::string what = e.what();
-    throw InvalidParameter(field, what.substr(what.find(": ") + 2));
-  }
-}
-
-// An axis: a list of values, {"log": [a, b, n]} or {"linear": [a, b, n]}.
-std::vector<double> axis_values(const Json& v, const char* key) {
-  const std::string name = key;
-  std::vector<double> out;
-  if (v.is_array()) {
-    if (v.empty()) throw InvalidParameter(name, "must list at least one value");
-    if (v.size() > static_cast<std::size_t>(kMaxAxisPoints))
-      throw InvalidParameter(name, "lists more than " + std::to_string(kMaxAxisPoints) + " values");
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      const std::string field = name + "[" + std::to_string(i) + "]";
-      const double x = number_at(v[i], field);
-      check_param(key, x, field);
-      out.push_back(x);
-    }
-    return out;
-  }
-  if (!v.is_object() || v.size() != 1 || !(v.contains("log") || v.contains("linear")))
-    throw InvalidParameter(name, "must be a list of numbers or {\"log\": [from, to, n]} or "
-                                 "{\"linear\": [from, to, n]}, got " + type_name(v));
-  const bool log = v.contains("log");
-  const std::string field = name + (log ? ".log" : ".linear");
-  const Json& r = log ? v["log"] : v["linear"];
-  if (!r.is_array() || r.size() != 3)
-    throw InvalidParameter(field, "must be [from, to, n], got " + r.dump());
-  const double a = number_at(r[0], field + "[0]"), b = number_at(r[1], field + "[1]");
-  const long long n = integer_at(r[2], field + "[2]", 1, kMaxAxisPoints);
-  if (log && !(a > 0 && b > 0))
-    throw InvalidParameter(field, "a logarithmic range needs from > 0 and to > 0, got " + r.dump());
-  check_param(key, a, field + "[0]");
-  check_param(key, b, field + "[1]");
-  for (long long k = 0; k < n; ++k) {
-    const double t = n == 1 ? 0.0 : static_cast<double>(k) / static_cast<double>(n - 1);
-    double x = log ? a * std::pow(b / a, t) : a + (b - a) * t;
-    if (k == 0) x = a;  // the ends exactly as given, whatever the rounding in between
-    if (k == n - 1) x = b;
-    out.push_back(x);
-  }
-  return out;
-}
 
 std::vector<long long> seed_values(const Json& v) {
   const ParamSpec* spec = find_param("seed");
@@ -119,12 +49,14 @@ std::string job_identity(const ProtocolParams& p) {
 
 SweepSpec parse_sweep(const Json& body) {
   if (!body.is_object()) throw InvalidParameter("body", "must be a JSON object, got " + type_name(body));
-  static const std::set<std::string> known{"name",  "pressure", "gamma",  "mu",
-                                           "seeds", "preset",   "params", "priority"};
+  static const std::set<std::string> known{"name",   "pressure", "gamma",    "mu",   "seeds",
+                                           "preset", "params",   "priority", "study"};
   for (const auto& item : body.items())
     if (!known.count(item.key()))
       throw InvalidParameter(item.key(), "unknown key; known: name, pressure, gamma, mu, seeds, "
-                                         "preset, params, priority");
+                                         "preset, params, priority, study");
+  if (body.contains("study") && body.contains("seeds"))
+    throw InvalidParameter("seeds", "a study varies the seeds as a knob: give them as study.knobs.seeds");
   SweepSpec spec;
   if (!body.contains("name")) throw InvalidParameter("name", "is required: a string of 1 to 200 characters");
   if (!body["name"].is_string())
@@ -169,7 +101,7 @@ SweepSpec parse_sweep(const Json& body) {
   }
 
   const auto axis = [&](const char* key, double fallback) {
-    return body.contains(key) ? axis_values(body[key], key) : std::vector<double>{fallback};
+    return body.contains(key) ? axis_values(body[key], key, key) : std::vector<double>{fallback};
   };
   const std::vector<double> pressures = axis("pressure", base.pressure);
   const std::vector<double> gammas = axis("gamma", base.gamma);
@@ -183,7 +115,61 @@ SweepSpec parse_sweep(const Json& body) {
                                    " jobs, more than the cap of " + std::to_string(kMaxJobsPerSweep) +
                                    " jobs per sweep; split it into several sweeps");
 
-  std::set<std::string> seen;
+  std::map<std::string, std::size_t> index_of;  // identity → index in spec.jobs
+  // Validates p, names the request's field that holds a bad value, and adds the job once.
+  const auto add = [&](const ProtocolParams& p, const std::string& value_field) -> std::size_t {
+    try {
+      validate(p);
+    } catch (const InvalidParameter& e) {
+      // Constraints between fields (dt against μ's stability limit, samples per cycle):
+      // name the request's field that holds the value.
+      const std::string f = e.field();
+      const bool axis_key = f == "pressure" || f == "gamma" || f == "mu";
+      const std::string what = e.what();
+      const std::string named = !value_field.empty() ? value_field
+                                : axis_key           ? f
+                                : f == "seed"        ? std::string("seeds")
+                                                     : "params." + f;
+      throw InvalidParameter(named, what.substr(what.find(": ") + 2));
+    }
+    std::string identity = job_identity(p);
+    const auto [it, added] = index_of.try_emplace(identity, spec.jobs.size());
+    if (!added) return it->second;
+    const CostEstimate cost = estimate_cost(p);
+    spec.estimated_seconds += cost.seconds;
+    spec.estimate_measured = spec.estimate_measured && cost.measured;
+    spec.jobs.push_back({std::move(identity), canonical_params(p), p.pressure, p.gamma, p.mu, p.seed});
+    return it->second;
+  };
+
+  if (body.contains("study")) {
+    // A study's reference points are the product of the axes; its knobs vary one at a time.
+    std::vector<StudyReference> references;
+    for (double pressure : pressures)
+      for (double mu : mus)
+        for (double gamma : gammas) references.push_back({pressure, gamma, mu});
+    spec.study = expand_study(body["study"], base, references, add);
+    // Workers claim in insertion order: the longest jobs first (LPT) keep the last minutes
+    // from being one long job on one worker while the others idle.
+    std::vector<std::size_t> order(spec.jobs.size());
+    std::vector<double> seconds(spec.jobs.size());
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      order[i] = i;
+      seconds[i] = estimate_cost(json::protocol_params_from_json(Json::parse(spec.jobs[i].params_json))).seconds;
+    }
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return seconds[a] > seconds[b]; });
+    std::vector<std::size_t> new_index(order.size());
+    std::vector<NewJob> sorted;
+    sorted.reserve(order.size());
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      new_index[order[i]] = i;
+      sorted.push_back(std::move(spec.jobs[order[i]]));
+    }
+    spec.jobs = std::move(sorted);
+    for (StudyTag& t : spec.study) t.job = new_index[t.job];
+    return spec;
+  }
+
   for (double pressure : pressures)
     for (double mu : mus)
       for (double gamma : gammas)
@@ -193,20 +179,7 @@ SweepSpec parse_sweep(const Json& body) {
           p.gamma = gamma;
           p.mu = mu;
           p.seed = seed;
-          try {
-            validate(p);
-          } catch (const InvalidParameter& e) {
-            // Constraints between fields (dt against μ's stability limit, samples per cycle):
-            // name the request's field that holds the value.
-            const std::string f = e.field();
-            const bool axis_key = f == "pressure" || f == "gamma" || f == "mu";
-            const std::string what = e.what();
-            throw InvalidParameter(axis_key ? f : (f == "seed" ? "seeds" : "params." + f),
-                                   what.substr(what.find(": ") + 2));
-          }
-          std::string identity = job_identity(p);
-          if (!seen.insert(identity).second) continue;
-          spec.jobs.push_back({std::move(identity), canonical_params(p), pressure, gamma, mu, seed});
+          add(p, "");
         }
   return spec;
 }

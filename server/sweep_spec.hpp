@@ -21,6 +21,10 @@ struct SweepSpec {
   std::string name;
   int priority = 0;
   std::vector<NewJob> jobs;  // the product of the axes and seeds, duplicates dropped
+  std::vector<StudyTag> study;  // a study's points (empty for an ordinary sweep)
+  // Σ estimate_cost(job).seconds over the jobs, and whether every one was a measured cost.
+  double estimated_seconds = 0;
+  bool estimate_measured = true;
 };
 
 SweepSpec parse_sweep(const nlohmann::json& body);

@@ -188,13 +188,13 @@ TEST(Stability, TheBoundIsSharpInTheStepper) {
 // The paper's job (section 2): 10 + 10 cycles at Ω/2π = 1e-4, dt = 0.05 are 4e6 shear steps.
 TEST(CostModel, StepsOfThePapersJob) {
   dilatancy::ProtocolParams p;  // the paper's settings
-  const auto c = dilatancy::estimate_cost(p);
+  const auto c = dilatancy::model_cost(p);
   const double expected = 1.25 * 20000 + dilatancy::kRelaxationStepsEstimate + 4e6;
   EXPECT_NEAR(c.steps, expected, 1e-6 * expected);
   EXPECT_NEAR(c.particle_steps, 4000 * expected, 1e-6 * 4000 * expected);
   EXPECT_NEAR(c.seconds, 4000 * expected * dilatancy::kNsPerParticleStepFrictional * 1e-9, 1e-6);
   p.mu = 0;
-  EXPECT_LT(dilatancy::estimate_cost(p).seconds, c.seconds);
+  EXPECT_LT(dilatancy::model_cost(p).seconds, c.seconds);
   p.relax_max_steps = 1000;  // a capped relaxation costs at most its cap
-  EXPECT_NEAR(dilatancy::estimate_cost(p).steps, 1.25 * 20000 + 1000 + 4e6, 1e-6);
+  EXPECT_NEAR(dilatancy::model_cost(p).steps, 1.25 * 20000 + 1000 + 4e6, 1e-6);
 }

@@ -3,6 +3,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <condition_variable>
 #include <exception>
 #include <limits>
@@ -53,6 +54,14 @@ struct Shared {
   JobOutcome outcome;
 };
 
+// CPU seconds of the calling thread: the engine's cost figure, steadier than wall time on a
+// shared machine (a job waiting for a core costs wall time, not CPU time).
+double thread_cpu_seconds() {
+  timespec ts{};
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) != 0) return std::numeric_limits<double>::quiet_NaN();
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 double unix_now() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
@@ -96,6 +105,7 @@ void run_engine(std::shared_ptr<Shared> sh, ProtocolParams params, std::string h
   JobOutcome out;
   const double started_at = unix_now();
   const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = thread_cpu_seconds();
   const auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
@@ -120,6 +130,7 @@ void run_engine(std::shared_ptr<Shared> sh, ProtocolParams params, std::string h
                       {"started_at", started_at},
                       {"finished_at", unix_now()},
                       {"wall_time_s", out.wall_time_s},
+                      {"cpu_time_s", number_or_null(thread_cpu_seconds() - cpu0)},
                       {"engine", json::engine_json()}};
   } catch (const Cancelled&) {
     out.kind = JobOutcome::Kind::abandoned;  // only our stop flag cancels

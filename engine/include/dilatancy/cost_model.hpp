@@ -1,9 +1,9 @@
 #pragma once
 // What a protocol run costs before it runs: its steps and its seconds on one core. Shared by the
 // sweep service (a job's estimated seconds: ETAs, pilots that must not claim a job they cannot
-// finish) and the page's estimate. The accuracy–cost study (issue 7) calibrates it; where a
-// preset has a measured cost and the job's cost-relevant parameters equal the preset's, the
-// measured figure wins over the model.
+// finish) and the page's estimate. The accuracy–cost study (issue 7, scripts/study.sh)
+// calibrates it; where a preset has a measured cost and the job's cost-relevant parameters equal
+// the preset's, the measured figure wins over the model.
 #include "dilatancy/params.hpp"
 
 namespace dilatancy {
@@ -11,17 +11,26 @@ namespace dilatancy {
 struct CostEstimate {
   double steps = 0;           // growth (1.25 × growth_steps) + relaxation + shear
   double particle_steps = 0;  // n × steps
-  double seconds = 0;         // on one core of the reference machine
+  double seconds = 0;         // CPU seconds on one core of the reference machine
   bool measured = false;      // true when `seconds` is a preset's measured cost
 };
 
-// ns per particle-step on one core of the development machine (README, "Speed").
+// CPU ns per *estimated* particle-step (particle_steps below) on one core of the development
+// machine, fitted by the accuracy–cost study (the median over its jobs of cpu_time_s /
+// particle_steps; scripts/study.sh prints the fit). They fold in what the step count leaves
+// out (the relaxation's real length, neighbour-list rebuilds, sampling).
 inline constexpr double kNsPerParticleStepFrictional = 16.0;
 inline constexpr double kNsPerParticleStepFrictionless = 12.0;
 // The relaxation under P runs windows of 1e4 steps until two agree; the protocol's own progress
 // estimate expects 20 windows (protocol.cpp), capped by relax_max_steps.
 inline constexpr double kRelaxationStepsEstimate = 2e5;
 
+// The model alone: steps × n × ns per particle-step.
+CostEstimate model_cost(const ProtocolParams& p);
+
+// The model, or a preset's measured CPU seconds per job where every parameter but pressure,
+// gamma, mu and seed equals that preset's and the job has friction (presets were measured at
+// μ > 0; frictionless runs are cheaper and keep the model).
 CostEstimate estimate_cost(const ProtocolParams& p);
 
 }  // namespace dilatancy

@@ -1,0 +1,22 @@
+#pragma once
+// Reading the values of a request strictly, shared by the sweep and study parsers: each reader
+// names the request's field in its InvalidParameter.
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace dilatancy::service {
+
+std::string type_name(const nlohmann::json& v);
+double number_at(const nlohmann::json& v, const std::string& field);
+long long integer_at(const nlohmann::json& v, const std::string& field, long long lo, long long hi);
+
+// A parameter value checked against the engine's range for `key`, the error naming `field`.
+void check_param(const char* key, double v, const std::string& field);
+
+// An axis of parameter `key`: a list of values, {"log": [a, b, n]} or {"linear": [a, b, n]};
+// `field` names it in errors ("gamma", "study.knobs.dt").
+std::vector<double> axis_values(const nlohmann::json& v, const char* key, const std::string& field);
+
+}  // namespace dilatancy::service
