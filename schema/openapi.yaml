@@ -321,6 +321,39 @@ paths:
         '500':
           $ref: '#/components/responses/InternalError'
 
+  /api/sweeps/{id}/study:
+    description: 'Other methods answer 405 (`Allow: GET, HEAD`).'
+    parameters:
+      - $ref: '#/components/parameters/SweepId'
+    get:
+      tags: [sweeps]
+      operationId: getStudy
+      summary: A study sweep's accuracy and cost, measured
+      description: |
+        For each reference point and knob, each setting's δφ against the knob's accurate end;
+        each preset against the reference preset; the CPU and wall seconds of each; the cost
+        model's fit. Partial while the sweep runs. `/api/sweeps/{id}/study.csv`: the points as
+        CSV (`reference,pressure,gamma,mu,knob,value,preset,jobs,done,delta_phi,delta_phi_se,cpu_s,wall_s,is_reference,error,combined_se,z,significant`).
+        No query parameters.
+      security: []
+      responses:
+        '200':
+          description: The analysis.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/StudyAnalysis'
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '404':
+          description: 'No such sweep, or the sweep is no study (`field: "id"`).'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
   /api/sweeps/{id}/jobs:
     description: 'Other methods answer 405 (`Allow: GET, HEAD`).'
     parameters:
@@ -1482,6 +1515,8 @@ components:
           maximum: 1000000
           default: 0
           description: Higher runs first. A whole-valued float such as `5.0` is accepted here.
+        study:
+          $ref: '#/components/schemas/StudySpec'
       example:
         name: demo
         pressure: [0.002]
@@ -1506,9 +1541,164 @@ components:
             as `5.0` is accepted, as by POST `/api/sweeps`. Out of range, fractional or not a
             number: 400 (`field: "priority"`).
 
+    StudySpec:
+      type: object
+      additionalProperties: false
+      required: [knobs]
+      description: |
+        Makes the sweep an accuracy–cost study (issue 7; not with `seeds`, 400 `field:
+        "seeds"`): the product pressure x mu x gamma gives its reference points; around each,
+        every knob varies alone over its values, the other parameters at the sweep's base
+        (preset + params, seed 1); every listed preset runs at each reference point with its own
+        settings. Jobs shared by several points (the base lies on every knob's curve) run once.
+        Jobs are queued longest first. Errors name `study.knobs.KNOB[i]`, `study.presets[i]`,
+        `study.reference_preset`; a value above dt's stability bound, not a multiple of 4 for
+        `n`, or given twice is 400.
+      properties:
+        knobs:
+          type: object
+          additionalProperties: false
+          minProperties: 1
+          description: |
+            Parameter knobs take an axis (a list, `{"log": [a, b, n]}`, `{"linear": [a, b, n]}`),
+            each value within the parameter's range; `seeds` takes a count k (1 … k) or a list of
+            counts, each count's point averaging seeds 1 … k. Each knob's errors are measured
+            against its accurate end: the smallest dt and frequency, the largest n, cycle counts
+            and seeds count.
+          properties:
+            dt: {$ref: '#/components/schemas/StudyAxis'}
+            frequency: {$ref: '#/components/schemas/StudyAxis'}
+            n: {$ref: '#/components/schemas/StudyAxis'}
+            transient_cycles: {$ref: '#/components/schemas/StudyAxis'}
+            measured_cycles: {$ref: '#/components/schemas/StudyAxis'}
+            seeds:
+              oneOf:
+                - {type: integer, minimum: 1, maximum: 1000}
+                - {type: array, minItems: 1, items: {type: integer, minimum: 1, maximum: 1000}}
+        presets:
+          type: array
+          uniqueItems: true
+          items: {type: string, enum: [draft, standard, paper]}
+        reference_preset:
+          type: string
+          description: 'One of `presets`, the reference of the others'' errors; default `paper` when listed, else the last.'
+      example:
+        knobs: {dt: [0.01, 0.02, 0.05], frequency: {log: [0.01, 0.0001, 3]}, n: [248, 1000, 4000], seeds: [1, 2, 4, 8]}
+        presets: [draft, standard, paper]
+
+    StudyAxis:
+      oneOf:
+        - type: array
+          minItems: 1
+          maxItems: 10000
+          items: {type: number}
+        - type: object
+          additionalProperties: false
+          required: [log]
+          properties: {log: {type: array, minItems: 3, maxItems: 3, items: {type: number}}}
+        - type: object
+          additionalProperties: false
+          required: [linear]
+          properties: {linear: {type: array, minItems: 3, maxItems: 3, items: {type: number}}}
+
+    StudyPoint:
+      type: object
+      description: |
+        One setting of a study at one reference point: a knob at a value, or a preset. δφ is
+        the mean over its runs (a `seeds` point: seeds 1 … k); its standard error is between
+        the runs when there are several, else the run's own. `error` = |δφ − δφ_ref|, the
+        reference being the knob's accurate end (a preset: the reference preset) at the same
+        reference point; `combined_se` = sqrt(se² + se_ref²), `z` = error / combined_se,
+        `significant` = error > 2 combined_se. Null where a value is not known yet, and for the
+        reference itself (`is_reference`). `cpu_s`, `wall_s`: the sums over the point's runs.
+      required: [reference, knob, value, preset, jobs, done, delta_phi, delta_phi_se, runs, cpu_s,
+                 wall_s, is_reference, reference_delta_phi, reference_delta_phi_se, error,
+                 combined_se, z, significant]
+      properties:
+        reference: {type: integer, minimum: 0}
+        knob: {type: string, enum: [dt, frequency, n, transient_cycles, measured_cycles, seeds, preset]}
+        value: {type: number, nullable: true}
+        preset: {type: string, nullable: true}
+        jobs: {type: integer}
+        done: {type: integer}
+        delta_phi: {type: number, nullable: true}
+        delta_phi_se: {type: number, nullable: true}
+        runs: {type: integer, description: 'Done runs with a finite δφ.'}
+        cpu_s: {type: number, nullable: true}
+        wall_s: {type: number, nullable: true}
+        is_reference: {type: boolean}
+        reference_delta_phi: {type: number, nullable: true}
+        reference_delta_phi_se: {type: number, nullable: true}
+        error: {type: number, nullable: true}
+        combined_se: {type: number, nullable: true}
+        z: {type: number, nullable: true}
+        significant: {type: boolean, nullable: true}
+
+    StudyAnalysis:
+      type: object
+      required: [sweep_id, name, state, references, jobs, jobs_finished, complete, significant_z,
+                 reference_preset, points, presets, calibration]
+      properties:
+        sweep_id: {type: integer, format: int64}
+        name: {type: string}
+        state: {$ref: '#/components/schemas/SweepState'}
+        references:
+          type: array
+          items:
+            type: object
+            required: [index, pressure, gamma, mu]
+            properties:
+              index: {type: integer}
+              pressure: {type: number}
+              gamma: {type: number}
+              mu: {type: number}
+        jobs: {type: integer, description: Distinct jobs of the study.}
+        jobs_finished: {type: integer}
+        complete: {type: boolean}
+        significant_z: {type: number, description: '2: the threshold of `significant`.'}
+        reference_preset: {type: string, nullable: true}
+        points:
+          type: array
+          items: {$ref: '#/components/schemas/StudyPoint'}
+        presets:
+          type: array
+          description: |
+            Per preset: CPU and wall seconds per job (means over its reference points); `error`
+            the largest over the reference points of its distance to the reference preset, with
+            that comparison's `combined_se`; `significant` whether any was; for the reference
+            preset itself `error` is null and `max_delta_phi_se` (the largest standard error of
+            its δφ) is its figure.
+          items:
+            type: object
+            required: [name, is_reference, jobs_done, cpu_s_per_job, wall_s_per_job, error, combined_se,
+                       references_compared, significant, max_delta_phi_se]
+            properties:
+              name: {type: string}
+              is_reference: {type: boolean}
+              jobs_done: {type: integer}
+              cpu_s_per_job: {type: number, nullable: true}
+              wall_s_per_job: {type: number, nullable: true}
+              error: {type: number, nullable: true}
+              combined_se: {type: number, nullable: true}
+              references_compared: {type: integer}
+              significant: {type: boolean, nullable: true}
+              max_delta_phi_se: {type: number, nullable: true}
+        calibration:
+          type: object
+          description: 'The cost model''s fit: CPU ns per estimated particle-step (dilatancy::model_cost), the median over the distinct done jobs, with (frictional) and without friction; null where none.'
+          properties:
+            frictional:
+              type: object
+              nullable: true
+              properties: {ns_per_particle_step: {type: number}, jobs: {type: integer}}
+            frictionless:
+              type: object
+              nullable: true
+              properties: {ns_per_particle_step: {type: number}, jobs: {type: integer}}
+
     SweepCreated:
       type: object
-      required: [id, jobs, reused, url]
+      required: [id, jobs, reused, url, estimated_cpu_s, estimate_measured]
       properties:
         id:
           type: integer
@@ -1525,6 +1715,13 @@ components:
         url:
           type: string
           description: '`/api/sweeps/{id}`'
+        estimated_cpu_s:
+          type: number
+          minimum: 0
+          description: 'The sum over the jobs of dilatancy::estimate_cost: CPU seconds on one core (a preset''s measured cost where a job keeps every parameter but pressure, gamma, mu and seed of it, with μ > 0; else the cost model).'
+        estimate_measured:
+          type: boolean
+          description: Whether every job's estimate was a preset's measured cost.
       example:
         id: 3
         jobs: 8
@@ -1567,7 +1764,8 @@ components:
     Sweep:
       type: object
       description: A sweep summary.
-      required: [id, name, priority, created_at, spec, counts, total, reused, progress, eta_s, state]
+      required: [id, name, priority, created_at, spec, counts, total, reused, progress, eta_s, eta_basis,
+                 estimated_job_s, state]
       properties:
         id:
           type: integer
@@ -1610,10 +1808,21 @@ components:
           minimum: 0
           description: |
             Seconds left: the work left (queued jobs plus what running jobs have left) times
-            the measured time per job (the mean wall time of this sweep's last 50 computed
-            results, else of the last 50 results of any sweep, else extrapolated from running
-            jobs' progress), spread over the workers seen within one lease. 0 when nothing is
-            left; null when unknown.
+            the time per job (`eta_basis`), spread over the workers seen within one lease (at
+            least one). The time per job: the mean wall time of this sweep's last 50 computed
+            results once it has 3 of them; before that the sweep's estimated seconds per job
+            from submission (`estimated_job_s`: a preset's measured cost, or the cost model);
+            for sweeps without an estimate its own results, the last 50 results of any sweep, or
+            the running jobs' progress extrapolated. 0 when nothing is left; null when unknown.
+        eta_basis:
+          type: string
+          nullable: true
+          enum: [own jobs, preset cost, cost model, recent results, running jobs, null]
+          description: What `eta_s` is based on; null when nothing is left or it is unknown.
+        estimated_job_s:
+          type: number
+          nullable: true
+          description: The mean estimated CPU seconds per job at submission (null for sweeps stored before).
         state:
           $ref: '#/components/schemas/SweepState'
 
@@ -1696,7 +1905,7 @@ components:
         Where and how the job's stored result was computed (for a reused job, by another
         job); null unless the job is done.
       required: [engine_version, git_commit, build_type, seed, host, worker_id, started_at,
-                 finished_at, wall_time_s, computed_by_job]
+                 finished_at, wall_time_s, computed_by_job, cpu_time_s]
       properties:
         engine_version:
           type: string
@@ -1724,6 +1933,11 @@ components:
           type: integer
           format: int64
           description: The job whose worker computed the result.
+        cpu_time_s:
+          type: number
+          nullable: true
+          minimum: 0
+          description: CPU seconds of the engine's thread (CLOCK_THREAD_CPUTIME_ID), the cost figure on a shared machine; null for results from before it was recorded.
 
     JobSummary:
       type: object
@@ -2117,7 +2331,7 @@ components:
 
     Preset:
       type: object
-      required: [name, description, params]
+      required: [name, description, params, seconds_per_job, measured_error, error_basis]
       properties:
         name:
           type: string
@@ -2125,6 +2339,17 @@ components:
           type: string
         params:
           $ref: '#/components/schemas/EngineParams'
+        seconds_per_job:
+          type: number
+          nullable: true
+          description: Measured CPU seconds of one job on one core of the development machine (the accuracy–cost study, scripts/study.sh); null when not measured.
+        measured_error:
+          type: number
+          nullable: true
+          description: The measured error of δφ (see error_basis); null when not measured.
+        error_basis:
+          type: string
+          description: What measured_error is, in words.
       example:
         name: draft
         description: 'seconds per job, for demos and tests: N = 400, fast cycles (Omega/2pi = 2e-3), 2 + 3 cycles'
@@ -2388,6 +2613,11 @@ components:
         wall_time_s:
           type: number
           minimum: 0
+        cpu_time_s:
+          type: number
+          nullable: true
+          minimum: 0
+          description: Optional; the CPU seconds of the thread that ran the engine.
         engine:
           $ref: '#/components/schemas/EngineInfo'
 

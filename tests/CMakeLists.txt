@@ -22,6 +22,14 @@ foreach(t ${ENGINE_TESTS})
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 
+# The accuracy–cost study's expansion, error computation and preset table (server/study_*.cpp).
+if(TARGET dilatancy_service)
+  add_executable(test_study test_study.cpp)
+  target_link_libraries(test_study PRIVATE dilatancy_service GTest::gtest_main)
+  set_target_properties(test_study PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  gtest_discover_tests(test_study DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+endif()
+
 # The command line, driven as a user would.
 foreach(c two_disks protocol_scene flags_run bad_flags bad_scenes presets)
   add_test(NAME cli.${c}

@@ -21,6 +21,7 @@ set(SERVICE_TESTS
   test_worker_routes
   test_cancel
   test_figures_data
+  test_study_e2e
 )
 foreach(t ${SERVICE_TESTS})
   add_executable(${t} ${t}.cpp)

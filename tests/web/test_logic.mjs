@@ -66,11 +66,12 @@ test('parameter overrides: only the filled ones, bad ones named params.KEY', () 
   assert.throws(() => m.paramsSpec({ dt: 'fast' }), (e) => e.field === 'params.dt');
 });
 
-test('cost: N × (1.25 growth + relaxation estimate + cycles/(f dt)) × 15 ns, over the workers', () => {
+test('cost: N × (1.25 growth + relaxation estimate + cycles/(f dt)) × ns per particle-step, over the workers', () => {
   const draft = { n: 400, frequency: 2e-3, dt: 0.05, transient_cycles: 2, measured_cycles: 3, growth_steps: 5000, relax_max_steps: 2e6 };
   const one = m.jobCost(draft);
   assert.equal(one.steps, 1.25 * 5000 + 2e5 + 5 / (2e-3 * 0.05));
-  assert.ok(Math.abs(one.seconds - 400 * one.steps * 15e-9) < 1e-12);
+  assert.ok(Math.abs(one.seconds - 400 * one.steps * m.NS_PER_PARTICLE_STEP * 1e-9) < 1e-12);
+  assert.ok(m.jobCost({ ...draft, mu: 0 }).seconds < one.seconds);  // frictionless: cheaper
   const est = m.sweepEstimate({ jobs: 8, params: draft, workers: 2 });
   assert.ok(Math.abs(est.cpuSeconds - 8 * one.seconds) < 1e-12);
   assert.ok(Math.abs(est.wallSeconds - 4 * one.seconds) < 1e-12);
@@ -79,9 +80,53 @@ test('cost: N × (1.25 growth + relaxation estimate + cycles/(f dt)) × 15 ns, o
   assert.equal(m.sweepEstimate({ jobs: 1, params: draft, workers: 0 }).wallSeconds, null);
   // A low relaxation cap bounds the estimate.
   assert.equal(m.jobCost({ ...draft, relax_max_steps: 1000 }).steps, 1.25 * 5000 + 1000 + 5 / (2e-3 * 0.05));
-  // The paper's job: N = 4000, 20 cycles at 1e-4: 4e6 shear steps, about 4.5 min at 15 ns.
+  // The paper's job: N = 4000, 20 cycles at 1e-4: 4e6 shear steps, minutes on one core.
   const paper = m.jobCost({ n: 4000, frequency: 1e-4, dt: 0.05, transient_cycles: 10, measured_cycles: 10, growth_steps: 20000, relax_max_steps: 2e6 });
-  assert.ok(paper.seconds > 240 && paper.seconds < 300, `${paper.seconds}`);
+  assert.ok(paper.seconds > 120 && paper.seconds < 600, `${paper.seconds}`);
+});
+
+test('cost of a preset: its measured seconds per job while the sweep keeps its settings', () => {
+  const preset = { name: 'draft', seconds_per_job: 0.9,
+    params: { n: 400, frequency: 2e-3, dt: 0.05, transient_cycles: 2, measured_cycles: 3, growth_steps: 5000, relax_max_steps: 2e6, pressure: 2e-3, gamma: 1e-2, mu: 1, seed: 1 } };
+  const params = { ...preset.params, gamma: 0.1, mu: 0.5 };  // the swept axes do not matter
+  const c = m.presetJobCost(preset, params);
+  assert.equal(c.seconds, 0.9);
+  assert.equal(c.measured, true);
+  // jobs × seconds per job ÷ workers
+  const est = m.sweepEstimate({ jobs: 10, params, workers: 2, preset });
+  assert.equal(est.cpuSeconds, 9);
+  assert.equal(est.wallSeconds, 4.5);
+  assert.equal(est.perJob.measured, true);
+  // An override of a cost-relevant parameter, no friction, or no measurement: the model.
+  assert.equal(m.presetJobCost(preset, { ...params, n: 800 }).measured, false);
+  assert.equal(m.presetJobCost(preset, { ...params, mu: 0 }).measured, false);
+  assert.equal(m.presetJobCost({ ...preset, seconds_per_job: null }, params).measured, false);
+  assert.equal(m.presetJobCost(preset, { ...params, n: 800 }).seconds, m.jobCost({ ...params, n: 800 }).seconds);
+});
+
+test('accuracy–cost plot: one curve per knob at a reference point, by cost; presets marked', () => {
+  const P = (reference, knob, value, cpu_s, error, extra = {}) => ({
+    reference, knob, value, preset: null, cpu_s, error, combined_se: error === null ? null : error / 2,
+    significant: error === null ? null : true, is_reference: error === null, delta_phi_se: 1e-4, ...extra,
+  });
+  const study = { points: [
+    P(0, 'dt', 0.05, 2, 3e-3), P(0, 'dt', 0.01, 9, null), P(0, 'dt', 0.02, 5, 1e-3),
+    P(0, 'n', 500, 1, 4e-3), P(0, 'n', 1000, 2, 2e-3), P(0, 'n', 2000, 4, null),
+    P(1, 'dt', 0.05, 2, 7e-3),
+    P(0, 'preset', null, 1, 5e-3, { preset: 'draft' }),
+    P(0, 'preset', null, 300, null, { preset: 'paper', is_reference: true, delta_phi_se: 2e-4 }),
+  ] };
+  const t = m.studyTraces(study, 0);
+  assert.deepEqual(t.curves.map((c) => c.knob), ['dt', 'n']);
+  const dt = t.curves[0];
+  assert.deepEqual(dt.x, [2, 5]);           // by cost; the reference (no error) left out
+  assert.deepEqual(dt.y, [3e-3, 1e-3]);
+  assert.deepEqual(dt.values, [0.05, 0.02]);
+  assert.deepEqual(dt.err, [1.5e-3, 5e-4]);
+  assert.equal(t.curves[1].label, 'N');
+  assert.deepEqual(t.presets.map((p) => [p.name, p.x, p.y, p.isReference]), [['draft', 1, 5e-3, false], ['paper', 300, 2e-4, true]]);
+  assert.deepEqual(m.studyTraces(study, 1).curves[0].y, [7e-3]);
+  assert.deepEqual(m.studyTraces({ points: [] }, 0), { curves: [], presets: [] });
 });
 
 const G = (pressure, mu, gamma, delta_phi, n = 1, err = 1e-4, sem = null) => ({

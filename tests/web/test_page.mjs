@@ -218,8 +218,18 @@ async function run() {
     await page.fill('#axis-gamma-n', '3');
     await page.selectOption('#axis-mu-mode', 'list');
     await page.fill('#axis-mu-list', '0.1, 1');
+    // The preset's measured cost before the sweep starts: jobs × seconds per job ÷ workers.
+    const draftPreset = (await api('GET', '/api/presets')).json.presets.find((p) => p.name === 'draft');
+    check(draftPreset.seconds_per_job > 0, `draft has no measured seconds per job: ${JSON.stringify(draftPreset)}`);
+    await page.waitForFunction(() => document.getElementById('cost-estimate')?.dataset.measured === 'true', null, { timeout: 5000 });
+    const presetCost = await page.evaluate(() => ({ ...document.getElementById('cost-estimate').dataset, basis: document.getElementById('cost-basis').textContent }));
+    check(Number(presetCost.secondsPerJob) === draftPreset.seconds_per_job && Math.abs(Number(presetCost.cpuSeconds) - 6 * draftPreset.seconds_per_job) < 1e-9,
+      `the form shows ${JSON.stringify(presetCost)}, expected 6 × ${draftPreset.seconds_per_job} s measured for draft`);
+    check(/measured for preset draft/.test(presetCost.basis), `cost basis: ${presetCost.basis}`);
+    log(`form: preset draft, 6 jobs × ${draftPreset.seconds_per_job} s measured`);
     await page.click('#params-details > summary');
     for (const [k, v] of Object.entries(TINY)) await page.fill(`#param-${k}`, v);
+    check(await page.getAttribute('#cost-estimate', 'data-measured') === 'false', 'overridden parameters still show the preset\'s measured cost');
     const jobs = Number(await page.getAttribute('#job-count', 'data-jobs'));
     check(jobs === 6, `the form counts ${jobs} jobs, expected 3 × 2 = 6`);
     const cost = Number(await page.getAttribute('#cost-estimate', 'data-cpu-seconds'));
@@ -480,6 +490,29 @@ async function run() {
     log(`4000 jobs: sweep view ${sweepMs} ms (50 a page), figures ${figMs} ms, page answers in ${tickMs} ms after the cancel`);
     check(sweepMs < 8000 && figMs < 8000 && tickMs < 2000, 'the page is slow with 4000 jobs');
     await shot(page, 'figures-all.png');
+
+    // -- the accuracy–cost plot of a tiny study: one curve per knob, the preset marked --
+    const tinyParams = Object.fromEntries(Object.entries(TINY).map(([k, v]) => [k, Number(v)]));
+    const study = await api('POST', '/api/sweeps', {
+      name: 'tiny study', preset: 'draft', params: tinyParams, pressure: [2e-3], gamma: [1e-2], mu: [1], priority: 10,
+      study: { knobs: { dt: [0.02, 0.03, 0.05], n: [32, 48, 64] }, presets: ['draft'] },
+    });
+    check(study.status === 201, `study: ${study.text}`);
+    for (let i = 0; i < 600; ++i) {
+      if ((await api('GET', `/api/sweeps/${study.json.id}`)).json.state === 'done') break;
+      await new Promise((r) => setTimeout(r, 200));
+    }
+    await page.goto(`${base}/#/figures`);
+    await page.waitForFunction(() => !document.getElementById('study-card').hidden &&
+      (document.getElementById('fig-study').data || []).length >= 2, null, { timeout: 15000 });
+    const plotted = await page.evaluate(() => ({
+      names: document.getElementById('fig-study').data.map((t) => t.name),
+      xlog: document.getElementById('fig-study').layout.xaxis.type, ylog: document.getElementById('fig-study').layout.yaxis.type,
+    }));
+    check(plotted.names.includes('dt') && plotted.names.includes('N') && plotted.names.includes('presets') &&
+      plotted.xlog === 'log' && plotted.ylog === 'log', `the accuracy–cost plot: ${JSON.stringify(plotted)}`);
+    log(`accuracy–cost plot: ${plotted.names.join(', ')}, log–log`);
+    await shot(page, 'study.png');
 
     check(offsite.length === 0, `the page asked for other hosts: ${offsite.join(', ')}`);
     check(pageErrors.length === 0, `errors in the page:\n  ${pageErrors.join('\n  ')}`);

@@ -55,6 +55,7 @@ export const api = {
   presets: () => request('GET', '/api/presets'),
   sweeps: () => request('GET', '/api/sweeps'),
   sweep: (id) => request('GET', `/api/sweeps/${id}`),
+  study: (id) => request('GET', `/api/sweeps/${id}/study`),
   submit: (spec) => request('POST', '/api/sweeps', spec),
   cancel: (id) => request('POST', `/api/sweeps/${id}/cancel`),
   retry: (id) => request('POST', `/api/sweeps/${id}/retry`),

@@ -2,6 +2,7 @@
 // phase diagram, a paginated results table, and downloads of the shown results.
 import { api } from './api.js';
 import { events } from './events.js';
+import { initStudyPlot, showStudyPlot } from './study_plot.js';
 import { el, num, plot, download, throttle } from './dom.js';
 import {
   distinct, fig2Series, fig3Series, fig4Series, phasePoints, same, formatNumber,
@@ -274,6 +275,7 @@ export async function showFigures(params) {
   $('fig-pressure').value = '';
   $('fig-mu').value = '';
   load();
+  showStudyPlot();
 }
 
 function visible() {
@@ -293,6 +295,7 @@ async function allResults(filters) {
 }
 
 export function initFigures() {
+  initStudyPlot();
   for (const id of ['fig-sweep', 'fig-gamma-min', 'fig-gamma-max'])
     $(id).addEventListener('change', () => load());
   $('figure-filters').addEventListener('submit', (e) => {

@@ -136,20 +136,24 @@ function update() {
   const params = { ...p.params, ...(spec.params || {}) };
   const sizes = AXES.map((a) => axisValues(spec[a.key], p.params[a.key]).length);
   const jobs = sizes.reduce((x, y) => x * y, 1) * seedCount(spec.seeds);
-  const est = sweepEstimate({ jobs, params, workers: state.workers });
+  const est = sweepEstimate({ jobs, params, workers: state.workers, preset: p });
   const workers = est.workers > 0
-    ? `≈ ${formatDuration(est.wallSeconds)} on ${est.workers} active worker${est.workers > 1 ? 's' : ''}`
-    : 'no active worker yet: jobs wait in the queue';
+    ? `÷ ${est.workers} active worker${est.workers > 1 ? 's' : ''} ≈ ${formatDuration(est.wallSeconds)}`
+    : '— no active worker yet: jobs wait in the queue';
+  const basis = est.perJob.measured
+    ? `measured for preset ${p.name} by the accuracy–cost study`
+    : `the cost model: N × steps × ${NS_PER_PARTICLE_STEP} ns on one core, steps = 1.25 × growth + ~${num(RELAXATION_STEPS_ESTIMATE)} relaxation + cycles/(Ω/2π · dt) = ${num(est.perJob.steps, 3)} a job`;
   box.replaceChildren(
     el('div', { class: 'estimate-main' },
       el('strong', { id: 'job-count', dataset: { jobs } }, `${jobs.toLocaleString()} job${jobs === 1 ? '' : 's'}`),
       ` = ${sizes.join(' × ')} × ${seedCount(spec.seeds)} seed${seedCount(spec.seeds) === 1 ? '' : 's'}`,
       el('span', { class: 'sep' }, '·'),
-      el('span', { id: 'cost-estimate', dataset: { cpuSeconds: est.cpuSeconds } },
-        `≈ ${formatDuration(est.perJob.seconds)} a job, ${formatDuration(est.cpuSeconds)} CPU in all, ${workers}`)),
-    el('div', { class: 'hint' },
-      `An estimate: N × steps × ${NS_PER_PARTICLE_STEP} ns on one core, steps = 1.25 × growth + ~${num(RELAXATION_STEPS_ESTIMATE)} relaxation + cycles/(Ω/2π · dt) = ${num(est.perJob.steps, 3)} a job; ` +
-      'results already stored are reused and cost nothing.'));
+      el('span', { id: 'cost-estimate', dataset: { cpuSeconds: est.cpuSeconds, secondsPerJob: est.perJob.seconds, measured: est.perJob.measured } },
+        `× ${formatDuration(est.perJob.seconds)} a job = ${formatDuration(est.cpuSeconds)} CPU ${workers}`)),
+    el('div', { class: 'hint', id: 'cost-basis' },
+      `Seconds per job: ${basis}` +
+      (p.measured_error !== null && p.measured_error !== undefined && est.perJob.measured ? `; its measured error of δφ: ${num(p.measured_error, 2)}` : '') +
+      '. Results already stored are reused and cost nothing.'));
   if (jobs > 100000) box.append(el('div', { class: 'bad' }, 'over the server\'s cap of 100000 jobs a sweep'));
 }
 

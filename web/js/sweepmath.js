@@ -90,29 +90,92 @@ export function paramsSpec(texts) {
   return out;
 }
 
-// ns per particle-step on one core (README, "Speed": 15.8 at mu = 1, 11.6 at mu = 0).
-export const NS_PER_PARTICLE_STEP = 15;
+// CPU ns per estimated particle-step on one core, with and without friction: the cost model's
+// constants (engine/include/dilatancy/cost_model.hpp, fitted by the accuracy–cost study).
+export const NS_PER_PARTICLE_STEP = 16;
+export const NS_PER_PARTICLE_STEP_FRICTIONLESS = 12;
 // The relaxation under P runs windows of 1e4 steps until two agree; the engine's own progress
 // estimate expects 20 windows (engine/src/protocol.cpp).
 export const RELAXATION_STEPS_ESTIMATE = 2e5;
 
-// Estimated steps and seconds of one job with these (complete) parameters.
+// Estimated steps and seconds of one job with these (complete) parameters: the model.
 export function jobCost(p) {
   const relax = Math.min(p.relax_max_steps ?? Infinity, RELAXATION_STEPS_ESTIMATE);
   const shear = ((p.transient_cycles ?? 0) + (p.measured_cycles ?? 0)) / ((p.frequency ?? NaN) * (p.dt ?? NaN));
   const steps = 1.25 * (p.growth_steps ?? 0) + relax + shear;
   const particleSteps = (p.n ?? 0) * steps;
-  return { steps, particleSteps, seconds: particleSteps * NS_PER_PARTICLE_STEP * 1e-9 };
+  const ns = (p.mu ?? 1) > 0 ? NS_PER_PARTICLE_STEP : NS_PER_PARTICLE_STEP_FRICTIONLESS;
+  return { steps, particleSteps, seconds: particleSteps * ns * 1e-9, measured: false };
 }
 
-// The whole estimate for a sweep: jobs, CPU seconds, wall seconds on `workers` workers.
-export function sweepEstimate({ jobs, params, workers }) {
-  const one = jobCost(params);
+// The server's estimate_cost (cost_model.cpp): a preset's measured CPU seconds per job where
+// every parameter but pressure, gamma, mu and seed is the preset's and μ > 0, else the model.
+export function presetJobCost(preset, params) {
+  const model = jobCost(params);
+  if (!preset || !(preset.seconds_per_job > 0) || !((params.mu ?? 1) > 0)) return model;
+  for (const [k, v] of Object.entries(preset.params || {})) {
+    if (k === 'pressure' || k === 'gamma' || k === 'mu' || k === 'seed') continue;
+    if (params[k] !== v) return model;
+  }
+  return { ...model, seconds: preset.seconds_per_job, measured: true };
+}
+
+// The whole estimate for a sweep: jobs × seconds per job ÷ workers (CPU seconds, and wall
+// seconds on `workers` workers). `preset`: the chosen preset, whose measured cost is used when
+// the sweep keeps its cost-relevant parameters.
+export function sweepEstimate({ jobs, params, workers, preset }) {
+  const one = presetJobCost(preset, params);
   const cpu = jobs * one.seconds;
   const w = Math.max(0, Math.floor(workers || 0));
   // A job runs on one core: wall time is at least one job's time.
   const wall = w > 0 ? Math.max(one.seconds, cpu / w) : null;
   return { jobs, perJob: one, cpuSeconds: cpu, wallSeconds: wall, workers: w };
+}
+
+// ---- the accuracy–cost study (GET /api/sweeps/{id}/study) ----------------------------------
+
+const KNOB_LABELS = {
+  dt: 'dt', frequency: 'Ω/2π', n: 'N', transient_cycles: 'transient cycles',
+  measured_cycles: 'measured cycles', seeds: 'seeds',
+};
+export const knobLabel = (k) => KNOB_LABELS[k] ?? k;
+
+// The accuracy–cost plot's data at one reference point: one curve per knob (error of δφ
+// against CPU seconds of the setting, ordered by cost; the knob's reference, with no error,
+// left out as log axes cannot show 0), error bars the combined standard error; and the
+// presets as markers (the reference preset at its own standard error, marked so). The errors
+// are the server's (server/study_analysis.cpp); nothing is recomputed here.
+export function studyTraces(study, reference) {
+  const pts = (study.points || []).filter((p) => p.reference === reference);
+  const knobs = new Map();
+  for (const p of pts) {
+    if (p.knob === 'preset') continue;
+    if (!knobs.has(p.knob)) knobs.set(p.knob, []);
+    if (p.error !== null && p.error > 0 && p.cpu_s !== null && p.cpu_s > 0) knobs.get(p.knob).push(p);
+  }
+  const curves = [...knobs.entries()].map(([knob, ps]) => {
+    ps.sort((a, b) => a.cpu_s - b.cpu_s);
+    return {
+      knob,
+      label: knobLabel(knob),
+      x: ps.map((p) => p.cpu_s),
+      y: ps.map((p) => p.error),
+      err: ps.map((p) => p.combined_se),
+      values: ps.map((p) => p.value),
+      significant: ps.map((p) => p.significant === true),
+    };
+  });
+  const presets = pts
+    .filter((p) => p.knob === 'preset' && p.cpu_s !== null && p.cpu_s > 0)
+    .map((p) => ({
+      name: p.preset,
+      x: p.cpu_s,
+      y: p.is_reference ? p.delta_phi_se : p.error,
+      err: p.is_reference ? null : p.combined_se,
+      isReference: p.is_reference,
+    }))
+    .filter((p) => p.y !== null && p.y > 0);
+  return { curves, presets };
 }
 
 export function formatDuration(s) {
