@@ -1685,16 +1685,16 @@ components:
               max_delta_phi_se: {type: number, nullable: true}
         calibration:
           type: object
-          description: 'The cost model''s fit: CPU ns per estimated particle-step (dilatancy::model_cost), the median over the distinct done jobs, with (frictional) and without friction; null where none.'
+          description: 'The cost model''s fit: CPU ns per estimated particle-step (dilatancy::model_cost), the median over the distinct done jobs and the cost-weighted Σ CPU / Σ particle-steps, with (frictional) and without friction; null where none.'
           properties:
             frictional:
               type: object
               nullable: true
-              properties: {ns_per_particle_step: {type: number}, jobs: {type: integer}}
+              properties: {ns_per_particle_step: {type: number}, weighted_ns_per_particle_step: {type: number}, jobs: {type: integer}}
             frictionless:
               type: object
               nullable: true
-              properties: {ns_per_particle_step: {type: number}, jobs: {type: integer}}
+              properties: {ns_per_particle_step: {type: number}, weighted_ns_per_particle_step: {type: number}, jobs: {type: integer}}
 
     SweepCreated:
       type: object

@@ -87,7 +87,8 @@ for p in a["presets"]:
     print("%-10s %10s %11s %14s %12s %12s %15s" % (p["name"], f(p["cpu_s_per_job"]), f(p["wall_s_per_job"]),
           f(p["error"]), f(p["combined_se"]), f(p["significant"], "%s"), f(p["max_delta_phi_se"])))
 for kind, fit in a["calibration"].items():
-    if fit: print("cost model, %s: %.2f CPU ns per estimated particle-step (median of %d jobs)" % (kind, fit["ns_per_particle_step"], fit["jobs"]))
+    if fit: print("cost model, %s: %.2f CPU ns per estimated particle-step weighted by cost, %.2f the median of %d jobs" % (
+        kind, fit["weighted_ns_per_particle_step"], fit["ns_per_particle_step"], fit["jobs"]))
 PY
 echo
 echo "saved $out/study.json and $out/study.csv (the database: $db)"

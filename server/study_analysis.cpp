@@ -221,18 +221,26 @@ Json analyse_study(const std::vector<StudyRow>& rows, const Json& study) {
 
   // The cost model's calibration: CPU ns per estimated particle-step, the median over the
   // study's distinct computed jobs, with and without friction.
+  // Also the cost-weighted figure, Σ CPU / Σ particle-steps: the one that gets a sweep's total
+  // (and a big job's) right, where the median follows the many small jobs.
   std::vector<double> frictional, frictionless;
+  double cpu_sum[2] = {0, 0}, steps_sum[2] = {0, 0};
   int total = 0, finished = 0;
   for (const auto& [id, r] : distinct_jobs) {
     ++total;
     if (r->state == "done" || r->state == "failed" || r->state == "cancelled") ++finished;
     if (r->state != "done" || !r->cpu_time_s) continue;
     const ProtocolParams params = json::protocol_params_from_json(Json::parse(r->params_json));
-    const double ns = *r->cpu_time_s / model_cost(params).particle_steps * 1e9;
-    (params.mu > 0 ? frictional : frictionless).push_back(ns);
+    const double particle_steps = model_cost(params).particle_steps;
+    (params.mu > 0 ? frictional : frictionless).push_back(*r->cpu_time_s / particle_steps * 1e9);
+    cpu_sum[params.mu > 0] += *r->cpu_time_s;
+    steps_sum[params.mu > 0] += particle_steps;
   }
-  const auto fit = [](const std::vector<double>& v) {
-    return v.empty() ? Json(nullptr) : Json{{"ns_per_particle_step", median(v)}, {"jobs", v.size()}};
+  const auto fit = [&](const std::vector<double>& v, int k) {
+    return v.empty() ? Json(nullptr)
+                     : Json{{"ns_per_particle_step", median(v)},
+                            {"weighted_ns_per_particle_step", cpu_sum[k] / steps_sum[k] * 1e9},
+                            {"jobs", v.size()}};
   };
 
   Json refs = Json::array();
@@ -245,7 +253,7 @@ Json analyse_study(const std::vector<StudyRow>& rows, const Json& study) {
           {"reference_preset", reference_preset ? Json(*reference_preset) : Json(nullptr)},
           {"points", out_points},
           {"presets", presets},
-          {"calibration", {{"frictional", fit(frictional)}, {"frictionless", fit(frictionless)}}}};
+          {"calibration", {{"frictional", fit(frictional, 1)}, {"frictionless", fit(frictionless, 0)}}}};
 }
 
 std::string study_csv(const Json& analysis) {

@@ -209,6 +209,9 @@ TEST(StudyAnalysis, ErrorsAgainstEachKnobsAccurateEnd) {
   const double ps = model_cost(p).particle_steps;
   EXPECT_NEAR(a["calibration"]["frictional"]["ns_per_particle_step"].get<double>(), 2.0 / ps * 1e9, 1e-9);
   EXPECT_EQ(a["calibration"]["frictional"]["jobs"], 7);
+  EXPECT_NEAR(a["calibration"]["frictional"]["weighted_ns_per_particle_step"].get<double>(),
+              (5 + 1 + 4 + 1 + 1 + 60 + 2) / (7 * ps) * 1e9, 1e-9);
+  EXPECT_TRUE(a["calibration"]["frictionless"].is_null());
   // The CSV: a header and one line a point.
   const std::string csv = study_csv(a);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + static_cast<long>(a["points"].size()));

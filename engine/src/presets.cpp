@@ -8,31 +8,47 @@ namespace dilatancy {
 
 namespace {
 
-// Costs on one core of the development machine (~15 ns per particle-step at μ = 1).
+// seconds_per_job and measured_error: the accuracy–cost study (scripts/study.sh on
+// examples/study.json, README "Presets"), on the project's shared 2-core development VM: each
+// preset run at P̂ = 2e-4, γ0,eff = 1e-3 and 1e-1, μ = 1 and 0.01 (seed 1). Seconds: the mean
+// CPU time of the engine's thread over those four jobs. Error: the largest over the four of
+// |δφ − δφ(paper)|; for paper, the largest standard error of its own δφ (no run of the study is
+// more accurate in every knob, so its systematic error is not measured).
 const std::vector<Preset> kPresets{
     {"draft",
-     "seconds per job, for demos and tests: N = 400, fast cycles (Omega/2pi = 2e-3), 2 + 3 cycles",
+     "0.7 CPU s a job, for demos and tests only: N = 400, fast cycles (Omega/2pi = 2e-3), 2 + 3 cycles; "
+     "measured error of dphi up to 0.025 (the wrong sign at gamma0,eff = 0.1)",
      {{"n", 400},
       {"frequency", 2e-3},
       {"transient_cycles", 2},
       {"measured_cycles", 3},
       {"samples_per_cycle", 20},
-      {"growth_steps", 5000}}},
+      {"growth_steps", 5000}},
+     0.70,
+     0.025,
+     "largest |dphi - dphi(paper)| over the study's 4 reference points (significant at all 4)"},
     {"standard",
-     "about a minute per job: N = 2000, Omega/2pi = 2e-4, 5 + 5 cycles",
+     "45 CPU s a job: N = 2000, Omega/2pi = 2e-4, 5 + 5 cycles; measured error of dphi up to 0.0032",
      {{"n", 2000},
       {"frequency", 2e-4},
       {"transient_cycles", 5},
       {"measured_cycles", 5},
-      {"samples_per_cycle", 50}}},
+      {"samples_per_cycle", 50}},
+     44.9,
+     0.0032,
+     "largest |dphi - dphi(paper)| over the study's 4 reference points (significant at 3 of 4)"},
     {"paper",
-     "the paper's settings (section 2): N = 4000, Omega/2pi = 1e-4, dt = 0.05, 10 + 10 cycles",
+     "the paper's settings (section 2): N = 4000, Omega/2pi = 1e-4, dt = 0.05, 10 + 10 cycles; 337 CPU s a job",
      {{"n", 4000},
       {"frequency", 1e-4},
       {"dt", 0.05},
       {"transient_cycles", 10},
       {"measured_cycles", 10},
-      {"phi_ini", 0.82}}},
+      {"phi_ini", 0.82}},
+     337,
+     3.2e-4,
+     "largest standard error of its own dphi over the study's 4 reference points; the reference of the "
+     "others, its systematic error is not measured"},
 };
 
 }  // namespace

@@ -16,10 +16,13 @@ struct CostEstimate {
 };
 
 // CPU ns per *estimated* particle-step (particle_steps below) on one core of the development
-// machine, fitted by the accuracy–cost study (the median over its jobs of cpu_time_s /
-// particle_steps; scripts/study.sh prints the fit). They fold in what the step count leaves
-// out (the relaxation's real length, neighbour-list rebuilds, sampling).
-inline constexpr double kNsPerParticleStepFrictional = 16.0;
+// machine. They fold in what the step count leaves out (the relaxation's real length,
+// neighbour-list rebuilds, sampling). Frictional: fitted by the accuracy–cost study (README,
+// "Presets"; its 128 jobs at μ = 1 and 0.01): the cost-weighted Σ CPU / Σ particle-steps, 16.95
+// (the median over jobs is 12.1: small jobs cost less per step; a paper-sized job 20). The
+// weighted figure gets a sweep's total right and errs low by at most ~15 % on a large job.
+// Frictionless: not in the study; the benchmark's ratio to the frictional kernel (README, "Speed").
+inline constexpr double kNsPerParticleStepFrictional = 17.0;
 inline constexpr double kNsPerParticleStepFrictionless = 12.0;
 // The relaxation under P runs windows of 1e4 steps until two agree; the protocol's own progress
 // estimate expects 20 windows (protocol.cpp), capped by relax_max_steps.
