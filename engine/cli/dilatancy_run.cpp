@@ -4,6 +4,7 @@
 // Exit codes: 0 done; 2 bad input (flags, parameters, unreadable or malformed scene file);
 // 3 unstable run; 130 interrupted (Ctrl-C during a protocol run); 1 anything else.
 // On failure nothing is written to --output or --dump.
+#include <cmath>
 #include <signal.h>
 
 #include <cerrno>
@@ -151,13 +152,17 @@ RunOutput run_scene(const dilatancy::Scene& scene, bool want_dump, cli::Progress
   return out;
 }
 
-// {"presets": [{"name", "description", "params": {every ParamSpec key: value}}]}
+// {"presets": [{"name", "description", "params": {every ParamSpec key: value}, "seconds_per_job",
+// "measured_error", "error_basis"}]} (as GET /api/presets)
 nlohmann::json presets_json() {
   nlohmann::json list = nlohmann::json::array();
   for (const dilatancy::Preset& p : dilatancy::presets())
     list.push_back({{"name", p.name},
                     {"description", p.description},
-                    {"params", dj::to_json(dilatancy::preset_params(p.name))}});
+                    {"params", dj::to_json(dilatancy::preset_params(p.name))},
+                    {"seconds_per_job", p.seconds_per_job > 0 ? nlohmann::json(p.seconds_per_job) : nlohmann::json()},
+                    {"measured_error", std::isfinite(p.measured_error) ? nlohmann::json(p.measured_error) : nlohmann::json()},
+                    {"error_basis", p.error_basis}});
   nlohmann::json out = nlohmann::json::object();
   out["presets"] = std::move(list);
   return out;

@@ -16,7 +16,7 @@ namespace {
 // more accurate in every knob, so its systematic error is not measured).
 const std::vector<Preset> kPresets{
     {"draft",
-     "0.7 CPU s a job, for demos and tests only: N = 400, fast cycles (Omega/2pi = 2e-3), 2 + 3 cycles; "
+     "0.7 CPU seconds per job, for demos and tests only: N = 400, fast cycles (Omega/2pi = 2e-3), 2 + 3 cycles; "
      "measured error of dphi up to 0.025 (the wrong sign at gamma0,eff = 0.1)",
      {{"n", 400},
       {"frequency", 2e-3},

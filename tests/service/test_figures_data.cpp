@@ -430,6 +430,27 @@ TEST_F(FiguresData, PhiPerCycleGrowsLive) {
 
 // A database of schema version 1 with a result in it: the server applies 002 and serves the
 // old result unchanged; it has no snapshot.
+// Branches number their migrations apart (003 on one, 004 on another): a database that has a
+// later migration but lacks an earlier one gets the earlier one too, not only those above its
+// highest version. Here: 001 and 004 applied, 002 missing.
+TEST_F(FiguresData, AppliesAMissingEarlierMigration) {
+  const std::string db = dir_ / "gap.sqlite";
+  create_v1_database(db, {1}, "wal");
+  {
+    Db d(db);
+    d.exec("BEGIN");
+    d.exec(migration_sql("004_study.sql"));
+    d.exec("INSERT INTO schema_migrations (version, name, applied_at) VALUES (4, '004_study.sql', 1700000000.5)");
+    d.exec("COMMIT");
+  }
+  start_server({.workers = 0}, db);
+  Db d(db, SQLITE_OPEN_READONLY);
+  EXPECT_EQ(d.column("SELECT version FROM schema_migrations ORDER BY version"),
+            (std::vector<std::string>{"1", "2", "4"}));
+  const auto columns = d.column("SELECT name FROM pragma_table_info('results')");
+  EXPECT_NE(std::find(columns.begin(), columns.end(), "snapshot"), columns.end()) << "002 was applied after 004";
+}
+
 TEST_F(FiguresData, MigratesAVersion1Database) {
   const std::string db = dir_ / "v1.sqlite";
   create_v1_database(db, {1}, "");
@@ -460,12 +481,16 @@ TEST_F(FiguresData, MigratesAVersion1Database) {
   Api& api = server.api();
   {
     Db d(db, SQLITE_OPEN_READONLY);
+    // Every migration of schema/migrations/ (003 belongs to another branch until it merges).
     EXPECT_EQ(d.column("SELECT version FROM schema_migrations ORDER BY version"),
-              (std::vector<std::string>{"1", "2"}));
+              (std::vector<std::string>{"1", "2", "4"}));
     EXPECT_EQ(d.column("SELECT name FROM schema_migrations WHERE version = 2"),
               (std::vector<std::string>{"002_snapshots.sql"}));
     const auto columns = d.column("SELECT name FROM pragma_table_info('results')");
     EXPECT_NE(std::find(columns.begin(), columns.end(), "snapshot"), columns.end()) << "002 adds results.snapshot";
+    EXPECT_NE(std::find(columns.begin(), columns.end(), "cpu_time_s"), columns.end()) << "004 adds results.cpu_time_s";
+    EXPECT_EQ(d.column("SELECT name FROM sqlite_master WHERE name = 'study_points'"),
+              (std::vector<std::string>{"study_points"}));
   }
 
   for (const std::string& q : {std::string("sweep=1"), std::string("")}) {

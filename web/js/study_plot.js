@@ -31,14 +31,15 @@ function draw() {
     traces.push({
       type: 'scatter', mode: 'markers+text', name: 'presets', x: presets.map((p) => p.x), y: presets.map((p) => p.y),
       error_y: { type: 'data', array: presets.map((p) => p.err ?? 0), visible: true, thickness: 1, width: 3 },
-      text: presets.map((p) => (p.isReference ? `${p.name} (its std. error)` : p.name)), textposition: 'top center',
+      text: presets.map((p) => (p.isReference ? `${p.name} (its std. error)` : p.name)),
+      textposition: presets.map((p) => (p.isReference ? 'top left' : 'top center')),
       marker: { color: '#000', size: 13, symbol: presets.map((p) => (p.isReference ? 'star-open' : 'star')) },
       hovertemplate: '%{text}<br>%{x:.3g} CPU s per job<br>%{y:.3g}<extra></extra>',
     });
   }
   plot(div, traces, {
-    xaxis: { type: 'log', title: { text: 'CPU seconds per setting (one core; seeds: all its runs)' } },
-    yaxis: { type: 'log', title: { text: 'error of δφ: |δφ − δφ_ref|' } },
+    xaxis: { type: 'log', exponentformat: 'e', title: { text: 'CPU seconds per setting (one core; seeds: all its runs)' } },
+    yaxis: { type: 'log', exponentformat: 'e', title: { text: 'error of δφ: |δφ − δφ_ref|' } },
   });
   const ref = (study.references || []).find((r) => r.index === reference);
   $('study-status').textContent =
