@@ -86,6 +86,9 @@ ResultRow result_row_of(const Store::JobIdentity& job, const Json& result, const
     row.started_at = provenance_number(prov, "started_at");
     row.finished_at = provenance_number(prov, "finished_at");
     row.wall_time_s = provenance_number(prov, "wall_time_s");
+    // The engine thread's CPU time; workers before issue 7 send none.
+    if (prov.contains("cpu_time_s") && !prov["cpu_time_s"].is_null())
+      row.cpu_time_s = provenance_number(prov, "cpu_time_s");
     return 0;
   });
   if (prov.contains("slurm_job") && !prov["slurm_job"].is_null()) {

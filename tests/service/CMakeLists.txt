@@ -22,6 +22,7 @@ set(SERVICE_TESTS
   test_cancel
   test_figures_data
   test_offline
+  test_study_e2e
 )
 foreach(t ${SERVICE_TESTS})
   add_executable(${t} ${t}.cpp)
