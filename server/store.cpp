@@ -310,56 +310,67 @@ Json Store::sweep_summary(sql::Statement& row, double now, double lease_s) {
   else
     state = "queued";
 
-  // ETA: the work left (queued jobs, and what running jobs have left) times the time per job,
-  // spread over the workers seen within one lease. The time per job is this sweep's own mean
-  // wall time over the last 50 jobs it computed once it has kEtaOwnJobs of them (fewer are
-  // too few on a noisy machine); before that the sweep's estimate from submission (a preset's
-  // measured cost, or the cost model); else, for sweeps older than that estimate, its own
-  // jobs, the last 50 results of any sweep, or the running jobs' progress extrapolated.
+  // ETA. Each job carries its estimated CPU seconds (a preset's measured cost, or the cost
+  // model; jobs.estimated_s), so the work left is the sum over queued jobs and the unfinished
+  // fraction of running ones — weighted by job, which matters for a study whose jobs differ
+  // 500-fold. Once the sweep has computed kEtaOwnJobs jobs of its own, the estimate is scaled
+  // by what its last 50 actually took against their estimates (wall time: the machine's load
+  // and speed included); before that the estimates stand. Spread over the workers seen within
+  // one lease, and never below the longest job left. A sweep whose jobs predate the estimates
+  // falls back to mean times: its own, the last 50 results of any sweep, the running jobs'.
   Json eta = nullptr;
   std::string eta_basis;
   const double remaining = queued + running - running_fraction;
   if (remaining <= 0) {
     eta = 0.0;
   } else {
-    double per_job = 0;
-    long long own_jobs = 0;
-    double own_mean = 0;
-    auto own = db_.prepare(
-        "SELECT COUNT(*), AVG(wall_time_s) FROM (SELECT r.wall_time_s FROM results r JOIN jobs j ON j.id = r.job_id"
-        " WHERE j.sweep_id = ?1 ORDER BY r.id DESC LIMIT 50)");
-    own.bind(1, id);
-    if (own.step() && !own.is_null(1)) {
-      own_jobs = own.integer(0);
-      own_mean = own.real(1);
-    }
-    const std::optional<double> estimate = row.optional_real(5);
-    if (own_jobs >= kEtaOwnJobs && own_mean > 0) {
-      per_job = own_mean;
-      eta_basis = "own jobs";
-    } else if (estimate && *estimate > 0) {
-      per_job = *estimate;
-      eta_basis = !row.is_null(6) && row.integer(6) != 0 ? "preset cost" : "cost model";
-    } else if (own_mean > 0) {
-      per_job = own_mean;
-      eta_basis = "own jobs";
-    }
-    if (per_job <= 0) {
-      auto recent = db_.prepare(
-          "SELECT AVG(wall_time_s) FROM (SELECT wall_time_s FROM results ORDER BY id DESC LIMIT 50)");
-      if (recent.step() && !recent.is_null(0)) per_job = recent.real(0);
-      if (per_job > 0) eta_basis = "recent results";
-    }
-    if (per_job <= 0) {
-      per_job = running_elapsed_per_fraction;
-      if (per_job > 0) eta_basis = "running jobs";
-    }
     auto w = db_.prepare("SELECT COUNT(*) FROM workers WHERE last_seen >= ?1");
     w.bind(1, now - lease_s);
     w.step();
     const double workers = std::max<double>(1.0, static_cast<double>(w.integer(0)));
     const double parallel = std::min(workers, std::ceil(remaining));
-    if (per_job > 0) eta = remaining * per_job / parallel;
+
+    auto left = db_.prepare(
+        "SELECT COUNT(*), COUNT(estimated_s),"
+        " SUM(estimated_s * (1.0 - CASE WHEN state = 'running' THEN"
+        "   MIN(1.0, MAX(0.0, COALESCE(json_extract(progress, '$.fraction'), 0))) ELSE 0 END)),"
+        " MAX(estimated_s)"
+        " FROM jobs WHERE sweep_id = ?1 AND state IN ('queued', 'running')");
+    left.bind(1, id);
+    left.step();
+    const bool all_estimated = left.integer(0) > 0 && left.integer(0) == left.integer(1);
+    auto own = db_.prepare(
+        "SELECT COUNT(*), AVG(wall_time_s), SUM(wall_time_s), SUM(estimated_s), COUNT(estimated_s) FROM"
+        " (SELECT r.wall_time_s, j.estimated_s FROM results r JOIN jobs j ON j.id = r.job_id"
+        "  WHERE j.sweep_id = ?1 ORDER BY r.id DESC LIMIT 50)");
+    own.bind(1, id);
+    own.step();
+    const long long own_jobs = own.integer(0);
+    const double own_mean = own.is_null(1) ? 0 : own.real(1);
+
+    if (all_estimated && left.real(2) > 0) {
+      double scale = 1;
+      eta_basis = !row.is_null(6) && row.integer(6) != 0 ? "preset cost" : "cost model";
+      if (own_jobs >= kEtaOwnJobs && own.integer(4) == own_jobs && own.real(3) > 0 && own.real(2) > 0) {
+        scale = own.real(2) / own.real(3);
+        eta_basis = "own jobs";
+      }
+      eta = std::max(left.real(2) / parallel, left.real(3)) * scale;
+    } else {
+      double per_job = own_mean;
+      if (per_job > 0) eta_basis = "own jobs";
+      if (per_job <= 0) {
+        auto recent = db_.prepare(
+            "SELECT AVG(wall_time_s) FROM (SELECT wall_time_s FROM results ORDER BY id DESC LIMIT 50)");
+        if (recent.step() && !recent.is_null(0)) per_job = recent.real(0);
+        if (per_job > 0) eta_basis = "recent results";
+      }
+      if (per_job <= 0) {
+        per_job = running_elapsed_per_fraction;
+        if (per_job > 0) eta_basis = "running jobs";
+      }
+      if (per_job > 0) eta = remaining * per_job / parallel;
+    }
   }
 
   return {{"id", id},

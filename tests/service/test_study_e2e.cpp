@@ -3,6 +3,7 @@
 // with the errors checked against the stored results; the CPU time every result now carries;
 // the presets' measured costs in GET /api/presets and in a sweep's ETA before it has jobs of its
 // own.
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <string>
@@ -155,6 +156,49 @@ TEST_F(Study, EtaUsesThePresetsMeasuredCostUntilTheSweepHasItsOwn) {
   const Json b = submit(api, {{"name", "override"}, {"preset", "draft"}, {"params", tiny_params()}});
   EXPECT_EQ(b["estimate_measured"], false) << b.dump();
   EXPECT_EQ(sweep(api, b["id"])["eta_basis"], "cost model");
+}
+
+// A study's jobs differ in cost (here the draft preset's measured 0.7 s against the model's
+// ~0.1 s for the tiny runs): the ETA is the sum of the jobs' own estimates, not the job count times a
+// mean. No worker has been seen, so one is assumed; the longest job is below the sum.
+TEST_F(Study, EtaWeighsEachJobByItsOwnEstimate) {
+  Server& server = start_server({.workers = 0});
+  Api& api = server.api();
+  const Json answer = submit(api, tiny_study());
+  const long long id = answer["id"];
+  const Json jobs = api.get_ok("/api/sweeps/" + std::to_string(id) + "/jobs")["jobs"];
+  ASSERT_EQ(jobs.size(), 5u) << jobs.dump();
+  double sum = 0, smallest = 1e300, largest = 0;
+  for (const Json& j : jobs) {
+    ASSERT_TRUE(finite_number(j["estimated_s"])) << j.dump();
+    const double e = j["estimated_s"];
+    sum += e;
+    smallest = std::min(smallest, e);
+    largest = std::max(largest, e);
+  }
+  EXPECT_GT(largest, 3 * smallest) << "the test needs jobs of different costs";
+  EXPECT_NEAR(answer["estimated_cpu_s"].get<double>(), sum, 1e-9 * sum);
+  const Json s = sweep(api, id);
+  ASSERT_TRUE(finite_number(s["eta_s"])) << s.dump();
+  EXPECT_NEAR(s["eta_s"].get<double>(), sum, 1e-9 * sum) << s.dump();
+  EXPECT_EQ(s["eta_basis"], "cost model") << s.dump();
+
+  // A worker takes the first job — the longest (jobs are queued longest first) — and is half
+  // way through it: what is left is the other four jobs' estimates and half of its own. A
+  // mean over jobs would count 4.5 × the mean estimate instead.
+  const std::string version = api.get_ok("/api/health")["engine"].at("version");
+  const Json claimed = api.post_ok("/api/worker/claim", {{"worker_id", "w"}, {"host", "h"}, {"engine_version", version}});
+  const long long first = claimed["job"]["id"];
+  const double first_s = job(api, first)["estimated_s"];
+  EXPECT_EQ(first_s, largest) << "the longest job is claimed first";
+  api.post_ok("/api/worker/jobs/" + std::to_string(first) + "/heartbeat",
+              {{"worker_id", "w"}, {"attempt", claimed["job"]["attempt"]},
+               {"progress", {{"phase", "shear"}, {"cycle", 1}, {"cycles_total", 5}, {"fraction", 0.5}, {"phi", 0.8}}}});
+  const double left = sum - first_s + 0.5 * first_s;
+  const Json s2 = sweep(api, id);
+  ASSERT_TRUE(finite_number(s2["eta_s"])) << s2.dump();
+  EXPECT_NEAR(s2["eta_s"].get<double>(), left, 1e-9 * left) << s2.dump();  // one worker seen
+  EXPECT_GT(std::fabs(4.5 * sum / 5 - left), 0.05 * left) << "the test must tell the two apart";
 }
 
 }  // namespace
