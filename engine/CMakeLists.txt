@@ -18,10 +18,15 @@ add_library(dilatancy_engine
 )
 target_include_directories(dilatancy_engine PUBLIC include)
 target_link_libraries(dilatancy_engine PUBLIC Eigen3::Eigen)
-target_compile_definitions(dilatancy_engine PRIVATE
-  DILATANCY_VERSION="${PROJECT_VERSION}"
-  DILATANCY_GIT_COMMIT="${DILATANCY_GIT_COMMIT}"
-  DILATANCY_BUILD_TYPE="${CMAKE_BUILD_TYPE}$<$<BOOL:${DILATANCY_NATIVE}>:-native>")
+# Provenance in a generated header that only version.cpp includes: configure_file rewrites it
+# only when its text changes, so a new commit recompiles one file (as a compile definition on
+# the target it recompiled the whole engine).
+set(DILATANCY_BUILD_TYPE_NAME "${CMAKE_BUILD_TYPE}")
+if(DILATANCY_NATIVE)
+  string(APPEND DILATANCY_BUILD_TYPE_NAME "-native")
+endif()
+configure_file(src/build_info.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/dilatancy_build_info.hpp @ONLY)
+set_source_files_properties(src/version.cpp PROPERTIES INCLUDE_DIRECTORIES ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 # The one adapter between engine types and JSON.
 add_library(dilatancy_json json/engine_json.cpp json/batch_json.cpp)

@@ -1,5 +1,7 @@
 #include "dilatancy/version.hpp"
 
+#include "dilatancy_build_info.hpp"  // generated: DILATANCY_VERSION, _GIT_COMMIT, _BUILD_TYPE
+
 namespace dilatancy {
 
 const BuildInfo& build_info() {
