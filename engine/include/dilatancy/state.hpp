@@ -15,8 +15,9 @@ namespace dilatancy {
 // by the stepper; nothing else need keep it.
 // The order matters: the frictionless loop reads the first five fields, the frictional one the
 // first six, and gcc vectorises the row reads only when the fields read are contiguous.
+// The last two fields are the position at the last build, for the integrator's rebuild test.
 struct alignas(64) HotRow {
-  double x, y, ux, uy, radius, spin, unused0, unused1;
+  double x, y, ux, uy, radius, spin, x_at_build, y_at_build;
 };
 
 // Force and torque on a particle, accumulated by the pair loop: packed so that adding a

@@ -80,6 +80,7 @@ struct Stepper {
     double moved2 = needs_rebuild(s) ? 2 * limit2 + 1 : 0.0;
     for (long long n = 0; n < steps; ++n) {
       if (moved2 > limit2) {
+        sync_bulk_from_hot(s);  // the build reads (and wraps, and reorders) the flat arrays
         build_pairs(s);
         refresh_hot(s, 0, s.n_total());  // the build wraps positions into the box
       }
@@ -95,12 +96,28 @@ struct Stepper {
       s.time += set.dt;
       ++s.step;
     }
+    sync_bulk_from_hot(s);
+  }
+
+  // Between rebuilds the integrator keeps the bulk's positions, u and spin in the hot rows
+  // only (fewer streams in its loop); the flat arrays are brought up to date before a build
+  // and when the run returns, the only times anything else reads them.
+  static void sync_bulk_from_hot(State& s) {
+    auto& p = s.particles;
+    const HotRow* __restrict hot = p.hot.data();
+    for (std::size_t i = 0; i < s.n_bulk; ++i) {
+      p.x[i] = hot[i].x;
+      p.y[i] = hot[i].y;
+      p.ux[i] = hot[i].ux;
+      p.uy[i] = hot[i].uy;
+      if constexpr (spin) p.spin[i] = hot[i].spin;
+    }
   }
 
   static void refresh_hot(State& s, std::size_t from, std::size_t to) {
     auto& p = s.particles;
     for (std::size_t i = from; i < to; ++i) {
-      p.hot[i] = HotRow{p.x[i], p.y[i], p.ux[i], p.uy[i], p.radius[i], p.spin[i], 0.0, 0.0};
+      p.hot[i] = HotRow{p.x[i], p.y[i], p.ux[i], p.uy[i], p.radius[i], p.spin[i], p.x_at_build[i], p.y_at_build[i]};
       p.force[i].radius = p.radius[i];
     }
   }
@@ -312,49 +329,35 @@ struct Stepper {
     }
   }
 
-  // Flat loops with no aliasing, so they vectorise; they also refresh the bulk's hot rows.
+  // A flat loop with no aliasing, so it vectorises. Positions, u and spin are read from and
+  // written to the hot rows alone (sync_bulk_from_hot brings the flat arrays up to date).
   // Returns the largest squared displacement of a bulk disk since the last build.
   DILATANCY_HOT_CLONES static double integrate_bulk(State& s, const StepSettings& set) {
     auto& p = s.particles;
     const double dt = set.dt, half = 0.5 * dt;
     const double ax = BodyForce::ax(set.drive), ay = BodyForce::ay(set.drive);
     const std::size_t n = s.n_bulk;
-    double* __restrict x = p.x.data();
-    double* __restrict y = p.y.data();
     double* __restrict vx = p.vx.data();
     double* __restrict vy = p.vy.data();
-    double* __restrict ux = p.ux.data();
-    double* __restrict uy = p.uy.data();
-    double* __restrict w = p.spin.data();
     const ForceRow* __restrict force = p.force.data();
     const double* __restrict inv_m = p.inv_mass.data();
     const double* __restrict inv_i = p.inv_inertia.data();
     HotRow* __restrict hot = p.hot.data();
-    const double* __restrict x0 = p.x_at_build.data();
-    const double* __restrict y0 = p.y_at_build.data();
     double moved2 = 0;
 #pragma omp simd reduction(max : moved2)
     for (std::size_t i = 0; i < n; ++i) {
       const double accel_x = force[i].fx * inv_m[i] + ax, accel_y = force[i].fy * inv_m[i] + ay;
       const double vxi = vx[i] + dt * accel_x, vyi = vy[i] + dt * accel_y;
-      const double xi = x[i] + dt * vxi, yi = y[i] + dt * vyi;
+      const double xi = hot[i].x + dt * vxi, yi = hot[i].y + dt * vyi;
       const double uxi = vxi + half * accel_x, uyi = vyi + half * accel_y;  // u(t+Δt)
       vx[i] = vxi;
       vy[i] = vyi;
-      x[i] = xi;
-      y[i] = yi;
-      ux[i] = uxi;
-      uy[i] = uyi;
       hot[i].x = xi;
       hot[i].y = yi;
       hot[i].ux = uxi;
       hot[i].uy = uyi;
-      if constexpr (spin) {
-        const double wi = w[i] + dt * force[i].torque * inv_i[i];
-        w[i] = wi;
-        hot[i].spin = wi;
-      }
-      const double dx = xi - x0[i], dy = yi - y0[i];  // bulk x is not wrapped between builds
+      if constexpr (spin) hot[i].spin += dt * force[i].torque * inv_i[i];
+      const double dx = xi - hot[i].x_at_build, dy = yi - hot[i].y_at_build;  // bulk x is not wrapped between builds
       moved2 = std::max(moved2, dx * dx + dy * dy);
     }
     return moved2;
