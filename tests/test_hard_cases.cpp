@@ -37,18 +37,12 @@
 #include <dilatancy/stability.hpp>
 
 #include "scenes.hpp"
+#include "field_of.hpp"
 
 namespace dilatancy {
 namespace {
 
-std::string field_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InvalidParameter& e) {
-    return e.field();
-  }
-  return "<accepted>";
-}
+using testing::field_of;
 
 }  // namespace
 namespace {

@@ -8,18 +8,12 @@
 #include <dilatancy/engine.hpp>
 #include <dilatancy/cost_model.hpp>
 #include <dilatancy/stability.hpp>
+#include "field_of.hpp"
 
 namespace dilatancy {
 namespace {
 
-std::string field_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InvalidParameter& e) {
-    return e.field();
-  }
-  return "(no error)";
-}
+using testing::field_of;
 
 Scene testing_floor() {
   Scene sc;
