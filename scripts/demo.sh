@@ -7,6 +7,7 @@
 #   DEMO_EXIT=1           stop the server once the demo sweep is done (for scripts)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/server-lib.sh
 scripts/install-deps.sh >&2
 scripts/build.sh >&2
 
@@ -19,13 +20,7 @@ server=$!
 trap 'kill -TERM "$server" 2>/dev/null; wait "$server" 2>/dev/null || true' EXIT
 trap 'exit 130' INT TERM
 
-for _ in $(seq 1 100); do  # at most 10 s
-  [[ -s "$data/port" ]] && break
-  kill -0 "$server" 2>/dev/null || { echo "dilatancy-server did not start" >&2; exit 1; }
-  sleep 0.1
-done
-[[ -s "$data/port" ]] || { echo "dilatancy-server did not start within 10 s" >&2; exit 1; }
-url="http://127.0.0.1:$(cat "$data/port")"
+wait_for_server "$data/port" "$server"
 
 sweep=$(curl -sS --fail-with-body -X POST "$url/api/sweeps" -H 'Content-Type: application/json' -d '{
   "name": "demo", "preset": "draft", "pressure": [2e-3],

@@ -11,6 +11,7 @@
 #   ESTIMATE_ONLY=1               print the estimate and stop before running anything
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/server-lib.sh
 spec="${1:-examples/study.json}"
 out="${OUT:-build/study}"
 workers="${WORKERS:-2}"
@@ -35,13 +36,7 @@ cleanup() {
 }
 trap cleanup EXIT
 trap 'exit 130' INT TERM
-for _ in $(seq 1 100); do  # at most 10 s
-  [[ -s "$out/port" ]] && break
-  kill -0 "$server" 2>/dev/null || { echo "dilatancy-server did not start (see $out/server.log)" >&2; exit 1; }
-  sleep 0.1
-done
-[[ -s "$out/port" ]] || { echo "dilatancy-server did not start within 10 s" >&2; exit 1; }
-url="http://127.0.0.1:$(cat "$out/port")"
+wait_for_server "$out/port" "$server" "$out/server.log"
 
 answer=$(curl -sS --fail-with-body -X POST "$url/api/sweeps" -H 'Content-Type: application/json' --data-binary "@$spec") ||
   { echo "study.sh: the server refused $spec: $answer" >&2; exit 2; }
