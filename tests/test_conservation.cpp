@@ -4,7 +4,10 @@
 
 #include <cmath>
 
+#include <dilatancy/contacts.hpp>
+#include <dilatancy/neighbor_list.hpp>
 #include <dilatancy/placement.hpp>
+#include <dilatancy/protocol.hpp>
 
 #include "scenes.hpp"
 
@@ -88,6 +91,64 @@ TEST(PairLoops, ObservedAndFastLoopsGiveTheSameStep) {
       scale = std::max(scale, std::fabs(a.state.particles.vx[i]));
     }
     EXPECT_LT(worst, 1e-12 * scale) << "mu = " << mu;
+  }
+}
+
+// The optimised pair loop (vectorised, AVX-512 where the CPU has it, sums grouped per half
+// row) against a plain reference: contact_forces (contacts.cpp) evaluates each contact in a
+// scalar loop of its own (its own minimum image, divisions, the law's branches), and the
+// per-disk sums here add its forces one by one. On a sheared packing between walls, sorted in
+// cell order as the protocol runs it, with and without friction: every disk's force and torque
+// after one step must agree to round-off.
+TEST(PairLoops, FastLoopMatchesAPlainReferenceLoop) {
+  for (double mu : {1.0, 0.0}) {
+    ProtocolParams pp;
+    pp.n = 400;
+    pp.mu = mu;
+    pp.gamma = 0.1;
+    pp.frequency = 1e-2;
+    pp.transient_cycles = 0;
+    pp.measured_cycles = 1;
+    pp.samples_per_cycle = 4;
+    pp.growth_steps = 2000;
+    const ProtocolResult r = run_protocol(pp);
+    State s = r.final_state;
+    build_pairs(s);  // a fresh list, so the step below does not rebuild (and renumber)
+    ASSERT_GT(s.pairs.size(), 800u) << "enough pairs for the vectorised blocks";
+    const std::vector<ContactForce> contacts = contact_forces(s, r.shear_effects, r.final_settings);
+    const auto& p = s.particles;
+    std::vector<double> fx(s.n_total(), 0.0), fy(s.n_total(), 0.0), ft(s.n_total(), 0.0);
+    double scale = 0;
+    for (const ContactForce& c : contacts) {
+      double dx = p.x[c.i] - p.x[c.j];
+      dx -= s.box.lx * std::nearbyint(dx / s.box.lx);
+      const double dy = p.y[c.i] - p.y[c.j];
+      const double r_ij = std::hypot(dx, dy), nx = dx / r_ij, ny = dy / r_ij;
+      const double gx = c.normal * nx - c.tangential * ny, gy = c.normal * ny + c.tangential * nx;
+      fx[c.i] += gx;
+      fy[c.i] += gy;
+      fx[c.j] -= gx;
+      fy[c.j] -= gy;
+      ft[c.i] += c.tangential;
+      ft[c.j] += c.tangential;
+      scale = std::max(scale, std::fabs(c.normal));
+    }
+    ASSERT_GT(contacts.size(), 300u);
+    StepSums sums;
+    advance(s, r.shear_effects, r.final_settings, 1, sums);
+    ASSERT_EQ(s.pairs.builds, r.final_state.pairs.builds + 1) << "the step must not rebuild";
+    double worst_force = 0, worst_torque = 0;
+    for (std::size_t i = 0; i < s.n_total(); ++i) {
+      const ForceRow& f = s.particles.force[i];
+      worst_force = std::max({worst_force, std::fabs(f.fx() - fx[i]), std::fabs(f.fy() - fy[i])});
+      worst_torque =
+          std::max(worst_torque, std::fabs(f.torque(p.radius[i]) - (-p.radius[i] * ft[i])));
+    }
+    std::printf("mu %g: %zu contacts, %zu pairs, largest |f_n| %.3e, worst difference: force "
+                "%.2e, torque %.2e\n",
+                mu, contacts.size(), s.pairs.size(), scale, worst_force, worst_torque);
+    EXPECT_LT(worst_force, 1e-12 * scale) << "mu = " << mu;
+    EXPECT_LT(worst_torque, 1e-12 * scale) << "mu = " << mu;
   }
 }
 

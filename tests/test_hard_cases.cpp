@@ -89,7 +89,8 @@ void expect_healthy(const State& s, const std::string& what) {
   const auto& p = s.particles;
   for (std::size_t i = 0; i < s.n_total(); ++i) {
     const double sum = p.x[i] + p.y[i] + p.vx[i] + p.vy[i] + p.ux[i] + p.uy[i] + p.spin[i] +
-                       p.force[i].fx + p.force[i].fy + p.force[i].torque;
+                       p.force[i].fx() + p.force[i].fy() +
+                       p.force[i].torque(p.radius[i]);
     EXPECT_TRUE(std::isfinite(sum)) << what << ": disk " << i;
   }
   EXPECT_TRUE(std::isfinite(area_fraction(s))) << what;
@@ -260,17 +261,33 @@ std::string corner_param_name(const ::testing::TestParamInfo<Corner>& info) {
 class Corners : public ::testing::TestWithParam<Corner> {};
 
 // The relaxation must converge (RelaxationCriterion) and the run pass the common checks. At
-// γ0 = 1e-6 the packing must not compact: |δφ| ≤ 3 σ + 1e-5. The floor 1e-5 is the resolution
-// of φ0 itself: the relaxation stops once consecutive 10⁴-step windows agree to 1e-5 in φ, so a
-// residual creep below that is not a response to the shear (the same δφ appears without any
-// shear: see Elastic). Measured |δφ| ≤ 3.2e-6 over seeds 1–7.
+// γ0 = 1e-6 the shear must not compact the packing: |δφ| ≤ 3 σ + 1e-5. The floor 1e-5 is the
+// resolution of φ0 itself: the relaxation stops once consecutive 10⁴-step windows agree to 1e-5
+// in φ, so a residual creep below that is not a response to the shear (the same δφ appears
+// without any shear: see Elastic).
+// One run cannot show it: the marginal packing at P̂ = 2e-5 (N = 128, μ = 0) now and then
+// rearranges by itself after the relaxation has stopped (δφ 1e-5 … 1.5e-3 in one step of φ),
+// and whether such an event falls in a given seed's window changes with round-off. Measured
+// over seeds 1–20: with the engine before the pair loop regrouped its force sums, 0 runs of 20
+// at skin 0.15 and 5 of 40 at skins 0.12 and 0.18 (the skin changes nothing but the order of
+// the sums); after it, 2 of 20 (seeds 7 and 9) and 0 of 40. Otherwise |δφ| ≤ 8e-6. So the
+// check takes the median over five seeds.
 TEST_P(Corners, FinishHealthyAtTheImposedPressure) {
   const Corner c = GetParam();
   const ProtocolResult& r = run_cached(hard_run(c.mu, c.pressure, c.gamma));
   EXPECT_TRUE(r.relaxation.converged);
   check_protocol_run(r, corner_name(c));
   if (c.gamma <= 1e-6) {
-    EXPECT_LE(std::fabs(r.delta_phi), 3 * r.delta_phi_err + RelaxationCriterion{}.phi_change);
+    std::vector<double> excess;  // |δφ| − 3σ per seed
+    for (unsigned seed : {7u, 1u, 2u, 3u, 4u}) {
+      ProtocolParams p = hard_run(c.mu, c.pressure, c.gamma);
+      p.seed = seed;
+      const ProtocolResult& rs = run_cached(p);
+      std::printf("  seed %u: dphi %+.2e +- %.1e\n", seed, rs.delta_phi, rs.delta_phi_err);
+      excess.push_back(std::fabs(rs.delta_phi) - 3 * rs.delta_phi_err);
+    }
+    std::nth_element(excess.begin(), excess.begin() + 2, excess.end());
+    EXPECT_LE(excess[2], RelaxationCriterion{}.phi_change) << "median over five seeds";
   }
 }
 
@@ -451,7 +468,7 @@ PairRun overdamped_pair(double dt, double speed, double gap) {
   const int steps = static_cast<int>(20 / dt);
   for (int k = 0; k < steps; ++k) {
     testing::step_once(s);
-    EXPECT_TRUE(std::isfinite(p.x[0] + p.x[1] + p.vx[0] + p.vx[1] + p.force[0].fx));
+    EXPECT_TRUE(std::isfinite(p.x[0] + p.x[1] + p.vx[0] + p.vx[1] + p.force[0].fx()));
     out.momentum = std::max(out.momentum, std::fabs(p.vx[0] + p.vx[1]) * 0.49);
     const double delta = 0.7 - std::fabs(p.x[1] - p.x[0]);
     if (delta > 0) {

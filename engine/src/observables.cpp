@@ -55,7 +55,7 @@ double bulk_momentum_y(const State& s) {
 void check_finite(const State& s) {
   const auto& p = s.particles;
   for (std::size_t i = 0; i < s.n_bulk; ++i) {
-    const double sum = p.x[i] + p.y[i] + p.vx[i] + p.vy[i] + p.spin[i] + p.force[i].fx + p.force[i].fy;
+    const double sum = p.x[i] + p.y[i] + p.vx[i] + p.vy[i] + p.spin[i] + p.force[i].fx() + p.force[i].fy();
     if (!std::isfinite(sum))
       throw UnstableRun("non-finite position, velocity or force of disk " + std::to_string(i),
                         s.step);

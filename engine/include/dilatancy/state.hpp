@@ -20,11 +20,24 @@ struct alignas(64) HotRow {
   double x, y, ux, uy, radius, spin, x_at_build, y_at_build;
 };
 
-// Force and torque on a particle, accumulated by the pair loop: packed so that adding a
-// pair's share to its second disk touches one cache line, not three. The radius rides along
-// (a copy, refreshed with the hot rows) so the torque −(d/2) f_t needs no other load.
-struct ForceRow {
-  double fx, fy, torque, radius;
+// Force and torque on a particle, accumulated by the pair loop in two halves of one cache
+// line: pairs that list the disk first add to the first half, pairs that list it second to
+// the second. Apart, the two adds never wait on each other; in one field, a pair (i, i+1)
+// followed by a pair (i+1, ·) — common once disks are sorted in cell order — made each add
+// wait for the previous store. Each half is (fx, fy, Σ f_t, 0), one vector. f_t is along t_ij
+// for both disks of a pair, and both get the torque −(d/2) f_t (eq. (6)): one sum serves.
+struct alignas(64) ForceRow {
+  double fx_first, fy_first, ft_first, unused_first;
+  double fx_second, fy_second, ft_second, unused_second;
+  double fx() const { return fx_first + fx_second; }
+  double fy() const { return fy_first + fy_second; }
+  double torque(double radius) const { return -radius * (ft_first + ft_second); }
+};
+
+// One pair's result, as the pair loop hands it from its vectorised part to the disks: the
+// force on the first disk and f_t along t_ij. Four doubles, so it moves as one vector.
+struct alignas(32) PairForce {
+  double fx, fy, ft, zero;
 };
 
 struct Particles {
@@ -69,8 +82,6 @@ struct Box {
 struct PairList {
   std::vector<std::uint32_t> first, second;
   std::vector<double> history;   // stored tangential spring ξ_t, along the current tangent
-  // Per-pair results of the last step (scratch): force on the first disk, f_t along t_ij.
-  std::vector<double> force_x, force_y, force_t;
   std::vector<std::uint32_t> begin;  // pairs of particle i are [begin[i], begin[i+1])
   double skin = 0.15;
   long long builds = 0;

@@ -118,7 +118,6 @@ struct Stepper {
     auto& p = s.particles;
     for (std::size_t i = from; i < to; ++i) {
       p.hot[i] = HotRow{p.x[i], p.y[i], p.ux[i], p.uy[i], p.radius[i], p.spin[i], p.x_at_build[i], p.y_at_build[i]};
-      p.force[i].radius = p.radius[i];
     }
   }
 
@@ -168,66 +167,88 @@ struct Stepper {
     return out;
   }
 
-  // Pointers and constants of the first pass.
-  struct PassOne {
+  using Vec4 = double __attribute__((vector_size(32)));
+
+  // Pointers and constants of the pair loop.
+  struct PairPass {
     ContactParams c;
     double dt, lx, half_lx, ly, half_ly;
     const HotRow* row;
     const std::uint32_t* first;
     const std::uint32_t* second;
     double* history;
-    double *out_x, *out_y, *out_t;
+    ForceRow* force;
     std::size_t n_pairs;
   };
 
-  // First pass, portable form: a flat, branch-free loop the compiler vectorises, gathering the
-  // two rows of each pair field by field.
-  DILATANCY_HOT_CLONES static void pass_one(const PassOne& q, std::size_t from) {
+  // Adds the results of a block of pairs to their disks (Newton's third law), in list order:
+  // (fx, fy, f_t) as one vector to the first disk's "first" half, (−fx, −fy, f_t) to the
+  // second disk's "second" half. A flat loop: a loop per first disk would mispredict its exit
+  // at nearly every disk (0 to 5 pairs each, at random).
+  [[gnu::always_inline]] static inline void add_block(const PairForce* block,
+                                                      const std::uint32_t* first,
+                                                      const std::uint32_t* second,
+                                                      std::size_t count, ForceRow* force) {
+    const Vec4 to_second = {-1.0, -1.0, 1.0, 0.0};
+    for (std::size_t l = 0; l < count; ++l) {
+      Vec4 f, on_first, on_second;
+      __builtin_memcpy(&f, &block[l], sizeof f);
+      __builtin_memcpy(&on_first, &force[first[l]].fx_first, sizeof on_first);
+      __builtin_memcpy(&on_second, &force[second[l]].fx_second, sizeof on_second);
+      on_first += f;
+      on_second += f * to_second;
+      __builtin_memcpy(&force[first[l]].fx_first, &on_first, sizeof on_first);
+      __builtin_memcpy(&force[second[l]].fx_second, &on_second, sizeof on_second);
+    }
+  }
+
+  // The pair loop, portable form, eight pairs at a time: a flat, branch-free loop over the
+  // block that the compiler vectorises (gathering the two rows of each pair field by field),
+  // its results left in a small buffer that add_block adds to the disks.
+  DILATANCY_HOT_CLONES static void pair_blocks(const PairPass& q, std::size_t from) {
+    // Members of q read into locals: read through the reference inside the loop they block
+    // vectorisation (the stores might alias them, as far as the compiler knows).
     const HotRow* __restrict row = q.row;
-    double* __restrict history = q.history;
-    double* __restrict out_x = q.out_x;
-    double* __restrict out_y = q.out_y;
-    double* __restrict out_t = q.out_t;
-    // Members of q read into locals, as in pass_one_avx512.
     const std::uint32_t* __restrict first = q.first;
     const std::uint32_t* __restrict second = q.second;
+    double* __restrict history = q.history;
     const ContactParams c = q.c;
     const double dt = q.dt, lx = q.lx, half_lx = q.half_lx, ly = q.ly, half_ly = q.half_ly;
-    const std::size_t end = q.n_pairs;
+    alignas(64) PairForce block[8];
+    for (std::size_t k0 = from; k0 < q.n_pairs; k0 += 8) {
+      const std::size_t count = std::min<std::size_t>(8, q.n_pairs - k0);
 #pragma omp simd
-    for (std::size_t k = from; k < end; ++k) {
-      const HotRow& a = row[first[k]];
-      const HotRow& b = row[second[k]];
-      const PairOut o = pair_math(c, dt, lx, half_lx, ly, half_ly, a.x, a.y, a.ux, a.uy, a.spin,
-                                  a.radius, b.x, b.y, b.ux, b.uy, b.spin, b.radius, history[k]);
-      out_x[k] = o.fx;
-      out_y[k] = o.fy;
-      if constexpr (friction) out_t[k] = o.ft;
+      for (std::size_t l = 0; l < count; ++l) {
+        const HotRow& a = row[first[k0 + l]];
+        const HotRow& b = row[second[k0 + l]];
+        const PairOut o = pair_math(c, dt, lx, half_lx, ly, half_ly, a.x, a.y, a.ux, a.uy, a.spin,
+                                    a.radius, b.x, b.y, b.ux, b.uy, b.spin, b.radius, history[k0 + l]);
+        block[l] = PairForce{o.fx, o.fy, friction ? o.ft : 0.0, 0.0};
+      }
+      add_block(block, first + k0, second + k0, count, q.force);
     }
   }
 
 #if DILATANCY_HAVE_AVX512_PASS
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // false positives in gcc 12's own headers
-  // First pass, AVX-512 form: eight pairs at a time, each row loaded whole (one 64-byte load)
-  // and the 8×8 block transposed in registers, instead of 96 scalar loads and inserts.
-  // Returns how many pairs it did; the portable loop does the rest.
-  [[gnu::target("arch=x86-64-v4"), gnu::noinline]] static std::size_t pass_one_avx512(
-      const PassOne& q) {
+  // The pair loop, AVX-512 form: eight pairs at a time, each row loaded whole (one 64-byte
+  // load) and the 8×8 block transposed in registers, instead of 96 scalar loads and inserts;
+  // the eight results transposed back into rows for add_block. Returns how many pairs it
+  // did; the portable loop does the rest.
+  [[gnu::target("arch=x86-64-v4"), gnu::noinline]] static std::size_t pair_blocks_avx512(
+      const PairPass& q) {
     const std::size_t blocks = q.n_pairs / 8;
-    // Members of q read into locals: read through the reference inside the loop they block
-    // vectorisation (the stores might alias them, as far as the compiler knows).
     const ContactParams c = q.c;
     const double dt = q.dt, lx = q.lx, half_lx = q.half_lx, ly = q.ly, half_ly = q.half_ly;
     alignas(64) double fa[6][8], fb[6][8];
+    alignas(64) PairForce block[8];
     for (std::size_t blk = 0; blk < blocks; ++blk) {
       const std::size_t k0 = blk * 8;
       transpose_rows_avx512(q.row, q.first + k0, fa);
       transpose_rows_avx512(q.row, q.second + k0, fb);
       double* __restrict history = q.history + k0;
-      double* __restrict out_x = q.out_x + k0;
-      double* __restrict out_y = q.out_y + k0;
-      double* __restrict out_t = q.out_t + k0;
+      alignas(64) double out_x[8], out_y[8], out_t[8] = {};
 #pragma omp simd
       for (int l = 0; l < 8; ++l) {
         const PairOut o = pair_math(c, dt, lx, half_lx, ly, half_ly, fa[0][l],
@@ -237,6 +258,8 @@ struct Stepper {
         out_y[l] = o.fy;
         if constexpr (friction) out_t[l] = o.ft;
       }
+      store_pair_forces_avx512(out_x, out_y, out_t, block);
+      add_block(block, q.first + k0, q.second + k0, 8, q.force);
     }
     return blocks * 8;
   }
@@ -244,50 +267,26 @@ struct Stepper {
 #pragma GCC diagnostic pop
 #endif
 
-  // The hot loop, in two passes. First a flat, branch-free pass over the pairs that reads the
-  // two packed rows of each, computes the force and updates the spring, and stores the pair's
-  // result: no dependence between iterations, so it vectorises (pass_one, pass_one_avx512).
-  // Then a scalar pass adds the results to the disks (Newton's third law).
+  // The hot loop: for each block of eight pairs, a flat, branch-free pass that reads the two
+  // packed rows of each pair, computes the force and updates the spring (no dependence
+  // between pairs, so it vectorises), then the block's results are added to the disks. One
+  // loop, not two passes: a pass storing every pair's result for a second pass streamed 32
+  // bytes per pair through memory twice and pushed the step's data out of L2.
   DILATANCY_HOT_CLONES static void pair_forces_fast(State& s, const StepSettings& set) {
     PairList& pl = s.pairs;
-    const std::size_t n_pairs = pl.size();
-    pl.force_x.resize(n_pairs);  // no-ops unless the list was rebuilt
-    pl.force_y.resize(n_pairs);
-    if constexpr (friction) pl.force_t.resize(n_pairs);
-    const PassOne q{set.contact,        set.dt,           s.box.lx,         0.5 * s.box.lx,
-                    s.box.ly,           0.5 * s.box.ly,   s.particles.hot.data(),
-                    pl.first.data(),    pl.second.data(), pl.history.data(), pl.force_x.data(),
-                    pl.force_y.data(),  pl.force_t.data(), n_pairs};
+    const PairPass q{set.contact,     set.dt,           s.box.lx,          0.5 * s.box.lx,
+                     s.box.ly,        0.5 * s.box.ly,   s.particles.hot.data(),
+                     pl.first.data(), pl.second.data(), pl.history.data(), s.particles.force.data(),
+                     pl.size()};
     std::size_t done = 0;
 #if DILATANCY_HAVE_AVX512_PASS
-    if (avx512_available()) done = pass_one_avx512(q);
+    if (avx512_available()) done = pair_blocks_avx512(q);
 #endif
-    pass_one(q, done);
-    const std::uint32_t* __restrict second = pl.second.data();
-    const double* __restrict out_x = q.out_x;
-    const double* __restrict out_y = q.out_y;
-    const double* __restrict out_t = q.out_t;
-
-    // One flat loop: a loop per first disk would mispredict its exit at nearly every disk (0
-    // to 5 pairs each, at random), which cost more than the repeated updates of force[i].
-    ForceRow* __restrict force = s.particles.force.data();
-    const std::uint32_t* __restrict first = pl.first.data();
-    for (std::size_t k = 0; k < n_pairs; ++k) {
-      ForceRow& fi = force[first[k]];
-      ForceRow& fj = force[second[k]];
-      fi.fx += out_x[k];
-      fi.fy += out_y[k];
-      fj.fx -= out_x[k];
-      fj.fy -= out_y[k];
-      if constexpr (friction) {
-        fi.torque -= fi.radius * out_t[k];  // T_ij = −(d_i/2) f_ij·t_ij, eq. (6)
-        fj.torque -= fj.radius * out_t[k];
-      }
-    }
+    pair_blocks(q, done);
   }
 
   static void clear_forces(State& s) {
-    for (ForceRow& f : s.particles.force) f.fx = f.fy = f.torque = 0.0;  // keeps the radius
+    for (ForceRow& f : s.particles.force) f = ForceRow{};
   }
 
   // The step that is observed (the last of a chunk): the same pair_math in a plain scalar
@@ -307,13 +306,14 @@ struct Stepper {
       const HotRow& b = row[j];
       const PairOut o = pair_math(c, dt, lx, 0.5 * lx, ly, 0.5 * ly, a.x, a.y, a.ux, a.uy, a.spin,
                                   a.radius, b.x, b.y, b.ux, b.uy, b.spin, b.radius, history[k]);
-      force[i].fx += o.fx;
-      force[i].fy += o.fy;
-      force[j].fx -= o.fx;
-      force[j].fy -= o.fy;
+      // Summed as add_block sums, so the two loops agree to the last bit.
+      force[i].fx_first += o.fx;
+      force[i].fy_first += o.fy;
+      force[j].fx_second -= o.fx;
+      force[j].fy_second -= o.fy;
       if constexpr (friction) {
-        force[i].torque -= a.radius * o.ft;  // T_ij = −(d_i/2) f_ij·t_ij, eq. (6)
-        force[j].torque -= b.radius * o.ft;
+        force[i].ft_first += o.ft;
+        force[j].ft_second += o.ft;
       }
       if (!o.touching) continue;
       ++obs->contacts;
@@ -346,7 +346,7 @@ struct Stepper {
     double moved2 = 0;
 #pragma omp simd reduction(max : moved2)
     for (std::size_t i = 0; i < n; ++i) {
-      const double accel_x = force[i].fx * inv_m[i] + ax, accel_y = force[i].fy * inv_m[i] + ay;
+      const double accel_x = force[i].fx() * inv_m[i] + ax, accel_y = force[i].fy() * inv_m[i] + ay;
       const double vxi = vx[i] + dt * accel_x, vyi = vy[i] + dt * accel_y;
       const double xi = hot[i].x + dt * vxi, yi = hot[i].y + dt * vyi;
       const double uxi = vxi + half * accel_x, uyi = vyi + half * accel_y;  // u(t+Δt)
@@ -356,7 +356,8 @@ struct Stepper {
       hot[i].y = yi;
       hot[i].ux = uxi;
       hot[i].uy = uyi;
-      if constexpr (spin) hot[i].spin += dt * force[i].torque * inv_i[i];
+      // T = −(d/2) Σ f_t, eq. (6)
+      if constexpr (spin) hot[i].spin += dt * force[i].torque(hot[i].radius) * inv_i[i];
       const double dx = xi - hot[i].x_at_build, dy = yi - hot[i].y_at_build;  // bulk x is not wrapped between builds
       moved2 = std::max(moved2, dx * dx + dy * dy);
     }
@@ -370,10 +371,10 @@ struct Stepper {
     const std::size_t nb = s.n_bulk, nw = static_cast<std::size_t>(wl.disks_per_wall);
     double fxb = 0, fyb = 0, fxt = 0, fyt = 0;
     for (std::size_t k = 0; k < nw; ++k) {
-      fxb += p.force[nb + k].fx;
-      fyb += p.force[nb + k].fy;
-      fxt += p.force[nb + nw + k].fx;
-      fyt += p.force[nb + nw + k].fy;
+      fxb += p.force[nb + k].fx();
+      fyb += p.force[nb + k].fy();
+      fxt += p.force[nb + nw + k].fx();
+      fyt += p.force[nb + nw + k].fy();
     }
     wl.fx_bottom = fxb;
     wl.fy_bottom = fyb;

@@ -2,7 +2,8 @@
 // Eight packed particle rows (HotRow, 64 bytes each) to six lane arrays, out[field][lane]
 // for x, y, ux, uy, radius, spin: each row is one 512-bit load and the 8×8 block is
 // transposed in registers (unpack, two-source permute, 128-bit-lane shuffle), instead of
-// gathering 48 scalars. For the AVX-512 form of the pair loop's first pass (stepper.hpp).
+// gathering 48 scalars. For the AVX-512 form of the pair loop's first pass (stepper.hpp),
+// which also stores its eight results the other way round (store_pair_forces_avx512).
 #include <immintrin.h>
 
 #include <cstdint>
@@ -32,12 +33,33 @@ namespace dilatancy {
   const __m512d u4 = _mm512_permutex2var_pd(t4, even, t6), u5 = _mm512_permutex2var_pd(t5, even, t7);
   const __m512d u6 = _mm512_permutex2var_pd(t4, odd, t6), u7 = _mm512_permutex2var_pd(t5, odd, t7);
   // Eight rows: the low halves give fields 0–3, the high halves fields 4–7.
-  _mm512_store_pd(out[0], _mm512_shuffle_f64x2(u0, u4, 0x44));
-  _mm512_store_pd(out[1], _mm512_shuffle_f64x2(u1, u5, 0x44));
-  _mm512_store_pd(out[2], _mm512_shuffle_f64x2(u2, u6, 0x44));
-  _mm512_store_pd(out[3], _mm512_shuffle_f64x2(u3, u7, 0x44));
-  _mm512_store_pd(out[4], _mm512_shuffle_f64x2(u0, u4, 0xEE));
-  _mm512_store_pd(out[5], _mm512_shuffle_f64x2(u1, u5, 0xEE));
+  _mm512_storeu_pd(out[0], _mm512_shuffle_f64x2(u0, u4, 0x44));
+  _mm512_storeu_pd(out[1], _mm512_shuffle_f64x2(u1, u5, 0x44));
+  _mm512_storeu_pd(out[2], _mm512_shuffle_f64x2(u2, u6, 0x44));
+  _mm512_storeu_pd(out[3], _mm512_shuffle_f64x2(u3, u7, 0x44));
+  _mm512_storeu_pd(out[4], _mm512_shuffle_f64x2(u0, u4, 0xEE));
+  _mm512_storeu_pd(out[5], _mm512_shuffle_f64x2(u1, u5, 0xEE));
+}
+
+// Three lane arrays (fx, fy, f_t of eight pairs) to eight PairForce rows {fx, fy, f_t, 0}:
+// four 512-bit stores instead of 32 scalar ones (unaligned: the rows are 32-byte aligned).
+[[gnu::target("arch=x86-64-v4"), gnu::always_inline]] inline void store_pair_forces_avx512(
+    const double* fx, const double* fy, const double* ft, PairForce* out) {
+  const __m512d x = _mm512_load_pd(fx), y = _mm512_load_pd(fy), t = _mm512_load_pd(ft);
+  const __m512d zero = _mm512_setzero_pd();
+  // a = (x0 y0 x2 y2 x4 y4 x6 y6), b = (x1 y1 x3 y3 …), c = (t0 0 t2 0 …), d = (t1 0 t3 0 …)
+  const __m512d a = _mm512_unpacklo_pd(x, y), b = _mm512_unpackhi_pd(x, y);
+  const __m512d c = _mm512_unpacklo_pd(t, zero), d = _mm512_unpackhi_pd(t, zero);
+  // Rows 0 and 2 from a and c (row 0 = a.lane0 c.lane0, row 2 = a.lane1 c.lane1), and so on.
+  const __m512i low = _mm512_set_epi64(11, 10, 3, 2, 9, 8, 1, 0);
+  const __m512i high = _mm512_set_epi64(15, 14, 7, 6, 13, 12, 5, 4);
+  const __m512d rows02 = _mm512_permutex2var_pd(a, low, c), rows13 = _mm512_permutex2var_pd(b, low, d);
+  const __m512d rows46 = _mm512_permutex2var_pd(a, high, c), rows57 = _mm512_permutex2var_pd(b, high, d);
+  double* o = &out[0].fx;
+  _mm512_storeu_pd(o, _mm512_shuffle_f64x2(rows02, rows13, 0x44));       // rows 0, 1
+  _mm512_storeu_pd(o + 8, _mm512_shuffle_f64x2(rows02, rows13, 0xEE));   // rows 2, 3
+  _mm512_storeu_pd(o + 16, _mm512_shuffle_f64x2(rows46, rows57, 0x44));  // rows 4, 5
+  _mm512_storeu_pd(o + 24, _mm512_shuffle_f64x2(rows46, rows57, 0xEE));  // rows 6, 7
 }
 #pragma GCC diagnostic pop
 

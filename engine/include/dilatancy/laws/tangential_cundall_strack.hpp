@@ -39,7 +39,9 @@ struct TangentialCundallStrack {
     const double limit = c.mu * std::fabs(normal_force);
     const bool sliding = std::fabs(trial) > limit;
     const double f = sliding ? std::copysign(limit, trial) : trial;
-    const double xi_new = sliding ? -(f + c.xi_t * tangential_velocity) / c.kt : xi;
+    // × (1/kt), not ÷ kt: the reciprocal is loop-invariant and hoisted out of the pair loop,
+    // where a division per pair stalled it (exact for the paper's kt = 1/2).
+    const double xi_new = sliding ? -(f + c.xi_t * tangential_velocity) * (1.0 / c.kt) : xi;
     return {f, xi_new, sliding};
   }
   static inline double elastic_energy(const ContactParams& c, double spring) {
