@@ -78,21 +78,26 @@ struct Stepper {
     // rebuild test costs no pass of its own (Verlet: rebuild past half the skin).
     const double limit2 = 0.25 * s.pairs.skin * s.pairs.skin;
     double moved2 = needs_rebuild(s) ? 2 * limit2 + 1 : 0.0;
+    // The pair loop adds to zeroed rows. The integrator and the walls zero each row as they
+    // read it (no pass of its own), except in the last step: the forces of a run's last step
+    // are left for the caller (checks, pictures), and cleared here at the next run's start.
+    // A rebuild renumbers rows while they are all zero.
+    clear_forces(s);
     for (long long n = 0; n < steps; ++n) {
       if (moved2 > limit2) {
         sync_bulk_from_hot(s);  // the build reads (and wraps, and reorders) the flat arrays
         build_pairs(s);
         refresh_hot(s, 0, s.n_total());  // the build wraps positions into the box
       }
-      clear_forces(s);
-      if (observe && n == steps - 1) {
+      const bool last = n == steps - 1;
+      if (observe && last) {
         *observe = ContactObservation{};
         pair_forces_observed(s, set, observe);
       } else {
         pair_forces_fast(s, set);
       }
-      moved2 = integrate_bulk(s, set);
-      if constexpr (HasWalls) moved2 = std::max(moved2, move_walls(s, set, sums));
+      moved2 = last ? integrate_bulk<true>(s, set) : integrate_bulk<false>(s, set);
+      if constexpr (HasWalls) moved2 = std::max(moved2, move_walls(s, set, sums, last));
       s.time += set.dt;
       ++s.step;
     }
@@ -332,6 +337,7 @@ struct Stepper {
   // A flat loop with no aliasing, so it vectorises. Positions, u and spin are read from and
   // written to the hot rows alone (sync_bulk_from_hot brings the flat arrays up to date).
   // Returns the largest squared displacement of a bulk disk since the last build.
+  template <bool KeepForces>
   DILATANCY_HOT_CLONES static double integrate_bulk(State& s, const StepSettings& set) {
     auto& p = s.particles;
     const double dt = set.dt, half = 0.5 * dt;
@@ -339,7 +345,7 @@ struct Stepper {
     const std::size_t n = s.n_bulk;
     double* __restrict vx = p.vx.data();
     double* __restrict vy = p.vy.data();
-    const ForceRow* __restrict force = p.force.data();
+    ForceRow* __restrict force = p.force.data();
     const double* __restrict inv_m = p.inv_mass.data();
     const double* __restrict inv_i = p.inv_inertia.data();
     HotRow* __restrict hot = p.hot.data();
@@ -358,6 +364,7 @@ struct Stepper {
       hot[i].uy = uyi;
       // T = −(d/2) Σ f_t, eq. (6)
       if constexpr (spin) hot[i].spin += dt * force[i].torque(hot[i].radius) * inv_i[i];
+      if constexpr (!KeepForces) force[i] = ForceRow{};
       const double dx = xi - hot[i].x_at_build, dy = yi - hot[i].y_at_build;  // bulk x is not wrapped between builds
       moved2 = std::max(moved2, dx * dx + dy * dy);
     }
@@ -365,7 +372,8 @@ struct Stepper {
   }
 
   // Returns the largest squared displacement of a wall disk since the last build.
-  [[gnu::noinline]] static double move_walls(State& s, const StepSettings& set, StepSums& sums) {
+  [[gnu::noinline]] static double move_walls(State& s, const StepSettings& set, StepSums& sums,
+                                             bool keep_forces) {
     auto& p = s.particles;
     Walls& wl = s.walls;
     const std::size_t nb = s.n_bulk, nw = static_cast<std::size_t>(wl.disks_per_wall);
@@ -376,6 +384,8 @@ struct Stepper {
       fxt += p.force[nb + nw + k].fx();
       fyt += p.force[nb + nw + k].fy();
     }
+    if (!keep_forces)
+      for (std::size_t k = nb; k < s.n_total(); ++k) p.force[k] = ForceRow{};
     wl.fx_bottom = fxb;
     wl.fy_bottom = fyb;
     wl.fx_top = fxt;
