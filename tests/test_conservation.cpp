@@ -8,6 +8,7 @@
 #include <dilatancy/neighbor_list.hpp>
 #include <dilatancy/placement.hpp>
 #include <dilatancy/protocol.hpp>
+#include <dilatancy/stepper.hpp>
 
 #include "scenes.hpp"
 
@@ -151,6 +152,42 @@ TEST(PairLoops, FastLoopMatchesAPlainReferenceLoop) {
     EXPECT_LT(worst_torque, 1e-12 * scale) << "mu = " << mu;
   }
 }
+
+#if DILATANCY_HAVE_AVX512_PASS
+// The AVX-512 pair loop takes r and 1/r from a refined reciprocal-root estimate instead of the
+// divider: both must stay within a relative 4 × 2⁻⁵² (a few units in the last place) of the
+// correctly rounded values, over the distances a contact sees and beyond (and 1/r = 1 at
+// r = 0, as in pair_math).
+[[gnu::target("arch=x86-64-v4"), gnu::noinline]] void root_block(const double* r2, double* r,
+                                                                  double* inv) {
+  root_and_inverse_avx512(r2, r, inv);
+}
+
+TEST(PairLoops, RootAndInverseOfTheVectorLoopAreWithinFourUlp) {
+  if (!avx512_available()) GTEST_SKIP() << "no AVX-512 on this CPU";
+  Random rng(3);
+  double worst_r = 0, worst_inv = 0;  // relative, in units of 2⁻⁵²
+  for (int block = 0; block < 20000; ++block) {
+    alignas(64) double r2[8], r[8], inv[8];
+    for (double& v : r2) v = std::pow(10.0, -8 + 10 * rng.uniform());  // r from 1e-4 to 10
+    root_block(r2, r, inv);
+    for (int l = 0; l < 8; ++l) {
+      const double exact = std::sqrt(r2[l]), exact_inv = 1.0 / exact;
+      worst_r = std::max(worst_r, std::fabs(r[l] - exact) / (exact * 0x1p-52));
+      worst_inv = std::max(worst_inv, std::fabs(inv[l] - exact_inv) / (exact_inv * 0x1p-52));
+    }
+  }
+  std::printf("worst relative error over 160000 values: r %.2f, 1/r %.2f (units of 2^-52)\n", worst_r, worst_inv);
+  EXPECT_LE(worst_r, 4.0);
+  EXPECT_LE(worst_inv, 4.0);
+  alignas(64) double zero[8] = {}, r[8], inv[8];
+  root_block(zero, r, inv);
+  for (int l = 0; l < 8; ++l) {
+    EXPECT_EQ(r[l], 0.0);
+    EXPECT_EQ(inv[l], 1.0);
+  }
+}
+#endif
 
 }  // namespace
 }  // namespace dilatancy

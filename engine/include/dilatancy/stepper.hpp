@@ -146,14 +146,31 @@ struct Stepper {
                                   double ly, double half_ly, double xa, double ya, double uxa,
                                   double uya, double wa, double ra, double xb, double yb,
                                   double uxb, double uyb, double wb, double rb, double& spring) {
-    const double dx = minimum_image(xa - xb, lx, half_lx);
-    double dy = ya - yb;
-    if constexpr (!HasWalls) dy = minimum_image(dy, ly, half_ly);
-    const double r2 = dx * dx + dy * dy;
-    const double rsum = ra + rb;
-    const bool touching = r2 <= rsum * rsum;  // Θ(d_ij − r_ij), Θ(0) = 1
+    double dx, dy;
+    const double r2 = pair_separation(lx, half_lx, ly, half_ly, xa, ya, xb, yb, dx, dy);
     const double r = std::sqrt(r2);
     const double inv_r = 1.0 / (r > 0.0 ? r : 1.0);
+    return pair_contact(c, dt, dx, dy, r2, r, inv_r, uxa, uya, wa, ra, uxb, uyb, wb, rb, spring);
+  }
+
+  // pair_math in two parts, so that the AVX-512 loop can take r and 1/r from its own root.
+  [[gnu::always_inline]] static inline double pair_separation(double lx, double half_lx, double ly,
+                                                              double half_ly, double xa, double ya,
+                                                              double xb, double yb, double& dx,
+                                                              double& dy) {
+    dx = minimum_image(xa - xb, lx, half_lx);
+    dy = ya - yb;
+    if constexpr (!HasWalls) dy = minimum_image(dy, ly, half_ly);
+    return dx * dx + dy * dy;
+  }
+  [[gnu::always_inline]] static inline PairOut pair_contact(const ContactParams& c, double dt,
+                                                            double dx, double dy, double r2,
+                                                            double r, double inv_r, double uxa,
+                                                            double uya, double wa, double ra,
+                                                            double uxb, double uyb, double wb,
+                                                            double rb, double& spring) {
+    const double rsum = ra + rb;
+    const bool touching = r2 <= rsum * rsum;  // Θ(d_ij − r_ij), Θ(0) = 1
     const double nx = dx * inv_r, ny = dy * inv_r;
     const double dvx = uxa - uxb, dvy = uya - uyb;
     const double fn = touching ? Normal::force(c, rsum - r, dvx * nx + dvy * ny) : 0.0;
@@ -253,12 +270,18 @@ struct Stepper {
       transpose_rows_avx512(q.row, q.first + k0, fa);
       transpose_rows_avx512(q.row, q.second + k0, fb);
       double* __restrict history = q.history + k0;
+      alignas(64) double dx[8], dy[8], r2[8], r[8], inv_r[8];
+#pragma omp simd
+      for (int l = 0; l < 8; ++l)
+        r2[l] = pair_separation(lx, half_lx, ly, half_ly, fa[0][l], fa[1][l], fb[0][l], fb[1][l],
+                                dx[l], dy[l]);
+      root_and_inverse_avx512(r2, r, inv_r);
       alignas(64) double out_x[8], out_y[8], out_t[8] = {};
 #pragma omp simd
       for (int l = 0; l < 8; ++l) {
-        const PairOut o = pair_math(c, dt, lx, half_lx, ly, half_ly, fa[0][l],
-                                    fa[1][l], fa[2][l], fa[3][l], fa[5][l], fa[4][l], fb[0][l],
-                                    fb[1][l], fb[2][l], fb[3][l], fb[5][l], fb[4][l], history[l]);
+        const PairOut o = pair_contact(c, dt, dx[l], dy[l], r2[l], r[l], inv_r[l], fa[2][l],
+                                       fa[3][l], fa[5][l], fa[4][l], fb[2][l], fb[3][l], fb[5][l],
+                                       fb[4][l], history[l]);
         out_x[l] = o.fx;
         out_y[l] = o.fy;
         if constexpr (friction) out_t[l] = o.ft;

@@ -61,6 +61,26 @@ namespace dilatancy {
   _mm512_storeu_pd(o + 16, _mm512_shuffle_f64x2(rows46, rows57, 0x44));  // rows 4, 5
   _mm512_storeu_pd(o + 24, _mm512_shuffle_f64x2(rows46, rows57, 0xEE));  // rows 6, 7
 }
+
+// r = √r2 and 1/r of eight squared distances (1/r = 1 where r2 = 0, as in pair_math) without
+// the divider: the 14-bit estimate of 1/√r2 refined by two Newton steps
+// y ← y (3 − r2 y²)/2 (each squares the relative error: 2^-14 → 2^-27 → below 2^-52), so r and
+// 1/r are within a few units in the last place of the correctly rounded values. A vsqrtpd
+// and a vdivpd per eight pairs held the pair loop up.
+[[gnu::target("arch=x86-64-v4"), gnu::always_inline]] inline void root_and_inverse_avx512(
+    const double* r2_in, double* r_out, double* inv_out) {
+  const __m512d r2 = _mm512_load_pd(r2_in);
+  const __m512d one = _mm512_set1_pd(1.0), half = _mm512_set1_pd(0.5), three = _mm512_set1_pd(3.0);
+  const __mmask8 positive = _mm512_cmp_pd_mask(r2, _mm512_setzero_pd(), _CMP_GT_OQ);
+  const __m512d x = _mm512_mask_blend_pd(positive, one, r2);  // 1 where r2 = 0
+  __m512d y = _mm512_rsqrt14_pd(x);
+  for (int step = 0; step < 2; ++step) {
+    const __m512d xyy = _mm512_mul_pd(_mm512_mul_pd(x, y), y);
+    y = _mm512_mul_pd(_mm512_mul_pd(half, y), _mm512_sub_pd(three, xyy));
+  }
+  _mm512_store_pd(inv_out, y);
+  _mm512_store_pd(r_out, _mm512_mul_pd(r2, y));  // 0 where r2 = 0
+}
 #pragma GCC diagnostic pop
 
 }  // namespace dilatancy
