@@ -137,11 +137,7 @@ void build_pairs(State& s) {
   out.builds = old.builds + 1;
   out.sort_spatially = old.sort_spatially;
   out.begin.assign(n + 1, 0);
-  out.first.reserve(old.first.size() + n);
-  out.second.reserve(old.first.size() + n);
-  out.history.reserve(old.first.size() + n);
   const bool carry = old.begin.size() == n + 1;
-  const double inv_lx = 1.0 / lx, inv_ly = ly > 0 ? 1.0 / ly : 0.0;
 
   auto neighbours = [](const Axis& a, int c, int* out_cells) {
     if (a.cells == 1) {
@@ -157,38 +153,77 @@ void build_pairs(State& s) {
     }
     return k;
   };
+  // Positions are in [0, L) (bulk wrapped above, walls as placed), so |Δ| < L and the minimum
+  // image is two selects: no call to nearbyint, whose call spilled the loop's registers.
+  auto minimum_image = [](double d, double length) {
+    const double half = 0.5 * length;
+    d = d > half ? d - length : d;
+    return d < -half ? d + length : d;
+  };
 
+  // The candidates' fields in cell order, so each cell's candidates are read in one stream.
+  std::vector<double> cand_x(n), cand_y(n), cand_r(n);
+  for (std::size_t q = 0; q < n; ++q) {
+    const std::uint32_t j = cell_items[q];
+    cand_x[q] = p.x[j];
+    cand_y[q] = p.y[j];
+    cand_r[q] = p.radius[j];
+  }
+  // Branch-free compaction: every candidate is written, and the count advances only for a
+  // pair (whether a candidate is one is a coin toss the branch predictor loses).
+  std::vector<std::uint32_t>& first = out.first;
+  std::vector<std::uint32_t>& second = out.second;
+  first.resize(std::max<std::size_t>(old.first.size() + n, 64));
+  second.resize(first.size());
+  std::size_t count = 0;
+  const bool periodic_y = s.box.periodic_y;
+  const std::uint32_t n_bulk = static_cast<std::uint32_t>(nb);
   for (std::size_t i = 0; i < n; ++i) {
-    out.begin[i] = static_cast<std::uint32_t>(out.first.size());
+    out.begin[i] = static_cast<std::uint32_t>(count);
     const int cx = static_cast<int>(cell_of[i] % ax.cells), cy = static_cast<int>(cell_of[i] / ax.cells);
     int xs[3], ys[3];
     const int nxs = neighbours(ax, cx, xs), nys = neighbours(ay, cy, ys);
-    for (int a = 0; a < nys; ++a) {
+    std::size_t cells[9], n_near = 0, candidates = 0;
+    for (int a = 0; a < nys; ++a)
       for (int b = 0; b < nxs; ++b) {
-        const std::size_t c = static_cast<std::size_t>(ys[a]) * ax.cells + xs[b];
-        for (std::uint32_t q = cell_start[c]; q < cell_start[c + 1]; ++q) {
-          const std::uint32_t j = cell_items[q];
-          if (j <= i || (i >= nb && j >= nb)) continue;  // half list; walls are rigid
-          double dx = p.x[i] - p.x[j];
-          dx -= lx * std::nearbyint(dx * inv_lx);
-          double dy = p.y[i] - p.y[j];
-          if (s.box.periodic_y) dy -= ly * std::nearbyint(dy * inv_ly);
-          const double reach = p.radius[i] + p.radius[j] + skin;
-          if (dx * dx + dy * dy >= reach * reach) continue;
-          // The stored spring is a scalar along t_ij; swapping i and j flips both the relative
-          // displacement and t, so it carries over whichever disk was listed first.
-          double h = 0;
-          if (carry) {
-            const std::uint32_t a = std::min(old_index[i], old_index[j]);
-            const std::uint32_t b = std::max(old_index[i], old_index[j]);
-            for (std::uint32_t o = old.begin[a]; o < old.begin[a + 1]; ++o)
-              if (old.second[o] == b) h = old.history[o];
-          }
-          out.first.push_back(static_cast<std::uint32_t>(i));
-          out.second.push_back(j);
-          out.history.push_back(h);
-        }
+        cells[n_near] = static_cast<std::size_t>(ys[a]) * ax.cells + xs[b];
+        candidates += cell_start[cells[n_near] + 1] - cell_start[cells[n_near]];
+        ++n_near;
       }
+    if (count + candidates > first.size()) {
+      first.resize(2 * (count + candidates));
+      second.resize(first.size());
+    }
+    const double xi = p.x[i], yi = p.y[i], reach_i = p.radius[i] + skin;
+    const std::uint32_t ii = static_cast<std::uint32_t>(i);
+    // Wall–wall pairs are never listed (the walls are rigid): a wall disk pairs with no j > i.
+    const std::uint32_t j_min = ii + 1, j_end = ii < n_bulk ? static_cast<std::uint32_t>(n) : 0;
+    for (std::size_t c = 0; c < n_near; ++c) {
+      for (std::uint32_t q = cell_start[cells[c]]; q < cell_start[cells[c] + 1]; ++q) {
+        const std::uint32_t j = cell_items[q];
+        const double dx = minimum_image(xi - cand_x[q], lx);
+        const double dy = periodic_y ? minimum_image(yi - cand_y[q], ly) : yi - cand_y[q];
+        const double reach = reach_i + cand_r[q];
+        const bool pair = (j >= j_min) & (j < j_end) & (dx * dx + dy * dy < reach * reach);
+        first[count] = ii;
+        second[count] = j;
+        count += pair ? 1 : 0;
+      }
+    }
+  }
+  first.resize(count);
+  second.resize(count);
+  out.history.assign(count, 0.0);
+  if (carry) {
+    // The stored spring is a scalar along t_ij; swapping i and j flips both the relative
+    // displacement and t, so it carries over whichever disk was listed first.
+    for (std::size_t k = 0; k < count; ++k) {
+      const std::uint32_t a = std::min(old_index[first[k]], old_index[second[k]]);
+      const std::uint32_t b = std::max(old_index[first[k]], old_index[second[k]]);
+      double h = 0;
+      for (std::uint32_t o = old.begin[a]; o < old.begin[a + 1]; ++o)
+        if (old.second[o] == b) h = old.history[o];
+      out.history[k] = h;
     }
   }
   out.begin[n] = static_cast<std::uint32_t>(out.first.size());
