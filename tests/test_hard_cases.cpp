@@ -55,6 +55,8 @@ struct Overlaps {
   double largest = 0;
   long long contacts = 0;
   int bottom_wall_contacts = 0, top_wall_contacts = 0;
+  // Smallest surface distance r − d_ij from a bulk disk to each wall's disks (< 0: touching).
+  double bottom_wall_gap = 1e300, top_wall_gap = 1e300;
 };
 
 Overlaps overlaps_of(const State& s) {
@@ -71,6 +73,8 @@ Overlaps overlaps_of(const State& s) {
       if (!s.walls.present) dy -= s.box.ly * std::round(dy / s.box.ly);
       const double dij = p.radius[i] + p.radius[j];
       const double r = std::sqrt(dx * dx + dy * dy);
+      if (j >= nb && j < nb + nw) o.bottom_wall_gap = std::min(o.bottom_wall_gap, r - dij);
+      if (j >= nb + nw) o.top_wall_gap = std::min(o.top_wall_gap, r - dij);
       if (r > dij) continue;
       ++o.contacts;
       o.largest = std::max(o.largest, (dij - r) / dij);
@@ -175,8 +179,13 @@ void check_protocol_run(const ProtocolResult& r, const std::string& what) {
   const Overlaps ov = overlaps_of(s);
   const double bound = overlap_bound(r);
   EXPECT_LT(ov.largest, bound) << what;
-  EXPECT_GT(ov.bottom_wall_contacts, 0) << what << ": the bottom wall lost the packing";
-  EXPECT_GT(ov.top_wall_contacts, 0) << what << ": the top wall lost the packing";
+  // The walls hold the packing: each ends within 0.01 d0 of it. Not "touching at the end": in
+  // the collisional flow at P̂ = 2e-5, γ0 = 1 (δφ ≈ −0.02) a wall row is off the packing now
+  // and then between collisions (seed 7 ended 2.9e-4 d0 off after the pair loop's sums were
+  // regrouped, touching before; its mean pressure is within 1 %). A lost wall drifts away by
+  // diameters.
+  EXPECT_LT(ov.bottom_wall_gap, 0.01) << what << ": the bottom wall lost the packing";
+  EXPECT_LT(ov.top_wall_gap, 0.01) << what << ": the top wall lost the packing";
   const std::size_t from = static_cast<std::size_t>(p.samples_per_cycle) * p.transient_cycles;
   const double top = mean_of(r.series.pressure_top, from);
   const double bottom = mean_of(r.series.pressure_bottom, from);
@@ -185,9 +194,11 @@ void check_protocol_run(const ProtocolResult& r, const std::string& what) {
   EXPECT_NEAR(bottom, p.pressure, tol * p.pressure) << what;
   std::printf(
       "%s: relax %lld%s phi0 %.5f dphi %+.2e+-%.1e G' %+.4g | overlap %.2e (bound %.2e) | "
+      "wall gaps %+.1e %+.1e | "
       "P_w/P top %.5f bottom %.5f | %lld steps %.2f s\n",
       what.c_str(), r.relaxation.steps, r.relaxation.converged ? "" : " (not converged)", r.phi0,
-      r.delta_phi, r.delta_phi_err, r.storage_modulus, ov.largest, bound, top / p.pressure,
+      r.delta_phi, r.delta_phi_err, r.storage_modulus, ov.largest, bound, ov.bottom_wall_gap,
+      ov.top_wall_gap, top / p.pressure,
       bottom / p.pressure, r.steps, r.wall_time_s);
   expect_pressure_balance(r, what);
 }

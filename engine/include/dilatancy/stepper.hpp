@@ -190,6 +190,12 @@ struct Stepper {
   }
 
   using Vec4 = double __attribute__((vector_size(32)));
+  // Pairs per batch of the AVX-512 loop: each stage (gather, geometry, root, contact, store)
+  // runs over the whole batch before the next, so the out-of-order core sees four independent
+  // blocks of eight at once instead of one long dependent chain (the root's Newton steps, the
+  // law's selects). Measured at N = 4000: 8 → 32 took μ = 1 from 14.8 to 13.0 ns per
+  // particle-step; 64 gave no more.
+  static constexpr int kBatch = 32;
 
   // Pointers and constants of the pair loop.
   struct PairPass {
@@ -254,31 +260,34 @@ struct Stepper {
 #if DILATANCY_HAVE_AVX512_PASS
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // false positives in gcc 12's own headers
-  // The pair loop, AVX-512 form: eight pairs at a time, each row loaded whole (one 64-byte
-  // load) and the 8×8 block transposed in registers, instead of 96 scalar loads and inserts;
-  // the eight results transposed back into rows for add_block. Returns how many pairs it
-  // did; the portable loop does the rest.
+  // The pair loop, AVX-512 form, kBatch pairs at a time: each row loaded whole (one 64-byte
+  // load) and each 8×8 block transposed in registers, instead of 96 scalar loads and inserts;
+  // the results transposed back into rows for add_block. Returns how many pairs it did; the
+  // portable loop does the rest.
   [[gnu::target("arch=x86-64-v4"), gnu::noinline]] static std::size_t pair_blocks_avx512(
       const PairPass& q) {
-    const std::size_t blocks = q.n_pairs / 8;
+    constexpr int B = kBatch;
+    const std::size_t batches = q.n_pairs / B;
     const ContactParams c = q.c;
     const double dt = q.dt, lx = q.lx, half_lx = q.half_lx, ly = q.ly, half_ly = q.half_ly;
-    alignas(64) double fa[6][8], fb[6][8];
-    alignas(64) PairForce block[8];
-    for (std::size_t blk = 0; blk < blocks; ++blk) {
-      const std::size_t k0 = blk * 8;
-      transpose_rows_avx512(q.row, q.first + k0, fa);
-      transpose_rows_avx512(q.row, q.second + k0, fb);
+    alignas(64) double fa[6][B], fb[6][B];
+    alignas(64) double dx[B], dy[B], r2[B], r[B], inv_r[B];
+    alignas(64) double out_x[B], out_y[B], out_t[B] = {};
+    alignas(64) PairForce block[B];
+    for (std::size_t bt = 0; bt < batches; ++bt) {
+      const std::size_t k0 = bt * B;
+      for (int b = 0; b < B; b += 8) {
+        transpose_rows_avx512<B>(q.row, q.first + k0 + b, &fa[0][b]);
+        transpose_rows_avx512<B>(q.row, q.second + k0 + b, &fb[0][b]);
+      }
       double* __restrict history = q.history + k0;
-      alignas(64) double dx[8], dy[8], r2[8], r[8], inv_r[8];
 #pragma omp simd
-      for (int l = 0; l < 8; ++l)
+      for (int l = 0; l < B; ++l)
         r2[l] = pair_separation(lx, half_lx, ly, half_ly, fa[0][l], fa[1][l], fb[0][l], fb[1][l],
                                 dx[l], dy[l]);
-      root_and_inverse_avx512(r2, r, inv_r);
-      alignas(64) double out_x[8], out_y[8], out_t[8] = {};
+      for (int b = 0; b < B; b += 8) root_and_inverse_avx512(r2 + b, r + b, inv_r + b);
 #pragma omp simd
-      for (int l = 0; l < 8; ++l) {
+      for (int l = 0; l < B; ++l) {
         const PairOut o = pair_contact(c, dt, dx[l], dy[l], r2[l], r[l], inv_r[l], fa[2][l],
                                        fa[3][l], fa[5][l], fa[4][l], fb[2][l], fb[3][l], fb[5][l],
                                        fb[4][l], history[l]);
@@ -286,10 +295,10 @@ struct Stepper {
         out_y[l] = o.fy;
         if constexpr (friction) out_t[l] = o.ft;
       }
-      store_pair_forces_avx512(out_x, out_y, out_t, block);
-      add_block(block, q.first + k0, q.second + k0, 8, q.force);
+      for (int b = 0; b < B; b += 8) store_pair_forces_avx512(out_x + b, out_y + b, out_t + b, block + b);
+      add_block(block, q.first + k0, q.second + k0, B, q.force);
     }
-    return blocks * 8;
+    return batches * B;
   }
 
 #pragma GCC diagnostic pop

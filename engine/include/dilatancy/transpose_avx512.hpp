@@ -14,8 +14,10 @@ namespace dilatancy {
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // false positives in gcc 12's own headers
+// out[f * Stride + lane]: the lane arrays of a batch of several blocks side by side.
+template <int Stride>
 [[gnu::target("arch=x86-64-v4"), gnu::always_inline]] inline void transpose_rows_avx512(
-    const HotRow* row, const std::uint32_t* idx, double (&out)[6][8]) {
+    const HotRow* row, const std::uint32_t* idx, double* out) {
   const __m512d r0 = _mm512_load_pd(&row[idx[0]]), r1 = _mm512_load_pd(&row[idx[1]]);
   const __m512d r2 = _mm512_load_pd(&row[idx[2]]), r3 = _mm512_load_pd(&row[idx[3]]);
   const __m512d r4 = _mm512_load_pd(&row[idx[4]]), r5 = _mm512_load_pd(&row[idx[5]]);
@@ -33,12 +35,12 @@ namespace dilatancy {
   const __m512d u4 = _mm512_permutex2var_pd(t4, even, t6), u5 = _mm512_permutex2var_pd(t5, even, t7);
   const __m512d u6 = _mm512_permutex2var_pd(t4, odd, t6), u7 = _mm512_permutex2var_pd(t5, odd, t7);
   // Eight rows: the low halves give fields 0–3, the high halves fields 4–7.
-  _mm512_storeu_pd(out[0], _mm512_shuffle_f64x2(u0, u4, 0x44));
-  _mm512_storeu_pd(out[1], _mm512_shuffle_f64x2(u1, u5, 0x44));
-  _mm512_storeu_pd(out[2], _mm512_shuffle_f64x2(u2, u6, 0x44));
-  _mm512_storeu_pd(out[3], _mm512_shuffle_f64x2(u3, u7, 0x44));
-  _mm512_storeu_pd(out[4], _mm512_shuffle_f64x2(u0, u4, 0xEE));
-  _mm512_storeu_pd(out[5], _mm512_shuffle_f64x2(u1, u5, 0xEE));
+  _mm512_store_pd(out + 0 * Stride, _mm512_shuffle_f64x2(u0, u4, 0x44));
+  _mm512_store_pd(out + 1 * Stride, _mm512_shuffle_f64x2(u1, u5, 0x44));
+  _mm512_store_pd(out + 2 * Stride, _mm512_shuffle_f64x2(u2, u6, 0x44));
+  _mm512_store_pd(out + 3 * Stride, _mm512_shuffle_f64x2(u3, u7, 0x44));
+  _mm512_store_pd(out + 4 * Stride, _mm512_shuffle_f64x2(u0, u4, 0xEE));
+  _mm512_store_pd(out + 5 * Stride, _mm512_shuffle_f64x2(u1, u5, 0xEE));
 }
 
 // Three lane arrays (fx, fy, f_t of eight pairs) to eight PairForce rows {fx, fy, f_t, 0}:
