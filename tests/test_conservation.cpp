@@ -95,13 +95,14 @@ TEST(PairLoops, ObservedAndFastLoopsGiveTheSameStep) {
   }
 }
 
-// The optimised pair loop (vectorised, AVX-512 where the CPU has it, sums grouped per half
-// row) against a plain reference: contact_forces (contacts.cpp) evaluates each contact in a
+// The optimised pair loops (the AVX-512 one where the CPU has it, and the portable one; sums
+// grouped per half row) against a plain reference: contact_forces (contacts.cpp) evaluates each contact in a
 // scalar loop of its own (its own minimum image, divisions, the law's branches), and the
 // per-disk sums here add its forces one by one. On a sheared packing between walls, sorted in
 // cell order as the protocol runs it, with and without friction: every disk's force and torque
 // after one step must agree to round-off.
 TEST(PairLoops, FastLoopMatchesAPlainReferenceLoop) {
+  for (PairLoop loop : {PairLoop::fastest, PairLoop::portable})
   for (double mu : {1.0, 0.0}) {
     ProtocolParams pp;
     pp.n = 400;
@@ -136,7 +137,10 @@ TEST(PairLoops, FastLoopMatchesAPlainReferenceLoop) {
     }
     ASSERT_GT(contacts.size(), 300u);
     StepSums sums;
+    set_pair_loop(loop);
+    const std::string loop_name = pair_loop_in_use();
     advance(s, r.shear_effects, r.final_settings, 1, sums);
+    set_pair_loop(PairLoop::fastest);
     ASSERT_EQ(s.pairs.builds, r.final_state.pairs.builds + 1) << "the step must not rebuild";
     double worst_force = 0, worst_torque = 0;
     for (std::size_t i = 0; i < s.n_total(); ++i) {
@@ -145,11 +149,11 @@ TEST(PairLoops, FastLoopMatchesAPlainReferenceLoop) {
       worst_torque =
           std::max(worst_torque, std::fabs(f.torque(p.radius[i]) - (-p.radius[i] * ft[i])));
     }
-    std::printf("mu %g: %zu contacts, %zu pairs, largest |f_n| %.3e, worst difference: force "
-                "%.2e, torque %.2e\n",
-                mu, contacts.size(), s.pairs.size(), scale, worst_force, worst_torque);
-    EXPECT_LT(worst_force, 1e-12 * scale) << "mu = " << mu;
-    EXPECT_LT(worst_torque, 1e-12 * scale) << "mu = " << mu;
+    std::printf("%s loop, mu %g: %zu contacts, %zu pairs, largest |f_n| %.3e, worst "
+                "difference: force %.2e, torque %.2e\n",
+                loop_name.c_str(), mu, contacts.size(), s.pairs.size(), scale, worst_force, worst_torque);
+    EXPECT_LT(worst_force, 1e-12 * scale) << loop_name << ", mu = " << mu;
+    EXPECT_LT(worst_torque, 1e-12 * scale) << loop_name << ", mu = " << mu;
   }
 }
 

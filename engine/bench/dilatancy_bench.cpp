@@ -27,13 +27,17 @@ struct Options {
   int repeats = 3;
   double skin = 0.15;
   std::vector<double> mus{1.0, 0.0};
+  bool portable = false;
 };
 
 [[noreturn]] void usage(const std::string& why) {
   std::fprintf(stderr,
                "dilatancy-bench: %s\n"
                "usage: dilatancy-bench [--quick] [--n N] [--steps S] [--warmup W] [--repeats R] [--skin S] [--mu M]...\n"
-               "  --quick   N = 1000, 2000 steps, 1 repeat: seconds, for a smoke test\n",
+               "                       [--pair-loop fastest|portable]\n"
+               "  --quick      N = 1000, 2000 steps, 1 repeat: seconds, for a smoke test\n"
+               "  --pair-loop  portable: time the compiler-vectorised pair loop even where the\n"
+               "               AVX-512 one would run (default fastest)\n",
                why.c_str());
   std::exit(2);
 }
@@ -65,6 +69,11 @@ Options parse(int argc, char** argv) {
       o.repeats = static_cast<int>(value());
     } else if (a == "--skin") {
       o.skin = value();
+    } else if (a == "--pair-loop") {
+      if (k + 1 >= argc) usage(a + " needs a value");
+      const std::string v = argv[++k];
+      if (v != "fastest" && v != "portable") usage(a + ": must be fastest or portable, not " + v);
+      o.portable = v == "portable";
     } else if (a == "--mu") {
       if (!mu_given) o.mus.clear();
       mu_given = true;
@@ -168,9 +177,11 @@ nlohmann::json run_case(const Options& o, double mu) {
 
 int main(int argc, char** argv) {
   const Options o = parse(argc, argv);
+  dilatancy::set_pair_loop(o.portable ? dilatancy::PairLoop::portable : dilatancy::PairLoop::fastest);
   nlohmann::json out;
   out["engine"] = dilatancy::json::engine_json();
   out["kernel"] = kernel_isa();
+  out["pair_loop"] = dilatancy::pair_loop_in_use();
   out["workload"] = "sheared packing, P=2e-3, gamma_0,eff=0.1, Omega/2pi=1e-4, dt=0.05, one core";
   out["cases"] = nlohmann::json::array();
   try {

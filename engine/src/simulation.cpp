@@ -1,5 +1,6 @@
 #include "dilatancy/simulation.hpp"
 
+#include <atomic>
 #include <cmath>
 #include <string>
 
@@ -15,6 +16,22 @@ void Particles::resize(std::size_t n) {
   hot.assign(n, HotRow{});
   force.assign(n, ForceRow{});
 }
+
+namespace {
+std::atomic<bool> portable_forced{false};
+}  // namespace
+
+void set_pair_loop(PairLoop loop) { portable_forced.store(loop == PairLoop::portable); }
+
+bool avx512_pair_loop_selected() {
+#if DILATANCY_HAVE_AVX512_PASS
+  return avx512_available() && !portable_forced.load(std::memory_order_relaxed);
+#else
+  return false;
+#endif
+}
+
+const char* pair_loop_in_use() { return avx512_pair_loop_selected() ? "avx512" : "portable"; }
 
 namespace {
 double wrap_periodic(double v, double length) { return v - length * std::floor(v / length); }

@@ -23,6 +23,15 @@ struct StepSettings {
 void advance(State& s, const EffectSet& effects, const StepSettings& settings, long long steps,
              StepSums& sums, ContactObservation* observe = nullptr);
 
+// Which form of the pair loop advance uses: `fastest` (the default) is the AVX-512 loop where
+// the CPU has AVX-512, else the portable one; `portable` forces the portable, compiler-
+// vectorised loop (the same physics, agreeing to round-off), so tests and the benchmark can
+// check and time it on any machine. Process-wide; set it before running.
+enum class PairLoop { fastest, portable };
+void set_pair_loop(PairLoop loop);
+// The loop advance runs now: "avx512" or "portable".
+const char* pair_loop_in_use();
+
 // Puts wall disks where the walls are (after changing wall fields by hand).
 void place_wall_disks(State& s);
 

@@ -64,6 +64,7 @@ inline bool avx512_available() {
   return yes;
 }
 #endif
+bool avx512_pair_loop_selected();  // simulation.cpp: available and not set_pair_loop(portable)
 
 template <class Tangential, bool HasWalls, class Pressure, class Oscillation, class BodyForce>
 struct Stepper {
@@ -317,7 +318,7 @@ struct Stepper {
                      pl.size()};
     std::size_t done = 0;
 #if DILATANCY_HAVE_AVX512_PASS
-    if (avx512_available()) done = pair_blocks_avx512(q);
+    if (avx512_pair_loop_selected()) done = pair_blocks_avx512(q);
 #endif
     pair_blocks(q, done);
   }
