@@ -91,9 +91,10 @@ export function paramsSpec(texts) {
 }
 
 // CPU ns per estimated particle-step on one core, with and without friction: the cost model's
-// constants (engine/include/dilatancy/cost_model.hpp, fitted by the accuracy–cost study).
-export const NS_PER_PARTICLE_STEP = 17;
-export const NS_PER_PARTICLE_STEP_FRICTIONLESS = 12;
+// constants (engine/include/dilatancy/cost_model.hpp, fitted by the accuracy–cost study);
+// keep the two equal.
+export const NS_PER_PARTICLE_STEP = 12.5;
+export const NS_PER_PARTICLE_STEP_FRICTIONLESS = 11;
 // The relaxation under P runs windows of 1e4 steps until two agree; the engine's own progress
 // estimate expects 20 windows (engine/src/protocol.cpp).
 export const RELAXATION_STEPS_ESTIMATE = 2e5;

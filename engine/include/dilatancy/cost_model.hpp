@@ -19,11 +19,15 @@ struct CostEstimate {
 // machine. They fold in what the step count leaves out (the relaxation's real length,
 // neighbour-list rebuilds, sampling). Frictional: fitted by the accuracy–cost study (README,
 // "Presets"; its 128 jobs at μ = 1 and 0.01): the cost-weighted Σ CPU / Σ particle-steps, 16.95
-// (the median over jobs is 12.1: small jobs cost less per step; a paper-sized job 20). The
-// weighted figure gets a sweep's total right and errs low by at most ~15 % on a large job.
-// Frictionless: not in the study; the benchmark's ratio to the frictional kernel (README, "Speed").
-inline constexpr double kNsPerParticleStepFrictional = 17.0;
-inline constexpr double kNsPerParticleStepFrictionless = 12.0;
+// (the median over jobs is 12.1: small jobs cost less per step; a paper-sized job 20), then
+// scaled by the speed-up of issue 3's pair loop as measured on the presets' twelve jobs
+// (Σ CPU 278.7 s against the study's 382.6 s: × 0.728): 12.3, rounded to 12.5. The re-measured
+// paper and standard jobs cost 14.4 and 13.9 ns per estimated particle-step, so a large job may
+// take ~15 % more than the model says; the ETA corrects itself from a sweep's own results.
+// Frictionless: not in the study; the benchmark's ratio μ = 0 / μ = 1 (about 0.9; README,
+// "Speed").
+inline constexpr double kNsPerParticleStepFrictional = 12.5;
+inline constexpr double kNsPerParticleStepFrictionless = 11.0;
 // The relaxation under P runs windows of 1e4 steps until two agree; the protocol's own progress
 // estimate expects 20 windows (protocol.cpp), capped by relax_max_steps.
 inline constexpr double kRelaxationStepsEstimate = 2e5;
