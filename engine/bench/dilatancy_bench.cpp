@@ -6,6 +6,8 @@
 // number of steps on one core, `repeats` times. It prints JSON; times are medians.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <stdexcept>
 #include <ctime>
 #include <cstdio>
 #include <cstdlib>
@@ -28,16 +30,19 @@ struct Options {
   double skin = 0.15;
   std::vector<double> mus{1.0, 0.0};
   bool portable = false;
+  std::string lammps_data;  // where to write the first case's prepared packing, if given
 };
 
 [[noreturn]] void usage(const std::string& why) {
   std::fprintf(stderr,
                "dilatancy-bench: %s\n"
                "usage: dilatancy-bench [--quick] [--n N] [--steps S] [--warmup W] [--repeats R] [--skin S] [--mu M]...\n"
-               "                       [--pair-loop fastest|portable]\n"
+               "                       [--pair-loop fastest|portable] [--lammps-data FILE]\n"
                "  --quick      N = 1000, 2000 steps, 1 repeat: seconds, for a smoke test\n"
                "  --pair-loop  portable: time the compiler-vectorised pair loop even where the\n"
-               "               AVX-512 one would run (default fastest)\n",
+               "               AVX-512 one would run (default fastest)\n"
+               "  --lammps-data the first case's prepared bulk disks as a LAMMPS data file\n"
+               "               (atom_style sphere, 2D, y periodic), for scripts/lammps-compare.sh\n",
                why.c_str());
   std::exit(2);
 }
@@ -74,6 +79,9 @@ Options parse(int argc, char** argv) {
       const std::string v = argv[++k];
       if (v != "fastest" && v != "portable") usage(a + ": must be fastest or portable, not " + v);
       o.portable = v == "portable";
+    } else if (a == "--lammps-data") {
+      if (k + 1 >= argc) usage(a + " needs a value");
+      o.lammps_data = argv[++k];
     } else if (a == "--mu") {
       if (!mu_given) o.mus.clear();
       mu_given = true;
@@ -114,6 +122,31 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
 }
 
+// The bulk disks of a prepared packing as a LAMMPS data file (atom_style sphere: id type
+// diameter density x y z), with their velocities: the same disks, density and velocities for
+// LAMMPS to time. The walls are left out and y made periodic, the box one wall row shorter than
+// the rows' distance so the packing closes on itself at about its density. Density 4/π: LAMMPS
+// takes a 2D disk's mass as π r² ρ, so m = d² as here.
+void write_lammps_data(const dilatancy::State& s, const std::string& path) {
+  const auto& p = s.particles;
+  const double y0 = s.walls.y_bottom + 0.5 * s.walls.diameter;
+  const double ly = s.walls.y_top - s.walls.y_bottom - s.walls.diameter;
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error("cannot write " + path);
+  std::fprintf(f, "dilatancy-bench: %zu disks of a sheared packing (d0 = m0 = kn = 1)\n\n", s.n_bulk);
+  std::fprintf(f, "%zu atoms\n1 atom types\n\n", s.n_bulk);
+  std::fprintf(f, "0 %.17g xlo xhi\n%.17g %.17g ylo yhi\n-0.5 0.5 zlo zhi\n\nAtoms # sphere\n\n",
+               s.box.lx, y0, y0 + ly);
+  auto wrap = [](double v, double lo, double len) { return v - len * std::floor((v - lo) / len); };
+  for (std::size_t i = 0; i < s.n_bulk; ++i)
+    std::fprintf(f, "%zu 1 %.17g %.17g %.17g %.17g 0\n", i + 1, 2 * p.radius[i], 4 / std::numbers::pi,
+                 wrap(p.x[i], 0, s.box.lx), wrap(p.y[i], y0, ly));
+  std::fprintf(f, "\nVelocities\n\n");
+  for (std::size_t i = 0; i < s.n_bulk; ++i)
+    std::fprintf(f, "%zu %.17g %.17g 0 0 0 %.17g\n", i + 1, p.vx[i], p.vy[i], p.spin[i]);
+  if (std::fclose(f) != 0) throw std::runtime_error("cannot write " + path);
+}
+
 nlohmann::json run_case(const Options& o, double mu) {
   using namespace dilatancy;
   ProtocolParams p;
@@ -133,6 +166,7 @@ nlohmann::json run_case(const Options& o, double mu) {
   StepSettings set = prep.final_settings;
   set.drive.omega = 2 * std::numbers::pi * 1e-4;  // the paper's frequency for the timed steps
   const EffectSet e = prep.shear_effects;
+  if (!o.lammps_data.empty() && mu == o.mus.front()) write_lammps_data(s, o.lammps_data);
 
   StepSums sums;
   advance(s, e, set, o.warmup, sums);
