@@ -19,7 +19,7 @@
 // contacts of a relaxed packing flipped the sign of f_t every step, held at ±μ|f_n| by the
 // Coulomb cap (85 % of 745 contacts at N = 400, μ = 0.5); with the stored spin none did.
 //
-// Included by simulation.cpp only; the benchmark may include it to time one specialisation.
+// Included by simulation.cpp; the benchmark and the pair-loop tests include it too.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
