@@ -75,7 +75,8 @@ template <int Stride>
   const __m512d one = _mm512_set1_pd(1.0), half = _mm512_set1_pd(0.5), three = _mm512_set1_pd(3.0);
   const __mmask8 positive = _mm512_cmp_pd_mask(r2, _mm512_setzero_pd(), _CMP_GT_OQ);
   const __m512d x = _mm512_mask_blend_pd(positive, one, r2);  // 1 where r2 = 0
-  __m512d y = _mm512_rsqrt14_pd(x);
+  // The zero-masked form: the plain one starts from _mm512_undefined_pd, which gcc 12 warns of.
+  __m512d y = _mm512_maskz_rsqrt14_pd(0xFF, x);
   for (int step = 0; step < 2; ++step) {
     const __m512d xyy = _mm512_mul_pd(_mm512_mul_pd(x, y), y);
     y = _mm512_mul_pd(_mm512_mul_pd(half, y), _mm512_sub_pd(three, xyy));
