@@ -633,6 +633,10 @@ TEST(HardCases, DenseStart) {
     for (auto [pressure, gamma] : {std::pair{2e-5, 1e-6}, std::pair{2e-3, 0.1}}) {
       ProtocolParams p = hard_run(mu, pressure, gamma);
       p.phi_ini = 0.9;
+      // The walls fly outward first and come back at terminal speed: at P̂ = 2e-5, μ = 0 the
+      // relaxation took 270k–390k steps over seeds 1–7 (dilatancy-run --phi_ini 0.9 --n 128 …),
+      // so hard_run's 400k cap had no margin (a sanitizer build's rounding needed more).
+      p.relax_max_steps = 800000;
       const ProtocolResult& r = run_cached(p);
       EXPECT_TRUE(r.relaxation.converged);
       EXPECT_GT(r.phi0, 0.76);
