@@ -1,5 +1,6 @@
-// Google Benchmark microbenchmarks of the parts of a step: one whole step, the neighbour-list
-// build, on the same sheared N = 4000 packing as dilatancy-bench. Items are particle-steps, so
+// Google Benchmark microbenchmarks of the parts of a step: one whole step, the pair loop alone
+// (AVX-512 and portable), the neighbour-list build, on the same sheared N = 4000 packing as
+// dilatancy-bench. Items are particle-steps, so
 // `items_per_second` inverts to ns per particle-step.
 #include <benchmark/benchmark.h>
 
@@ -8,6 +9,7 @@
 
 #include "dilatancy/engine.hpp"
 #include "dilatancy/neighbor_list.hpp"
+#include "dilatancy/stepper.hpp"
 
 namespace {
 
@@ -47,6 +49,24 @@ void BM_Step(benchmark::State& st) {
       static_cast<double>(run.state.pairs.size()) / run.state.n_bulk;
 }
 BENCHMARK(BM_Step)->Arg(100)->Arg(0)->Unit(benchmark::kMillisecond);
+
+// The frictional pair loop alone on a fresh list (forces accumulate and springs move on between
+// iterations: only the time matters). Arg: 1 for the fastest loop the CPU allows, 0 portable.
+void BM_PairLoop(benchmark::State& st) {
+  using Loop = dilatancy::Stepper<dilatancy::TangentialCundallStrack, true, dilatancy::PressureControl,
+                                  dilatancy::OscillationSine, dilatancy::BodyForceNone>;
+  Prepared run = sheared_packing(1.0);
+  dilatancy::build_pairs(run.state);
+  Loop::refresh_hot(run.state, 0, run.state.n_total());
+  dilatancy::set_pair_loop(st.range(0) ? dilatancy::PairLoop::fastest : dilatancy::PairLoop::portable);
+  st.SetLabel(dilatancy::pair_loop_in_use());
+  for (auto _ : st) Loop::pair_forces_fast(run.state, run.settings);
+  dilatancy::set_pair_loop(dilatancy::PairLoop::fastest);
+  st.SetItemsProcessed(st.iterations() * static_cast<long long>(run.state.n_bulk));
+  st.counters["pairs_per_particle"] =
+      static_cast<double>(run.state.pairs.size()) / run.state.n_bulk;
+}
+BENCHMARK(BM_PairLoop)->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
 
 void BM_BuildPairs(benchmark::State& st) {
   Prepared run = sheared_packing(st.range(0) / 100.0);
