@@ -38,8 +38,10 @@ if(DILATANCY_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "DILATANCY_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
   endif()
+  # -Wno-pass-failed: instrumented loops do not vectorise, and clang notes it at every
+  # `#pragma omp simd` (60 notes); the fuzz build is not the fast one.
   add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined)
+                      -fno-sanitize-recover=undefined -Wno-pass-failed)
   add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined)
 endif()
 
