@@ -47,8 +47,8 @@
 #define DILATANCY_HOT_CLONES [[gnu::noinline]]
 #endif
 
-// The first pass of the pair loop has a hand-transposed AVX-512 form, used where the CPU
-// has AVX-512 (checked once at run time).
+// The pair loop has a hand-transposed AVX-512 form, used where the CPU has AVX-512 (checked
+// once at run time) unless set_pair_loop(portable) says otherwise.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define DILATANCY_HAVE_AVX512_PASS 1
 #include "dilatancy/transpose_avx512.hpp"
@@ -305,7 +305,7 @@ struct Stepper {
 #pragma GCC diagnostic pop
 #endif
 
-  // The hot loop: for each block of eight pairs, a flat, branch-free pass that reads the two
+  // The hot loop: for each block of pairs (8 portable, kBatch AVX-512), a flat, branch-free pass that reads the two
   // packed rows of each pair, computes the force and updates the spring (no dependence
   // between pairs, so it vectorises), then the block's results are added to the disks. One
   // loop, not two passes: a pass storing every pair's result for a second pass streamed 32

@@ -2,8 +2,9 @@
 // Eight packed particle rows (HotRow, 64 bytes each) to six lane arrays, out[field][lane]
 // for x, y, ux, uy, radius, spin: each row is one 512-bit load and the 8×8 block is
 // transposed in registers (unpack, two-source permute, 128-bit-lane shuffle), instead of
-// gathering 48 scalars. For the AVX-512 form of the pair loop's first pass (stepper.hpp),
-// which also stores its eight results the other way round (store_pair_forces_avx512).
+// gathering 48 scalars. For the AVX-512 form of the pair loop (stepper.hpp), which also
+// stores its results the other way round (store_pair_forces_avx512) and takes r and 1/r from
+// root_and_inverse_avx512.
 #include <immintrin.h>
 
 #include <cstdint>
