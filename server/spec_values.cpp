@@ -1,6 +1,8 @@
 #include "spec_values.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "dilatancy/errors.hpp"
 #include "dilatancy/params.hpp"
@@ -44,6 +46,12 @@ void check_param(const char* key, double v, const std::string& field) {
   }
 }
 
+double short_decimal(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.12g", x);
+  return std::strtod(text, nullptr);
+}
+
 // An axis: a list of values, {"log": [a, b, n]} or {"linear": [a, b, n]}.
 std::vector<double> axis_values(const Json& v, const char* key, const std::string& name) {
   std::vector<double> out;
@@ -75,8 +83,10 @@ std::vector<double> axis_values(const Json& v, const char* key, const std::strin
   check_param(key, b, field + "[1]");
   for (long long k = 0; k < n; ++k) {
     const double t = n == 1 ? 0.0 : static_cast<double>(k) / static_cast<double>(n - 1);
-    double x = log ? a * std::pow(b / a, t) : a + (b - a) * t;
-    if (k == 0) x = a;  // the ends exactly as given, whatever the rounding in between
+    // 12 significant digits: the short decimal a person would type (1e-4, not
+    // 0.00010000000000000003), so a later list naming it finds the same job identity.
+    double x = short_decimal(log ? a * std::pow(b / a, t) : a + (b - a) * t);
+    if (k == 0) x = a;  // the ends exactly as given
     if (k == n - 1) x = b;
     out.push_back(x);
   }

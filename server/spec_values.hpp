@@ -17,6 +17,8 @@ void check_param(const char* key, double v, const std::string& field);
 
 // An axis of parameter `key`: a list of values, {"log": [a, b, n]} or {"linear": [a, b, n]};
 // `field` names it in errors ("gamma", "study.knobs.dt").
+// x rounded to 12 significant digits (the generated points of an axis).
+double short_decimal(double x);
 std::vector<double> axis_values(const nlohmann::json& v, const char* key, const std::string& field);
 
 }  // namespace dilatancy::service

@@ -121,5 +121,58 @@ TEST(Protocol, FrictionlessSpecialisationMatchesTheGeneralPathAtZeroFriction) {
   EXPECT_NEAR(sa.shear_stress, sb.shear_stress, 1e-12 * std::fabs(sa.shear_stress));
 }
 
+// The preparation readings (issue 14). A frictionless relaxation makes φ0 a function of P̂ and
+// the seed alone — the paper's notation φ0(P̂) — so runs that differ only in μ share it bit
+// for bit, and it equals the φ0 of a run at μ = 0.
+TEST(Protocol, FrictionlessRelaxationGivesOnePhi0ForEveryMu) {
+  ProtocolParams p = small_run(0.0, 0.01);
+  p.relax_friction = 0;
+  const double phi0_frictionless = run_protocol(p).phi0;
+  std::vector<double> frictional;
+  for (double mu : {0.1, 1.0}) {
+    p.mu = mu;
+    p.relax_friction = 0;
+    EXPECT_EQ(run_protocol(p).phi0, phi0_frictionless) << "mu = " << mu;
+    p.relax_friction = 1;
+    frictional.push_back(run_protocol(p).phi0);
+  }
+  std::printf("phi0: frictionless relaxation %.6f; with friction mu = 0.1: %.6f, mu = 1: %.6f\n",
+              phi0_frictionless, frictional[0], frictional[1]);
+  // With friction the packing jams looser than without (friction adds constraints).
+  EXPECT_LT(frictional[1], phi0_frictionless);
+}
+
+TEST(Protocol, FrictionalGrowthAtZeroMuIsTheDefaultRun) {
+  ProtocolParams p = small_run(0.0, 0.01);
+  const ProtocolResult plain = run_protocol(p);
+  p.growth_friction = 1;
+  const ProtocolResult grown = run_protocol(p);
+  EXPECT_EQ(grown.phi0, plain.phi0);
+  EXPECT_EQ(grown.delta_phi, plain.delta_phi);
+  // At μ = 1 friction during the growth changes the packing.
+  p.mu = 1.0;
+  const double frictionless_growth = [&] { ProtocolParams q = p; q.growth_friction = 0; return run_protocol(q).phi0; }();
+  EXPECT_NE(run_protocol(p).phi0, frictionless_growth);
+}
+
+TEST(Protocol, RelaxationTakesAtLeastItsMinimumSteps) {
+  ProtocolParams p = small_run(0.5, 0.0);
+  p.measured_cycles = 1;
+  p.transient_cycles = 0;
+  const long long plain = run_protocol(p).relaxation.steps;
+  p.relax_min_steps = plain + 25000;
+  const Relaxation r = run_protocol(p).relaxation;
+  EXPECT_TRUE(r.converged);
+  EXPECT_GE(r.steps, p.relax_min_steps);
+  EXPECT_LT(r.steps, p.relax_min_steps + 10000);  // stops at the first window past it
+  p.relax_min_steps = p.relax_max_steps + 1;
+  try {
+    validate(p);
+    ADD_FAILURE() << "relax_min_steps above relax_max_steps was accepted";
+  } catch (const InvalidParameter& e) {
+    EXPECT_EQ(e.field(), "relax_min_steps");
+  }
+}
+
 }  // namespace
 }  // namespace dilatancy

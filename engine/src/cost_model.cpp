@@ -24,7 +24,8 @@ bool same_cost_parameters(const ProtocolParams& a, const ProtocolParams& b) {
 
 CostEstimate model_cost(const ProtocolParams& p) {
   CostEstimate c;
-  const double relax = std::min<double>(static_cast<double>(p.relax_max_steps), kRelaxationStepsEstimate);
+  const double relax = std::min<double>(static_cast<double>(p.relax_max_steps),
+                                        std::max<double>(kRelaxationStepsEstimate, static_cast<double>(p.relax_min_steps)));
   // The cycles run also at γ = 0 (the drive is then absent, the clock is not).
   const double shear = (p.transient_cycles + p.measured_cycles) / (p.frequency * p.dt);
   c.steps = 1.25 * static_cast<double>(p.growth_steps) + relax + shear;

@@ -17,7 +17,7 @@ namespace {
   [](const ProtocolParams& p) { return static_cast<double>(p.name); },        \
       [](ProtocolParams& p, double v) { p.name = static_cast<decltype(p.name)>(v); }
 
-const std::array<ParamSpec, 15> kSpecs{{
+const std::array<ParamSpec, 18> kSpecs{{
     {"n", "number of bulk disks, a multiple of 4", 4, 1000000, false, true, DILATANCY_FIELD(n)},
     {"pressure", "confining pressure P/kn (paper: 2e-5 to 2e-3)", 1e-7, 0.1, false, false,
      DILATANCY_FIELD(pressure)},
@@ -46,6 +46,14 @@ const std::array<ParamSpec, 15> kSpecs{{
      true, DILATANCY_FIELD(relax_max_steps)},
     {"max_overlap", "health bound: an overlap delta/d_ij beyond it stops the run as unstable", 1e-3,
      0.5, false, false, DILATANCY_FIELD(max_overlap)},
+    // The paper (section 2) is silent on whether friction acts while the packing is prepared;
+    // these choose the reading (README "Reproducing the paper"). 1 = with the contact's mu.
+    {"growth_friction", "1: friction mu acts during the growth to phi_ini; 0: frictionless growth", 0, 1,
+     false, true, DILATANCY_FIELD(growth_friction)},
+    {"relax_friction", "1: friction mu acts during the relaxation under pressure; 0: frictionless", 0, 1,
+     false, true, DILATANCY_FIELD(relax_friction)},
+    {"relax_min_steps", "fewest steps the relaxation under pressure takes before it may stop", 0, 1e10,
+     false, true, DILATANCY_FIELD(relax_min_steps)},
 }};
 
 #undef DILATANCY_FIELD
@@ -105,6 +113,9 @@ void validate(const ProtocolParams& p) {
     throw InvalidParameter("dt", "must be below " + num(limit) + ", the stability limit of a packing" +
                                      (p.mu > 0 ? " with friction" : " without friction") +
                                      " (a 0.7 disk held by 4 contacts, with a 10% margin), got " + num(p.dt));
+  if (p.relax_min_steps > p.relax_max_steps)
+    throw InvalidParameter("relax_min_steps", "must not exceed relax_max_steps (" + num(p.relax_max_steps) +
+                                                  "), got " + num(p.relax_min_steps));
   // Cycles set the duration even without shear (gamma = 0), so these hold for every run.
   // The small allowance keeps 1/(0.1 × 0.05) = 199.99999… at 200.
   const double steps_per_cycle = 1.0 / (p.frequency * p.dt) * (1 + 1e-12);

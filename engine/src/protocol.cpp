@@ -29,6 +29,9 @@ void set_growth(State& s, const std::vector<double>& final_d, double progress) {
     s.particles.radius[i] = 0.5 * placement_diameter(final_d[i], progress);
 }
 
+// The frictionless pair loop neither reads nor writes the tangential springs.
+void clear_springs(State& s) { std::fill(s.pairs.history.begin(), s.pairs.history.end(), 0.0); }
+
 void call_progress(const ProgressFn& progress, const ProtocolProgress& p) {
   if (progress && !progress(p)) throw Cancelled();
 }
@@ -124,7 +127,8 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
   pg.cycles_total = cycles_total;
   // Steps done over steps expected: the relaxation is expected to take at least 20 windows
   // (its real length is known only at its end); the fraction reported never decreases.
-  const double relax_expected = 20.0 * RelaxationCriterion{}.window_steps;
+  const double relax_expected =
+      std::max<double>(20.0 * RelaxationCriterion{}.window_steps, static_cast<double>(prm.relax_min_steps));
   auto progress_fraction = [&, last = 0.0](double done_steps) mutable {
     const double relax = std::max<double>(relax_expected, res.relaxation.steps);
     const double total = 1.25 * prm.growth_steps + relax + shear_steps;
@@ -132,10 +136,11 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
     return last;
   };
 
-  // 1. Growth between fixed walls, frictionless (friction would freeze a loose structure in).
+  // 1. Growth between fixed walls, frictionless by default (friction would freeze a loose
+  //    structure in; growth_friction = 1 keeps μ).
   {
     StepSettings grow = set;
-    grow.contact.mu = 0;
+    if (!prm.growth_friction) grow.contact.mu = 0;
     const EffectSet e = minimal_effects(grow.contact, grow.drive, true, false);
     const long long per = std::max<long long>(1, prm.growth_steps / kGrowthIncrements);
     for (int k = 1; k <= kGrowthIncrements; ++k) {
@@ -154,11 +159,19 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
     call_progress(progress, pg);
   }
 
-  // 2. Relaxation under P until consecutive windows agree (RelaxationCriterion).
+  // 2. Relaxation under P until consecutive windows agree (RelaxationCriterion), and at least
+  //    relax_min_steps; with μ by default (relax_friction = 0: frictionless, so φ0 depends on
+  //    P̂ alone, the paper's notation φ0(P̂)). Frictionless steps keep no tangential springs, so
+  //    the shear then starts with none.
   s.pairs.sort_spatially = true;  // from here on the disks' indices carry no meaning
   {
     const RelaxationCriterion crit;
-    const EffectSet e = minimal_effects(set.contact, set.drive, true, true);
+    StepSettings relax = set;
+    if (!prm.relax_friction) {
+      relax.contact.mu = 0;
+      clear_springs(s);  // a frictional growth's springs must not outlive a frictionless phase
+    }
+    const EffectSet e = minimal_effects(relax.contact, relax.drive, true, true);
     double phi_prev = std::numeric_limits<double>::quiet_NaN();
     pg.phase = "relaxation";
     while (res.relaxation.steps < prm.relax_max_steps) {
@@ -167,7 +180,7 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
       const long long sub = crit.window_steps / 10;
       for (int k = 0; k < 10; ++k) {
         ContactObservation obs;
-        advance(s, e, set, sub, sums, &obs);
+        advance(s, e, relax, sub, sums, &obs);
         phi_sum += area_fraction(s);
       }
       res.relaxation.steps += 10 * sub;
@@ -185,7 +198,7 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
       pg.phi = area_fraction(s);
       pg.fraction = progress_fraction(1.25 * prm.growth_steps + res.relaxation.steps);
       call_progress(progress, pg);
-      if (converged) {
+      if (converged && res.relaxation.steps >= prm.relax_min_steps) {
         res.relaxation.converged = true;
         break;
       }
@@ -194,6 +207,7 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
   }
 
   // 3. Oscillatory shear: N_ini transient cycles, then N_meas measured ones. t = 0 here.
+  if (!prm.relax_friction) clear_springs(s);  // friction starts with the shear, from rest
   set.drive.amplitude = prm.gamma * s.box.lx / 2;  // γ0,eff = 2A/L0
   set.drive.omega = omega;
   set.drive.time_origin = s.time;

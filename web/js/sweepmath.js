@@ -47,7 +47,8 @@ export function axisSpec(name, axis) {
   return { [axis.mode]: [parseNumber(`${field}[0]`, axis.from), parseNumber(`${field}[1]`, axis.to), parseCount(`${field}[2]`, axis.n)] };
 }
 
-// The values an axis spec expands to, as the server does (ends exact, duplicates dropped).
+// The values an axis spec expands to, as the server does (ends exact, the points between
+// rounded to 12 significant digits, duplicates dropped).
 export function axisValues(spec, fallback) {
   if (spec === undefined) return fallback === undefined ? [] : [fallback];
   if (Array.isArray(spec)) return [...new Set(spec)];
@@ -58,8 +59,8 @@ export function axisValues(spec, fallback) {
   for (let k = 0; k < n; ++k) {
     if (k === 0) out.push(a);
     else if (k === n - 1) out.push(b);
-    else if (linear) out.push(a + ((b - a) * k) / (n - 1));
-    else out.push(Math.exp(Math.log(a) + ((Math.log(b) - Math.log(a)) * k) / (n - 1)));
+    else if (linear) out.push(Number((a + ((b - a) * k) / (n - 1)).toPrecision(12)));
+    else out.push(Number(Math.exp(Math.log(a) + ((Math.log(b) - Math.log(a)) * k) / (n - 1)).toPrecision(12)));
   }
   return [...new Set(out)];
 }

@@ -24,6 +24,12 @@ struct ProtocolParams {
   long long growth_steps = 20000;
   long long relax_max_steps = 2000000;
   double max_overlap = 0.25;     // δ/d_ij beyond this stops the run as unstable (issue 6)
+  // Readings of section 2 where the paper is silent (issue 14): friction during the growth
+  // and during the relaxation under P (1 = the contact's μ, 0 = frictionless), and a floor
+  // on the relaxation's length.
+  int growth_friction = 0;
+  int relax_friction = 1;
+  long long relax_min_steps = 0;
 };
 
 struct ParamSpec {
