@@ -9,6 +9,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/server-lib.sh
 scripts/install-deps.sh >&2
+scripts/check-deps.sh run >&2
 scripts/build.sh >&2
 
 port="${PORT:-8080}"

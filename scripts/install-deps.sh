@@ -4,16 +4,26 @@
 # browser tests, clang (libFuzzer) for the fuzz run, and Debian's Slurm (slurm-wlm: slurmctld,
 # slurmd, slurm-client) for the pilot tests, which start their own one-node cluster
 # (tests/slurm/slurm_cluster.sh); the packages' own services are not used.
+#
+# Every package either command uses is named here (issue 20): installs are
+# --no-install-recommends, so nothing may come from a Recommends or from what a machine happens
+# to have. scripts/check-deps.sh checks the result; scripts/fresh-check.sh runs both commands on
+# a minimal Debian 12 root (debootstrap --variant=minbase).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export DEBIAN_FRONTEND=noninteractive
 apt-get update
-packages=(ca-certificates g++ make cmake
-  libeigen3-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev python3
-  pkg-config libsqlite3-dev libcpp-httplib-dev curl)
+# git: the commit baked into the binaries (CMakeLists.txt; "unknown" without it), and npm's
+# Recommends. ca-certificates: npm ci over https.
+packages=(ca-certificates g++ make cmake pkg-config git python3 curl
+  libeigen3-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev libsqlite3-dev libcpp-httplib-dev)
 # Debian's nodejs is v18 with npm 9; a machine with a newer Node.js (and its npm) keeps it.
 command -v npm >/dev/null 2>&1 || packages+=(nodejs npm)
-[[ "${1:-}" == test ]] && packages+=(chromium clang slurmctld slurmd slurm-client)
+# The test set. libclang-rt-14-dev: clang's ASan/UBSan/libFuzzer runtimes (libclang_rt.*.a),
+# only a Recommends of clang 14, Debian 12's clang. fonts-dejavu-core: the page's text in the
+# screenshots (chromium only recommends fonts). mawk: awk for tests/cli.
+[[ "${1:-}" == test ]] && packages+=(chromium fonts-dejavu-core clang libclang-rt-14-dev
+  slurmctld slurmd slurm-client mawk)
 apt-get install -y --no-install-recommends "${packages[@]}"
 # The page's plotly.js and the browser tests' playwright-core, exactly as locked.
 npm ci --no-audit --no-fund --loglevel=error

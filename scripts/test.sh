@@ -3,6 +3,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh test
+# Everything the build, ctest and the fuzz run use, each missing thing named (issue 20).
+scripts/check-deps.sh test
 scripts/build.sh
 set +e
 ctest --test-dir build --output-on-failure -j"$(nproc)"

@@ -76,6 +76,12 @@ CONF
     done
     echo "slurm_cluster: the node did not become idle within 15 s (state '${state:-none}')"
     tail -n 20 "$dir/log/slurmctld.out" "$dir/log/slurmd.out" "$dir/log/"*.log 2>/dev/null
+    # slurmd refuses to start without a cgroup filesystem (a plain chroot has none): say so.
+    cg=$(stat -f -c %T /sys/fs/cgroup 2>/dev/null)
+    case "$cg" in
+      cgroup2fs | tmpfs) ;;
+      *) echo "slurm_cluster: no cgroup filesystem at /sys/fs/cgroup (found '${cg:-nothing}'): slurmd does not start without one; in a chroot, mount --rbind /sys ROOT/sys (scripts/check-deps.sh test checks this)" ;;
+    esac
     "$0" stop "$dir"
     exit 1
     ;;
