@@ -17,7 +17,10 @@ add_library(dilatancy_service STATIC
   sweep_spec.cpp
   study_spec.cpp
   study_analysis.cpp
+  campaign_spec.cpp
+  claims.cpp
   service.cpp
+  campaigns.cpp
   request_fields.cpp
   result_row.cpp
   offline.cpp

@@ -276,6 +276,24 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
     res.set_content(s->study_csv(id), "text/csv");
     res.set_header("Content-Disposition", "attachment; filename=\"dilatancy-study-" + std::to_string(id) + ".csv\"");
   });
+  r.get("/api/campaigns", [s](const Request& req, Response& res) {
+    Query(req, {});
+    send_json(res, s->campaigns());
+  });
+  r.post("/api/campaigns", [s](const Request& req, Response& res) {
+    bool created = false;
+    Json out = s->submit_campaign(body_json(req), &created);
+    if (created) res.set_header("Location", out["url"].get<std::string>());
+    send_json(res, out, created ? 201 : 200);
+  });
+  r.get(R"(/api/campaigns/(\d+))", [s](const Request& req, Response& res) {
+    Query(req, {});
+    send_json(res, s->campaign(path_id(req)));
+  });
+  r.get(R"(/api/campaigns/(\d+)/report)", [s](const Request& req, Response& res) {
+    Query(req, {});
+    send_json(res, s->campaign_report(path_id(req)));
+  });
   r.get(R"(/api/jobs/(\d+))", [s](const Request& req, Response& res) { send_json(res, s->job(path_id(req))); });
   r.get(R"(/api/jobs/(\d+)/snapshot)", [s](const Request& req, Response& res) {
     res.set_content(s->snapshot(path_id(req)), "application/json");  // stored JSON text, as is

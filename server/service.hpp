@@ -50,6 +50,13 @@ class Service {
   Json study(Id id);              // a study sweep's analysis (study_analysis.hpp); 404 for others
   std::string study_csv(Id id);   // its points as CSV
 
+  // Campaigns (API.md "Campaigns", campaigns.cpp): "reproduce the paper" as one request.
+  // submit_campaign sets *created to whether it wrote anything (a dry run writes nothing).
+  Json submit_campaign(const Json& body, bool* created);
+  Json campaigns();
+  Json campaign(Id id);         // the sweep summary; 404 for a sweep that is no campaign
+  Json campaign_report(Id id);  // the claims checked on its stored results, and its figures' data
+
   Json results(const ResultFilter& f, int limit, int offset);
   std::string results_csv(const ResultFilter& f);
   Json aggregate_results(const ResultFilter& f);  // grouped over seeds (API.md)

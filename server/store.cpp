@@ -727,6 +727,36 @@ int Store::active_workers(double now, double window) {
   return static_cast<int>(st.integer(0));
 }
 
+int Store::count_stored(const std::vector<std::string>& identities) {
+  std::lock_guard lock(mutex_);
+  auto st = db_.prepare("SELECT 1 FROM results WHERE identity = ?1");
+  int n = 0;
+  for (const std::string& id : identities) {
+    st.reset();
+    st.bind(1, id);
+    if (st.step()) ++n;
+  }
+  return n;
+}
+
+Store::SweepCost Store::sweep_cost(Id sweep) {
+  std::lock_guard lock(mutex_);
+  auto st = db_.prepare(
+      "SELECT COUNT(*), COALESCE(SUM(cpu_time_s), 0), COALESCE(SUM(wall_time_s), 0) FROM results"
+      " WHERE id IN (SELECT result_id FROM jobs WHERE sweep_id = ?1 AND state = 'done')");
+  st.bind(1, sweep);
+  st.step();
+  return {static_cast<int>(st.integer(0)), st.real(1), st.real(2)};
+}
+
+bool Store::has_snapshot(Id job_id) {
+  std::lock_guard lock(mutex_);
+  auto st = db_.prepare(
+      "SELECT r.snapshot IS NOT NULL FROM jobs j JOIN results r ON r.id = j.result_id WHERE j.id = ?1");
+  st.bind(1, job_id);
+  return st.step() && st.integer(0) != 0;
+}
+
 std::optional<Json> Store::job_event(Id id) {
   std::lock_guard lock(mutex_);
   auto st = db_.prepare("SELECT id, sweep_id, state, progress, host, slurm_job FROM jobs WHERE id = ?1");

@@ -159,6 +159,16 @@ class Store {
   std::optional<std::string> snapshot(Id job_id);
 
   int active_workers(double now, double window);
+  // How many of these identities already have a stored result (a campaign's dry run).
+  int count_stored(const std::vector<std::string>& identities);
+  // What a sweep's done jobs cost: distinct results, Σ CPU and wall seconds of computing them.
+  struct SweepCost {
+    int results = 0;
+    double cpu_s = 0, wall_s = 0;
+  };
+  SweepCost sweep_cost(Id sweep);
+  // Whether the result a job is linked to kept its final snapshot.
+  bool has_snapshot(Id job_id);
   bool job_exists(Id id);
   bool sweep_exists(Id id);
   std::optional<Json> job_event(Id id);    // {"id","sweep_id","state","progress","host","slurm_job"}

@@ -23,6 +23,7 @@ set(SERVICE_TESTS
   test_figures_data
   test_offline
   test_study_e2e
+  test_campaign_e2e
 )
 foreach(t ${SERVICE_TESTS})
   add_executable(${t} ${t}.cpp)
@@ -39,3 +40,9 @@ target_compile_definitions(test_figures_data PRIVATE DILATANCY_SOURCE_DIR="${CMA
 # The offline round trip runs the real dilatancy-run --batch.
 add_dependencies(test_offline dilatancy-run)
 target_compile_definitions(test_offline PRIVATE DILATANCY_RUN_BIN="$<TARGET_FILE:dilatancy-run>")
+
+# The claims checker (server/claims.cpp) on synthetic result tables: pure, no server.
+add_executable(test_claims test_claims.cpp)
+target_link_libraries(test_claims PRIVATE dilatancy_service GTest::gtest_main)
+set_target_properties(test_claims PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+gtest_discover_tests(test_claims DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

@@ -1,0 +1,136 @@
+// Campaigns (API.md "Campaigns", issue 14): "reproduce the paper" as one request, and its report
+// — the claims checker (claims.hpp) run on the campaign's stored results, with the fidelity,
+// the cost and the data of the paper's figures.
+#include <algorithm>
+#include <cmath>
+#include <tuple>
+
+#include "api_error.hpp"
+#include "campaign_spec.hpp"
+#include "claims.hpp"
+#include "engine_json.hpp"
+#include "request_fields.hpp"
+#include "service.hpp"
+
+namespace dilatancy::service {
+
+namespace {
+
+// A sweep summary's spec holds {"name", "campaign": definition} for a campaign.
+bool is_campaign(const Json& summary) {
+  return summary.contains("spec") && summary["spec"].is_object() && summary["spec"].contains("campaign");
+}
+
+}  // namespace
+
+Json Service::submit_campaign(const Json& body, bool* created) {
+  const CampaignSpec c = parse_campaign(body);
+  std::vector<std::string> identities;
+  identities.reserve(c.sweep.jobs.size());
+  for (const NewJob& j : c.sweep.jobs) identities.push_back(j.identity);
+  const int reused = store_.count_stored(identities);
+  // The estimate of what is left to run: the jobs without a stored result, spread over the
+  // workers seen within one lease (at least one), never less than the longest of them.
+  double cpu_s = 0, longest = 0;
+  {
+    std::vector<std::string> one(1);
+    for (const NewJob& j : c.sweep.jobs) {
+      one[0] = j.identity;
+      if (reused > 0 && store_.count_stored(one) > 0) continue;
+      cpu_s += j.estimated_s;
+      longest = std::max(longest, j.estimated_s);
+    }
+  }
+  const int workers = std::max(1, store_.active_workers(now_seconds(), config_.lease_s));
+  const int to_run = static_cast<int>(c.sweep.jobs.size()) - reused;
+  Json out = {{"jobs", c.sweep.jobs.size()},
+              {"reused", reused},
+              {"to_run", to_run},
+              {"estimated_cpu_s", cpu_s},
+              {"estimated_wall_s", to_run == 0 ? 0.0 : std::max(cpu_s / workers, longest)},
+              {"workers", workers},
+              {"estimate_measured", c.sweep.estimate_measured}};
+  *created = !c.dry_run;
+  if (c.dry_run) {
+    out["dry_run"] = true;
+    return out;
+  }
+  const double per_job = c.sweep.jobs.empty() ? 0 : c.sweep.estimated_seconds / static_cast<double>(c.sweep.jobs.size());
+  const Json spec = {{"name", c.name}, {"campaign", c.definition}};
+  const SweepCreated s = store_.create_sweep(c.name, c.priority, spec.dump(), c.sweep.jobs, config_.max_attempts,
+                                             now_seconds(), per_job, c.sweep.estimate_measured);
+  publish_sweep(s.id);
+  out["id"] = s.id;
+  out["reused"] = s.reused;  // as created: a result may have landed since the count
+  out["to_run"] = s.jobs - s.reused;
+  out["url"] = "/api/campaigns/" + std::to_string(s.id);
+  out["report_url"] = "/api/campaigns/" + std::to_string(s.id) + "/report";
+  return out;
+}
+
+Json Service::campaigns() {
+  Json list = Json::array();
+  const double now = now_seconds();
+  for (Id id : store_.sweep_ids())
+    if (auto s = store_.sweep(id, now, config_.lease_s); s && is_campaign(*s)) list.push_back(std::move(*s));
+  return {{"campaigns", list}};
+}
+
+Json Service::campaign(Id id) {
+  auto s = store_.sweep(id, now_seconds(), config_.lease_s);
+  if (!s) no_sweep(id);
+  if (!is_campaign(*s)) throw ApiError(404, "sweep " + std::to_string(id) + " is no campaign", "id");
+  return *s;
+}
+
+Json Service::campaign_report(Id id) {
+  const Json summary = campaign(id);
+  const Json& definition = summary["spec"]["campaign"];
+  std::vector<ClaimResult> rows;
+  ResultFilter filter;
+  filter.sweep = id;
+  store_.for_each_result(filter, [&](const Json& r) {
+    const auto number = [&](const char* key) {
+      return r[key].is_number() ? r[key].get<double>() : std::nan("");
+    };
+    rows.push_back({r["job_id"].get<long long>(), number("pressure"), number("gamma"), number("mu"),
+                    r["seed"].get<long long>(), number("delta_phi"), number("delta_phi_err"), number("phi0"),
+                    number("storage_modulus")});
+  });
+  Json report = analyse_claims(rows);
+
+  // Fig. 1: the final snapshot of one run — the highest pressure, μ nearest 1, γ0,eff nearest
+  // 1e-2 (a sheared but not fluidised packing), the lowest seed.
+  std::vector<const ClaimResult*> order;
+  for (const ClaimResult& r : rows) order.push_back(&r);
+  const auto rank = [](const ClaimResult* r) {
+    return std::make_tuple(-r->pressure, std::fabs(r->mu - 1.0),
+                           r->gamma > 0 ? std::fabs(std::log10(r->gamma) + 2.0) : 1e9, r->seed, r->job_id);
+  };
+  std::sort(order.begin(), order.end(), [&](auto* a, auto* b) { return rank(a) < rank(b); });
+  Json snapshot_job = nullptr;
+  for (std::size_t k = 0; k < order.size() && k < 20; ++k)
+    if (store_.has_snapshot(order[k]->job_id)) {
+      snapshot_job = order[k]->job_id;
+      break;
+    }
+
+  const Json& f = definition["fidelity"];
+  Json fidelity = {{"preset", definition["preset"]}, {"seeds", definition["seeds"]}};
+  for (const char* key : {"n", "frequency", "dt", "transient_cycles", "measured_cycles", "phi_ini", "growth_friction",
+                          "relax_friction", "relax_min_steps"})
+    fidelity[key] = f.contains(key) ? f[key] : Json(nullptr);
+  const Store::SweepCost cost = store_.sweep_cost(id);
+
+  Json campaign = {{"definition", definition}};
+  for (const char* key : {"id", "name", "state", "created_at", "counts", "total", "reused", "progress", "eta_s"})
+    campaign[key] = summary[key];
+  report["campaign"] = campaign;
+  report["fidelity"] = fidelity;
+  report["cost"] = {{"results", cost.results}, {"cpu_s", cost.cpu_s}, {"wall_s", cost.wall_s}};
+  report["snapshot_job_id"] = snapshot_job;
+  report["engine"] = json::engine_json();
+  return report;
+}
+
+}  // namespace dilatancy::service
