@@ -236,7 +236,8 @@ const ProtocolResult& run_cached(const ProtocolParams& p) {
            a.seed == b.seed && a.transient_cycles == b.transient_cycles &&
            a.measured_cycles == b.measured_cycles && a.samples_per_cycle == b.samples_per_cycle &&
            a.growth_steps == b.growth_steps && a.relax_max_steps == b.relax_max_steps &&
-           a.skin == b.skin;
+           a.skin == b.skin && a.growth_friction == b.growth_friction &&
+           a.relax_friction == b.relax_friction && a.relax_min_steps == b.relax_min_steps;
   };
   for (const Entry& e : cache)
     if (same(e.p, p)) return *e.r;

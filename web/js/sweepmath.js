@@ -102,7 +102,7 @@ export const RELAXATION_STEPS_ESTIMATE = 2e5;
 
 // Estimated steps and seconds of one job with these (complete) parameters: the model.
 export function jobCost(p) {
-  const relax = Math.min(p.relax_max_steps ?? Infinity, RELAXATION_STEPS_ESTIMATE);
+  const relax = Math.min(p.relax_max_steps ?? Infinity, Math.max(RELAXATION_STEPS_ESTIMATE, p.relax_min_steps ?? 0));
   const shear = ((p.transient_cycles ?? 0) + (p.measured_cycles ?? 0)) / ((p.frequency ?? NaN) * (p.dt ?? NaN));
   const steps = 1.25 * (p.growth_steps ?? 0) + relax + shear;
   const particleSteps = (p.n ?? 0) * steps;
