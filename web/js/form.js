@@ -27,6 +27,9 @@ const PARAM_HINTS = {
   growth_steps: 'duration of the growth',
   relax_max_steps: 'cap on the relaxation under P',
   max_overlap: 'overlap δ/d that stops a run as unstable',
+  growth_friction: '1: μ acts while the disks grow; 0: frictionless growth',
+  relax_friction: '1: μ acts in the relaxation under P; 0: frictionless (φ0 depends on P̂ alone)',
+  relax_min_steps: 'fewest steps of the relaxation under P',
 };
 const AXIS_KEYS = new Set(['pressure', 'gamma', 'mu', 'seed']);
 
