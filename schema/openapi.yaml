@@ -397,6 +397,122 @@ paths:
         '500':
           $ref: '#/components/responses/InternalError'
 
+  /api/campaigns:
+    description: 'Other methods answer 405 (`Allow: GET, HEAD, POST`). API.md, "Campaigns".'
+    get:
+      tags: [campaigns]
+      operationId: listCampaigns
+      summary: Every campaign's sweep summary, newest first
+      security: []
+      responses:
+        '200':
+          description: '`{"campaigns": [sweep summary]}`; a campaign''s spec is `{"name", "campaign": definition}`.'
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [campaigns]
+                properties:
+                  campaigns:
+                    type: array
+                    items:
+                      type: object
+        '400':
+          $ref: '#/components/responses/BadRequest'
+    post:
+      tags: [campaigns]
+      operationId: createCampaign
+      summary: Reproduce the paper as one request (or, with dry_run, count and estimate it)
+      description: |
+        The union of the parts' products (default: the paper's grid behind Figs. 2-4) on one
+        preset (default paper) and params, seeds 1 … k (default 3), as one sweep. Stored
+        results are reused by identity. With `dry_run: true` nothing is written (200).
+      security:
+        - bearerAuth: []
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              required: [kind]
+              additionalProperties: false
+              properties:
+                kind: {type: string, enum: [paper]}
+                name: {type: string, minLength: 1, maxLength: 200}
+                preset: {type: string}
+                params: {type: object}
+                seeds: {type: integer, minimum: 1, maximum: 1000}
+                parts:
+                  type: array
+                  minItems: 1
+                  maxItems: 100
+                  items:
+                    type: object
+                    required: [pressure, mu]
+                    additionalProperties: false
+                    properties:
+                      figure: {type: string}
+                      pressure: {}
+                      mu: {}
+                      gamma: {}
+                gamma: {description: an axis replacing every part's gamma}
+                priority: {type: integer}
+                dry_run: {type: boolean}
+            example: {kind: paper, preset: paper, params: {n: 1000}, seeds: 3, dry_run: true}
+      responses:
+        '200':
+          description: 'Dry run: `{"jobs", "reused", "to_run", "estimated_cpu_s", "estimated_wall_s", "workers", "estimate_measured", "dry_run": true}`.'
+          content:
+            application/json:
+              schema: {type: object}
+        '201':
+          description: 'Created: the same numbers and `"id", "url", "report_url"`.'
+          headers:
+            Location:
+              description: The campaign's URL, `/api/campaigns/{id}`.
+              schema: {type: string}
+          content:
+            application/json:
+              schema: {type: object}
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+  /api/campaigns/{id}:
+    parameters:
+      - {name: id, in: path, required: true, schema: {type: integer}}
+    get:
+      tags: [campaigns]
+      operationId: getCampaign
+      summary: A campaign's sweep summary (404 for a sweep that is no campaign)
+      security: []
+      responses:
+        '200':
+          description: The sweep summary.
+          content:
+            application/json:
+              schema: {type: object}
+        '404':
+          $ref: '#/components/responses/NotFound'
+  /api/campaigns/{id}/report:
+    parameters:
+      - {name: id, in: path, required: true, schema: {type: integer}}
+    get:
+      tags: [campaigns]
+      operationId: getCampaignReport
+      summary: The paper's claims checked on the campaign's stored results, with the figures' data
+      description: 'API.md, "Campaigns": campaign, fidelity, cost, snapshot_job_id, engine, z, min_seeds, points, delta_phi_max, critical_strains, claims.'
+      security: []
+      responses:
+        '200':
+          description: The report.
+          content:
+            application/json:
+              schema: {type: object}
+        '404':
+          $ref: '#/components/responses/NotFound'
+
   /api/jobs/{id}:
     description: 'Other methods answer 405 (`Allow: GET, HEAD`).'
     parameters:
@@ -1711,6 +1827,20 @@ components:
           minimum: 1000
           maximum: 10000000000
           description: most steps the relaxation under pressure may take
+        growth_friction:
+          type: integer
+          enum: [0, 1]
+          description: '1: friction mu acts during the growth to phi_ini; 0: frictionless growth (issue 14)'
+        relax_friction:
+          type: integer
+          enum: [0, 1]
+          description: '1: friction mu acts during the relaxation under pressure; 0: frictionless'
+        relax_min_steps:
+          type: integer
+          format: int64
+          minimum: 0
+          maximum: 10000000000
+          description: fewest steps the relaxation under pressure takes before it may stop
       example:
         n: 2000
         pressure: 0.002
@@ -1797,6 +1927,20 @@ components:
           minimum: 1000
           maximum: 10000000000
           description: 'most steps the relaxation under pressure may take (engine default 2000000)'
+        growth_friction:
+          type: integer
+          enum: [0, 1]
+          description: '1: friction mu acts during the growth (engine default 0)'
+        relax_friction:
+          type: integer
+          enum: [0, 1]
+          description: '1: friction mu acts during the relaxation under pressure (engine default 1)'
+        relax_min_steps:
+          type: integer
+          format: int64
+          minimum: 0
+          maximum: 10000000000
+          description: 'fewest steps of the relaxation under pressure (engine default 0)'
       example:
         n: 400
 
