@@ -60,6 +60,8 @@ tags:
     description: health and presets
   - name: sweeps
     description: submitting, inspecting and steering sweeps
+  - name: campaigns
+    description: "reproduce the paper" as one request, and its report with the claims checked
   - name: jobs
     description: individual jobs of a sweep, and a done job's final configuration
   - name: results
