@@ -44,6 +44,12 @@ set_tests_properties(cli.slurm_flags PROPERTIES TIMEOUT 60)
 # End-to-end tests of the sweep service (dilatancy-server + dilatancy-worker): ctest -L service.
 add_subdirectory(service)
 
+# scripts/campaign.sh on a tiny campaign: report, result rows, archive, and the archive brought
+# back into a fresh database (issue 14).
+add_test(NAME campaign.script
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/campaign/test_campaign_script.sh ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(campaign.script PROPERTIES TIMEOUT 300 LABELS service)
+
 # Pilots under a real Slurm: ctest -L slurm.
 add_subdirectory(slurm)
 
