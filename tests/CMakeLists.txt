@@ -55,7 +55,8 @@ add_subdirectory(slurm)
 
 # The web page (web/): its pure functions in node, and the page in Debian's chromium driven by
 # npm playwright-core against a real server and workers (ctest -L web). Needs `npm ci` and, for
-# web.page, /usr/bin/chromium (scripts/install-deps.sh test). Screenshots: build/web-artifacts/.
+# web.page and web.report, /usr/bin/chromium (scripts/install-deps.sh test). Screenshots:
+# build/web-artifacts/ (web.report's, with its PDF and downloads, in build/web-artifacts/report/).
 find_program(NODE_EXECUTABLE NAMES node nodejs)
 if(NODE_EXECUTABLE)
   add_test(NAME web.logic COMMAND ${NODE_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/web/test_logic.mjs)
@@ -63,9 +64,14 @@ if(NODE_EXECUTABLE)
            COMMAND ${NODE_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/web/test_page.mjs
                    --bin ${CMAKE_BINARY_DIR}/bin --web ${CMAKE_SOURCE_DIR}/web
                    --artifacts ${CMAKE_BINARY_DIR}/web-artifacts)
-  set_tests_properties(web.logic web.page PROPERTIES LABELS web TIMEOUT 300)
-  # Its waits are on real jobs with one-second heartbeats: not beside the other suites' load.
-  set_tests_properties(web.page PROPERTIES RUN_SERIAL TRUE)
+  # "Reproduce the paper": a tiny campaign through the form, its report, prints and downloads.
+  add_test(NAME web.report
+           COMMAND ${NODE_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/web/test_report.mjs
+                   --bin ${CMAKE_BINARY_DIR}/bin --web ${CMAKE_SOURCE_DIR}/web
+                   --artifacts ${CMAKE_BINARY_DIR}/web-artifacts)
+  set_tests_properties(web.logic web.page web.report PROPERTIES LABELS web TIMEOUT 300)
+  # Their waits are on real jobs with one-second heartbeats: not beside the other suites' load.
+  set_tests_properties(web.page web.report PROPERTIES RUN_SERIAL TRUE)
 else()
   message(WARNING "node not found: the web tests (ctest -L web) are not registered")
 endif()

@@ -1,6 +1,8 @@
 #!/usr/bin/env node
-// The page's pure functions (web/js/sweepmath.js) in node, no browser: the form's axes and
-// job count, the cost estimate, and the figures' grouping (Fig. 2, 3, 4, phase diagram).
+// The page's pure functions (web/js/sweepmath.js, web/js/report_math.js) in node, no browser:
+// the form's axes and job count, the cost estimate, the figures' grouping (Fig. 2, 3, 4, phase
+// diagram), and the campaign's request and report: its figures' data, claims, fidelity, cost and
+// the HTML download's embedded JSON.
 //   node tests/web/test_logic.mjs
 import assert from 'node:assert/strict';
 import path from 'node:path';
@@ -8,6 +10,7 @@ import { fileURLToPath, pathToFileURL } from 'node:url';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const m = await import(pathToFileURL(path.join(here, '..', '..', 'web', 'js', 'sweepmath.js')).href);
+const r = await import(pathToFileURL(path.join(here, '..', '..', 'web', 'js', 'report_math.js')).href);
 
 let failures = 0;
 let count = 0;
@@ -194,6 +197,232 @@ test('numbers and durations for people', () => {
   assert.equal(m.formatDuration(600), '10.0 min');
   assert.equal(m.formatDuration(7200), '2.0 h');
   assert.equal(m.formatDuration(null), '—');
+});
+
+// ---- the campaign: its request and its report ------------------------------------------
+
+test('campaign request: the form\'s fields over the JSON box, params merged, bad fields named', () => {
+  assert.deepEqual(r.campaignBody({ preset: 'paper', seeds: '3', n: '', name: '', gamma: '', extra: '' }), { kind: 'paper', preset: 'paper', seeds: 3 });
+  const b = r.campaignBody({
+    preset: 'draft', seeds: '2', n: '64', name: ' tiny ', gamma: 'log 1e-4 1 5',
+    extra: '{"params": {"frequency": 0.01, "n": 400}, "parts": [{"pressure": [2e-3], "mu": [1], "gamma": [1e-2]}], "seeds": 9, "dry_run": true, "kind": "x"}',
+  });
+  assert.deepEqual(b, {
+    kind: 'paper', name: 'tiny', preset: 'draft', seeds: 2, params: { frequency: 0.01, n: 64 },
+    parts: [{ pressure: [2e-3], mu: [1], gamma: [1e-2] }], gamma: { log: [1e-4, 1, 5] },
+  });
+  assert.deepEqual(r.campaignBody({ seeds: '', gamma: '1e-3, 1e-1', extra: '' }), { kind: 'paper', gamma: [1e-3, 1e-1] });
+  assert.throws(() => r.campaignBody({ seeds: 'three' }), (e) => e.field === 'seeds');
+  assert.throws(() => r.campaignBody({ n: 'big' }), (e) => e.field === 'params.n');
+  assert.throws(() => r.campaignBody({ gamma: '1e-3, x' }), (e) => e.field === 'gamma[1]');
+  assert.throws(() => r.campaignBody({ gamma: 'log 1e-3 1' }), (e) => e.field === 'gamma.log');
+  assert.throws(() => r.campaignBody({ gamma: 'linear 0 1 2.5' }), (e) => e.field === 'gamma.linear[2]');
+  assert.throws(() => r.campaignBody({ extra: '{"parts": [' }), (e) => e.field === 'request');
+  assert.throws(() => r.campaignBody({ extra: '[1]' }), (e) => e.field === 'request');
+  // Where the server's errors go in the form.
+  assert.equal(r.campaignFieldSlot('params.n'), 'n');
+  assert.equal(r.campaignFieldSlot('params.dt'), 'request');
+  assert.equal(r.campaignFieldSlot('parts[1].gamma[2]'), 'request');
+  assert.equal(r.campaignFieldSlot('gamma.log[2]'), 'gamma');
+  assert.equal(r.campaignFieldSlot('seeds'), 'seeds');
+  assert.equal(r.campaignFieldSlot('kind'), 'general');
+  assert.equal(r.campaignFieldSlot(null), 'general');
+});
+
+// A report as GET /api/campaigns/{id}/report sends it: two pressures × two μ × three γ at seeds
+// 1..3 (one point short of seeds, one with no δφ), Fig. 4's part at μ = 1 over three pressures.
+const PT = (pressure, mu, gamma, delta_phi, se, seeds = 3, extra = {}) => ({
+  pressure, mu, gamma, seeds, delta_phi, delta_phi_se: se, delta_phi_sd: se === null ? null : se * Math.sqrt(seeds),
+  delta_phi_err: 1e-5, storage_modulus: 0.1 / (1 + gamma * 1e3), storage_modulus_se: 1e-3, storage_modulus_seeds: seeds,
+  phi0: 0.83, job_ids: [1, 2, 3].slice(0, seeds).map((s) => Math.round(pressure * 1e6) * 100 + mu * 10 + s), ...extra,
+});
+const REPORT = {
+  campaign: {
+    id: 4, name: 'tiny', state: 'running', counts: { done: 30, running: 2, queued: 4 }, total: 36, reused: 0, progress: 0.85, eta_s: 12,
+    definition: {
+      kind: 'paper', preset: 'draft', params: { n: 64 }, seeds: [1, 2, 3],
+      parts: [
+        { figure: '2, 3', pressure: [2e-3, 2e-4], mu: [0, 0.1, 1], gamma: [1e-4, 1e-2, 1] },
+        { figure: '4', pressure: [2e-5, 2e-4, 2e-3], mu: [1], gamma: [1e-4, 1e-2, 1] },
+      ],
+    },
+  },
+  fidelity: { preset: 'draft', n: 64, frequency: 0.01, dt: 0.05, transient_cycles: 1, measured_cycles: 2, seeds: 3, phi_ini: 0.82, growth_friction: 0, relax_friction: 1, relax_min_steps: 0 },
+  cost: { results: 34, cpu_s: 7200, wall_s: 3700 },
+  snapshot_job_id: 17,
+  engine: { version: '0.1.0', git_commit: 'abc', build_type: 'Release' },
+  z: 2, min_seeds: 3, method: 'between-seed standard errors.',
+  points: [
+    PT(2e-5, 1, 1e-2, -0.001, 2e-4), PT(2e-5, 1, 1, -0.02, 1e-3),
+    PT(2e-4, 0, 1e-4, 0.0, 1e-5), PT(2e-4, 0, 1e-2, 0.003, 2e-4), PT(2e-4, 0, 1, -0.01, 1e-3),
+    PT(2e-4, 0.1, 1e-4, 1e-5, null, 1), PT(2e-4, 0.1, 1, -0.015, 1e-3), PT(2e-4, 0.1, 1e-2, 0.002, 3e-4),
+    PT(2e-4, 1, 1e-4, 0.0, 1e-5), PT(2e-4, 1, 1e-2, -0.002, 2e-4), PT(2e-4, 1, 1, -0.03, 1e-3),
+    PT(2e-3, 0, 1e-2, 0.004, 2e-4), PT(2e-3, 0.1, 1e-2, null, null, 0),
+    PT(2e-3, 1, 1e-4, 0.0, 1e-5), PT(2e-3, 1, 1e-2, -0.001, 2e-4), PT(2e-3, 1, 1, -0.025, 2e-3),
+  ],
+  delta_phi_max: [
+    { pressure: 2e-4, mu: 0, gamma: 1e-2, delta_phi: 0.003, delta_phi_se: 2e-4, seeds: 3, complete: true, job_ids: [1] },
+    { pressure: 2e-4, mu: 0.1, gamma: 1e-2, delta_phi: 0.002, delta_phi_se: 3e-4, seeds: 3, complete: true, job_ids: [2] },
+    { pressure: 2e-4, mu: 1, gamma: 1e-4, delta_phi: 0.0, delta_phi_se: 1e-5, seeds: 3, complete: true, job_ids: [3] },
+    { pressure: 2e-3, mu: 0, gamma: 1e-2, delta_phi: 0.004, delta_phi_se: 2e-4, seeds: 3, complete: false, job_ids: [4] },
+    { pressure: 2e-3, mu: 0.1, gamma: null, delta_phi: null, delta_phi_se: null, seeds: 0, complete: false, job_ids: [] },
+    { pressure: 2e-3, mu: 1, gamma: 1e-4, delta_phi: 0.0, delta_phi_se: null, seeds: 1, complete: true, job_ids: [5] },
+    { pressure: 2e-5, mu: 1, gamma: 1e-2, delta_phi: -0.001, delta_phi_se: 2e-4, seeds: 3, complete: false, job_ids: [6] },
+  ],
+  critical_strains: [
+    { pressure: 2e-3, mu: 1, gamma_c: 1e-2, gamma_c_bracket: [1e-4, 1e-2], gamma_c_note: null, gamma_s: 3e-3, gamma_s_bracket: [1e-4, 1e-2], gamma_s_note: null, storage_modulus_plateau: 0.1 },
+    { pressure: 2e-4, mu: 1, gamma_c: 1e-2, gamma_c_bracket: [1e-4, 1e-2], gamma_c_note: null, gamma_s: null, gamma_s_bracket: null, gamma_s_note: 'fewer than 3 points with G′', storage_modulus_plateau: null },
+    { pressure: 2e-5, mu: 1, gamma_c: null, gamma_c_bracket: null, gamma_c_note: 'at the smallest γ0,eff of the grid', gamma_s: null, gamma_s_bracket: null, gamma_s_note: null, storage_modulus_plateau: null },
+    { pressure: 2e-4, mu: 0.1, gamma_c: 1, gamma_c_bracket: [1e-2, 1], gamma_c_note: null, gamma_s: null, gamma_s_bracket: null, gamma_s_note: 'x', storage_modulus_plateau: null },
+  ],
+  claims: [3, 1, 2, 4, 5, 6, 7].map((id) => ({
+    id, statement: `claim ${id} (δφ < 0)`, verdict: id === 1 ? 'holds' : id === 2 ? 'fails' : 'not enough data', test: 'one-sided, 2σ', reason: `r${id}`,
+    checks: [{ verdict: 'holds', text: 'c' }], evidence: [],
+    ...(id === 5 ? { parts: [{ part: 'a', statement: 's', verdict: 'holds', reason: '', checks: [] }] } : {}),
+    ...(id === 7 ? { slopes: { gamma_s: 1.1, gamma_c: 0.05, pressures: [2e-4, 2e-3] } } : {}),
+  })),
+};
+
+test('report: which pressures each figure shows, from the parts\' figure labels', () => {
+  assert.deepEqual(r.figureTokens('2, 3'), ['2', '3']);
+  assert.deepEqual(r.figureTokens('2a/2b'), ['2a', '2b']);
+  const c = r.figureChoices(REPORT);
+  assert.deepEqual(c.fig2, [2e-3, 2e-4]);            // (a) 2e-3, (b) 2e-4, as the paper
+  assert.deepEqual(c.fig3, [2e-4, 2e-3]);
+  assert.equal(c.fig4Mu, 1);
+  // Unlabelled parts: by shape (several μ: Figs. 2, 3; several P̂: Fig. 4).
+  const unlabelled = { ...REPORT, campaign: { definition: { parts: REPORT.campaign.definition.parts.map(({ figure, ...p }) => p) } } };
+  assert.deepEqual(r.figureChoices(unlabelled), c);
+  // No definition: the paper's pressures where the data has them, μ = 1.
+  const bare = { points: REPORT.points };
+  assert.deepEqual(r.figureChoices(bare).fig2, [2e-3, 2e-4]);
+  assert.equal(r.figureChoices(bare).fig4Mu, 1);
+  assert.deepEqual(r.figureChoices({ points: [PT(5e-4, 0.2, 1e-2, 0.001, 1e-4)] }), { fig2: [5e-4], fig3: [5e-4], fig4Mu: 0.2 });
+  assert.deepEqual(r.figureChoices({}), { fig2: [2e-3, 2e-4], fig3: [], fig4Mu: 1 });
+});
+
+test('report: Fig. 2 panels, one curve per μ sorted by γ, between-seed SE bars, no-δφ points left out', () => {
+  const panels = r.fig2Panels(REPORT);
+  assert.deepEqual(panels.map((p) => [p.label, p.pressure]), [['a', 2e-3], ['b', 2e-4]]);
+  const b = panels[1];
+  assert.deepEqual(b.curves.map((c) => c.value), [0, 0.1, 1]);
+  const mu01 = b.curves[1];
+  assert.deepEqual(mu01.x, [1e-4, 1e-2, 1]);
+  assert.deepEqual(mu01.y, [1e-5, 0.002, -0.015]);
+  assert.deepEqual(mu01.err, [null, 3e-4, 1e-3]);     // one seed: no bar
+  assert.deepEqual(mu01.seeds, [1, 3, 3]);
+  assert.equal(mu01.jobIds[1].length, 3);
+  const a = panels[0];
+  const aMu01 = a.curves.find((c) => c.value === 0.1);
+  assert.deepEqual([aMu01.x.length, aMu01.dropped], [0, 1]);  // its only point has no δφ yet
+  // Every point of the panel is one of the report's, unchanged.
+  const n = b.curves.reduce((s, c) => s + c.x.length, 0);
+  assert.equal(n, REPORT.points.filter((p) => p.pressure === 2e-4 && p.delta_phi !== null).length);
+  // A pressure with no points at all: no curves, nothing thrown.
+  assert.deepEqual(r.deltaPhiCurves(REPORT, { pressure: 7e-3 }, 'mu'), []);
+  // γ = 0 cannot sit on the log axis.
+  const z = r.deltaPhiCurves({ points: [PT(2e-3, 1, 0, 0.0, 1e-5), PT(2e-3, 1, 1e-3, 0.001, 1e-5)] }, { pressure: 2e-3 }, 'mu');
+  assert.deepEqual([z[0].x, z[0].dropped], [[1e-3], 1]);
+});
+
+test('report: Fig. 3 from delta_phi_max, μ = 0 off the log axis, incomplete grids flagged', () => {
+  const f3 = r.fig3Curves(REPORT);
+  assert.deepEqual(f3.map((c) => c.value), [2e-4, 2e-3]);
+  const low = f3[0];
+  assert.deepEqual(low.x, [0.1, 1]);
+  assert.deepEqual(low.y, [0.002, 0.0]);
+  assert.deepEqual(low.err, [3e-4, 1e-5]);
+  assert.deepEqual(low.gamma, [1e-2, 1e-4]);
+  assert.deepEqual(low.offAxis.map((x) => [x.mu, x.delta_phi]), [[0, 0.003]]);
+  const high = f3[1];
+  assert.deepEqual(high.x, [1]);                      // μ = 0.1 has no maximum yet
+  assert.deepEqual(high.err, [null]);
+  assert.deepEqual(high.offAxis.map((x) => x.complete), [false]);
+  // On a linear axis μ = 0 is a point like the others.
+  assert.deepEqual(r.fig3Curves(REPORT, { logX: false })[0].x, [0, 0.1, 1]);
+  assert.deepEqual(r.fig3Curves({}), []);
+});
+
+test('report: Fig. 4 at μ = 1, one curve per P̂', () => {
+  const f4 = r.fig4Curves(REPORT);
+  assert.equal(f4.mu, 1);
+  assert.deepEqual(f4.curves.map((c) => c.value), [2e-5, 2e-4, 2e-3]);
+  assert.deepEqual(f4.curves[0].x, [1e-2, 1]);
+  assert.deepEqual(f4.curves[2].y, [0.0, -0.001, -0.025]);
+  assert.deepEqual(f4.curves[2].err, [1e-5, 2e-4, 2e-3]);
+});
+
+test('report: γ_c and γ_S against P̂ at μ = 1 with their grid brackets; undefined ones noted', () => {
+  const cs = r.criticalStrainSeries(REPORT);
+  assert.deepEqual(cs.gammaC.x, [2e-4, 2e-3]);
+  assert.deepEqual(cs.gammaC.y, [1e-2, 1e-2]);
+  assert.deepEqual(cs.gammaC.minus, [1e-2 - 1e-4, 1e-2 - 1e-4]);
+  assert.deepEqual(cs.gammaC.plus, [0, 0]);
+  assert.deepEqual(cs.gammaS.x, [2e-3]);
+  assert.ok(Math.abs(cs.gammaS.minus[0] - (3e-3 - 1e-4)) < 1e-15 && Math.abs(cs.gammaS.plus[0] - (1e-2 - 3e-3)) < 1e-15);
+  assert.deepEqual(cs.notes.map((n) => [n.pressure, n.which]), [[2e-5, 'γ_c'], [2e-4, 'γ_S']]);
+  assert.deepEqual(cs.slopes, { gamma_s: 1.1, gamma_c: 0.05, pressures: [2e-4, 2e-3] });
+  assert.deepEqual(r.criticalStrainSeries(REPORT, 0.1).gammaC.x, [2e-4]);
+  assert.deepEqual(r.criticalStrainSeries({}).gammaC, { x: [], y: [], minus: [], plus: [] });
+});
+
+test('report: the claims in id order with their verdict classes; counts', () => {
+  const rows = r.claimRows(REPORT);
+  assert.deepEqual(rows.map((c) => c.id), [1, 2, 3, 4, 5, 6, 7]);
+  assert.deepEqual(rows.slice(0, 3).map((c) => c.verdictClass), ['verdict-holds', 'verdict-fails', 'verdict-undecided']);
+  assert.equal(rows[4].parts.length, 1);
+  assert.equal(rows[6].slopes.gamma_s, 1.1);
+  assert.equal(rows[0].test, 'one-sided, 2σ');
+  assert.deepEqual(r.verdictCounts(REPORT), { holds: 1, fails: 1, 'not enough data': 5 });
+  assert.deepEqual(r.claimRows({}), []);
+});
+
+test('report: the fidelity rows and the cost in hours', () => {
+  const f = Object.fromEntries(r.fidelityRows(REPORT));
+  assert.equal(f['N (bulk disks)'], '64');
+  assert.equal(f['Ω/2π'], '0.01');
+  assert.equal(f.cycles, '1 transient + 2 measured');
+  assert.equal(f.seeds, '3');
+  assert.equal(f['friction while growing'], 'frictionless (0)');
+  assert.equal(f['friction while relaxing under P'], 'with the contacts\' μ (1)');
+  assert.equal(f['relaxation, at least'], '0 steps');
+  assert.equal(Object.fromEntries(r.fidelityRows({}))['N (bulk disks)'], '—');
+  const c = r.costSummary(REPORT);
+  assert.deepEqual([c.results, c.cpuHours], [34, 2]);
+  assert.equal(r.formatHours(2), '2.00 h');
+  assert.equal(r.formatHours(1 / 3600), '1.0 s');
+  assert.equal(r.formatHours(null), '—');
+});
+
+test('report: the axes span the campaign\'s grid, padded in log units', () => {
+  assert.deepEqual(r.gridValues(REPORT, 'gamma'), [1e-4, 1e-2, 1]);
+  assert.deepEqual(r.gridValues(REPORT, 'pressure'), [2e-5, 2e-4, 2e-3]);
+  assert.deepEqual(r.gridValues({ points: REPORT.points }, 'mu'), [0, 0.1, 1]);
+  const [lo, hi] = r.logRange([1e-4, 1e-2, 1, 0]);
+  assert.ok(Math.abs(lo - (-4.6)) < 1e-12 && Math.abs(hi - 0.6) < 1e-12, `${lo} ${hi}`);
+  assert.deepEqual(r.logRange([1e-2]), [-2.2, -1.8]);
+  assert.equal(r.logRange([0]), null);
+});
+
+test('report: colours per value are stable across panels', () => {
+  const c = r.colourIndex([1, 0.1, 0, 0.1, 1.0000000001]);
+  assert.deepEqual([c(0), c(0.1), c(1)], [0, 1, 2]);
+});
+
+test('HTML download: the JSON goes in verbatim unless it could close the script; Plotly SVG made scalable', () => {
+  const text = JSON.stringify(REPORT);
+  assert.deepEqual(r.scriptSafeJson(text), { text, escaped: false });   // "δφ < 0" is harmless
+  const bad = '{"a": "x </script><script>alert(1)</script> <!-- y", "b": "</SCRIPT"}';
+  const safe = r.scriptSafeJson(bad);
+  assert.equal(safe.escaped, true);
+  assert.ok(!/<\/script|<script|<!--/i.test(safe.text));
+  assert.deepEqual(JSON.parse(safe.text), JSON.parse(bad));
+  const url = 'data:image/svg+xml,' + encodeURIComponent('<svg class="main-svg" xmlns="http://www.w3.org/2000/svg" width="620" height="430" style=""><g/></svg>');
+  const svg = r.scalableSvg(url);
+  assert.match(svg, /^<svg preserveAspectRatio="xMidYMid meet" viewBox="0 0 620 430" class="main-svg"/);
+  assert.match(svg, / width="100%"/);
+  assert.doesNotMatch(svg, / height="430"/);
+  assert.equal(r.escapeHtml('<a href="x">&'), '&lt;a href=&quot;x&quot;&gt;&amp;');
 });
 
 console.log(`${count - failures}/${count} passed`);

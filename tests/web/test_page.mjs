@@ -12,147 +12,15 @@
 // cycle growing live in a running job's view, cancel from the sweeps list; saves screenshots of
 // the main views under the artifacts folder. Every wait is bounded; the server is stopped at
 // the end, also on failure. Runs on node 18.
-import { spawn } from 'node:child_process';
 import fs from 'node:fs';
-import http from 'node:http';
 import os from 'node:os';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
+import {
+  ARTIFACTS, KEEP, log, Failure, check, relClose, request, waitFor, startServer, waitForServer, stopServer,
+  launch, shot, main,
+} from './harness.mjs';
 
-const here = path.dirname(fileURLToPath(import.meta.url));
-const repo = path.resolve(here, '..', '..');
-
-function option(name, env, fallback) {
-  const i = process.argv.indexOf(`--${name}`);
-  if (i >= 0 && i + 1 < process.argv.length) return process.argv[i + 1];
-  if (env && process.env[env]) return process.env[env];
-  return fallback;
-}
-const BIN = path.resolve(option('bin', 'DILATANCY_BIN', path.join(repo, 'build', 'bin')));
-const WEB = path.resolve(option('web', 'DILATANCY_WEB', path.join(repo, 'web')));
-const ARTIFACTS = path.resolve(option('artifacts', 'DILATANCY_WEB_ARTIFACTS', path.join(repo, 'build', 'web-artifacts')));
-const CHROMIUM = option('chromium', 'CHROMIUM', '/usr/bin/chromium');
-const KEEP = process.argv.includes('--keep');
 const TOTAL_TIMEOUT_MS = 240000;
-
-const t0 = Date.now();
-const log = (...a) => console.log(`[${((Date.now() - t0) / 1000).toFixed(1).padStart(5)} s]`, ...a);
-class Failure extends Error {}
-function check(cond, message) {
-  if (!cond) throw new Failure(message);
-}
-const relClose = (a, b, tol = 1e-12) => a === b || Math.abs(a - b) <= tol * Math.max(Math.abs(a), Math.abs(b));
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-
-// ---- loopback HTTP to the server (node's http: no global fetch needed) --------------------
-function request(port, method, urlPath, body) {
-  return new Promise((resolve, reject) => {
-    const data = body === undefined ? null : Buffer.from(JSON.stringify(body));
-    const req = http.request({
-      host: '127.0.0.1', port, method, path: urlPath, timeout: 10000,
-      headers: data ? { 'Content-Type': 'application/json', 'Content-Length': data.length } : {},
-    }, (res) => {
-      const chunks = [];
-      res.on('data', (c) => chunks.push(c));
-      res.on('end', () => {
-        const text = Buffer.concat(chunks).toString('utf8');
-        let json = null;
-        try {
-          json = JSON.parse(text);
-        } catch {
-          json = null;
-        }
-        resolve({ status: res.statusCode, text, json, headers: res.headers });
-      });
-    });
-    req.on('timeout', () => req.destroy(new Error(`${method} ${urlPath}: timed out`)));
-    req.on('error', reject);
-    if (data) req.write(data);
-    req.end();
-  });
-}
-
-async function waitFor(what, f, timeoutMs, everyMs = 100) {
-  const end = Date.now() + timeoutMs;
-  let last;
-  while (Date.now() < end) {
-    try {
-      last = await f();
-      if (last) return last;
-    } catch (e) {
-      last = e;
-    }
-    await sleep(everyMs);
-  }
-  throw new Failure(`timed out after ${timeoutMs} ms waiting for ${what}${last instanceof Error ? ` (${last.message})` : ''}`);
-}
-
-// ---- the server ---------------------------------------------------------------------------
-let server = null;
-let serverExited = null;
-function startServer(tmp) {
-  const exe = path.join(BIN, 'dilatancy-server');
-  check(fs.existsSync(exe), `no ${exe}: build first, or pass --bin DIR`);
-  const out = fs.openSync(path.join(ARTIFACTS, 'server.log'), 'w');
-  server = spawn(exe, [
-    '--db', path.join(tmp, 'db.sqlite'), '--host', '127.0.0.1', '--port', '0',
-    '--port-file', path.join(tmp, 'port'), '--workers', '2', '--web', WEB,
-    // Workers heartbeat every lease/3 s: 1 s, so a running job's progress shows within seconds.
-    '--lease-s', '3',
-  ], { stdio: ['ignore', out, out] });
-  serverExited = new Promise((resolve) => server.on('exit', (code, signal) => resolve({ code, signal })));
-  server.on('exit', () => {
-    server = null;
-  });
-}
-
-async function stopServer() {
-  if (!server) return;
-  const s = server;
-  s.kill('SIGTERM');
-  const done = await Promise.race([serverExited, sleep(8000).then(() => null)]);
-  if (!done && server === s) {
-    log('server did not stop within 8 s of SIGTERM: SIGKILL');
-    s.kill('SIGKILL');
-    await Promise.race([serverExited, sleep(3000)]);
-  }
-}
-
-// A dead test runner must not leave a server behind.
-function killNow() {
-  if (server) server.kill('SIGKILL');
-}
-process.on('exit', killNow);
-for (const sig of ['SIGINT', 'SIGTERM', 'SIGHUP']) {
-  process.on(sig, () => {
-    killNow();
-    process.exit(1);
-  });
-}
-
-// ---- the browser --------------------------------------------------------------------------
-async function launch() {
-  let chromium;
-  try {
-    ({ chromium } = await import('playwright-core'));
-  } catch (e) {
-    throw new Failure(`cannot load playwright-core (run "npm ci" in ${repo}): ${e.message}`);
-  }
-  check(fs.existsSync(CHROMIUM), `no browser at ${CHROMIUM} (apt-get install -y chromium)`);
-  return chromium.launch({
-    executablePath: CHROMIUM,
-    headless: true,
-    args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking'],
-    timeout: 60000,
-  });
-}
-
-async function shot(page, name, opts = {}) {
-  const file = path.join(ARTIFACTS, name);
-  if (opts.locator) await page.locator(opts.locator).screenshot({ path: file, timeout: 15000 });
-  else await page.screenshot({ path: file, fullPage: opts.fullPage ?? true, timeout: 15000 });
-  log(`screenshot ${file}`);
-}
 
 // ---- the test -----------------------------------------------------------------------------
 const TINY = {
@@ -166,11 +34,7 @@ async function run() {
   let browser = null;
   try {
     startServer(tmp);
-    const portFile = path.join(tmp, 'port');
-    const port = await waitFor('the server\'s port file', async () => {
-      if (!server) throw new Failure(`the server exited at start; see ${path.join(ARTIFACTS, 'server.log')}`);
-      return fs.existsSync(portFile) ? Number(fs.readFileSync(portFile, 'utf8').trim()) : 0;
-    }, 20000);
+    const port = await waitForServer(tmp);
     const base = `http://127.0.0.1:${port}`;
     log(`server at ${base}`);
     const api = (method, p, body) => request(port, method, p, body);
@@ -538,18 +402,7 @@ async function run() {
   }
 }
 
-const watchdog = setTimeout(() => {
-  console.error(`FAIL: the test ran past ${TOTAL_TIMEOUT_MS / 1000} s`);
-  killNow();
-  process.exit(1);
+main(async () => {
+  await run();
+  return `screenshots in ${ARTIFACTS}`;
 }, TOTAL_TIMEOUT_MS);
-
-run().then(() => {
-  clearTimeout(watchdog);
-  log(`PASS (screenshots in ${ARTIFACTS})`);
-  process.exit(0);
-}, (e) => {
-  clearTimeout(watchdog);
-  console.error(`FAIL: ${e instanceof Failure ? e.message : e.stack || e}`);
-  process.exit(1);
-});

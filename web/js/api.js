@@ -10,7 +10,13 @@ export class ApiError extends Error {
 }
 
 async function request(method, url, body) {
-  const init = { method, headers: {} };
+  return (await requestText(method, url, body)).data;
+}
+
+// As request, also giving the response's text exactly as received.
+async function requestText(method, url, body) {
+  // Never a cached answer: the report and the summaries move while jobs run.
+  const init = { method, headers: {}, cache: 'no-store' };
   if (body !== undefined) {
     init.headers['Content-Type'] = 'application/json';
     init.body = JSON.stringify(body);
@@ -36,7 +42,7 @@ async function request(method, url, body) {
     const message = data && typeof data.error === 'string' ? data.error : `${res.status} ${res.statusText}`;
     throw new ApiError(res.status, message, data ? data.field : null);
   }
-  return data;
+  return { text, data };
 }
 
 // Builds "?a=1&b=2" from an object, leaving out null, undefined and "" values.
@@ -66,5 +72,11 @@ export const api = {
   snapshot: (id) => request('GET', `/api/jobs/${id}/snapshot`),
   results: (filters, limit, offset) => request('GET', `/api/results${query({ ...filters, limit, offset })}`),
   aggregate: (filters) => request('GET', `/api/results/aggregate${query(filters)}`),
+  campaigns: () => request('GET', '/api/campaigns'),
+  campaign: (id) => request('GET', `/api/campaigns/${id}`),
+  campaignDryRun: (body) => request('POST', '/api/campaigns', { ...body, dry_run: true }),
+  submitCampaign: (body) => request('POST', '/api/campaigns', body),
+  // The report as the server sent it: {text (byte for byte, for the JSON download), data}.
+  campaignReport: (id) => requestText('GET', `/api/campaigns/${id}/report`),
   resultsCsvUrl: (filters) => `/api/results.csv${query(filters)}`,
 };

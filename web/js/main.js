@@ -1,4 +1,4 @@
-// The page: a hash router over four views, one EventSource for live updates, the health line.
+// The page: a hash router over six views, one EventSource for live updates, the health line.
 import { api } from './api.js';
 import { events } from './events.js';
 import { initForm } from './form.js';
@@ -6,9 +6,14 @@ import { initSweeps } from './sweeps.js';
 import { initSweepView, showSweep } from './sweep_view.js';
 import { initJobView, showJob, hideJob } from './job_view.js';
 import { initFigures, showFigures } from './figures.js';
+import { initCampaignForm, refreshCampaignPreview } from './campaign_form.js';
+import { initCampaigns, showCampaigns } from './campaigns.js';
+import { initReportView, showCampaign, hideCampaign } from './report_view.js';
 import { el } from './dom.js';
 
-const views = ['home', 'sweep', 'job', 'figures'];
+const views = ['home', 'sweep', 'job', 'figures', 'campaigns', 'campaign'];
+// The nav entry each view lights up.
+const NAV = { home: 'home', sweep: 'home', job: null, figures: 'figures', campaigns: 'campaigns', campaign: 'campaigns' };
 const state = { health: null };
 
 function parseHash() {
@@ -19,18 +24,24 @@ function parseHash() {
   if (parts[0] === 'sweeps' && parts[1]) return { view: 'sweep', id: Number(parts[1]), params };
   if (parts[0] === 'jobs' && parts[1]) return { view: 'job', id: Number(parts[1]), params };
   if (parts[0] === 'figures') return { view: 'figures', params };
+  if (parts[0] === 'campaigns' && parts[1]) return { view: 'campaign', id: Number(parts[1]), params };
+  if (parts[0] === 'campaigns') return { view: 'campaigns', params };
   return { view: 'home', params };
 }
 
 function route() {
   const r = parseHash();
   for (const v of views) document.getElementById(`view-${v}`).hidden = v !== r.view;
-  for (const a of document.querySelectorAll('[data-nav]'))
-    a.classList.toggle('active', a.dataset.nav === r.view || (a.dataset.nav === 'home' && r.view === 'sweep'));
+  for (const a of document.querySelectorAll('[data-nav]')) a.classList.toggle('active', a.dataset.nav === NAV[r.view]);
   if (r.view !== 'job') hideJob();
+  if (r.view !== 'campaign') hideCampaign();
   if (r.view === 'sweep') showSweep(r.id);
   else if (r.view === 'job') showJob(r.id);
   else if (r.view === 'figures') showFigures(r.params);
+  else if (r.view === 'campaigns') showCampaigns();
+  else if (r.view === 'campaign') showCampaign(r.id);
+  else if (r.view === 'home' && state.routed) refreshCampaignPreview();
+  state.routed = true;
   document.body.dataset.view = r.view;
 }
 
@@ -82,6 +93,9 @@ function start() {
   initSweepView();
   initJobView();
   initFigures();
+  initCampaignForm();
+  initCampaigns();
+  initReportView();
   events.start();
   refreshHealth();
   setInterval(refreshHealth, 15000);

@@ -29,7 +29,8 @@ export function snapshotGeometry(snap) {
 }
 
 // Draws into the canvas (sized to its CSS box and the device pixel ratio); returns counts.
-export function drawSnapshot(canvas, snap) {
+// opts.maxHeight: the most CSS pixels it may be tall (default 75 % of the window's height).
+export function drawSnapshot(canvas, snap, opts = {}) {
   const { lx, ymin, ymax } = snapshotGeometry(snap);
   const p = snap.particles;
   const nb = p.x.length;
@@ -39,9 +40,9 @@ export function drawSnapshot(canvas, snap) {
   const nw = bottom.x.length;
   const contacts = snap.contacts || [];
 
-  // Layout: as wide as the container, at most 75 % of the window's height.
+  // Layout: as wide as the container, at most maxHeight tall.
   const parentWidth = Math.max(200, (canvas.parentElement?.clientWidth || 900) - 2);
-  const maxHeight = Math.max(200, Math.floor(window.innerHeight * 0.75));
+  const maxHeight = opts.maxHeight ?? Math.max(200, Math.floor(window.innerHeight * 0.75));
   const aspect = (ymax - ymin) / lx;
   let cssW = Math.min(parentWidth, 1100);
   let cssH = cssW * aspect;

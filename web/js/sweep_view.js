@@ -26,10 +26,22 @@ function renderSummary() {
     el('a', { href: `/api/results.csv?sweep=${s.id}`, class: 'button small ghost', download: `sweep-${s.id}.csv` }, 'CSV'),
     ...sweepActions(s, reloadSummary));
   const spec = s.spec || {};
+  const campaign = spec.campaign;
+  if (campaign) $('sweep-actions').prepend(el('a', { href: `#/campaigns/${s.id}`, class: 'button small' }, 'report'));
   $('sweep-summary').replaceChildren(
     progressBar(s.progress, s.counts, s.total),
     el('p', { class: 'sweep-foot' }),
-    kvTable([
+    campaign ? kvTable([
+      ['jobs', `${s.total}${s.reused ? ` (${s.reused} reused)` : ''}`],
+      ['campaign', el('a', { href: `#/campaigns/${s.id}` }, `reproduce the paper (${campaign.kind ?? 'paper'}): the report`)],
+      ['preset', campaign.preset ?? '—'],
+      ['parts', (campaign.parts || []).map((p) => `Fig. ${p.figure ?? '?'}: ${(p.pressure || []).length} P̂ × ${(p.mu || []).length} μ × ${(p.gamma || []).length} γ0,eff`).join('; ')],
+      ['seeds', Array.isArray(campaign.seeds) ? campaign.seeds.join(', ') : String(campaign.seeds ?? '—')],
+      campaign.params && Object.keys(campaign.params).length
+        ? ['params', Object.entries(campaign.params).map(([k, v]) => `${k} = ${v}`).join(', ')] : null,
+      ['priority', priorityEditor(s)],
+      ['created', formatTime(s.created_at)],
+    ]) : kvTable([
       ['jobs', `${s.total}${s.reused ? ` (${s.reused} reused)` : ''}`],
       ['preset', spec.preset ?? 'standard'],
       ['P̂', describeAxis(spec.pressure)],
