@@ -17,7 +17,7 @@ import os from 'node:os';
 import path from 'node:path';
 import {
   ARTIFACTS, KEEP, log, Failure, check, relClose, request, waitFor, startServer, waitForServer, stopServer,
-  launch, shot, main,
+  launch, openPage, shot, main,
 } from './harness.mjs';
 
 const TOTAL_TIMEOUT_MS = 240000;
@@ -42,24 +42,8 @@ async function run() {
 
     browser = await launch();
     log(`chromium ${browser.version()} started`);
-    const context = await browser.newContext({ viewport: { width: 1400, height: 900 }, deviceScaleFactor: 1 });
-    const page = await context.newPage();
-    page.setDefaultTimeout(20000);
-    const pageErrors = [];
-    const offsite = [];
-    page.on('pageerror', (e) => pageErrors.push(String(e)));
-    page.on('console', (m) => {
-      // The browser logs every 4xx answer; the refused submissions below are meant to be refused.
-      if (m.type() === 'error' && !/status of 400 \(Bad Request\)/.test(m.text())) pageErrors.push(`console: ${m.text()}`);
-    });
-    page.on('dialog', (d) => d.accept());
     // Nothing but the server: a request anywhere else fails the test (and is refused).
-    await page.route('**/*', (route) => {
-      const u = new URL(route.request().url());
-      if (u.protocol === 'blob:' || u.protocol === 'data:' || (u.hostname === '127.0.0.1' && Number(u.port) === port)) return route.continue();
-      offsite.push(u.href);
-      return route.abort();
-    });
+    const { page, pageErrors, offsite } = await openPage(browser, port);
 
     // -- the page loads, with plotly from node_modules via /vendor/plotly --
     await page.goto(`${base}/`, { waitUntil: 'load', timeout: 30000 });
