@@ -17,6 +17,9 @@ namespace dilatancy::service {
 namespace {
 
 // A sweep summary's spec holds {"name", "campaign": definition} for a campaign.
+constexpr int kCalibrationResults = 50;
+constexpr int kMinCalibrationResults = 3;
+
 bool is_campaign(const Json& summary) {
   return summary.contains("spec") && summary["spec"].is_object() && summary["spec"].contains("campaign");
 }
@@ -41,6 +44,14 @@ Json Service::submit_campaign(const Json& body, bool* created) {
       longest = std::max(longest, j.estimated_s);
     }
   }
+  // The cost model is calibrated on one machine; once this server has computed a few results,
+  // scale it by what they took here against their estimates (the ETA's own-jobs rule).
+  const Store::CostRatio measured = store_.recent_cost_ratio(kCalibrationResults);
+  const bool calibrated = measured.results >= kMinCalibrationResults;
+  if (calibrated) {
+    cpu_s *= measured.ratio;
+    longest *= measured.ratio;
+  }
   const int workers = std::max(1, store_.active_workers(now_seconds(), config_.lease_s));
   const int to_run = static_cast<int>(c.sweep.jobs.size()) - reused;
   Json out = {{"jobs", c.sweep.jobs.size()},
@@ -49,7 +60,12 @@ Json Service::submit_campaign(const Json& body, bool* created) {
               {"estimated_cpu_s", cpu_s},
               {"estimated_wall_s", to_run == 0 ? 0.0 : std::max(cpu_s / workers, longest)},
               {"workers", workers},
-              {"estimate_measured", c.sweep.estimate_measured}};
+              {"estimate_measured", c.sweep.estimate_measured},
+              {"estimate_basis", calibrated ? "the estimates scaled by " + std::to_string(measured.ratio).substr(0, 5) +
+                                                  ", CPU time over estimate of this server's last " +
+                                                  std::to_string(measured.results) + " results"
+                                            : std::string(c.sweep.estimate_measured ? "measured preset costs" : "the cost model")},
+              {"estimate_scale", calibrated ? measured.ratio : 1.0}};
   *created = !c.dry_run;
   if (c.dry_run) {
     out["dry_run"] = true;

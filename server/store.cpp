@@ -749,6 +749,20 @@ Store::SweepCost Store::sweep_cost(Id sweep) {
   return {static_cast<int>(st.integer(0)), st.real(1), st.real(2)};
 }
 
+Store::CostRatio Store::recent_cost_ratio(int window) {
+  std::lock_guard lock(mutex_);
+  auto st = db_.prepare(
+      "SELECT COUNT(*), SUM(cpu), SUM(est) FROM (SELECT r.cpu_time_s AS cpu, j.estimated_s AS est"
+      " FROM results r JOIN jobs j ON j.id = r.job_id"
+      " WHERE r.cpu_time_s > 0 AND j.estimated_s > 0 ORDER BY r.id DESC LIMIT ?1)");
+  st.bind(1, window);
+  st.step();
+  CostRatio out;
+  out.results = static_cast<int>(st.integer(0));
+  if (out.results > 0 && st.real(2) > 0) out.ratio = st.real(1) / st.real(2);
+  return out;
+}
+
 bool Store::has_snapshot(Id job_id) {
   std::lock_guard lock(mutex_);
   auto st = db_.prepare(

@@ -167,6 +167,13 @@ class Store {
     double cpu_s = 0, wall_s = 0;
   };
   SweepCost sweep_cost(Id sweep);
+  // Σ CPU seconds over Σ estimated seconds of the last `window` results computed here that
+  // carry both (how this server's machines compare with the cost model), and how many.
+  struct CostRatio {
+    int results = 0;
+    double ratio = 1;
+  };
+  CostRatio recent_cost_ratio(int window);
   // Whether the result a job is linked to kept its final snapshot.
   bool has_snapshot(Id job_id);
   bool job_exists(Id id);

@@ -38,6 +38,7 @@ TEST_F(Campaign, ThePapersGridExpandsToItsJobsAndADryRunWritesNothing) {
   ASSERT_TRUE(finite_number(dry["estimated_wall_s"]));
   EXPECT_LE(dry["estimated_wall_s"].get<double>(), dry["estimated_cpu_s"].get<double>());
   EXPECT_EQ(sweep_count(api), 0) << "a dry run creates no sweep";
+  EXPECT_EQ(dry["estimate_scale"], 1.0) << "no result computed here yet: the cost model as it is";
   EXPECT_TRUE(api.get_ok("/api/campaigns")["campaigns"].empty());
 }
 
@@ -73,6 +74,16 @@ TEST_F(Campaign, ResubmittingReusesAndGrowingRunsOnlyWhatIsMissing) {
   EXPECT_EQ(same["reused"], 24) << same.dump();
   EXPECT_EQ(same["to_run"], 0);
   EXPECT_EQ(same["estimated_cpu_s"], 0.0);
+
+  // The preview of growing it: the cost model scaled by what the 24 results took here.
+  Json grow_body = tiny_campaign(3);
+  grow_body["dry_run"] = true;
+  const Json preview = api.post_ok("/api/campaigns", grow_body, 200);
+  const double scale = preview["estimate_scale"].get<double>();
+  EXPECT_NE(preview["estimate_basis"].get<std::string>().find("scaled"), std::string::npos) << preview.dump();
+  const double per_job = job(api, sweep_jobs(api, first["id"])[0]["id"])["estimated_s"].get<double>();
+  EXPECT_NEAR(preview["estimated_cpu_s"].get<double>(), 12 * per_job * scale, 1e-9 * 12 * per_job * scale) << preview.dump();
+  EXPECT_GT(scale, 0);
 
   const Json grown = api.post_ok("/api/campaigns", tiny_campaign(3), 201);  // one more seed
   EXPECT_EQ(grown["jobs"], 36);

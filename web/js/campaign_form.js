@@ -78,7 +78,7 @@ function renderPreview(r, body) {
           : 'no active worker: the jobs wait in the queue'),
       ] : [el('span', { id: 'c-cpu' }, 'nothing to compute: every result is stored')])),
     el('div', { class: 'hint' },
-      `Dry run (nothing written): ${r.estimate_measured ? 'every job\'s cost as measured for its preset by the accuracy–cost study' : 'a preset\'s measured cost where a job keeps its settings (and μ > 0), else the cost model'}; stored results are reused by identity and cost nothing. `,
+      `Dry run (nothing written): ${r.estimate_measured ? 'every job\'s cost as measured for its preset by the accuracy–cost study' : 'a preset\'s measured cost where a job keeps its settings (and μ > 0), else the cost model'}${r.estimate_scale && r.estimate_scale !== 1 ? ` — ${r.estimate_basis}` : ''}; stored results are reused by identity and cost nothing. `,
       el('details', { class: 'inline-details' }, el('summary', {}, 'the request'), el('code', { class: 'wrap' }, JSON.stringify(body)))));
 }
 
