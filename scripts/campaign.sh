@@ -57,7 +57,7 @@ python3 -c 'import json,sys
 a = json.load(sys.stdin); w = max(int(sys.argv[1]), a["workers"])
 print("campaign: %d jobs, %d stored already, %d to run: estimated %.0f CPU s (%.1f h on one core, %.1f h on %d workers; %s)" % (
     a["jobs"], a["reused"], a["to_run"], a["estimated_cpu_s"], a["estimated_cpu_s"] / 3600,
-    a["estimated_cpu_s"] / 3600 / w, w, "measured preset costs" if a["estimate_measured"] else "the cost model"))' \
+    a["estimated_cpu_s"] / 3600 / w, w, a["estimate_basis"]))' \
   "$workers" <<<"$answer"
 [[ "${ESTIMATE_ONLY:-0}" == 1 ]] && exit 0
 
