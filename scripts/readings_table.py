@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The preparation readings against the paper's claims (issue 14; README "Reproducing the paper").
 
-  readings_table.py NAME=REPORT.json ...   (reports of campaigns on the same grid, one reading each)
+  readings_table.py [--claims 2,3,4,5] NAME=REPORT.json ...   (reports of campaigns on the same
+                                                             grid, one reading each)
 
 Prints, as Markdown: per reading, phi0 and delta_phi (mean ± between-seed SE) at each point, the
 verdict of every claim, and the effect of the other readings of eq. (10)'s wall term (0 or 2 N_w
@@ -21,7 +22,12 @@ def fmt(v, se):
 
 def main():
     readings = []
-    for arg in sys.argv[1:]:
+    args = sys.argv[1:]
+    wanted = None
+    if len(args) >= 2 and args[0] == "--claims":
+        wanted = {int(c) for c in args[1].split(",")}
+        args = args[2:]
+    for arg in args:
         name, path = arg.split("=", 1)
         readings.append((name, json.load(open(path))))
     if not readings:
@@ -36,12 +42,13 @@ def main():
             cells.append(fmt(p and p["delta_phi"], p and p["delta_phi_se"]))
         print("| %g | %g | %g | %s |" % (k + (" | ".join(cells),)))
     print()
-    print("| reading | φ0 range | " + " | ".join("claim %d" % c["id"] for c in readings[0][1]["claims"]) + " |")
-    print("|---|---|" + "---|" * len(readings[0][1]["claims"]))
+    shown = lambda r: [c for c in r["claims"] if wanted is None or c["id"] in wanted]
+    print("| reading | φ0 range | " + " | ".join("claim %d" % c["id"] for c in shown(readings[0][1])) + " |")
+    print("|---|---|" + "---|" * len(shown(readings[0][1])))
     for name, r in readings:
         phi0 = [p["phi0"] for p in r["points"] if p["phi0"] is not None]
         rng = "%.4f – %.4f" % (min(phi0), max(phi0)) if phi0 else "–"
-        print("| %s | %s | %s |" % (name, rng, " | ".join(c["verdict"] for c in r["claims"])))
+        print("| %s | %s | %s |" % (name, rng, " | ".join(c["verdict"] for c in shown(r))))
     print()
     for name, r in readings:
         parts = next((c.get("parts") for c in r["claims"] if c["id"] == 5), None) or []
