@@ -3,6 +3,7 @@
 // the cost and the data of the paper's figures.
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <tuple>
 
 #include "api_error.hpp"
@@ -99,21 +100,45 @@ Json Service::campaign(Id id) {
   return *s;
 }
 
-Json Service::campaign_report(Id id) {
+Json Service::campaign_report(Id id, const std::string& phi0) {
   const Json summary = campaign(id);
   const Json& definition = summary["spec"]["campaign"];
-  std::vector<ClaimResult> rows;
+  // γ0,eff = 0 jobs are controls, not points of the paper's grid: the same packing (same P̂, μ,
+  // seed: the same bits up to the shear) run the same cycles without shear. Their δφ is the
+  // drift of φ the shear did not cause.
+  std::vector<ClaimResult> rows, controls;
   ResultFilter filter;
   filter.sweep = id;
   store_.for_each_result(filter, [&](const Json& r) {
     const auto number = [&](const char* key) {
       return r[key].is_number() ? r[key].get<double>() : std::nan("");
     };
-    rows.push_back({r["job_id"].get<long long>(), number("pressure"), number("gamma"), number("mu"),
+    ClaimResult row{r["job_id"].get<long long>(), number("pressure"), number("gamma"), number("mu"),
                     r["seed"].get<long long>(), number("delta_phi"), number("delta_phi_err"), number("phi0"),
-                    number("storage_modulus")});
+                    number("storage_modulus")};
+    (row.gamma == 0 ? controls : rows).push_back(row);
   });
+  std::size_t without_control = 0;
+  if (phi0 == "unsheared") {
+    std::map<std::tuple<double, double, long long>, double> drift;
+    for (const ClaimResult& c : controls) drift[{c.pressure, c.mu, c.seed}] = c.delta_phi;
+    std::vector<ClaimResult> kept;
+    for (ClaimResult r : rows) {
+      const auto it = drift.find({r.pressure, r.mu, r.seed});
+      if (it == drift.end()) {
+        ++without_control;
+        continue;
+      }
+      r.delta_phi -= it->second;
+      kept.push_back(r);
+    }
+    rows = std::move(kept);
+  }
   Json report = analyse_claims(rows);
+  Json control_points = analyse_claims(controls)["points"];
+  report["phi0_reading"] = {{"phi0", phi0},
+                            {"controls", control_points},
+                            {"results_without_control", without_control}};
 
   // Fig. 1: the final snapshot of one run — the highest pressure, μ nearest 1, γ0,eff nearest
   // 1e-2 (a sheared but not fluidised packing), the lowest seed.

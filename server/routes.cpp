@@ -291,8 +291,11 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
     send_json(res, s->campaign(path_id(req)));
   });
   r.get(R"(/api/campaigns/(\d+)/report)", [s](const Request& req, Response& res) {
-    Query(req, {});
-    send_json(res, s->campaign_report(path_id(req)));
+    const Query q(req, {"phi0"});
+    const std::string phi0 = q.text("phi0").value_or("relaxed");
+    if (phi0 != "relaxed" && phi0 != "unsheared")
+      throw InvalidParameter("phi0", "must be relaxed (the default) or unsheared, got \"" + phi0 + "\"");
+    send_json(res, s->campaign_report(path_id(req), phi0));
   });
   r.get(R"(/api/jobs/(\d+))", [s](const Request& req, Response& res) { send_json(res, s->job(path_id(req))); });
   r.get(R"(/api/jobs/(\d+)/snapshot)", [s](const Request& req, Response& res) {

@@ -55,7 +55,10 @@ class Service {
   Json submit_campaign(const Json& body, bool* created);
   Json campaigns();
   Json campaign(Id id);         // the sweep summary; 404 for a sweep that is no campaign
-  Json campaign_report(Id id);  // the claims checked on its stored results, and its figures' data
+  // The claims checked on its stored results, and its figures' data. phi0: "relaxed" (φ0 at
+  // the end of the relaxation under P, the engine's) or "unsheared" (φ0 as the same packing,
+  // same seed, runs the same cycles without shear: δφ less the γ0,eff = 0 control's δφ).
+  Json campaign_report(Id id, const std::string& phi0 = "relaxed");
 
   Json results(const ResultFilter& f, int limit, int offset);
   std::string results_csv(const ResultFilter& f);

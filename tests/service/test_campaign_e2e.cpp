@@ -1,6 +1,8 @@
 // Campaigns through the real service (issue 14; API.md "Campaigns"): the paper's grid expanded
 // server-side, the dry run that writes nothing, reuse on re-submit and on growing it, bad
 // requests named by field, and the report of a tiny campaign run by real workers.
+#include <cmath>
+#include <map>
 #include <set>
 #include <string>
 
@@ -168,6 +170,34 @@ TEST_F(Campaign, TheReportChecksEveryClaimOnTheStoredResults) {
   EXPECT_GT(report["cost"]["cpu_s"].get<double>(), 0);
   ASSERT_TRUE(report["snapshot_job_id"].is_number()) << report.dump();
   EXPECT_EQ(api.get("/api/jobs/" + std::to_string(report["snapshot_job_id"].get<long long>()) + "/snapshot").status, 200);
+  // φ0 read as the unsheared run's: a control part at γ0,eff = 0, and each δφ less the control's
+  // of the same P̂, μ and seed (the same packing up to the shear).
+  Json with_controls = tiny_campaign(3);
+  with_controls["parts"].push_back({{"figure", "control"}, {"pressure", {2e-3, 2e-4}}, {"mu", {0.01, 1}}, {"gamma", {0}}});
+  const Json grown = api.post_ok("/api/campaigns", with_controls, 201);
+  EXPECT_EQ(grown["to_run"], 12);
+  wait_sweep_state(api, grown["id"], "done", 120s);
+  const std::string grown_report = "/api/campaigns/" + std::to_string(grown["id"].get<long long>()) + "/report";
+  const Json relaxed = api.get_ok(grown_report);
+  EXPECT_EQ(relaxed["points"].size(), 12u) << "controls are no points of the grid";
+  EXPECT_EQ(relaxed["phi0_reading"]["phi0"], "relaxed");
+  EXPECT_EQ(relaxed["phi0_reading"]["controls"].size(), 4u);
+  const Json unsheared = api.get_ok(grown_report + "?phi0=unsheared");
+  EXPECT_EQ(unsheared["phi0_reading"]["results_without_control"], 0);
+  ASSERT_EQ(unsheared["points"].size(), 12u);
+  std::map<long long, double> control;  // seed → δφ at γ = 0, for p0's P̂ and μ
+  for (const Json& r : results(api, "sweep=" + std::to_string(grown["id"].get<long long>())))
+    if (r["gamma"] == 0.0 && r["pressure"] == p0["pressure"] && r["mu"] == p0["mu"]) control[r["seed"]] = r["delta_phi"];
+  ASSERT_EQ(control.size(), 3u);
+  double shifted = 0;
+  for (const Json& r : rows)
+    if (r["pressure"] == p0["pressure"] && r["mu"] == p0["mu"] && r["gamma"] == p0["gamma"])
+      shifted += (r["delta_phi"].get<double>() - control.at(r["seed"])) / 3;
+  EXPECT_NEAR(unsheared["points"][0]["delta_phi"].get<double>(), shifted, 1e-12) << unsheared["points"][0].dump();
+  const Reply bad = api.get(grown_report + "?phi0=mean");
+  EXPECT_EQ(bad.status, 400);
+  EXPECT_EQ(bad.json["field"], "phi0");
+
   // The same stored results give the same report, byte for byte.
   EXPECT_EQ(api.get("/api/campaigns/" + std::to_string(id) + "/report").body,
             api.get("/api/campaigns/" + std::to_string(id) + "/report").body);

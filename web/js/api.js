@@ -77,6 +77,6 @@ export const api = {
   campaignDryRun: (body) => request('POST', '/api/campaigns', { ...body, dry_run: true }),
   submitCampaign: (body) => request('POST', '/api/campaigns', body),
   // The report as the server sent it: {text (byte for byte, for the JSON download), data}.
-  campaignReport: (id) => requestText('GET', `/api/campaigns/${id}/report`),
+  campaignReport: (id, phi0 = 'relaxed') => requestText('GET', `/api/campaigns/${id}/report${phi0 === 'relaxed' ? '' : `?phi0=${encodeURIComponent(phi0)}`}`),
   resultsCsvUrl: (filters) => `/api/results.csv${query(filters)}`,
 };

@@ -39,7 +39,7 @@ function route() {
   else if (r.view === 'job') showJob(r.id);
   else if (r.view === 'figures') showFigures(r.params);
   else if (r.view === 'campaigns') showCampaigns();
-  else if (r.view === 'campaign') showCampaign(r.id);
+  else if (r.view === 'campaign') showCampaign(r.id, r.params);
   else if (r.view === 'home' && state.routed) refreshCampaignPreview();
   state.routed = true;
   document.body.dataset.view = r.view;

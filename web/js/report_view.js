@@ -22,7 +22,7 @@ const SVG_SIZE = { width: 520, height: 380 };
 const SVG_FONT = 14;
 const view = {
   id: null, text: null, report: null, seq: 0, renders: 0, snapshotFor: null, snapshotJob: null,
-  svgTimer: null, svgPromise: Promise.resolve(), figureKeys: '', css: null, doneCount: null,
+  svgTimer: null, svgPromise: Promise.resolve(), figureKeys: '', css: null, doneCount: null, phi0: 'relaxed',
 };
 
 const isNum = (v) => typeof v === 'number' && Number.isFinite(v);
@@ -349,8 +349,27 @@ function drawHead(report) {
     el('p', { class: 'hint' },
       `${k.total ?? 0} jobs: ${parts.length} part${parts.length === 1 ? '' : 's'} (${parts.map((p) => `Fig. ${p.figure ?? '?'}: ${(p.pressure || []).length} P̂ × ${(p.mu || []).length} μ × ${(p.gamma || []).length} γ0,eff`).join('; ')}) × ${Array.isArray(d.seeds) ? d.seeds.length : d.seeds ?? '?'} seeds, preset ${d.preset ?? '—'} · created ${formatTime(k.created_at)} · `,
       el('a', { href: `#/sweeps/${k.id ?? view.id}`, class: 'no-print' }, 'its jobs'),
-      ' · ', el('a', { href: `/api/campaigns/${k.id ?? view.id}/report`, class: 'no-print' }, 'report JSON')));
+      ' · ', el('a', { href: `/api/campaigns/${k.id ?? view.id}/report${view.phi0 === 'unsheared' ? '?phi0=unsheared' : ''}`, class: 'no-print' }, 'report JSON')),
+    phi0Line(report));
   drawCounts(k);
+}
+
+// Which φ0 the δφ are measured from: the relaxed packing's (the engine's), or the same packing
+// run unsheared (the γ0,eff = 0 controls of the same P̂, μ, seed); the choice is offered when the
+// campaign has controls.
+function phi0Line(report) {
+  const r = report.phi0_reading || {};
+  const controls = Array.isArray(r.controls) ? r.controls.length : 0;
+  const id = report.campaign?.id ?? view.id;
+  const unsheared = r.phi0 === 'unsheared';
+  const what = unsheared
+    ? `δφ from φ0 of the unsheared run (each result less its γ0,eff = 0 control; ${r.results_without_control ?? 0} results without one left out)`
+    : 'δφ from φ0 at the end of the relaxation under P̂';
+  return el('p', { class: 'hint', id: 'report-phi0' }, `${what}. `,
+    controls > 0
+      ? el('a', { href: `#/campaigns/${id}${unsheared ? '' : '?phi0=unsheared'}`, class: 'no-print' },
+        unsheared ? 'measure from the relaxed φ0' : `measure from the unsheared run's φ (${controls} control points)`)
+      : '');
 }
 
 function drawCounts(k) {
@@ -389,7 +408,7 @@ async function load() {
   if (id === null) return;
   const seq = ++view.seq;
   try {
-    const { text, data } = await api.campaignReport(id);
+    const { text, data } = await api.campaignReport(id, view.phi0);
     if (seq !== view.seq || id !== view.id) return;
     $('report-error').textContent = '';
     view.doneCount = data?.campaign?.counts?.done ?? null;
@@ -407,8 +426,10 @@ async function load() {
 
 const reload = throttle(load, 4000);
 
-export function showCampaign(id) {
-  if (view.id !== id) {
+export function showCampaign(id, params) {
+  const phi0 = params?.get?.('phi0') === 'unsheared' ? 'unsheared' : 'relaxed';
+  if (view.id !== id || view.phi0 !== phi0) {
+    view.phi0 = phi0;
     view.id = id;
     view.text = null;
     view.report = null;
