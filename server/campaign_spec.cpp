@@ -37,7 +37,10 @@ Json value_list(const std::vector<double>& v) {
 }  // namespace
 
 Json paper_campaign_parts() {
-  const Json gamma = {{"log", {1e-6, 1.0, 19}}};
+  // 1e-6 … 1 at 3 points a decade, and γ0,eff = 0: the unsheared control of each packing, for
+  // reading φ0 as "the area fraction without shear" (the report's phi0=unsheared).
+  Json gamma = Json::array({0.0});
+  for (double g : axis_values(Json{{"log", {1e-6, 1.0, 19}}}, "gamma", "gamma")) gamma.push_back(g);
   return Json::array(
       {{{"figure", "2, 3"}, {"pressure", {2e-3, 2e-4}}, {"mu", {0, 0.001, 0.01, 0.1, 0.2, 0.4, 1}}, {"gamma", gamma}},
        {{"figure", "4"}, {"pressure", {2e-5, 2e-4, 2e-3}}, {"mu", {1}}, {"gamma", gamma}}});

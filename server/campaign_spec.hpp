@@ -27,7 +27,7 @@ CampaignSpec parse_campaign(const nlohmann::json& body);
 
 // The paper's grid (section 2 and Figs. 2–4): P̂ ∈ {2e-3, 2e-4} × μ ∈ {0, 0.001, 0.01, 0.1, 0.2,
 // 0.4, 1} × γ0,eff 1e-6 … 1 at 3 points a decade (Figs. 2, 3), and μ = 1 × P̂ ∈ {2e-5, 2e-4,
-// 2e-3} over the same γ (Fig. 4).
+// 2e-3} over the same γ (Fig. 4); each with γ0,eff = 0, the unsheared controls.
 nlohmann::json paper_campaign_parts();
 
 }  // namespace dilatancy::service

@@ -29,8 +29,9 @@ TEST_F(Campaign, ThePapersGridExpandsToItsJobsAndADryRunWritesNothing) {
   Server& server = start_server();
   Api& api = server.api();
   const Json dry = api.post_ok("/api/campaigns", {{"kind", "paper"}, {"dry_run", true}}, 200);
-  // Figs. 2–3: 2 pressures × 7 μ × 19 γ; Fig. 4: μ = 1 at 2e-5 (2e-4 and 2e-3 are in Figs. 2–3).
-  EXPECT_EQ(dry["jobs"], (2 * 7 * 19 + 19) * 3) << dry.dump();
+  // Figs. 2–3: 2 pressures × 7 μ × (19 γ and the unsheared control); Fig. 4: μ = 1 at 2e-5
+  // (2e-4 and 2e-3 are in Figs. 2–3).
+  EXPECT_EQ(dry["jobs"], (2 * 7 * 20 + 20) * 3) << dry.dump();
   EXPECT_EQ(dry["reused"], 0);
   EXPECT_EQ(dry["to_run"], dry["jobs"]);
   EXPECT_EQ(dry["dry_run"], true);
