@@ -236,6 +236,13 @@ make_root() {
   host_name="$(cat "$r/etc/hostname" 2>/dev/null || hostname)"
   printf '127.0.0.1\tlocalhost\n127.0.1.1\t%s\n::1\t\tlocalhost ip6-localhost ip6-loopback\n' \
     "$host_name" >"$r/etc/hosts" || return 1
+  # The network's settings, as a machine on this network has them: the local CA certificates
+  # (a TLS-inspecting proxy's, for npm's https; ca-certificates adds them when install-deps.sh
+  # installs it) and, in run_in, the proxy variables and NODE_EXTRA_CA_CERTS.
+  if compgen -G "/usr/local/share/ca-certificates/*.crt" >/dev/null; then
+    mkdir -p "$r/usr/local/share/ca-certificates"
+    cp /usr/local/share/ca-certificates/*.crt "$r/usr/local/share/ca-certificates/" || return 1
+  fi
   git -c safe.directory="$src" clone --quiet --no-hardlinks "$src" "$r/root/dilatancy" || return 1
   log "cloned $src at $(git -C "$r/root/dilatancy" rev-parse --short=12 HEAD) into $r/root/dilatancy"
 }
@@ -257,6 +264,12 @@ stamp() {
     done
   done
 }
+
+# This machine's network variables, passed into the roots (nothing else of its environment is).
+network_env=()
+for v in http_proxy https_proxy no_proxy HTTP_PROXY HTTPS_PROXY NO_PROXY NODE_EXTRA_CA_CERTS; do
+  [[ -n "${!v:-}" ]] && network_env+=("$v=${!v}")
+done
 
 # run_in ROOT NAME: the README's command NAME (demo or test) in ROOT.
 run_in() {
@@ -282,6 +295,7 @@ run_in() {
   (
     chroot "$r" /usr/bin/env -i HOME=/root USER=root LOGNAME=root SHELL=/bin/bash \
       PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin LANG=C.UTF-8 TERM=dumb \
+      "${network_env[@]}" \
       /bin/bash -c "cd /root/dilatancy && $cmd" </dev/null 2>&1 |
       stamp "$logf" "$marks" "$t" "${pats[@]}"
     exit "${PIPESTATUS[0]}"
