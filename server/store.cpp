@@ -354,6 +354,17 @@ Json Store::sweep_summary(sql::Statement& row, double now, double lease_s) {
       if (own_jobs >= kEtaOwnJobs && own.integer(4) == own_jobs && own.real(3) > 0 && own.real(2) > 0) {
         scale = own.real(2) / own.real(3);
         eta_basis = "own jobs";
+      } else {
+        // Before it has its own, the server's last 50 results of any sweep say how this
+        // machine compares with the estimates (the cost model is another machine's).
+        auto recent = db_.prepare(
+            "SELECT COUNT(*), SUM(wall), SUM(est) FROM (SELECT r.wall_time_s AS wall, j.estimated_s AS est"
+            " FROM results r JOIN jobs j ON j.id = r.job_id WHERE j.estimated_s > 0 ORDER BY r.id DESC LIMIT 50)");
+        recent.step();
+        if (recent.integer(0) >= kEtaOwnJobs && recent.real(2) > 0 && recent.real(1) > 0) {
+          scale = recent.real(1) / recent.real(2);
+          eta_basis = "recent results";
+        }
       }
       eta = std::max(left.real(2) / parallel, left.real(3)) * scale;
     } else {

@@ -99,6 +99,28 @@ TEST_F(Campaign, ResubmittingReusesAndGrowingRunsOnlyWhatIsMissing) {
   EXPECT_EQ(api.get_ok("/api/campaigns")["campaigns"].size(), 2u);
 }
 
+// The estimates are for the development machine: before a sweep has results of its own, its ETA
+// is scaled by how the server's recent results compared with theirs (wall over estimate).
+TEST_F(Campaign, EtaBeforeOwnResultsIsScaledByTheServersRecentResults) {
+  Server& server = start_server({.workers = 0});
+  Api& api = server.api();
+  const Json first = api.post_ok("/api/campaigns", tiny_campaign(1), 201);
+  Child& w = start_worker(server, "once", {"--exit-when-idle"});
+  wait_sweep_state(api, first["id"], "done", 120s);
+  w.wait(10s);
+  double wall = 0, est = 0;
+  for (const Json& j : sweep_jobs(api, first["id"])) {
+    const Json full = job(api, j["id"]);
+    wall += full["provenance"]["wall_time_s"].get<double>();
+    est += full["estimated_s"].get<double>();
+  }
+  const Json second = api.post_ok("/api/campaigns", tiny_campaign(2), 201);  // 12 new jobs, none run
+  const Json s = api.get_ok("/api/campaigns/" + std::to_string(second["id"].get<long long>()));
+  EXPECT_EQ(s["eta_basis"], "recent results") << s.dump();
+  const double left = 12 * (est / 12);  // the new jobs' estimates (the same parameters)
+  EXPECT_NEAR(s["eta_s"].get<double>(), left * wall / est, 1e-6 * left * wall / est) << s.dump();
+}
+
 TEST_F(Campaign, BadRequestsNameTheirFieldAndWriteNothing) {
   Server& server = start_server();
   Api& api = server.api();
