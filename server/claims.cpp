@@ -29,6 +29,11 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kFrictionalMu = 1.0;
 // Claim 1: "δφ is zero for γ0,eff < 10^-4, while it takes finite value for γ0,eff > 10^-4".
 constexpr double kOnsetGamma = 1e-4;
+// Claim 1: "zero" and "finite" on the scale of the curve, as in the paper's Fig. 4: below this
+// fraction of the curve's largest |δφ| a value is zero whatever its significance (a packing's
+// elastic response moves φ by ~1e-9 at γ0,eff = 1e-6, significant against a between-seed se of
+// ~5e-10 but no density change), and a finite value must exceed it.
+constexpr double kZeroFraction = 0.01;
 // Claims 2, 3: a curve's largest γ0,eff is a "large strain amplitude" from this on (the paper's
 // grid ends at 1).
 constexpr double kLargeGamma = 0.1;
@@ -412,21 +417,38 @@ std::vector<const Curve*> curves_at_mu(const Table& t, double mu) {
 Claim claim_onset(const Table& t) {
   Claim c = make_claim(
       1, "At μ = 1, δφ is zero for γ0,eff < 1e-4 while it takes finite value for γ0,eff > 1e-4 (Sec. 3, Fig. 4).",
-      "For each P̂ with a μ = 1 curve: every point with γ0,eff < 1e-4 consistent with zero (|δφ| <= z*se) and "
-      "some point with γ0,eff > 1e-4 significantly nonzero (|δφ| > z*se, two-sided: compaction or dilatancy); "
+      "For each P̂ with a μ = 1 curve: every point with γ0,eff < 1e-4 zero (|δφ| <= z*se, or below 1 % of the "
+      "curve's largest |δφ|: the resolution of the paper's plot) and some point with γ0,eff > 1e-4 finite "
+      "(|δφ| > z*se, two-sided: compaction or dilatancy, and above that 1 %); "
       "γ0,eff = 1e-4 itself is in neither set. Needed: at every such P̂ at least one point on each side. "
       "Between-seed se, z as given; points with fewer than min_seeds seeds are undecided.");
   for (const Curve* curve : curves_at_mu(t, kFrictionalMu)) {
     const double pressure = curve->front()->pressure;
+    double scale = 0;  // the curve's largest |δφ|: what "zero" and "finite" are measured against
+    for (const Point* p : *curve)
+      if (const Estimate e = estimate_of(*p, t.min_seeds); e.known) scale = std::max(scale, std::abs(e.value));
+    const double resolution = kZeroFraction * scale;
+    const std::string small = " (" + fmt(100 * kZeroFraction) + " % of the curve's largest |δφ| = " + fmt(resolution) + ")";
     std::vector<Check> below, above;
     for (const Point* p : *curve) {
       const Estimate e = estimate_of(*p, t.min_seeds);
-      if (p->gamma < kOnsetGamma)
-        below.push_back(
-            significance(e, Expect::zero, t.z, {{p, "γ0,eff < 1e-4 at μ = 1: must be consistent with zero"}}));
-      else if (p->gamma > kOnsetGamma)
-        above.push_back(
-            significance(e, Expect::nonzero, t.z, {{p, "γ0,eff > 1e-4 at μ = 1: some must be significantly nonzero"}}));
+      if (p->gamma < kOnsetGamma) {
+        Check c = significance(e, Expect::zero, t.z, {{p, "γ0,eff < 1e-4 at μ = 1: must be zero"}});
+        if (c.truth == Truth::fails && std::abs(e.value) <= resolution) {
+          c.truth = Truth::holds;
+          c.text += ", but below the resolution" + small;
+          c.slack = 0;
+        }
+        below.push_back(std::move(c));
+      } else if (p->gamma > kOnsetGamma) {
+        Check c = significance(e, Expect::nonzero, t.z, {{p, "γ0,eff > 1e-4 at μ = 1: some must be finite"}});
+        if (c.truth == Truth::holds && std::abs(e.value) <= resolution) {
+          c.truth = Truth::fails;
+          c.text += ", but below the resolution" + small;
+          c.slack = 0;
+        }
+        above.push_back(std::move(c));
+      }
     }
     const std::string where = at_curve(pressure, kFrictionalMu);
     c.checks.push_back(

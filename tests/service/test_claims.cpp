@@ -383,6 +383,20 @@ TEST(Claims, Claim1FailsWhenSmallStrainsMoveTheDensity) {
   EXPECT_NE(claim(a, 1).at("reason").get<std::string>().find("significantly nonzero"), std::string::npos);
 }
 
+// A packing's elastic response moves φ by ~1e-9 at tiny strains; with seeds that agree to
+// 1e-10 that is significant, but it is no density change on the scale of the curve (Fig. 4):
+// below 1 % of the curve's largest |δφ| a value is zero.
+TEST(Claims, Claim1CallsATinySignificantChangeZero) {
+  Model m;
+  m.noise = 1e-10;
+  m.below_onset = 1e-8;  // 100 se, but 2e-7 of the μ = 1 curves' largest |δφ| (0.05)
+  const Json a = analyse_claims(make_table(m));
+  EXPECT_EQ(verdict(a, 1), H) << claim(a, 1).dump();
+  EXPECT_NE(claim(a, 1).dump().find("below the resolution"), std::string::npos) << claim(a, 1).dump();
+  m.below_onset = 1e-3;  // 2 % of it: a change, and significant
+  EXPECT_EQ(verdict(analyse_claims(make_table(m)), 1), F);
+}
+
 TEST(Claims, Claim1FailsWithoutAnyFiniteDensityChange) {
   Model m;
   m.dilatancy = m.dilatancy_per_mu = 0;
