@@ -32,18 +32,15 @@ Json Service::submit_campaign(const Json& body, bool* created) {
   std::vector<std::string> identities;
   identities.reserve(c.sweep.jobs.size());
   for (const NewJob& j : c.sweep.jobs) identities.push_back(j.identity);
-  const int reused = store_.count_stored(identities);
+  const std::vector<bool> stored = store_.stored(identities);
+  const int reused = static_cast<int>(std::count(stored.begin(), stored.end(), true));
   // The estimate of what is left to run: the jobs without a stored result, spread over the
   // workers seen within one lease (at least one), never less than the longest of them.
   double cpu_s = 0, longest = 0;
-  {
-    std::vector<std::string> one(1);
-    for (const NewJob& j : c.sweep.jobs) {
-      one[0] = j.identity;
-      if (reused > 0 && store_.count_stored(one) > 0) continue;
-      cpu_s += j.estimated_s;
-      longest = std::max(longest, j.estimated_s);
-    }
+  for (std::size_t k = 0; k < c.sweep.jobs.size(); ++k) {
+    if (stored[k]) continue;
+    cpu_s += c.sweep.jobs[k].estimated_s;
+    longest = std::max(longest, c.sweep.jobs[k].estimated_s);
   }
   // The cost model is calibrated on one machine; once this server has computed a few results,
   // scale it by what they took here against their estimates (the ETA's own-jobs rule).

@@ -357,12 +357,9 @@ Json Store::sweep_summary(sql::Statement& row, double now, double lease_s) {
       } else {
         // Before it has its own, the server's last 50 results of any sweep say how this
         // machine compares with the estimates (the cost model is another machine's).
-        auto recent = db_.prepare(
-            "SELECT COUNT(*), SUM(wall), SUM(est) FROM (SELECT r.wall_time_s AS wall, j.estimated_s AS est"
-            " FROM results r JOIN jobs j ON j.id = r.job_id WHERE j.estimated_s > 0 ORDER BY r.id DESC LIMIT 50)");
-        recent.step();
-        if (recent.integer(0) >= kEtaOwnJobs && recent.real(2) > 0 && recent.real(1) > 0) {
-          scale = recent.real(1) / recent.real(2);
+        const CostRatio recent = recent_ratio("r.wall_time_s", 50);
+        if (recent.results >= kEtaOwnJobs) {
+          scale = recent.ratio;
           eta_basis = "recent results";
         }
       }
@@ -738,16 +735,17 @@ int Store::active_workers(double now, double window) {
   return static_cast<int>(st.integer(0));
 }
 
-int Store::count_stored(const std::vector<std::string>& identities) {
+std::vector<bool> Store::stored(const std::vector<std::string>& identities) {
   std::lock_guard lock(mutex_);
   auto st = db_.prepare("SELECT 1 FROM results WHERE identity = ?1");
-  int n = 0;
+  std::vector<bool> out;
+  out.reserve(identities.size());
   for (const std::string& id : identities) {
     st.reset();
     st.bind(1, id);
-    if (st.step()) ++n;
+    out.push_back(st.step());
   }
-  return n;
+  return out;
 }
 
 Store::SweepCost Store::sweep_cost(Id sweep) {
@@ -762,10 +760,13 @@ Store::SweepCost Store::sweep_cost(Id sweep) {
 
 Store::CostRatio Store::recent_cost_ratio(int window) {
   std::lock_guard lock(mutex_);
-  auto st = db_.prepare(
-      "SELECT COUNT(*), SUM(cpu), SUM(est) FROM (SELECT r.cpu_time_s AS cpu, j.estimated_s AS est"
-      " FROM results r JOIN jobs j ON j.id = r.job_id"
-      " WHERE r.cpu_time_s > 0 AND j.estimated_s > 0 ORDER BY r.id DESC LIMIT ?1)");
+  return recent_ratio("r.cpu_time_s", window);
+}
+
+Store::CostRatio Store::recent_ratio(const char* measured, int window) {
+  auto st = db_.prepare(std::string("SELECT COUNT(*), SUM(m), SUM(est) FROM (SELECT ") + measured +
+                        " AS m, j.estimated_s AS est FROM results r JOIN jobs j ON j.id = r.job_id"
+                        " WHERE " + measured + " > 0 AND j.estimated_s > 0 ORDER BY r.id DESC LIMIT ?1)");
   st.bind(1, window);
   st.step();
   CostRatio out;

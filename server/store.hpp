@@ -159,8 +159,8 @@ class Store {
   std::optional<std::string> snapshot(Id job_id);
 
   int active_workers(double now, double window);
-  // How many of these identities already have a stored result (a campaign's dry run).
-  int count_stored(const std::vector<std::string>& identities);
+  // Which of these identities already have a stored result (a campaign's dry run).
+  std::vector<bool> stored(const std::vector<std::string>& identities);
   // What a sweep's done jobs cost: distinct results, Σ CPU and wall seconds of computing them.
   struct SweepCost {
     int results = 0;
@@ -189,6 +189,8 @@ class Store {
 
  private:
   Json sweep_summary(sql::Statement& row, double now, double lease_s);
+  // recent_cost_ratio with the lock held, over `measured` (r.cpu_time_s or r.wall_time_s).
+  CostRatio recent_ratio(const char* measured, int window);
 
   std::mutex mutex_;
   sql::Connection db_;
