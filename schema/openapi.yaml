@@ -61,7 +61,7 @@ tags:
   - name: sweeps
     description: submitting, inspecting and steering sweeps
   - name: campaigns
-    description: "reproduce the paper" as one request, and its report with the claims checked
+    description: '"reproduce the paper" as one request, and its report with the claims checked'
   - name: jobs
     description: individual jobs of a sweep, and a done job's final configuration
   - name: results
@@ -675,12 +675,16 @@ paths:
       description: |
         The rows `/api/results` would give for the same filters (without `sweep`, one per
         stored result; with `sweep`, one per done job of that sweep, reused results included),
-        grouped by (pressure, mu, gamma): values equal to 9 significant digits are one group
-        (a log range computed by two sweeps may differ in the last bits), so a group gathers
-        the seeds of one parameter point. Groups come in order of pressure, then mu, then
-        gamma, all of them (no pagination, so `limit` and `offset` are 400 here, as is any
-        other unknown or repeated query parameter). `total` is the number of groups. API.md
-        speaks of at most 100000 groups; the implementation sets no cap of its own.
+        grouped over seeds: the results of a group share every engine parameter but the seed
+        (their job's canonical `params`) and the engine version, so results of different
+        presets, N or frequencies at one (pressure, mu, gamma) are separate groups, never
+        averaged as if they were seeds. `grouped_by` lists those keys. Real values equal to 9
+        significant digits are one value (a log range computed by two sweeps may differ in the
+        last bits); integers compare exactly. Groups come in the order of the `grouped_by`
+        keys (pressure, then mu, then gamma, then the other parameters), all of them (no
+        pagination, so `limit` and `offset` are 400 here, as is any other unknown or repeated
+        query parameter). `total` is the number of groups. API.md speaks of at most 100000
+        groups; the implementation sets no cap of its own.
 
         Per group: `n` counts the rows with a non-null `delta_phi`; `delta_phi` is their mean;
         `delta_phi_sem` the standard error of that mean between seeds
@@ -2698,10 +2702,11 @@ components:
     AggregateGroup:
       type: object
       description: |
-        The results of one (pressure, mu, gamma) point over its seeds. The engine's outputs
-        are means over the group's non-null values, null where there are none.
+        The results of one parameter set over its seeds: every engine parameter but the seed
+        (`params`) and the engine version agree. The engine's outputs are means over the
+        group's non-null values, null where there are none.
       required: [pressure, mu, gamma, n, delta_phi, delta_phi_err, delta_phi_sem, phi0,
-                 storage_modulus, loss_modulus]
+                 storage_modulus, loss_modulus, params, engine_version, seeds]
       properties:
         pressure:
           type: number
@@ -2747,20 +2752,43 @@ components:
           type: number
           nullable: true
           description: The mean loss modulus.
+        params:
+          type: object
+          additionalProperties:
+            type: number
+          description: |
+            The group's engine parameters: its first member's canonical `params` (as the job
+            carries them) less `seed`. A job stored before a parameter existed lacks that key.
+        engine_version:
+          type: string
+          description: The engine version of the group's results.
+        seeds:
+          type: array
+          items:
+            type: integer
+            format: int64
+          description: The seeds of the group's results (every member, n counts those with a finite delta_phi), ascending.
 
     AggregatePage:
       type: object
-      required: [groups, total]
+      required: [groups, total, grouped_by]
       properties:
         groups:
           type: array
           items:
             $ref: '#/components/schemas/AggregateGroup'
-          description: Every group, in order of pressure, mu, gamma.
+          description: Every group, in the order of the `grouped_by` keys (pressure, mu, gamma first).
         total:
           type: integer
           minimum: 0
           description: The number of groups.
+        grouped_by:
+          type: array
+          items:
+            type: string
+          description: |
+            What the members of a group share: every engine parameter but the seed (pressure,
+            mu and gamma first, then the others in the engine's order), and `engine_version`.
       example:
         groups:
           - pressure: 0.002
@@ -2773,6 +2801,12 @@ components:
             phi0: 0.8341
             storage_modulus: 0.0123
             loss_modulus: 0.0012
+            params: {n: 500, pressure: 0.002, gamma: 0.0001, frequency: 0.0001, mu: 0.5, dt: 0.05,
+                     transient_cycles: 10, measured_cycles: 10, phi_ini: 0.82, skin: 0.15,
+                     samples_per_cycle: 100, growth_steps: 20000, relax_max_steps: 2000000,
+                     max_overlap: 0.25, growth_friction: 0, relax_friction: 1, relax_min_steps: 0}
+            engine_version: 0.1.0
+            seeds: [1, 2, 3]
           - pressure: 0.002
             mu: 0.5
             gamma: 0.1
@@ -2783,6 +2817,15 @@ components:
             phi0: 0.8339
             storage_modulus: 0.0051
             loss_modulus: 0.0019
+            params: {n: 500, pressure: 0.002, gamma: 0.1, frequency: 0.0001, mu: 0.5, dt: 0.05,
+                     transient_cycles: 10, measured_cycles: 10, phi_ini: 0.82, skin: 0.15,
+                     samples_per_cycle: 100, growth_steps: 20000, relax_max_steps: 2000000,
+                     max_overlap: 0.25, growth_friction: 0, relax_friction: 1, relax_min_steps: 0}
+            engine_version: 0.1.0
+            seeds: [1]
+        grouped_by: [pressure, mu, gamma, n, frequency, dt, transient_cycles, measured_cycles,
+                     phi_ini, skin, samples_per_cycle, growth_steps, relax_max_steps, max_overlap,
+                     growth_friction, relax_friction, relax_min_steps, engine_version]
         total: 2
 
     Snapshot:

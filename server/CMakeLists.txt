@@ -26,8 +26,10 @@ add_library(dilatancy_service STATIC
   offline.cpp
   pilots.cpp
   events.cpp
+  http_guard.cpp
   routes.cpp
   supervisor.cpp
+  log_line.cpp
 )
 target_include_directories(dilatancy_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dilatancy_service PUBLIC dilatancy_json dilatancy_slurm SQLite::SQLite3 PkgConfig::HTTPLIB
@@ -43,3 +45,14 @@ add_executable(dilatancy-service-bench bench/service_bench.cpp)
 target_link_libraries(dilatancy-service-bench PRIVATE dilatancy_engine PkgConfig::HTTPLIB
                       nlohmann_json::nlohmann_json Threads::Threads)
 add_dependencies(dilatancy-service-bench dilatancy-server)
+
+# Crowds of event streams and slow clients (load_clients), for the load bench and the load test.
+add_library(dilatancy_load_clients STATIC bench/load_clients.cpp)
+target_include_directories(dilatancy_load_clients PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bench)
+target_link_libraries(dilatancy_load_clients PUBLIC Threads::Threads)
+
+# Worker routes' latency under event streams and slowloris connections, against a real server.
+add_executable(dilatancy-load-bench bench/load_bench.cpp)
+target_link_libraries(dilatancy-load-bench PRIVATE dilatancy_engine dilatancy_load_clients PkgConfig::HTTPLIB
+                      nlohmann_json::nlohmann_json Threads::Threads)
+add_dependencies(dilatancy-load-bench dilatancy-server)

@@ -1,5 +1,6 @@
 // dilatancy-server: the sweep service (API.md). Owns the SQLite file, serves the REST API and
 // the page, and supervises the local workers.
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -16,6 +17,8 @@
 
 #include "dilatancy/version.hpp"
 #include "events.hpp"
+#include "http_guard.hpp"
+#include "log_line.hpp"
 #include "routes.hpp"
 #include "service.hpp"
 #include "store.hpp"
@@ -39,6 +42,11 @@ struct Options {
   std::string worker_bin;
   std::string public_url;  // empty: http://HOST:PORT as bound
   bool quiet = false;
+  bool private_reads = false;
+  bool max_connections_given = false;
+  HttpLimits http;
+  int max_streams = 1024;
+  int event_ring = 2000;
 };
 
 struct UsageError : std::runtime_error {
@@ -61,6 +69,16 @@ const char* kHelp = R"(usage: dilatancy-server [options]
   --worker-bin PATH    the dilatancy-worker to start (default: beside this program)
   --public-url URL     the server as Slurm pilots on compute nodes reach it (default
                        http://HOST:PORT as bound); pilot scripts and logs go to DB_DIR/slurm/
+  --private            the token is needed for reads too (GET /api/...), for servers on shared
+                       login nodes; the page asks for it once per tab
+  --max-connections N  open connections in [16, 65536] (default 2048); beyond it new ones get
+                       503 with Retry-After; the last 64 serve the worker routes only
+  --max-streams N      open GET /api/events streams in [0, 65536] (default 1024, at most
+                       --max-connections - 64); beyond it 503 with Retry-After
+  --event-ring N       events kept for readers that reconnect (Last-Event-ID), in [16, 1000000]
+                       (default 2000); a reader further behind is told to resync
+  --request-timeout-s S  seconds to receive one request, head and body, in [1, 3600] (default
+                       60); a slower client gets 408 and is disconnected
   --quiet              only errors on stderr
   --help, --version
 )";
@@ -107,6 +125,10 @@ std::optional<Options> parse(int argc, char** argv) {
       o.quiet = true;
       continue;
     }
+    if (flag == "--private") {
+      o.private_reads = true;
+      continue;
+    }
     if (!has_inline) {
       if (i + 1 >= argc) throw UsageError(flag + ": needs a value");
       value = argv[++i];
@@ -122,10 +144,44 @@ std::optional<Options> parse(int argc, char** argv) {
     else if (flag == "--port-file") o.port_file = value;
     else if (flag == "--worker-bin") o.worker_bin = value;
     else if (flag == "--public-url") o.public_url = value;
+    else if (flag == "--max-connections") {
+      o.http.max_connections = static_cast<int>(parse_number(flag, value, 16, 65536, true));
+      o.max_connections_given = true;
+    } else if (flag == "--max-streams") o.max_streams = static_cast<int>(parse_number(flag, value, 0, 65536, true));
+    else if (flag == "--event-ring") o.event_ring = static_cast<int>(parse_number(flag, value, 16, 1000000, true));
+    else if (flag == "--request-timeout-s") o.http.request_timeout_s = parse_number(flag, value, 1, 3600, false);
     else throw UsageError("unknown flag " + flag + " (see --help)");
     if (value.empty() && flag != "--token") throw UsageError(flag + ": needs a value");
   }
+  if (o.http.worker_reserve > o.http.max_connections / 4) o.http.worker_reserve = o.http.max_connections / 4;
+  const int stream_room = o.http.max_connections - o.http.worker_reserve;
+  if (o.max_streams > stream_room)
+    throw UsageError("--max-streams: must be at most --max-connections minus the worker reserve (" +
+                     std::to_string(stream_room) + "), got " + std::to_string(o.max_streams));
   return o;
+}
+
+// Each connection is a descriptor; the soft limit (often 1024) is raised to what the
+// connection cap needs, within the hard limit.
+void raise_descriptor_limit(Options& o) {
+  rlimit lim{};
+  if (getrlimit(RLIMIT_NOFILE, &lim) != 0) return;
+  const rlim_t need = static_cast<rlim_t>(o.http.max_connections) + 256;  // + database, logs, workers
+  if (lim.rlim_cur < need) {
+    lim.rlim_cur = std::min(need, lim.rlim_max);
+    setrlimit(RLIMIT_NOFILE, &lim);
+    getrlimit(RLIMIT_NOFILE, &lim);
+  }
+  if (lim.rlim_cur >= need) return;
+  const int fits = static_cast<int>(lim.rlim_cur) - 256;
+  if (o.max_connections_given || fits < 16)
+    throw UsageError("--max-connections: " + std::to_string(o.http.max_connections) +
+                     " needs " + std::to_string(need) + " file descriptors; this process may open " +
+                     std::to_string(lim.rlim_cur) + " (ulimit -n)");
+  log_line("%d connections at most (ulimit -n is %llu)", fits,
+               static_cast<unsigned long long>(lim.rlim_cur));
+  o.http.max_connections = fits;
+  o.max_streams = std::min(o.max_streams, fits - o.http.worker_reserve);
 }
 
 bool is_loopback(const std::string& host) {
@@ -167,6 +223,16 @@ int main(int argc, char** argv) {
                  o.host.c_str());
     return 2;
   }
+  if (o.private_reads && o.token.empty()) {
+    std::fprintf(stderr, "dilatancy-server: --private needs a token (--token T or DILATANCY_TOKEN)\n");
+    return 2;
+  }
+  try {
+    raise_descriptor_limit(o);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "dilatancy-server: %s\n", e.what());
+    return 2;
+  }
   if (o.workers < 0) o.workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 
   // SIGINT/SIGTERM go to one thread that stops everything in order; block them everywhere
@@ -182,18 +248,31 @@ int main(int argc, char** argv) {
     const fs::path db(o.db);
     if (db.has_parent_path()) fs::create_directories(db.parent_path());
     Store store(o.db);
-    EventHub events;
+    EventHub events(static_cast<std::size_t>(o.event_ring));
     Service service(store, events, ServiceConfig{o.lease_s, o.max_attempts, o.workers});
     service.fill_in_estimates();
 
-    httplib::Server server;
-    // Event streams hold a thread each; leave room for them beside the short requests.
-    server.new_task_queue = [] { return new httplib::ThreadPool(64); };
-    server.set_keep_alive_timeout(2);
+    GuardedServer server(o.http);
     fs::path web = fs::absolute(o.web_dir).lexically_normal();
     if (!web.has_filename()) web = web.parent_path();  // "web/"
     const fs::path plotly = web.parent_path() / "node_modules" / "plotly.js-dist-min";
-    install_routes(server, service, events, RouteOptions{o.token, o.web_dir, plotly.string()});
+    RouteOptions routes;
+    routes.token = o.token;
+    routes.private_reads = o.private_reads;
+    routes.web_dir = o.web_dir;
+    routes.plotly_dir = plotly.string();
+    routes.max_streams = o.max_streams;
+    routes.retry_after_s = o.http.retry_after_s;
+    routes.http_status = [&server] {
+      const HttpCounters c = server.counters();
+      return nlohmann::json{{"connections",
+                             {{"open", c.open},
+                              {"max", server.limits().max_connections},
+                              {"served", c.served},
+                              {"refused", c.refused},
+                              {"timed_out", c.timed_out}}}};
+    };
+    install_routes(server, service, events, routes);
 
     int port = o.port;
     if (port == 0) {
@@ -203,6 +282,7 @@ int main(int argc, char** argv) {
       throw std::runtime_error("cannot listen on " + o.host + ":" + std::to_string(port) +
                                " (in use? try --port 0 for a free one)");
     }
+    server.widen_backlog();
 
     std::atomic<bool> stopping{false};
     std::thread reaper([&] {
@@ -214,7 +294,7 @@ int main(int argc, char** argv) {
           try {
             service.expire_leases();
           } catch (const std::exception& e) {
-            std::fprintf(stderr, "dilatancy-server: lease check failed: %s\n", e.what());
+            log_line("lease check failed: %s", e.what());
           }
           next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
         }
@@ -239,7 +319,7 @@ int main(int argc, char** argv) {
       sigwait(&stop_signals, &sig);
       signalled = true;
       if (stopping) return;
-      if (!o.quiet) std::fprintf(stderr, "dilatancy-server: stopping (signal %d)\n", sig);
+      if (!o.quiet) log_line("stopping (signal %d)", sig);
       // Workers first, while the API still answers: they release their running jobs.
       supervisor.stop(5.0);
       events.close();
@@ -258,10 +338,10 @@ int main(int argc, char** argv) {
     if (!signalled) pthread_kill(signals.native_handle(), SIGTERM);
     signals.join();
     supervisor.stop(5.0);
-    if (!o.quiet) std::fprintf(stderr, "dilatancy-server: stopped\n");
+    if (!o.quiet) log_line("stopped");
     return ok ? 0 : 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "dilatancy-server: %s\n", e.what());
+    log_line("%s", e.what());
     return 1;
   }
 }

@@ -132,23 +132,16 @@ Json Service::import_results(const Json& body) {
     fails.push_back({Hold{f["job_id"].get<Id>(), worker, f["attempt"].get<int>()}, message, f["retryable"].get<bool>()});
   }
 
-  int stored = 0, duplicates = 0, failed = 0, ignored = 0;
-  const double now = now_seconds();
-  for (const Checked& c : rows) {
-    bool duplicate = false, found = false;
-    const auto changed = store_.store_result(c.job, c.row, now, &duplicate, &found);
-    (duplicate ? duplicates : stored) += 1;
-    for (const JobChange& ch : changed) publish_changes(ch.job_id, ch.sweep_id);
-  }
-  for (const Failure& f : fails) {
-    auto c = store_.fail(f.hold, f.error, f.retryable, now);
-    if (!c) {
-      ++ignored;  // no longer the export's attempt (its lease ran out, another worker took it)
-      continue;
-    }
-    ++failed;
-    publish_changes(c->job_id, c->sweep_id);
-  }
+  // One transaction: a batch that cannot be stored whole (a full disk: 503) stores nothing.
+  std::vector<Store::ImportedResult> imported;
+  imported.reserve(rows.size());
+  for (Checked& c : rows) imported.push_back({c.job, std::move(c.row)});
+  std::vector<Store::ImportedFailure> imported_failures;
+  imported_failures.reserve(fails.size());
+  for (Failure& f : fails) imported_failures.push_back({f.hold, std::move(f.error), f.retryable});
+  const Store::ImportOutcome o = store_.import_batch(imported, imported_failures, now_seconds());
+  for (const JobChange& ch : o.changed) publish_changes(ch.job_id, ch.sweep_id);
+  const int stored = o.stored, duplicates = o.duplicates, failed = o.failed, ignored = o.ignored;
   return {{"stored", stored}, {"duplicates", duplicates}, {"failed", failed}, {"ignored", ignored}};
 }
 

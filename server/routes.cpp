@@ -1,16 +1,20 @@
 #include "routes.hpp"
 
+#include <atomic>
 #include <charconv>
+#include <chrono>
 #include <filesystem>
 #include <map>
 #include <memory>
 #include <regex>
 #include <set>
+#include <thread>
 #include <vector>
 
 #include "api_error.hpp"
 #include "dilatancy/errors.hpp"
 #include "engine_json.hpp"
+#include "http_guard.hpp"
 
 namespace dilatancy::service {
 
@@ -115,11 +119,13 @@ constexpr std::initializer_list<const char*> kResultFilterKeys = {"pressure", "m
 // Which methods each path pattern answers, for 405 and its Allow header.
 class RouteTable {
  public:
-  RouteTable(httplib::Server& s, std::string token) : server_(s), token_(std::move(token)) {}
+  RouteTable(httplib::Server& s, std::string token, bool private_reads)
+      : server_(s), token_(std::move(token)), private_reads_(private_reads) {}
 
+  // Reads are open to anyone who can reach the port, unless the server is private.
   void get(const std::string& pattern, httplib::Server::Handler h) {
     record(pattern, "GET");
-    server_.Get(pattern, std::move(h));
+    server_.Get(pattern, private_reads_ ? guarded(std::move(h)) : std::move(h));
   }
   // State-changing routes carry the token when there is one.
   void post(const std::string& pattern, httplib::Server::Handler h) {
@@ -162,7 +168,7 @@ class RouteTable {
   httplib::Server::Handler guarded(httplib::Server::Handler h) {
     if (token_.empty()) return h;
     return [h = std::move(h), expected = "Bearer " + token_](const Request& req, Response& res) {
-      if (req.get_header_value("Authorization") != expected) {
+      if (!same_secret(req.get_header_value("Authorization"), expected)) {
         res.set_header("WWW-Authenticate", "Bearer");
         return send_error(res, 401, "this server needs its token: Authorization: Bearer <token>",
                           "Authorization");
@@ -173,18 +179,47 @@ class RouteTable {
 
   httplib::Server& server_;
   std::string token_;
+  bool private_reads_;
   std::map<std::string, std::vector<std::string>> methods_;
+};
+
+constexpr auto kStreamBatch = std::chrono::milliseconds(250);
+
+bool is_worker_route(const std::string& path) { return path.rfind("/api/worker/", 0) == 0; }
+
+// Open event streams, each holding a ticket while it lasts.
+struct StreamCount {
+  std::atomic<int> open{0};
+};
+struct StreamTicket {
+  explicit StreamTicket(StreamCount& c) : count(c) { ++count.open; }
+  ~StreamTicket() { --count.open; }
+  StreamCount& count;
 };
 
 }  // namespace
 
+bool same_secret(const std::string& given, const std::string& expected) {
+  // Every byte of `expected` is looked at whatever `given` holds.
+  unsigned char diff = given.size() == expected.size() ? 0 : 1;
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    const unsigned char g = i < given.size() ? static_cast<unsigned char>(given[i]) : 0;
+    diff |= static_cast<unsigned char>(g ^ static_cast<unsigned char>(expected[i]));
+  }
+  volatile unsigned char sink = diff;
+  return sink == 0;
+}
+
 void install_routes(httplib::Server& server, Service& service, EventHub& events, const RouteOptions& options) {
   server.set_payload_max_length(kMaxResultBytes);  // body_json holds the others to kMaxBodyBytes
 
-  server.set_exception_handler([](const Request&, Response& res, std::exception_ptr ep) {
+  const int retry_after_s = options.retry_after_s;
+  server.set_exception_handler([retry_after_s](const Request&, Response& res, std::exception_ptr ep) {
     try {
       std::rethrow_exception(ep);
     } catch (const ApiError& e) {
+      // 503s are passing conditions (a full disk, a full server): say when to try again.
+      if (e.status() == 503) res.set_header("Retry-After", std::to_string(retry_after_s));
       send_error(res, e.status(), e.what(), e.field());
     } catch (const InvalidParameter& e) {
       send_error(res, 400, e.what(), e.field());
@@ -217,7 +252,15 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
   // Debian's cpp-httplib compresses with brotli whenever a client accepts it, and browsers
   // always do: 13 s for plotly.min.js (4.8 MB), 10 s for a 3 MB JSON page, against 0.4 s with
   // gzip. Offer gzip only. The request is not const: httplib hands its own object to this hook.
-  server.set_pre_routing_handler([](const Request& req, Response&) {
+  server.set_pre_routing_handler([retry_after_s](const Request& req, Response& res) {
+    // The last connections are kept for the workers, so a flood of other clients cannot
+    // stop the queue (http_guard.hpp).
+    if (serving_from_reserve() && !is_worker_route(req.path)) {
+      res.set_header("Retry-After", std::to_string(retry_after_s));
+      send_error(res, 503, "the server is near its connection limit (--max-connections); the rest is kept for workers",
+                 std::nullopt);
+      return httplib::Server::HandlerResponse::Handled;
+    }
     auto& headers = const_cast<Request&>(req).headers;
     auto it = headers.find("Accept-Encoding");
     if (it != headers.end()) {
@@ -228,10 +271,17 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
     return httplib::Server::HandlerResponse::Unhandled;
   });
 
-  RouteTable r(server, options.token);
+  RouteTable r(server, options.token, options.private_reads);
   Service* s = &service;
+  auto streams = std::make_shared<StreamCount>();
 
-  r.get("/api/health", [s](const Request&, Response& res) { send_json(res, s->health()); });
+  r.get("/api/health", [s, streams, options](const Request&, Response& res) {
+    Json out = s->health();
+    Json http = options.http_status ? options.http_status() : Json::object();
+    http["streams"] = {{"open", streams->open.load()}, {"max", options.max_streams}};
+    out["http"] = std::move(http);
+    send_json(res, out);
+  });
   r.get("/api/presets", [s](const Request&, Response& res) { send_json(res, s->presets()); });
 
   r.get("/api/sweeps", [s](const Request& req, Response& res) {
@@ -318,26 +368,53 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
     res.set_header("Content-Disposition", "attachment; filename=\"dilatancy-results.csv\"");
   });
 
-  r.get("/api/events", [&events](const Request&, Response& res) {
-    res.set_header("Cache-Control", "no-cache");
-    auto cursor = std::make_shared<std::uint64_t>(events.latest());
+  // Server-sent events. A reader that comes back names the last event it saw (the
+  // Last-Event-ID header EventSource sends, or ?last_event_id= for clients that cannot set
+  // headers) and gets what it missed from the ring, or a "resync" event when that is gone.
+  r.get("/api/events", [&events, streams, options](const Request& req, Response& res) {
+    const Query q(req, {"last_event_id"});
+    auto ticket = std::make_shared<StreamTicket>(*streams);  // counted before the check: no overshoot
+    if (streams->open.load() > options.max_streams) {
+      res.set_header("Retry-After", std::to_string(options.retry_after_s));
+      return send_error(res, 503,
+                        "the server has its " + std::to_string(options.max_streams) +
+                            " event streams open (--max-streams); retry later with Last-Event-ID",
+                        std::nullopt);
+    }
+    std::optional<std::string> last = q.text("last_event_id");
+    if (!last && req.has_header("Last-Event-ID")) last = req.get_header_value("Last-Event-ID");
+    bool missed = false;
+    auto cursor = std::make_shared<std::uint64_t>(events.start(last, missed));
     auto first = std::make_shared<bool>(true);
-    res.set_chunked_content_provider("text/event-stream", [&events, cursor, first](std::size_t, httplib::DataSink& sink) {
+    auto last_write = std::make_shared<std::chrono::steady_clock::time_point>();
+    res.set_header("Cache-Control", "no-cache");
+    res.set_chunked_content_provider("text/event-stream", [&events, cursor, first, missed, ticket, last_write](
+                                                              std::size_t, httplib::DataSink& sink) {
       if (*first) {
         *first = false;
-        const std::string hello = "retry: 2000\n: dilatancy events\n\n";
+        std::string hello = "retry: 2000\n: dilatancy events\n\n";
+        if (missed) hello += events.resync_event("the events since Last-Event-ID are no longer held", *cursor);
         return sink.write(hello.data(), hello.size());
       }
-      const auto batch = events.wait(*cursor, 15000);
+      // At most one write per stream every kStreamBatch: events in between go out together.
+      // A busy queue publishes dozens of events a second; woken for each, a thousand streams
+      // would take the CPU from the requests that matter (issue 15).
+      std::this_thread::sleep_until(*last_write + kStreamBatch);
+      const EventBatch batch = events.wait(*cursor, 15000);
+      *last_write = std::chrono::steady_clock::now();
       if (events.closed()) {
         sink.done();
         return true;
       }
-      if (batch.empty()) {
+      if (batch.resync) {
+        const std::string e = events.resync_event("this stream fell behind the event ring", *cursor);
+        return sink.write(e.data(), e.size());
+      }
+      if (batch.events.empty()) {
         static const std::string keepalive = ": keep-alive\n\n";
         return sink.write(keepalive.data(), keepalive.size());
       }
-      for (const std::string& e : batch)
+      for (const std::string& e : batch.events)
         if (!sink.write(e.data(), e.size())) return false;
       return true;
     });

@@ -1,5 +1,6 @@
 #include "service.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +11,7 @@
 
 #include "api_error.hpp"
 #include "dilatancy/errors.hpp"
+#include "dilatancy/params.hpp"
 #include "dilatancy/presets.hpp"
 #include "dilatancy/version.hpp"
 #include "engine_json.hpp"
@@ -242,27 +244,85 @@ std::string Service::results_csv(const ResultFilter& f) {
   return out;
 }
 
+// What a group of GET /api/results/aggregate shares: every engine parameter but the seed, and
+// the engine version (together a result's identity, less its seed). pressure, mu and gamma
+// first, as the groups are ordered; then the others in the engine's order.
+static const std::vector<std::string>& aggregate_grouped_by() {
+  static const std::vector<std::string> keys = [] {
+    std::vector<std::string> k{"pressure", "mu", "gamma"};
+    for (const ParamSpec& spec : protocol_param_specs()) {
+      const std::string key = spec.key;
+      if (key != "seed" && key != "pressure" && key != "mu" && key != "gamma") k.push_back(key);
+    }
+    k.push_back("engine_version");
+    return k;
+  }();
+  return keys;
+}
+
 Json Service::aggregate_results(const ResultFilter& f) {
   if (f.sweep && !store_.sweep_exists(*f.sweep)) no_sweep(*f.sweep, "sweep");
-  // Values equal to 9 significant digits are one group: a log range computed by two sweeps
-  // may differ in the last bits.
+  // Only the seed varies within a group (issue 15: without `sweep`, results of different
+  // presets, N or frequencies at one (P, gamma, mu) were averaged as if they were seeds).
+  // Real values equal to 9 significant digits are one value: a log range computed by two
+  // sweeps may differ in the last bits. Integers compare exactly.
   const auto key_of = [](double v) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.8e", v);
     return std::strtod(buf, nullptr);
   };
+  // One component of a group's key: (0 absent | 1 number | 2 anything else, number, text).
+  using Part = std::tuple<int, double, std::string>;
+  const auto part_of = [&](const Json& v) -> Part {
+    if (v.is_null()) return {0, 0.0, ""};
+    if (v.is_number_integer()) return {1, v.get<double>(), ""};
+    if (v.is_number()) return {1, key_of(v.get<double>()), ""};
+    return {2, 0.0, v.dump()};
+  };
+  const std::vector<std::string>& grouped_by = aggregate_grouped_by();
   struct Group {
     double pressure = 0, mu = 0, gamma = 0;
+    Json params;  // the first row's parameters less the seed
+    std::string engine_version;
+    std::vector<long long> seeds;
     std::vector<double> delta_phi, delta_phi_err, phi0, storage, loss;
   };
-  std::map<std::tuple<double, double, double>, Group> groups;
-  store_.for_each_result(f, [&](const Json& row) {
+  std::map<std::vector<Part>, Group> groups;
+  store_.for_each_result_with_params(f, [&](const Json& row, const Json& job_params) {
+    Json params = job_params;
+    params.erase("seed");
     const double p = row["pressure"].get<double>(), mu = row["mu"].get<double>(), g = row["gamma"].get<double>();
+    std::vector<Part> key;
+    key.reserve(grouped_by.size() + 1);
+    Json rest = params;  // any parameter the engine no longer names (an older job's) counts too
+    for (const std::string& k : grouped_by) {
+      if (k == "pressure") {
+        key.push_back(part_of(p));
+      } else if (k == "mu") {
+        key.push_back(part_of(mu));
+      } else if (k == "gamma") {
+        key.push_back(part_of(g));
+      } else if (k == "engine_version") {
+        key.push_back(part_of(row["engine_version"]));
+      } else {
+        key.push_back(part_of(params.contains(k) ? params[k] : Json(nullptr)));
+      }
+      rest.erase(k);
+    }
+    if (!rest.empty()) key.push_back({2, 0.0, rest.dump()});
     // The group shows the first row's values (its key is rounded).
-    Group& grp = groups.try_emplace({key_of(p), key_of(mu), key_of(g)}, Group{p, mu, g, {}, {}, {}, {}, {}})
-                     .first->second;
-    const auto add = [&](std::vector<double>& to, const char* key) {
-      if (row[key].is_number()) to.push_back(row[key].get<double>());
+    auto [it, added] = groups.try_emplace(std::move(key));
+    Group& grp = it->second;
+    if (added) {
+      grp.pressure = p;
+      grp.mu = mu;
+      grp.gamma = g;
+      grp.params = std::move(params);
+      grp.engine_version = row["engine_version"].get<std::string>();
+    }
+    grp.seeds.push_back(row["seed"].get<long long>());
+    const auto add = [&](std::vector<double>& to, const char* k) {
+      if (row[k].is_number()) to.push_back(row[k].get<double>());
     };
     add(grp.delta_phi, "delta_phi");
     add(grp.delta_phi_err, "delta_phi_err");
@@ -277,7 +337,7 @@ Json Service::aggregate_results(const ResultFilter& f) {
     return Json(s / static_cast<double>(v.size()));
   };
   Json out = Json::array();
-  for (const auto& [key, g] : groups) {
+  for (auto& [key, g] : groups) {
     const std::size_t n = g.delta_phi.size();
     Json sem = nullptr;
     if (n > 1) {
@@ -286,6 +346,7 @@ Json Service::aggregate_results(const ResultFilter& f) {
       for (double x : g.delta_phi) ss += (x - m) * (x - m);
       sem = std::sqrt(ss / static_cast<double>(n - 1) / static_cast<double>(n));
     }
+    std::sort(g.seeds.begin(), g.seeds.end());
     out.push_back({{"pressure", g.pressure},
                    {"mu", g.mu},
                    {"gamma", g.gamma},
@@ -295,9 +356,12 @@ Json Service::aggregate_results(const ResultFilter& f) {
                    {"delta_phi_sem", sem},
                    {"phi0", mean(g.phi0)},
                    {"storage_modulus", mean(g.storage)},
-                   {"loss_modulus", mean(g.loss)}});
+                   {"loss_modulus", mean(g.loss)},
+                   {"params", std::move(g.params)},
+                   {"engine_version", g.engine_version},
+                   {"seeds", g.seeds}});
   }
-  return {{"groups", out}, {"total", out.size()}};
+  return {{"groups", out}, {"total", out.size()}, {"grouped_by", grouped_by}};
 }
 
 std::string Service::snapshot(Id job) {
@@ -400,7 +464,11 @@ Json Service::release(Id job, const Json& body) {
 }
 
 void Service::expire_leases() {
-  for (const JobChange& c : store_.expire_leases(now_seconds())) publish_changes(c.job_id, c.sweep_id);
+  const double now = now_seconds();
+  // While the disk is full heartbeats are refused (503) and their workers run on: no lease
+  // runs out until a whole lease has passed since the last write refused for want of space.
+  if (now - sql::last_storage_full_at() < config_.lease_s) return;
+  for (const JobChange& c : store_.expire_leases(now)) publish_changes(c.job_id, c.sweep_id);
 }
 
 void Service::publish_changes(Id job_id, Id sweep_id) {

@@ -2,13 +2,55 @@
 
 #include <sqlite3.h>
 
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+
+#include "log_line.hpp"
+
 namespace dilatancy::service::sql {
 
 namespace {
-[[noreturn]] void fail(sqlite3* db, std::string_view what) {
-  throw Error(std::string(what) + ": " + (db ? sqlite3_errmsg(db) : "out of memory"));
+
+// Whether the last error on `db` means "no space left": SQLITE_FULL (the unix VFS's answer to
+// a short write with ENOSPC), or an I/O error (growing the -shm or -wal file, a size hint)
+// whose errno says the filesystem or the quota is full.
+bool out_of_space(sqlite3* db) {
+  const int rc = sqlite3_extended_errcode(db);
+  if ((rc & 0xff) == SQLITE_FULL) return true;
+  if ((rc & 0xff) != SQLITE_IOERR) return false;
+  const int e = sqlite3_system_errno(db);
+  return e == ENOSPC || e == EDQUOT;
 }
+
+// One line on stderr when writes start failing for want of space, one when a commit gets
+// through again; not one per refused request. One database per server, so one flag.
+std::atomic<bool> g_storage_full{false};
+std::atomic<double> g_storage_full_at{0};
+
+[[noreturn]] void fail(sqlite3* db, std::string_view what) {
+  if (!db) throw Error(std::string(what) + ": out of memory");
+  const std::string detail = sqlite3_errmsg(db);
+  if (out_of_space(db)) {
+    const char* file = sqlite3_db_filename(db, "main");
+    const std::string where = file && *file ? std::string(file) : "the database";
+    g_storage_full_at = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    if (!g_storage_full.exchange(true))
+      log_line("storage full: no space left for %s (%s): nothing can be written until space is freed",
+               where.c_str(), detail.c_str());
+    throw StorageFull("storage full: no space left on the filesystem of " + where + " (SQLite: " + detail +
+                      "); nothing was written, try again once space is freed");
+  }
+  throw Error(std::string(what) + ": " + detail, sqlite3_extended_errcode(db));
+}
+
 }  // namespace
+
+double last_storage_full_at() { return g_storage_full_at; }
+
+bool Error::is_corruption() const noexcept {
+  return (code_ & 0xff) == SQLITE_CORRUPT || (code_ & 0xff) == SQLITE_NOTADB;
+}
 
 Statement::Statement(sqlite3* db, std::string_view text) : db_(db) {
   if (sqlite3_prepare_v2(db, text.data(), static_cast<int>(text.size()), &stmt_, nullptr) != SQLITE_OK)
@@ -77,6 +119,7 @@ Connection::Connection(const std::string& path) {
     throw Error(msg);
   }
   sqlite3_busy_timeout(db_, 5000);
+  sqlite3_extended_result_codes(db_, 1);
 }
 
 Connection::~Connection() { sqlite3_close(db_); }
@@ -87,7 +130,8 @@ void Connection::exec(std::string_view script) {
   if (sqlite3_exec(db_, text.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
     std::string msg = err ? err : "unknown error";
     sqlite3_free(err);
-    throw Error(msg);
+    if (out_of_space(db_)) fail(db_, text.substr(0, 60));
+    throw Error(msg, sqlite3_extended_errcode(db_));
   }
 }
 
@@ -100,21 +144,46 @@ void Connection::set_synchronous_full(bool full) {
   synchronous_full_ = full;
 }
 
-Transaction::Transaction(Connection& c, Durability d) : c_(c) {
-  c_.set_synchronous_full(d == Durability::durable);
-  c_.exec("BEGIN IMMEDIATE");
-}
-Transaction::~Transaction() {
-  if (!done_) {
-    try {
-      c_.exec("ROLLBACK");
-    } catch (...) {
-    }
+namespace {
+
+// Ends whatever transaction is open on the connection. SQLite may already have rolled it back
+// itself (it does for some errors, SQLITE_FULL among them), and then there is nothing to end.
+void rollback_if_open(Connection& c) {
+  if (sqlite3_get_autocommit(c.handle())) return;
+  try {
+    c.exec("ROLLBACK");
+  } catch (...) {
   }
 }
+
+}  // namespace
+
+Transaction::Transaction(Connection& c, Durability d) : c_(c) {
+  // A transaction an earlier failure left open (a ROLLBACK that failed too) would make every
+  // BEGIN fail from now on: end it first.
+  rollback_if_open(c_);
+  c_.set_synchronous_full(d == Durability::durable);
+  c_.exec("BEGIN IMMEDIATE");
+  changes_before_ = sqlite3_total_changes64(c_.handle());
+}
+Transaction::~Transaction() {
+  if (!done_) rollback_if_open(c_);
+}
 void Transaction::commit() {
-  c_.exec("COMMIT");
+  try {
+    c_.exec("COMMIT");
+  } catch (...) {
+    // A COMMIT that failed (no space for the WAL frames) can leave the transaction open;
+    // nothing of it is in the database, and the next one must start clean.
+    done_ = true;
+    rollback_if_open(c_);
+    throw;
+  }
   done_ = true;
+  // Space is back once a commit that wrote rows got through (one that changed nothing, an
+  // empty claim, writes no page and proves nothing).
+  if (sqlite3_total_changes64(c_.handle()) > changes_before_ && g_storage_full.exchange(false))
+    log_line("storage: the database accepts writes again");
 }
 
 }  // namespace dilatancy::service::sql

@@ -7,6 +7,8 @@
 #include <string>
 #include <string_view>
 
+#include "api_error.hpp"
+
 struct sqlite3;
 struct sqlite3_stmt;
 
@@ -14,8 +16,29 @@ namespace dilatancy::service::sql {
 
 class Error : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit Error(const std::string& what, int code = 0) : std::runtime_error(what), code_(code) {}
+  int code() const noexcept { return code_; }  // SQLite's extended result code; 0 when none
+  // SQLITE_CORRUPT or SQLITE_NOTADB: the file itself is damaged, or no database at all.
+  bool is_corruption() const noexcept;
+
+ private:
+  int code_;
 };
+
+// SQLite could not write for want of space: SQLITE_FULL, or an I/O error whose errno is
+// ENOSPC or EDQUOT (the database's filesystem or the owner's quota is full). An ApiError, so a
+// request it ends answers 503 {"error": ..., "field": "storage"} (the routes' handler adds
+// Retry-After to every 503). The statement or transaction that hit it is rolled back
+// (Transaction), and the connection stays usable: reads go on, and writes succeed again once
+// space is freed, without a restart.
+class StorageFull : public ApiError {
+ public:
+  explicit StorageFull(const std::string& message) : ApiError(503, message, "storage") {}
+};
+
+// When SQLite last refused a write for want of space (Unix seconds, wall clock; 0: never, in
+// this process). Heartbeats refused then must not cost their workers the lease.
+double last_storage_full_at();
 
 class Statement {
  public:
@@ -79,7 +102,8 @@ class Connection {
 // earlier one durable, since the WAL is synced up to it.
 enum class Durability { durable, crash_safe };
 
-// BEGIN IMMEDIATE … COMMIT, rolled back when destroyed uncommitted (an exception).
+// BEGIN IMMEDIATE … COMMIT, rolled back when destroyed uncommitted (an exception) and when
+// the COMMIT itself fails (a full disk), so the connection is never left inside a transaction.
 class Transaction {
  public:
   explicit Transaction(Connection& c, Durability d = Durability::durable);
@@ -89,6 +113,7 @@ class Transaction {
  private:
   Connection& c_;
   bool done_ = false;
+  std::int64_t changes_before_ = 0;  // sqlite3_total_changes64 at BEGIN
 };
 
 }  // namespace dilatancy::service::sql

@@ -2,8 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <set>
 
+#include "log_line.hpp"
 #include "migrations.hpp"
 
 namespace dilatancy::service {
@@ -105,9 +109,68 @@ Json job_row(const sql::Statement& st) {
           {"estimated_s", optional_number(st.optional_real(21))}};
 }
 
+constexpr const char* kLeftAsIs =
+    "; refusing to start on it, and leaving it as it is (restore it from a backup, or move it away to start "
+    "a new database there)";
+
+// Before SQLite opens the file (opening creates it when absent): a file that exists and is not
+// empty must start with SQLite's header, else the server would refuse it only at the first
+// query, with SQLite's bare "file is not a database". A zero-length file is what SQLite itself
+// creates before the first write (a server stopped at that moment leaves one): it holds
+// nothing, so it is taken as a new database, with a notice.
+const std::string& inspect_database_file(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) return path;  // a new database
+  if (!fs::is_regular_file(st)) throw sql::Error("database " + path + " is not a regular file" + kLeftAsIs);
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (ec) throw sql::Error("cannot read database " + path + ": " + ec.message());
+  if (size == 0) {
+    // With a non-empty -wal beside it the pages are there, and SQLite reads them (checked next).
+    const std::uintmax_t wal = fs::file_size(path + "-wal", ec);
+    if (ec || wal == 0) log_line("%s is empty (0 bytes): starting a new database in it", path.c_str());
+    return path;
+  }
+  static constexpr char kHeader[] = "SQLite format 3";  // and its '\0': 16 bytes
+  char head[sizeof kHeader] = {};
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw sql::Error("cannot read database " + path);
+  in.read(head, sizeof head);
+  if (in.gcount() < static_cast<std::streamsize>(sizeof head) || std::memcmp(head, kHeader, sizeof head) != 0)
+    throw sql::Error("database " + path + " is not an SQLite database (file is not a database: its " +
+                     std::to_string(size) + " bytes do not start with SQLite's header)" + kLeftAsIs);
+  return path;
+}
+
+// PRAGMA quick_check (the b-trees' structure, every page reachable, the file as long as its
+// header says; 0.1 s for 60 MB with a warm cache here), before anything writes. A truncated or damaged
+// file is refused with what SQLite found, rather than half-read and written on.
+void check_database(sql::Connection& db, const std::string& path) {
+  std::vector<std::string> problems;
+  try {
+    auto st = db.prepare("PRAGMA quick_check(5)");
+    while (st.step()) problems.push_back(st.text(0));
+  } catch (const sql::Error& e) {
+    std::string what = e.what();
+    if (const auto colon = what.find(": "); colon != std::string::npos) what = what.substr(colon + 2);
+    // Corruption that stops the check itself: "file is not a database", "database disk image
+    // is malformed" (a truncated file: its header counts more pages than it holds).
+    if (e.is_corruption())
+      throw sql::Error("database " + path + " is damaged or truncated (" + what + ")" + kLeftAsIs, e.code());
+    throw sql::Error("cannot read database " + path + ": " + what, e.code());  // not the file's fault
+  }
+  if (problems.size() == 1 && problems[0] == "ok") return;
+  std::string list;
+  for (const std::string& p : problems) list += (list.empty() ? "" : "; ") + p;
+  throw sql::Error("database " + path + " is damaged (database disk image is malformed: PRAGMA quick_check: " +
+                   (list.empty() ? std::string("no answer") : list) + ")" + kLeftAsIs);
+}
+
 }  // namespace
 
-Store::Store(const std::string& path) : db_(path) {
+Store::Store(const std::string& path) : db_(inspect_database_file(path)) {
+  check_database(db_, path);
   // A database from a newer server is refused before anything here writes to it (even
   // switching its journal mode to WAL would change the file).
   const int latest = migrations().empty() ? 0 : migrations().back().version;
@@ -592,6 +655,13 @@ std::vector<JobChange> Store::store_result(Id job_id, const ResultRow& r, double
                                            bool* duplicate, bool* found) {
   std::lock_guard lock(mutex_);
   sql::Transaction tx(db_);
+  auto changed = store_result_in(job_id, r, now, duplicate, found);
+  tx.commit();
+  return changed;
+}
+
+std::vector<JobChange> Store::store_result_in(Id job_id, const ResultRow& r, double now, bool* duplicate,
+                                              bool* found) {
   std::vector<JobChange> changed;
   auto st = db_.prepare("SELECT identity FROM jobs WHERE id = ?1");
   st.bind(1, job_id);
@@ -631,7 +701,6 @@ std::vector<JobChange> Store::store_result(Id job_id, const ResultRow& r, double
   upd.bind(1, identity).bind(2, result_id).bind(3, now).bind(4, job_id).bind(5, 1);
   while (upd.step()) changed.push_back({upd.integer(0), upd.integer(1)});
   upd.reset();
-  tx.commit();
   return changed;
 }
 
@@ -639,6 +708,34 @@ std::optional<JobChange> Store::fail(const Hold& h, const std::string& error, bo
                                      double now) {
   std::lock_guard lock(mutex_);
   sql::Transaction tx(db_);
+  auto c = fail_in(h, error, retryable, now);
+  tx.commit();
+  return c;
+}
+
+Store::ImportOutcome Store::import_batch(const std::vector<ImportedResult>& results,
+                                         const std::vector<ImportedFailure>& failures, double now) {
+  std::lock_guard lock(mutex_);
+  sql::Transaction tx(db_);
+  ImportOutcome out;
+  for (const ImportedResult& r : results) {
+    bool duplicate = false, found = false;
+    for (const JobChange& c : store_result_in(r.job, r.row, now, &duplicate, &found)) out.changed.push_back(c);
+    (duplicate ? out.duplicates : out.stored) += 1;
+  }
+  for (const ImportedFailure& f : failures) {
+    if (auto c = fail_in(f.hold, f.error, f.retryable, now)) {
+      ++out.failed;
+      out.changed.push_back(*c);
+    } else {
+      ++out.ignored;  // no longer the export's attempt (its lease ran out, another worker took it)
+    }
+  }
+  tx.commit();
+  return out;
+}
+
+std::optional<JobChange> Store::fail_in(const Hold& h, const std::string& error, bool retryable, double now) {
   auto st = db_.prepare(
       "UPDATE jobs SET state = CASE WHEN ?4 AND attempts < max_attempts THEN 'queued' ELSE 'failed' END,"
       " error = ?5, worker_id = CASE WHEN ?4 AND attempts < max_attempts THEN NULL ELSE worker_id END,"
@@ -650,7 +747,6 @@ std::optional<JobChange> Store::fail(const Hold& h, const std::string& error, bo
   std::optional<JobChange> c;
   if (st.step()) c = JobChange{st.integer(0), st.integer(1)};
   st.reset();
-  tx.commit();
   return c;
 }
 
@@ -717,6 +813,20 @@ void Store::for_each_result(const ResultFilter& f, const std::function<void(cons
                         " ORDER BY r.pressure, r.mu, r.gamma, r.seed, j.id");
   bind_filter(st, f);
   while (st.step()) row(result_row(st));
+}
+
+void Store::for_each_result_with_params(const ResultFilter& f,
+                                        const std::function<void(const Json&, const Json&)>& row) {
+  std::lock_guard lock(mutex_);
+  // j.params is column 13, after kResultColumns' 13. Without `sweep`, j is the job that
+  // computed the result: its params are the result's identity (less the engine version).
+  auto st = db_.prepare(std::string(kResultColumns) + ", j.params" + results_from(f) +
+                        " ORDER BY r.pressure, r.mu, r.gamma, r.seed, j.id");
+  bind_filter(st, f);
+  while (st.step()) {
+    const Json params = Json::parse(st.text(13), nullptr, /*allow_exceptions=*/false);
+    row(result_row(st), params.is_object() ? params : Json::object());
+  }
 }
 
 std::optional<std::string> Store::snapshot(Id job_id) {

@@ -148,12 +148,33 @@ class Store {
   // A failed attempt: final (not retryable, or out of attempts) or back to the queue.
   std::optional<JobChange> fail(const Hold& h, const std::string& error, bool retryable,
                                 double now);
+  // An offline batch's results and failures (offline.cpp), all in one transaction: when any
+  // of it cannot be stored (a full disk), none of it is. Counted as store_result and fail do.
+  struct ImportedResult {
+    Id job = 0;
+    ResultRow row;
+  };
+  struct ImportedFailure {
+    Hold hold;
+    std::string error;
+    bool retryable = false;
+  };
+  struct ImportOutcome {
+    int stored = 0, duplicates = 0, failed = 0, ignored = 0;
+    std::vector<JobChange> changed;
+  };
+  ImportOutcome import_batch(const std::vector<ImportedResult>& results,
+                             const std::vector<ImportedFailure>& failures, double now);
   std::optional<JobChange> release(const Hold& h);
   // Running jobs whose lease ended: back to the queue, or failed after max_attempts.
   std::vector<JobChange> expire_leases(double now);
 
   Json results(const ResultFilter& f, int limit, int offset);
   void for_each_result(const ResultFilter& f, const std::function<void(const Json&)>& row);
+  // The same rows, each with the canonical parameters of its job (jobs.params: every engine
+  // parameter, the seed included), for GET /api/results/aggregate.
+  void for_each_result_with_params(const ResultFilter& f,
+                                   const std::function<void(const Json& row, const Json& params)>& row);
 
   // The snapshot of the result a job is linked to; nullopt when it has none.
   std::optional<std::string> snapshot(Id job_id);
@@ -189,6 +210,10 @@ class Store {
 
  private:
   Json sweep_summary(sql::Statement& row, double now, double lease_s);
+  // store_result and fail with the lock held, inside the caller's transaction.
+  std::vector<JobChange> store_result_in(Id job_id, const ResultRow& row, double now, bool* duplicate,
+                                         bool* found);
+  std::optional<JobChange> fail_in(const Hold& h, const std::string& error, bool retryable, double now);
   // recent_cost_ratio with the lock held, over `measured` (r.cpu_time_s or r.wall_time_s).
   CostRatio recent_ratio(const char* measured, int window);
 

@@ -1,12 +1,18 @@
 #include "supervisor.hpp"
 
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <csignal>
-#include <cstdio>
-#include <cstdlib>
+#include <cstring>
+#include <string_view>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include "log_line.hpp"
+
+extern char** environ;
 
 namespace dilatancy::service {
 
@@ -14,6 +20,20 @@ namespace {
 double steady_now() {
   using namespace std::chrono;
   return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
+// The child's environment: the server's own, with DILATANCY_TOKEN replaced by the token when
+// there is one. Built in the parent: setenv after fork in a multithreaded process may
+// deadlock on a lock another thread held at the fork, or allocate (issue 15).
+std::vector<std::string> child_environment(const std::string& token) {
+  constexpr std::string_view kToken = "DILATANCY_TOKEN=";
+  std::vector<std::string> env;
+  for (char** e = environ; e && *e; ++e) {
+    if (!token.empty() && std::string_view(*e).starts_with(kToken)) continue;
+    env.emplace_back(*e);
+  }
+  if (!token.empty()) env.push_back(std::string(kToken) + token);
+  return env;
 }
 }  // namespace
 
@@ -36,10 +56,15 @@ pid_t Supervisor::spawn(const std::string& id) {
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
+  std::vector<std::string> env = child_environment(command_.token);
+  std::vector<char*> envp;
+  for (auto& e : env) envp.push_back(e.data());
+  envp.push_back(nullptr);
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid == 0) {
-    // Only async-signal-safe calls from here to exec.
+    // Only async-signal-safe calls from here to exec (raw system calls: no allocation, no
+    // locks another thread might have held at the fork). argv and envp were built above.
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(0);  // the server died before prctl took effect
     // The worker must not hold the server's listening socket or database open.
@@ -47,11 +72,10 @@ pid_t Supervisor::spawn(const std::string& id) {
     sigset_t none;
     sigemptyset(&none);
     sigprocmask(SIG_SETMASK, &none, nullptr);  // the server blocks SIGTERM for its signal thread
-    if (!command_.token.empty()) setenv("DILATANCY_TOKEN", command_.token.c_str(), 1);
-    execv(argv[0], argv.data());
+    execve(argv[0], argv.data(), envp.data());
     _exit(127);
   }
-  if (pid < 0) std::perror("dilatancy-server: fork");
+  if (pid < 0) log_line("fork: %s", std::strerror(errno));
   return pid;
 }
 
@@ -65,9 +89,9 @@ void Supervisor::run() {
           int status = 0;
           if (waitpid(c.pid, &status, WNOHANG) == c.pid) {
             if (!quiet_)
-              std::fprintf(stderr, "dilatancy-server: worker %s (pid %d) %s %d; restarting\n", c.id.c_str(), c.pid,
-                           WIFSIGNALED(status) ? "killed by signal" : "exited with",
-                           WIFSIGNALED(status) ? WTERMSIG(status) : WEXITSTATUS(status));
+              log_line("worker %s (pid %d) %s %d; restarting", c.id.c_str(), c.pid,
+                       WIFSIGNALED(status) ? "killed by signal" : "exited with",
+                       WIFSIGNALED(status) ? WTERMSIG(status) : WEXITSTATUS(status));
             c.quick_deaths = now - c.started < 5 ? c.quick_deaths + 1 : 0;
             // A worker that dies at once (a broken binary) is retried ever more slowly.
             c.restart_at = now + std::min(30.0, 0.5 * (1 << std::min(c.quick_deaths, 6)));

@@ -6,10 +6,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <string_view>
+
+extern char** environ;
 
 namespace dilatancy::slurm {
 
@@ -18,6 +22,38 @@ namespace {
 void close_fd(int& fd) {
   if (fd >= 0) ::close(fd);
   fd = -1;
+}
+
+// The child's environment, built before the fork: this process's own without the variables
+// named in `drop`. (unsetenv between fork and exec is not async-signal-safe: in the
+// multithreaded server another thread may have held the environment's lock at the fork.)
+std::vector<std::string> environment_without(const std::vector<std::string>& drop) {
+  std::vector<std::string> env;
+  for (char** e = environ; e && *e; ++e) {
+    const std::string_view entry(*e);
+    const std::string_view name = entry.substr(0, entry.find('='));
+    if (std::find(drop.begin(), drop.end(), name) == drop.end()) env.emplace_back(entry);
+  }
+  return env;
+}
+
+// The paths execvp would try for `program`, resolved before the fork so that the child only
+// calls execve: `program` itself when it names a path, else each PATH entry in order (an
+// empty entry is the current directory; glibc's default without PATH is /bin:/usr/bin).
+std::vector<std::string> exec_candidates(const std::string& program) {
+  if (program.find('/') != std::string::npos) return {program};
+  const char* path = std::getenv("PATH");
+  const std::string_view dirs = path ? path : "/bin:/usr/bin";
+  std::vector<std::string> out;
+  std::size_t from = 0;
+  while (true) {
+    const std::size_t colon = dirs.find(':', from);
+    const std::string_view dir = dirs.substr(from, colon == std::string_view::npos ? std::string_view::npos : colon - from);
+    out.push_back((dir.empty() ? std::string(".") : std::string(dir)) + "/" + program);
+    if (colon == std::string_view::npos) break;
+    from = colon + 1;
+  }
+  return out;
 }
 
 }  // namespace
@@ -36,6 +72,14 @@ ProgramRun run_program(const std::vector<std::string>& argv, double timeout_s,
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
+  // Everything the child needs is built here; between fork and exec it makes system calls only.
+  std::vector<std::string> env = environment_without(drop_env);
+  std::vector<char*> envp;
+  for (std::string& e : env) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  const std::vector<std::string> candidates = exec_candidates(argv[0]);
+  std::vector<const char*> paths;
+  for (const std::string& c : candidates) paths.push_back(c.c_str());
 
   const pid_t pid = ::fork();
   if (pid == 0) {
@@ -43,9 +87,20 @@ ProgramRun run_program(const std::vector<std::string>& argv, double timeout_s,
     ::dup2(devnull, 0);
     ::dup2(out[1], 1);
     ::dup2(err[1], 2);
-    for (const std::string& name : drop_env) ::unsetenv(name.c_str());
-    ::execvp(args[0], args.data());
-    const int e = errno;
+    // execvp's search: go on past a directory without the program, remember a permission
+    // error, stop at any other error.
+    int e = ENOENT;
+    bool denied = false;
+    for (const char* path : paths) {
+      ::execve(path, args.data(), envp.data());
+      e = errno;
+      if (e == EACCES) {
+        denied = true;
+      } else if (e != ENOENT && e != ENOTDIR && e != ESTALE && e != ENODEV && e != ETIMEDOUT) {
+        break;
+      }
+    }
+    if (denied && (e == ENOENT || e == ENOTDIR || e == ESTALE || e == ENODEV || e == ETIMEDOUT)) e = EACCES;
     (void)!::write(exec_fail[1], &e, sizeof e);
     ::_exit(127);
   }

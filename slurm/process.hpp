@@ -1,6 +1,8 @@
 #pragma once
-// Running a program with an argument vector (fork + execvp, no shell), its output captured,
+// Running a program with an argument vector (fork + execve, no shell), its output captured,
 // its run bounded: the launcher's only way to talk to sbatch, squeue, scontrol and scancel.
+// The child's environment and the PATH search are prepared before the fork (the server calls
+// this from its HTTP threads), so only system calls run between fork and exec.
 #include <string>
 #include <vector>
 
@@ -8,7 +10,7 @@ namespace dilatancy::slurm {
 
 struct ProgramRun {
   int exit_code = -1;     // the program's exit status; -1 when it did not exit normally
-  bool started = true;    // false: execvp failed (the program is not installed)
+  bool started = true;    // false: the exec failed (the program is not installed)
   bool timed_out = false; // killed after the timeout
   std::string out, err;
 };

@@ -30,6 +30,14 @@ if(TARGET dilatancy_service)
   gtest_discover_tests(test_study DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 endif()
 
+# The worker's retry backoff with jitter (worker/backoff.hpp, issue 15).
+if(TARGET dilatancy_worker_backoff)
+  add_executable(test_backoff test_backoff.cpp)
+  target_link_libraries(test_backoff PRIVATE dilatancy_worker_backoff GTest::gtest_main)
+  set_target_properties(test_backoff PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  gtest_discover_tests(test_backoff DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+endif()
+
 # The command line, driven as a user would.
 foreach(c two_disks protocol_scene flags_run bad_flags bad_scenes presets unstable batch)
   add_test(NAME cli.${c}

@@ -1,4 +1,8 @@
 # dilatancy-worker: claims jobs from the server over HTTP and runs the engine (server/API.md).
+# The retry backoff (backoff.hpp) is a library of its own for its unit test (tests/test_backoff.cpp).
+add_library(dilatancy_worker_backoff STATIC backoff.cpp)
+target_include_directories(dilatancy_worker_backoff PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 add_executable(dilatancy-worker
   main.cpp
   options.cpp
@@ -9,5 +13,5 @@ add_executable(dilatancy-worker
   delivery.cpp
   job_runner.cpp
 )
-target_link_libraries(dilatancy-worker PRIVATE
+target_link_libraries(dilatancy-worker PRIVATE dilatancy_worker_backoff
   dilatancy_json nlohmann_json::nlohmann_json PkgConfig::HTTPLIB Threads::Threads)

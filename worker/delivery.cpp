@@ -6,6 +6,7 @@
 #include <string>
 #include <thread>
 
+#include "backoff.hpp"
 #include "stop_signal.hpp"
 
 namespace dilatancy::worker {
@@ -21,7 +22,7 @@ constexpr Timeouts kTimeoutsAfterStop{1, 2};  // whoever sent SIGTERM will not w
 Delivery deliver(ServerClient& client, const ClaimedJob& job, std::string_view route,
                  const nlohmann::json& fields, double max_backoff_s, const Log& log) {
   const std::string what = std::string(route) + " of job " + job.id;
-  double delay = std::min(0.5, max_backoff_s);
+  Backoff backoff(std::min(0.5, max_backoff_s), max_backoff_s);  // with jitter: backoff.hpp
   int tries = 0, tries_after_stop = 0;
   std::unique_ptr<ServerClient> quick;  // made on the first try after a stop
   while (true) {
@@ -51,9 +52,9 @@ Delivery deliver(ServerClient& client, const ClaimedJob& job, std::string_view r
       std::this_thread::sleep_for(kPauseAfterStop);
       continue;
     }
+    const double delay = backoff.next();
     log.info(what + " failed (" + r.describe() + "); retry in " + format_seconds(delay) + " s");
     sleep_unless_stopped(delay);  // a stop cuts the wait short and switches to the quick tries
-    delay = std::min(2 * delay, max_backoff_s);
   }
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 // Delivering a job's report (its result or its failure). A finished result is worth more than
 // anything the worker could start next, so while the server is unreachable or failing (5xx)
-// the report is retried with exponential backoff, forever, before anything else is claimed.
+// the report is retried with exponential backoff and jitter (backoff.hpp), forever, before
+// anything else is claimed.
 #include <string_view>
 
 #include <nlohmann/json.hpp>
@@ -18,8 +19,9 @@ enum class Delivery {
   abandoned,     // a stop was requested and the last quick tries failed too
 };
 
-// POSTs `fields` to /api/worker/jobs/{id}/{route} until one of the above. Backoff starts at
-// 0.5 s and doubles up to `max_backoff_s`. Once a stop is requested, a couple more tries a
+// POSTs `fields` to /api/worker/jobs/{id}/{route} until one of the above. The backoff's
+// ceiling starts at 0.5 s and doubles up to `max_backoff_s`; each wait is drawn from its upper
+// half (equal jitter). Once a stop is requested, a couple more tries a
 // moment apart (short timeouts), then `abandoned`.
 Delivery deliver(ServerClient& client, const ClaimedJob& job, std::string_view route,
                  const nlohmann::json& fields, double max_backoff_s, const Log& log);

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "backoff.hpp"
 #include "delivery.hpp"
 #include "dilatancy/version.hpp"
 #include "host_name.hpp"
@@ -65,7 +66,7 @@ class Worker {
     log_.info("started: engine " + version_ + ", server " + opt_.server +
               (opt_.slurm_job.empty() ? "" : ", Slurm job " + opt_.slurm_job) +
               (opt_.time_budget_s > 0 ? ", time budget " + format_seconds(opt_.time_budget_s) + " s" : ""));
-    double backoff = first_backoff();
+    Backoff backoff(first_backoff(), opt_.max_backoff_s);  // with jitter: backoff.hpp
     while (!stop_requested()) {
       std::optional<double> remaining;
       if (opt_.time_budget_s > 0) {
@@ -77,7 +78,7 @@ class Worker {
       }
       const Reply r = client_.claim(host_, version_, remaining, opt_.slurm_job);
       if (r.status == 204) {
-        backoff = first_backoff();
+        backoff.reset();
         if (opt_.exit_when_idle) {
           log_.info(remaining ? "no job that fits in the " + format_seconds(*remaining) + " s left; exiting (--exit-when-idle)"
                               : std::string("no job; exiting (--exit-when-idle)"));
@@ -87,9 +88,9 @@ class Worker {
         continue;
       }
       if (r.transient()) {
-        log_.info("claim failed (" + r.describe() + "); retry in " + format_seconds(backoff) + " s");
-        sleep_unless_stopped(backoff);
-        backoff = std::min(2 * backoff, opt_.max_backoff_s);
+        const double wait = backoff.next();
+        log_.info("claim failed (" + r.describe() + "); retry in " + format_seconds(wait) + " s");
+        sleep_unless_stopped(wait);
         continue;
       }
       if (r.status == 409) {
@@ -108,12 +109,12 @@ class Worker {
       const auto job = parse_claim(r.body, problem);
       if (!job) {
         // A server bug; the job (if one was handed out) goes back when its lease runs out.
-        log_.error("claim answer unusable: " + problem + "; retry in " + format_seconds(backoff) + " s");
-        sleep_unless_stopped(backoff);
-        backoff = std::min(2 * backoff, opt_.max_backoff_s);
+        const double wait = backoff.next();
+        log_.error("claim answer unusable: " + problem + "; retry in " + format_seconds(wait) + " s");
+        sleep_unless_stopped(wait);
         continue;
       }
-      backoff = first_backoff();
+      backoff.reset();
       if (stop_requested()) {  // the signal came while the claim was in flight
         release(connection_, *job, log_);
         break;

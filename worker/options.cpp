@@ -210,7 +210,9 @@ std::string help_text() {
          "                      in (0, 86400]\n"
          "  --exit-when-idle    exit 0 when a claim finds no job instead of waiting\n"
          "  --max-backoff-s X   longest wait between retries while the server is down or\n"
-         "                      answers 5xx (0.5 s, doubling); default 30, in (0, 86400]\n"
+         "                      answers 5xx (a ceiling from 0.5 s doubling up to X; each\n"
+         "                      wait is drawn from the ceiling's upper half, so workers\n"
+         "                      do not retry in lockstep); default 30, in (0, 86400]\n"
          "  --quiet             log errors only\n"
          "  --help, --version\n";
 }

@@ -24,6 +24,8 @@ set(SERVICE_TESTS
   test_offline
   test_study_e2e
   test_campaign_e2e
+  test_storage_faults
+  test_load
 )
 foreach(t ${SERVICE_TESTS})
   add_executable(${t} ${t}.cpp)
@@ -37,6 +39,9 @@ endforeach()
 target_link_libraries(test_figures_data PRIVATE SQLite::SQLite3)
 target_compile_definitions(test_figures_data PRIVATE DILATANCY_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
+# The storage tests check the database file directly after the server stopped.
+target_link_libraries(test_storage_faults PRIVATE SQLite::SQLite3)
+
 # The offline round trip runs the real dilatancy-run --batch.
 add_dependencies(test_offline dilatancy-run)
 target_compile_definitions(test_offline PRIVATE DILATANCY_RUN_BIN="$<TARGET_FILE:dilatancy-run>")
@@ -46,3 +51,25 @@ add_executable(test_claims test_claims.cpp)
 target_link_libraries(test_claims PRIVATE dilatancy_service GTest::gtest_main)
 set_target_properties(test_claims PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 gtest_discover_tests(test_claims DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# The crowds of event streams and slow clients the load test sends (server/bench/load_clients).
+target_link_libraries(test_load PRIVATE dilatancy_load_clients)
+
+# The event ring (server/events.cpp): replay and resync, pure, no server.
+add_executable(test_events test_events.cpp)
+target_link_libraries(test_events PRIVATE dilatancy_service GTest::gtest_main)
+set_target_properties(test_events PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+gtest_discover_tests(test_events DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+
+# The chaos run in its short form (issue 15): 40 jobs while workers are SIGKILLed every 1-5 s,
+# the server twice and one worker SIGSTOPped past its lease; results checked against a clean run
+# (scripts/chaos.py, python3 standard library; its own deadline, 150 s, comes before ctest's).
+find_program(DILATANCY_PYTHON3 NAMES python3)
+if(DILATANCY_PYTHON3)
+  add_test(NAME chaos.short
+           COMMAND ${DILATANCY_PYTHON3} ${CMAKE_SOURCE_DIR}/scripts/chaos.py --short
+                   --server-bin $<TARGET_FILE:dilatancy-server> --worker-bin $<TARGET_FILE:dilatancy-worker>)
+  set_tests_properties(chaos.short PROPERTIES TIMEOUT 240 LABELS service)
+else()
+  message(WARNING "tests/service: no python3; chaos.short is skipped")
+endif()

@@ -268,6 +268,82 @@ TEST_F(FiguresData, AggregateEqualsTheRows) {
   }
 }
 
+// Without `sweep`, results at one (pressure, mu, gamma) but of different N or frequency are
+// separate groups, not seeds of one (issue 15): a group varies in its seed only, carries its
+// parameters (less the seed), its engine version and its seeds, and `grouped_by` names what
+// it shares.
+TEST_F(FiguresData, AggregateSplitsDifferentParametersAtOnePoint) {
+  Server& server = start_server({.workers = 2, .lease_s = 10});
+  Api& api = server.api();
+  const Json base = {{"name", "n64"}, {"gamma", {1e-2}}, {"mu", {0.5}}, {"seeds", 2},
+                     {"preset", "draft"}, {"params", tiny_params()}};
+  Json n68 = base, f02 = base;
+  n68["name"] = "n68";
+  n68["params"]["n"] = 68;
+  f02["name"] = "f02";
+  f02["params"]["frequency"] = 0.02;
+  // In the documented order: pressure, mu, gamma, then n, then frequency.
+  struct Part {
+    Json body;
+    long long n;
+    double frequency;
+    long long id = 0;
+  };
+  std::vector<Part> parts{{base, 64, 0.01}, {f02, 64, 0.02}, {n68, 68, 0.01}};
+  for (Part& p : parts) p.id = submit(api, p.body)["id"];
+  for (const Part& p : parts) wait_sweep_state(api, p.id, "done", 60s);
+
+  const Json agg = api.get_ok("/api/results/aggregate");
+  ASSERT_TRUE(agg.contains("grouped_by") && agg["grouped_by"].is_array()) << agg.dump();
+  std::set<std::string> grouped_by;
+  for (const Json& k : agg["grouped_by"]) grouped_by.insert(k.get<std::string>());
+  for (const char* k : {"pressure", "mu", "gamma", "n", "frequency", "dt", "transient_cycles", "measured_cycles",
+                        "phi_ini", "engine_version"})
+    EXPECT_TRUE(grouped_by.count(k)) << k << " missing in grouped_by " << agg["grouped_by"].dump();
+  EXPECT_FALSE(grouped_by.count("seed")) << "the seed is what a group averages over";
+  EXPECT_EQ(agg.value("total", -1), 3) << "one point, three parameter sets, two seeds each: " << agg.dump();
+  ASSERT_EQ(agg["groups"].size(), 3u) << agg.dump();
+
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const Part& p = parts[k];
+    const Json& g = agg["groups"][k];
+    SCOPED_TRACE("sweep " + p.body["name"].get<std::string>() + ": " + g.dump());
+    for (const char* f : kGroupFields) EXPECT_TRUE(g.contains(f)) << f;
+    EXPECT_TRUE(same_number(g["pressure"], 2e-3, 1e-15));
+    EXPECT_TRUE(same_number(g["mu"], 0.5, 1e-15));
+    EXPECT_TRUE(same_number(g["gamma"], 1e-2, 1e-15));
+    ASSERT_TRUE(g.contains("params") && g["params"].is_object());
+    EXPECT_EQ(g["params"].value("n", -1LL), p.n);
+    EXPECT_TRUE(same_number(g["params"]["frequency"], p.frequency, 1e-15));
+    EXPECT_FALSE(g["params"].contains("seed"));
+    for (const auto& item : g["params"].items()) EXPECT_TRUE(grouped_by.count(item.key())) << item.key();
+    EXPECT_EQ(g["seeds"], Json::array({1, 2}));
+    EXPECT_EQ(g.value("n", -1), 2);
+
+    // The sweep's own rows, and its own aggregate: the same group.
+    const std::string q = "sweep=" + std::to_string(p.id);
+    const auto rows = results(api, q);
+    ASSERT_EQ(rows.size(), 2u);
+    EXPECT_EQ(g.value("engine_version", ""), rows[0].value("engine_version", "?"));
+    const Expected e = group_rows(rows).begin()->second;
+    EXPECT_TRUE(same_number(g["delta_phi"], mean_of(e.delta_phi)));
+    EXPECT_TRUE(same_number(g["delta_phi_sem"], sem_of(e.delta_phi)));
+    EXPECT_TRUE(same_number(g["phi0"], mean_of(e.phi0)));
+    const Json own = api.get_ok("/api/results/aggregate?" + q);
+    ASSERT_EQ(own["groups"].size(), 1u) << own.dump();
+    EXPECT_EQ(own["groups"][0], g);
+    EXPECT_EQ(own["grouped_by"], agg["grouped_by"]);
+    const Json jobs = Json(sweep_jobs(api, p.id));
+    ASSERT_EQ(jobs.size(), 2u);
+    Json params = jobs[0]["params"];
+    params.erase("seed");
+    EXPECT_EQ(g["params"], params) << "the job's canonical parameters less the seed";
+  }
+  // The point filter keeps all three apart.
+  const Json at_point = api.get_ok("/api/results/aggregate?pressure=0.002&mu=0.5&gamma=0.01");
+  EXPECT_EQ(at_point["groups"], agg["groups"]);
+}
+
 // GET /api/jobs/{id}/snapshot: 404 before the job is done, the engine's dump_json after.
 TEST_F(FiguresData, SnapshotOfADoneJob) {
   Server& server = start_server({.workers = 0, .lease_s = 10});
@@ -544,6 +620,10 @@ TEST_F(FiguresData, MigratesAVersion1Database) {
   EXPECT_EQ(agg["groups"][0]["delta_phi_err"], delta_phi_err);
   EXPECT_TRUE(agg["groups"][0]["delta_phi_sem"].is_null());
   EXPECT_TRUE(agg["groups"][0]["loss_modulus"].is_null());
+  // A job of schema 1 names fewer parameters; its group carries those it has.
+  EXPECT_EQ(agg["groups"][0]["params"], (Json{{"n", 64}, {"pressure", 2e-3}, {"gamma", 0.01}, {"mu", 0.5}}));
+  EXPECT_EQ(agg["groups"][0].value("engine_version", ""), "0.0.1-old");
+  EXPECT_EQ(agg["groups"][0]["seeds"], Json::array({7}));
   const Json s = sweep(api, 1);
   EXPECT_EQ(s.value("state", ""), "done") << s.dump();
 }

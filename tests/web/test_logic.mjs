@@ -154,6 +154,20 @@ test('Fig. 2: one series per μ at the chosen P̂, sorted by γ; error bars only
   assert.equal(m.fig2Series(groups, 2.0000000001e-3).length, 2);
 });
 
+test('figures: runs of other parameters at one (P̂, γ, μ) are curves of their own, labelled by what differs', () => {
+  const V = (n, freq, gamma, dphi) => ({ ...G(2e-3, 0.5, gamma, dphi, 2, 1e-4, 1e-4),
+    params: { n, frequency: freq, pressure: 2e-3, gamma, mu: 0.5, preset: 'draft' }, engine_version: '0.1.0' });
+  const mixed = [V(64, 0.01, 1e-3, 0.001), V(64, 0.01, 1e-2, 0.002), V(128, 0.01, 1e-3, 0.003), V(128, 0.01, 1e-2, 0.004)];
+  const s = m.fig2Series(mixed, 2e-3);
+  assert.equal(s.length, 2);
+  assert.deepEqual(s.map((t) => t.variant), ['n 64', 'n 128']);
+  assert.deepEqual(s[1].y, [0.003, 0.004]);
+  assert.equal(m.fig3Series(mixed)[0].x.length, 1);
+  assert.equal(m.fig3Series(mixed).length, 2);
+  // One parameter set: no label, as before.
+  assert.deepEqual(m.fig2Series(mixed.slice(0, 2), 2e-3).map((t) => t.variant), ['']);
+});
+
 test('Fig. 3: δφ_max over γ for each (P̂, μ)', () => {
   const s = m.fig3Series(groups);
   assert.deepEqual(s.map((t) => t.value), [2e-4, 2e-3]);

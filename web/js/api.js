@@ -22,7 +22,8 @@ async function requestText(method, url, body) {
     init.body = JSON.stringify(body);
   }
   const token = sessionStorage.getItem('dilatancy-token');
-  if (token && method !== 'GET') init.headers.Authorization = `Bearer ${token}`;
+  // Sent with reads too: a private server (--private) asks for it on every /api/ route.
+  if (token) init.headers.Authorization = `Bearer ${token}`;
   let res;
   try {
     res = await fetch(url, init);

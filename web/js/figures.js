@@ -104,7 +104,7 @@ function drawFigures() {
   const d2 = f2.reduce((a, s) => a + s.dropped, 0);
   if (d2) notes.push(`${d2} point${d2 > 1 ? 's' : ''} at γ0,eff = 0 not shown on the log axes`);
   plot($('fig2'), f2.map((s, i) => ({
-    name: `μ = ${num(s.value)}`, x: s.x, y: s.y, error_y: errorBars(s.err), mode: 'lines+markers',
+    name: `μ = ${num(s.value)}${s.variant ? ` · ${s.variant}` : ''}`, x: s.x, y: s.y, error_y: errorBars(s.err), mode: 'lines+markers',
     marker: { color: PALETTE[i % PALETTE.length], size: 7 }, line: { color: PALETTE[i % PALETTE.length], width: 1.5 },
     text: hover(s.groups), hoverinfo: 'text', meta: { mu: s.value, pressure: P },
   })), { xaxis: xGamma, yaxis: yDelta, showlegend: true, legend: { title: { text: 'μ' } } });
@@ -115,7 +115,7 @@ function drawFigures() {
   const d3 = f3.reduce((a, s) => a + (s.dropped || 0), 0);
   if (d3) notes.push('μ = 0 not shown on the log μ axes of Fig. 3 and the phase diagram (untick "log μ axis")');
   plot($('fig3'), f3.map((s, i) => ({
-    name: `P̂ = ${num(s.value)}`, x: s.x, y: s.y, error_y: errorBars(s.err), mode: 'lines+markers',
+    name: `P̂ = ${num(s.value)}${s.variant ? ` · ${s.variant}` : ''}`, x: s.x, y: s.y, error_y: errorBars(s.err), mode: 'lines+markers',
     marker: { color: PALETTE[i % PALETTE.length], size: 7, symbol: 'diamond' }, line: { color: PALETTE[i % PALETTE.length], width: 1.5 },
     text: hover(s.groups, (g) => `<br>max over γ at γ0,eff = ${formatNumber(g.gamma)}`), hoverinfo: 'text', meta: { pressure: s.value },
   })), { xaxis: { ...axisTitle('μ'), type: logMu ? 'log' : 'linear', exponentformat: 'power' }, yaxis: { ...yDelta, title: { text: 'δφ_max' } }, showlegend: true, legend: { title: { text: 'P̂' } } });
@@ -123,7 +123,7 @@ function drawFigures() {
   // Fig. 4
   const f4 = groups.length ? fig4Series(groups, MU, single).map((s) => logFriendly(s)) : [];
   plot($('fig4'), f4.map((s, i) => ({
-    name: `P̂ = ${num(s.value)}`, x: s.x, y: s.y, error_y: errorBars(s.err), mode: 'lines+markers',
+    name: `P̂ = ${num(s.value)}${s.variant ? ` · ${s.variant}` : ''}`, x: s.x, y: s.y, error_y: errorBars(s.err), mode: 'lines+markers',
     marker: { color: PALETTE[i % PALETTE.length], size: 7, symbol: 'square' }, line: { color: PALETTE[i % PALETTE.length], width: 1.5 },
     text: hover(s.groups), hoverinfo: 'text', meta: { pressure: s.value, mu: MU },
   })), { xaxis: xGamma, yaxis: yDelta, showlegend: true, legend: { title: { text: 'P̂' } } });

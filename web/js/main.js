@@ -55,7 +55,8 @@ async function refreshHealth() {
     box.title = `engine ${h.engine?.version} (${h.engine?.git_commit}, ${h.engine?.build_type})`;
     box.classList.remove('bad');
   } catch (e) {
-    box.textContent = `server unreachable: ${e.message}`;
+    box.textContent = e.status === 401 ? 'this server is private: give its token (the token button)'
+      : `server unreachable: ${e.message}`;
     box.classList.add('bad');
   }
   document.dispatchEvent(new CustomEvent('health', { detail: state.health }));
@@ -67,7 +68,7 @@ function initToken() {
     b.textContent = sessionStorage.getItem('dilatancy-token') ? 'token ✓' : 'token';
   };
   b.addEventListener('click', () => {
-    const t = prompt('Bearer token for POST and PATCH (empty: none). Kept for this tab only.',
+    const t = prompt('Bearer token for POST and PATCH, and for reads on a private server (empty: none). Kept for this tab only.',
       sessionStorage.getItem('dilatancy-token') || '');
     if (t === null) return;
     if (t) sessionStorage.setItem('dilatancy-token', t);

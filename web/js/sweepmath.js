@@ -218,19 +218,49 @@ export function errorOf(g, includeSingle) {
   return includeSingle ? g.delta_phi_err ?? null : null;
 }
 
+// What sets a group apart besides (P̂, γ, μ): the server groups results by every parameter but
+// the seed, and by engine version (API.md, aggregate), so without ?sweep= one point can come in
+// several runs (another N, another frequency). Those are different curves, not one.
+const kAxes = new Set(['pressure', 'gamma', 'mu', 'seed']);
+export function variantOf(g) {
+  const p = {};
+  for (const [k, v] of Object.entries(g.params || {})) if (!kAxes.has(k)) p[k] = v;
+  if (g.engine_version) p.engine_version = g.engine_version;
+  return p;
+}
+
+// Series labels: only the parameters that differ between the variants present, "n 64 · frequency 0.01".
+function variantLabels(groups) {
+  const sigs = new Map(); // signature → variant
+  for (const g of groups) {
+    const v = variantOf(g);
+    sigs.set(JSON.stringify(Object.entries(v).sort()), v);
+  }
+  const labels = new Map();
+  if (sigs.size < 2) return { sig: () => '', labels };
+  const keys = [...new Set([...sigs.values()].flatMap((v) => Object.keys(v)))].sort();
+  const differ = keys.filter((k) => new Set([...sigs.values()].map((v) => JSON.stringify(v[k] ?? null))).size > 1);
+  for (const [sig, v] of sigs) {
+    labels.set(sig, differ.map((k) => `${k} ${typeof v[k] === 'number' ? formatNumber(v[k]) : v[k] ?? '–'}`).join(' · '));
+  }
+  return { sig: (g) => JSON.stringify(Object.entries(variantOf(g)).sort()), labels };
+}
+
 function seriesBy(groups, by, x, includeSingle) {
+  const { sig, labels } = variantLabels(groups);
   const out = new Map();
   for (const g of groups) {
-    const k = key9(g[by]);
-    if (!out.has(k)) out.set(k, []);
-    out.get(k).push(g);
+    const k = `${key9(g[by])}|${sig(g)}`;
+    if (!out.has(k)) out.set(k, { value: key9(g[by]), variant: labels.get(sig(g)) || '', gs: [] });
+    out.get(k).gs.push(g);
   }
-  return [...out.entries()]
-    .sort((a, b) => a[0] - b[0])
-    .map(([value, gs]) => {
+  return [...out.values()]
+    .sort((a, b) => a.value - b.value || a.variant.localeCompare(b.variant, 'en', { numeric: true }))
+    .map(({ value, variant, gs }) => {
       gs.sort((a, b) => a[x] - b[x]);
       return {
         value,
+        variant,
         x: gs.map((g) => g[x]),
         y: gs.map((g) => g.delta_phi),
         err: gs.map((g) => errorOf(g, includeSingle)),
@@ -256,7 +286,7 @@ export function fig3Series(groups, includeSingle = false) {
   const best = new Map(); // "P|mu" → group
   for (const g of groups) {
     if (g.delta_phi === null || g.delta_phi === undefined) continue;
-    const k = `${key9(g.pressure)}|${key9(g.mu)}`;
+    const k = `${key9(g.pressure)}|${key9(g.mu)}|${JSON.stringify(Object.entries(variantOf(g)).sort())}`;
     const b = best.get(k);
     if (!b || g.delta_phi > b.delta_phi) best.set(k, g);
   }

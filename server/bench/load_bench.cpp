@@ -1,0 +1,240 @@
+// dilatancy-load-bench: does worker traffic wait behind browsers and hostile clients? A real
+// dilatancy-server on loopback with a fresh SQLite file; stand-in workers (threads that claim,
+// heartbeat and report a fixed result, so the figures are the service's own cost) and a
+// reader at a fixed rate of GET /api/results and /api/health; measured first quiet, then with
+// K open event streams and S slowloris connections (one byte a second). Prints one JSON
+// object with p50/p99/max in ms per route and phase.
+//
+//   dilatancy-load-bench [--server-bin PATH] [--streams 500] [--slow 200] [--workers 2]
+//                        [--rate 50] [--seconds 10] [--heartbeats 3]
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+
+#include "dilatancy/version.hpp"
+#include "load_clients.hpp"
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+using dilatancy::load::percentile;
+
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+struct ServerProcess {
+  pid_t pid = -1;
+  int port = 0;
+  fs::path dir;
+
+  explicit ServerProcess(const std::string& bin) {
+    char tmpl[] = "/tmp/dilatancy-load-bench-XXXXXX";
+    if (!mkdtemp(tmpl)) throw std::runtime_error("mkdtemp failed");
+    dir = tmpl;
+    const std::string db = (dir / "bench.sqlite").string(), port_file = (dir / "port").string();
+    std::vector<std::string> args{bin,     "--db",      db, "--port", "0", "--port-file", port_file, "--workers",
+                                  "0",     "--quiet",   "--request-timeout-s", "10"};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t io;
+    posix_spawn_file_actions_init(&io);
+    posix_spawn_file_actions_addopen(&io, 1, "/dev/null", O_WRONLY, 0);
+    const int rc = posix_spawn(&pid, bin.c_str(), &io, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&io);
+    if (rc != 0) throw std::runtime_error("cannot start " + bin);
+    for (int k = 0; k < 200 && port == 0; ++k) {
+      std::ifstream f(port_file);
+      if (!(f >> port)) port = 0;
+      if (port == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    if (port == 0) throw std::runtime_error("the server did not start");
+  }
+  ~ServerProcess() {
+    if (pid > 0) {
+      kill(pid, SIGTERM);
+      waitpid(pid, nullptr, 0);
+    }
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+};
+
+// Latencies by route, from many threads.
+class Samples {
+ public:
+  void add(const std::string& route, double ms, bool ok) {
+    std::lock_guard lock(mutex_);
+    ms_[route].push_back(ms);
+    if (!ok) ++failed_[route];
+  }
+  Json summary() {
+    std::lock_guard lock(mutex_);
+    Json out = Json::object();
+    for (auto& [route, v] : ms_)
+      out[route] = {{"n", v.size()},
+                    {"p50_ms", percentile(v, 50)},
+                    {"p99_ms", percentile(v, 99)},
+                    {"max_ms", percentile(v, 100)},
+                    {"failed", failed_[route]}};
+    return out;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::map<std::string, std::vector<double>> ms_;
+  std::map<std::string, long long> failed_;
+};
+
+struct Config {
+  std::string server_bin;
+  int streams = 500, slow = 200, workers = 2, heartbeats = 3;
+  double rate = 50, seconds = 10;
+};
+
+// Stand-in workers and the reader for `seconds`; their latencies.
+Json measure(const Config& cfg, int port) {
+  Samples samples;
+  std::atomic<bool> stop{false};
+  const Json result = {{"kind", "stand-in"}, {"delta_phi", 1e-3},       {"delta_phi_err", 1e-4},
+                       {"phi0", 0.84},       {"storage_modulus", 0.01}, {"loss_modulus", 0.001}};
+  const Json provenance = {{"host", "bench"},
+                           {"started_at", 0.0},
+                           {"finished_at", 0.0},
+                           {"wall_time_s", 0.0},
+                           {"engine", {{"version", dilatancy::build_info().version}, {"git_commit", "bench"}, {"build_type", "bench"}}}};
+  std::vector<std::thread> threads;
+  for (int w = 0; w < cfg.workers; ++w)
+    threads.emplace_back([&, w] {
+      httplib::Client c("127.0.0.1", port);
+      c.set_connection_timeout(30);
+      c.set_read_timeout(30);
+      const std::string id = "bench-" + std::to_string(w);
+      auto timed = [&](const std::string& route, const std::string& path, const Json& body) -> httplib::Result {
+        const auto t = Clock::now();
+        auto r = c.Post(path, body.dump(), "application/json");
+        samples.add(route, ms_since(t), r && r->status < 300);
+        return r;
+      };
+      while (!stop) {
+        auto r = timed("claim", "/api/worker/claim",
+                       {{"worker_id", id}, {"host", "bench"}, {"engine_version", dilatancy::build_info().version}});
+        if (!r || r->status != 200) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(20));
+          continue;
+        }
+        const Json job = Json::parse(r->body)["job"];
+        const std::string base = "/api/worker/jobs/" + job["id"].dump();
+        for (int h = 0; h < cfg.heartbeats && !stop; ++h)
+          timed("heartbeat", base + "/heartbeat",
+                {{"worker_id", id}, {"attempt", job["attempt"]}, {"progress", {{"fraction", (h + 1.0) / (cfg.heartbeats + 1)}}}});
+        timed("result", base + "/result",
+              {{"worker_id", id}, {"attempt", job["attempt"]}, {"result", result}, {"provenance", provenance}});
+      }
+    });
+  threads.emplace_back([&] {
+    httplib::Client c("127.0.0.1", port);
+    c.set_connection_timeout(30);
+    c.set_read_timeout(30);
+    const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / cfg.rate));
+    auto next = Clock::now();
+    for (long long k = 0; !stop; ++k) {
+      std::this_thread::sleep_until(next);
+      next += period;
+      const bool health = k % 2 == 1;
+      const auto t = Clock::now();
+      auto r = c.Get(health ? "/api/health" : "/api/results?limit=100");
+      samples.add(health ? "get_health" : "get_results", ms_since(t), r && r->status == 200);
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::duration<double>(cfg.seconds));
+  stop = true;
+  for (auto& t : threads) t.join();
+  return samples.summary();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Config cfg;
+  cfg.server_bin = (fs::read_symlink("/proc/self/exe").parent_path() / "dilatancy-server").string();
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string f = argv[i], v = argv[i + 1];
+    if (f == "--server-bin") cfg.server_bin = v;
+    else if (f == "--streams") cfg.streams = std::stoi(v);
+    else if (f == "--slow") cfg.slow = std::stoi(v);
+    else if (f == "--workers") cfg.workers = std::stoi(v);
+    else if (f == "--heartbeats") cfg.heartbeats = std::stoi(v);
+    else if (f == "--rate") cfg.rate = std::stod(v);
+    else if (f == "--seconds") cfg.seconds = std::stod(v);
+    else {
+      std::fprintf(stderr, "unknown flag %s (see the comment at the top of load_bench.cpp)\n", f.c_str());
+      return 2;
+    }
+  }
+  if (cfg.streams < 0 || cfg.slow < 0 || cfg.workers < 1 || cfg.heartbeats < 0 || cfg.rate <= 0 || cfg.seconds <= 0) {
+    std::fprintf(stderr, "--streams, --slow, --heartbeats >= 0; --workers >= 1; --rate, --seconds > 0\n");
+    return 2;
+  }
+  try {
+    ServerProcess server(cfg.server_bin);
+    httplib::Client c("127.0.0.1", server.port);
+    // Far more jobs than the run can finish: the workers never run dry.
+    const Json sweep = {{"name", "load-bench"},
+                        {"pressure", {{"log", {2e-5, 2e-3, 10}}}},
+                        {"gamma", {{"log", {1e-6, 1.0, 2000}}}},
+                        {"mu", {0.5}},
+                        {"preset", "draft"}};
+    auto r = c.Post("/api/sweeps", sweep.dump(), "application/json");
+    if (!r || r->status != 201) throw std::runtime_error("cannot submit the sweep");
+
+    Json out = {{"engine", dilatancy::build_info().version},
+                {"streams", cfg.streams},
+                {"slow", cfg.slow},
+                {"workers", cfg.workers},
+                {"rate_per_s", cfg.rate},
+                {"seconds_per_phase", cfg.seconds},
+                {"heartbeats_per_job", cfg.heartbeats}};
+    out["quiet"] = measure(cfg, server.port);
+    {
+      dilatancy::load::StreamCrowd streams(server.port, cfg.streams);
+      dilatancy::load::SlowCrowd slow(server.port, cfg.slow);
+      for (int k = 0; k < 100 && streams.counts().connecting > 0; ++k)
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      out["loaded"] = measure(cfg, server.port);
+      const auto sc = streams.counts();
+      const auto lc = slow.counts();
+      out["crowd"] = {{"streams_open", sc.streaming},
+                      {"streams_refused", sc.refused},
+                      {"stream_events_received", sc.events},
+                      {"slow_open", lc.open},
+                      {"slow_cut_off", lc.cut_off},
+                      {"slow_answered_408", lc.answered_408}};
+    }
+    std::printf("%s\n", out.dump(2).c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "dilatancy-load-bench: %s\n", e.what());
+    return 1;
+  }
+}
