@@ -36,8 +36,11 @@ info:
       answers; `HEAD` is listed wherever `GET` is; see `components/responses/MethodNotAllowed`
       and each path's description), 409 a state conflict (retrying a sweep without failed
       jobs; a worker claiming with, or delivering a result from, an engine version other than
-      the server's), 413 a request body over its route's limit (1 MiB; 64 MiB for the worker
-      result route), 500 a bug. A refused request writes nothing.
+      the server's), 408 a request not received within `--request-timeout-s`, 413 a request
+      body over its route's limit (1 MiB; 64 MiB for the worker result route), 503 a passing
+      condition with `Retry-After` (the connection or stream cap, the worker reserve, a full
+      disk: `field: "storage"`), 500 a bug. A refused request writes nothing. The limits are
+      in API.md, "Limits". With `--private`, every `/api/` route needs the bearer token.
     - Path ids are decimal digits (`[0-9]+`); a path whose id segment is not all digits matches
       no route (404, `field: null`); an id too large for a 64-bit integer is 404 with
       `field: "id"`.
@@ -734,11 +737,18 @@ paths:
       description: |
         A `text/event-stream` that stays open (`Cache-Control: no-cache`). It starts with
         `retry: 2000` and the comment `: dilatancy events`, then carries, for every change
-        after the connection opened (no replay; `Last-Event-ID` is not read), frames of the form
+        after the connection opened, frames of the form
 
-            id: <sequence number>
+            id: <RUN>-<SEQ>
             event: job | sweep
             data: <one line of JSON>
+
+        RUN names the server process, SEQ counts its events. A reader that names the last id it
+        saw (`Last-Event-ID` header, or `last_event_id` query) first gets every later event
+        still in the ring (`--event-ring`, default 2000), in order; when they are gone (too
+        old, or an id of another server run) it gets `event: resync` (data `{"reason"}`) and
+        must reload what it shows. Each stream writes at most every 250 ms (events in between
+        go out together). Past `--max-streams` open streams: 503 with `Retry-After`.
 
         - `job` (data: `JobEvent`, `{"id", "sweep_id", "state", "progress"}`): after a claim,
           a heartbeat that extended its lease, a result (for every job it made done, in any
@@ -748,9 +758,22 @@ paths:
           cancelled, retried or its priority changed. Creating, cancelling and retrying
           publish no `job` events for the jobs they change.
 
-        A comment line `: keep-alive` is sent after 15 s without events. A reader more than
-        2000 events behind skips ahead. The stream ends when the server stops.
+        A comment line `: keep-alive` is sent after 15 s without events. A reader that falls
+        more than the ring behind gets `event: resync`. The stream ends when the server stops.
       security: []
+      parameters:
+        - name: last_event_id
+          in: query
+          required: false
+          description: The last event id seen, for clients that cannot set `Last-Event-ID`.
+          schema:
+            type: string
+        - name: Last-Event-ID
+          in: header
+          required: false
+          description: The last event id seen (EventSource sends it when it reconnects).
+          schema:
+            type: string
       x-sse-events:
         job:
           $ref: '#/components/schemas/JobEvent'
@@ -772,11 +795,11 @@ paths:
                 retry: 2000
                 : dilatancy events
 
-                id: 17
+                id: 1a2857a72993129-17
                 event: job
                 data: {"id":5,"progress":{"cycle":1.5,"cycles_total":5,"fraction":0.4,"phase":"shear","phi":0.8301},"state":"running","sweep_id":2}
 
-                id: 18
+                id: 1a2857a72993129-18
                 event: sweep
                 data: {"counts":{"cancelled":0,"done":3,"failed":0,"queued":4,"running":1},"eta_s":120.5,"id":2,"progress":0.425,"state":"running"}
 

@@ -77,7 +77,12 @@ if(NODE_EXECUTABLE)
            COMMAND ${NODE_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/web/test_report.mjs
                    --bin ${CMAKE_BINARY_DIR}/bin --web ${CMAKE_SOURCE_DIR}/web
                    --artifacts ${CMAKE_BINARY_DIR}/web-artifacts)
-  set_tests_properties(web.logic web.page web.report PROPERTIES LABELS web TIMEOUT 300)
+  # Live updates across a dropped network (Last-Event-ID replay) and a server restart (resync).
+  add_test(NAME web.events
+           COMMAND ${NODE_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/web/test_events.mjs
+                   --bin ${CMAKE_BINARY_DIR}/bin --web ${CMAKE_SOURCE_DIR}/web
+                   --artifacts ${CMAKE_BINARY_DIR}/web-artifacts)
+  set_tests_properties(web.logic web.page web.report web.events PROPERTIES LABELS web TIMEOUT 300)
   # Their waits are on real jobs with one-second heartbeats: not beside the other suites' load.
   set_tests_properties(web.page web.report PROPERTIES RUN_SERIAL TRUE)
 else()

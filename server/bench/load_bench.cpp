@@ -52,8 +52,8 @@ struct ServerProcess {
     if (!mkdtemp(tmpl)) throw std::runtime_error("mkdtemp failed");
     dir = tmpl;
     const std::string db = (dir / "bench.sqlite").string(), port_file = (dir / "port").string();
-    std::vector<std::string> args{bin,     "--db",      db, "--port", "0", "--port-file", port_file, "--workers",
-                                  "0",     "--quiet",   "--request-timeout-s", "10"};
+    // The server's own defaults otherwise (limits included), so an older server runs too.
+    std::vector<std::string> args{bin, "--db", db, "--port", "0", "--port-file", port_file, "--workers", "0", "--quiet"};
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -127,6 +127,7 @@ Json measure(const Config& cfg, int port) {
   for (int w = 0; w < cfg.workers; ++w)
     threads.emplace_back([&, w] {
       httplib::Client c("127.0.0.1", port);
+      c.set_tcp_nodelay(true);  // as the worker: no 40 ms wait for a delayed ACK between head and body
       c.set_connection_timeout(30);
       c.set_read_timeout(30);
       const std::string id = "bench-" + std::to_string(w);
@@ -154,6 +155,7 @@ Json measure(const Config& cfg, int port) {
     });
   threads.emplace_back([&] {
     httplib::Client c("127.0.0.1", port);
+    c.set_tcp_nodelay(true);
     c.set_connection_timeout(30);
     c.set_read_timeout(30);
     const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / cfg.rate));

@@ -21,6 +21,17 @@ function setStatus(text, ok) {
   s.classList.toggle('bad', !ok);
 }
 
+// What this page has had from the stream, on #events-status for the curious (and the browser
+// test): data-last-event-id, data-received (job and sweep events), data-resyncs.
+const seen = { received: 0, resyncs: 0 };
+function note() {
+  const s = document.getElementById('events-status');
+  if (!s) return;
+  s.dataset.lastEventId = lastEventId ?? '';
+  s.dataset.received = String(seen.received);
+  s.dataset.resyncs = String(seen.resyncs);
+}
+
 function dispatch(kind, data) {
   for (const f of listeners[kind]) {
     try {
@@ -48,14 +59,20 @@ function handleMessage(lines) {
     else if (field === 'retry' && /^\d+$/.test(value)) retryMs = Number(value);
   }
   if (id !== null) lastEventId = id;
-  if (event === 'resync') return dispatch('open', null);
-  if (event !== 'job' && event !== 'sweep' || data.length === 0) return;
+  if (event === 'resync') {
+    seen.resyncs += 1;
+    note();
+    return dispatch('open', null);
+  }
+  if (event !== 'job' && event !== 'sweep' || data.length === 0) return note();
   let parsed;
   try {
     parsed = JSON.parse(data.join('\n'));
   } catch {
-    return;
+    return note();
   }
+  seen.received += 1;
+  note();
   dispatch(event, parsed);
 }
 
