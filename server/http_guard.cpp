@@ -24,6 +24,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 thread_local bool tls_from_reserve = false;
+thread_local bool tls_head_too_large = false;
 
 int to_ms(double seconds) { return static_cast<int>(std::max(0.0, seconds) * 1000 + 0.5); }
 
@@ -57,15 +58,20 @@ std::string address_text(const sockaddr_storage& a, int& port) {
 // buffer.
 class DeadlineStream final : public httplib::Stream {
  public:
+  static constexpr std::size_t kMaxHeadBytes = 64 * 1024;  // request line and headers, in all
+
   DeadlineStream(int sock, const HttpLimits& limits) : sock_(sock), limits_(limits) {}
 
   void start_request() {
     deadline_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                    std::chrono::duration<double>(limits_.request_timeout_s));
     timed_out_ = false;
+    head_too_large_ = tls_head_too_large = false;
+    line_bytes_ = 0;
     written_ = 0;
   }
   bool timed_out() const { return timed_out_; }
+  bool head_too_large() const { return head_too_large_; }
   std::size_t written() const { return written_; }
 
   bool is_readable() const override {
@@ -90,6 +96,12 @@ class DeadlineStream final : public httplib::Stream {
   }
 
   ssize_t read(char* ptr, std::size_t size) override {
+    // httplib reads the request line and headers (and chunk-size lines) a byte at a time and
+    // bodies in blocks; it caps each line at 8 KiB but not their number.
+    if (size == 1 && ++line_bytes_ > kMaxHeadBytes) {
+      head_too_large_ = tls_head_too_large = true;
+      return -1;
+    }
     if (off_ == len_) {
       if (!is_readable()) return -1;
       ssize_t n;
@@ -131,6 +143,8 @@ class DeadlineStream final : public httplib::Stream {
   const HttpLimits& limits_;
   Clock::time_point deadline_{};
   mutable bool timed_out_ = false;
+  bool head_too_large_ = false;
+  std::size_t line_bytes_ = 0;
   std::size_t written_ = 0;
   char buffer_[4096];
   std::size_t off_ = 0, len_ = 0;
@@ -235,6 +249,7 @@ HttpCounters GuardedServer::counters() const {
 }
 
 bool serving_from_reserve() { return tls_from_reserve; }
+bool request_head_too_large() { return tls_head_too_large; }
 
 httplib::TaskQueue* new_connection_threads(std::size_t max_threads) { return new ConnectionThreads(max_threads); }
 
@@ -277,6 +292,11 @@ bool GuardedServer::serve(socket_t sock) {
     bool closed = false;
     ok = process_request(stream, left == 1, closed, nullptr);
     if (!ok) {
+      if (stream.head_too_large() && stream.written() == 0)
+        write_all(sock,
+                  plain_response(431, "Request Header Fields Too Large",
+                                 kHeadTooLarge, 0),
+                  1000);
       if (stream.timed_out()) {
         ++timed_out_;
         if (stream.written() == 0)

@@ -60,6 +60,11 @@ class GuardedServer : public httplib::Server {
 // routes answer anything but the worker routes there with 503.
 bool serving_from_reserve();
 
+// True in the error handler when the request's line and headers ran over 64 KiB in all
+// (httplib caps each line, not their number): the answer is 431.
+bool request_head_too_large();
+inline constexpr const char* kHeadTooLarge = "the request line and headers are over 64 KiB in all";
+
 // A task queue that runs each connection on its own thread: idle threads are reused, new
 // ones started when none is idle, up to `max_threads` (then connections wait for a thread).
 // Threads stay until shutdown, which joins them.

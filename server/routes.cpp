@@ -233,6 +233,11 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
   // get the same JSON shape; those our handlers wrote keep their body.
   server.set_error_handler(httplib::Server::HandlerWithResponse([](const Request& req, Response& res) {
     if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+    if (request_head_too_large()) {
+      res.status = 431;
+      send_error(res, 431, kHeadTooLarge, std::nullopt);
+      return httplib::Server::HandlerResponse::Handled;
+    }
     // httplib caps form-encoded bodies (curl -d's default type) at 8 KiB, whatever our cap.
     const bool form = req.get_header_value("Content-Type").rfind("application/x-www-form-urlencoded", 0) == 0;
     const std::string message =

@@ -236,6 +236,20 @@ TEST_F(LoadTest, ReconnectingWithLastEventIdReplaysTheMissedEventsAndAStaleIdAsk
   EXPECT_NE(other_run.find("event: resync"), std::string::npos) << other_run;
 }
 
+TEST_F(LoadTest, ARequestHeadOver64KiBIsRefusedWith431) {
+  Server& server = start_server({.workers = 0});
+  httplib::Headers many;
+  for (int k = 0; k < 100; ++k) many.emplace("X-Filler-" + std::to_string(k), std::string(1000, 'a'));  // each line legal
+  httplib::Client c("127.0.0.1", server.port());
+  auto r = c.Get("/api/health", many);
+  ASSERT_TRUE(r) << "no answer";
+  EXPECT_EQ(r->status, 431) << r->body;
+  many.erase(many.begin(), std::next(many.begin(), 50));  // 50 KiB: served
+  r = c.Get("/api/health", many);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+}
+
 TEST_F(LoadTest, APrivateServerWantsItsTokenForReadsAndComparesItWhole) {
   Server& server = start_server({.workers = 0, .token = "s3cret-token", .extra = {"--private"}});
   Api anonymous(server.port());
