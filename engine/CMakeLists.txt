@@ -14,9 +14,12 @@ add_library(dilatancy_engine
   src/contacts.cpp
   src/presets.cpp
   src/cost_model.cpp
+  src/checkpoint.cpp
 
 )
 target_include_directories(dilatancy_engine PUBLIC include)
+# Dumps that standard tools read (dump.hpp): the frame, LAMMPS and VTK XML writers.
+target_sources(dilatancy_engine PRIVATE src/dump_frame.cpp src/dump_lammps.cpp src/dump_vtu.cpp)
 target_link_libraries(dilatancy_engine PUBLIC Eigen3::Eigen)
 # Provenance in a generated header that only version.cpp includes: configure_file rewrites it
 # only when its text changes, so a new commit recompiles one file (as a compile definition on
@@ -34,6 +37,7 @@ target_include_directories(dilatancy_json PUBLIC json)
 target_link_libraries(dilatancy_json PUBLIC dilatancy_engine nlohmann_json::nlohmann_json)
 
 add_executable(dilatancy-run cli/dilatancy_run.cpp cli/progress.cpp cli/flags.cpp)
+target_sources(dilatancy-run PRIVATE cli/dump_files.cpp)  # --dump-format, --dump-every
 target_link_libraries(dilatancy-run PRIVATE dilatancy_json)
 
 add_executable(dilatancy-bench bench/dilatancy_bench.cpp)

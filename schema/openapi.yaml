@@ -120,8 +120,15 @@ paths:
       tags: [sweeps]
       operationId: listSweeps
       summary: Every sweep's summary, newest first
-      description: Takes no query parameters; any query parameter is 400.
+      description: Only `tag` is read; any other query parameter is 400.
       security: []
+      parameters:
+        - name: tag
+          in: query
+          required: false
+          description: Only the sweeps whose `tags` hold this one.
+          schema:
+            type: string
       responses:
         '200':
           description: The sweeps, newest (highest id) first.
@@ -546,16 +553,42 @@ paths:
     get:
       tags: [jobs]
       operationId: getJobSnapshot
-      summary: A done job's final configuration
+      summary: A done job's final configuration, as JSON, a LAMMPS dump or VTU
       description: |
         The final configuration of the job's stored result, as `dilatancy-run --dump` writes it
-        (`dump_json` in `engine/json/engine_json.hpp`; the shape of `Snapshot`), sent back as
-        the JSON text the worker delivered with the result (the server checked only that it
-        is an object). A reused job shows the snapshot of the result it is linked to. 404
-        with `field: "id"` when there is no such job, or when the job has no snapshot: it is
-        not done, or its result was delivered without one (e.g. computed before snapshots
-        were kept).
+        (`dump_json` in `engine/json/engine_json.hpp`; `engine/include/dilatancy/dump.hpp`).
+        `format=json` (the default) sends back the JSON text the worker delivered with the
+        result (the shape of `Snapshot`; the server checked only that it is an object).
+        `format=lammps` and `format=vtu` send it through the engine's writers, as
+        `dilatancy-run --dump-format` writes them: a LAMMPS text dump (`dump custom`: `ITEM:
+        UNITS`, `TIME`, `TIMESTEP`, `NUMBER OF ATOMS`, `BOX BOUNDS pp ff pp`, `ATOMS id type x y
+        vx vy radius omegaz fx fy tqz`; type 1 bulk, 2 bottom wall, 3 top wall) or a VTK XML
+        UnstructuredGrid (ASCII; a point and VTK_VERTEX per disk, point data id, kind,
+        velocity, omega, diameter, force, torque); `part=contacts` the contacts instead (a
+        LAMMPS `dump local`: `ENTRIES index id1 id2 fn ft sliding`; a VTU of VTK_LINE cells with
+        cell data id1, id2, normal, tangential, sliding). Those answers carry
+        `Content-Disposition: attachment; filename="snapshot-ID.lammps"` (`.lammps.local`,
+        `.vtu`, `.contacts.vtu`). A reused job shows the snapshot of the result it is linked
+        to. Every number is the engine's, exactly (the shortest text that reads back as the
+        same double). Units: d0 = m0 = kn = 1.
       security: []
+      parameters:
+        - name: format
+          in: query
+          required: false
+          description: json (default), lammps or vtu.
+          schema:
+            type: string
+            enum: [json, lammps, vtu]
+            default: json
+        - name: part
+          in: query
+          required: false
+          description: 'With format=lammps or vtu only: disks (default) or contacts.'
+          schema:
+            type: string
+            enum: [disks, contacts]
+            default: disks
       responses:
         '200':
           description: The snapshot.
@@ -563,8 +596,28 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/Snapshot'
+            text/plain:
+              schema:
+                type: string
+                description: 'format=lammps: a LAMMPS dump custom, or with part=contacts a dump local.'
+            application/xml:
+              schema:
+                type: string
+                description: 'format=vtu: a VTK XML UnstructuredGrid (.vtu) of the disks, or with part=contacts of the contacts.'
+        '400':
+          description: 'An unknown format or part, part with format=json, or another query parameter (`field` names it).'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+              example:
+                error: 'format: must be json, lammps or vtu, got "xyz"'
+                field: format
         '404':
-          description: 'No such job, or the job has no snapshot (`field: "id"`).'
+          description: >-
+            No such job, or the job has no snapshot (`field: "id"`); or, for lammps and vtu,
+            the stored snapshot lacks what the writers need, one stored before dumps carried
+            ids, velocities and forces (`field: "format"`; format=json still serves it).
           content:
             application/json:
               schema:
@@ -578,6 +631,10 @@ paths:
                   value:
                     error: job 42 has no snapshot (not done, or computed before snapshots were kept)
                     field: id
+                old_snapshot:
+                  value:
+                    error: "job 42's snapshot cannot be written as vtu (particles.id: missing (a dump written before it was kept?)); format=json serves it as stored"
+                    field: format
         '500':
           $ref: '#/components/responses/InternalError'
 
@@ -1095,6 +1152,69 @@ paths:
           $ref: '#/components/responses/PayloadTooLarge'
         '500':
           $ref: '#/components/responses/InternalError'
+
+  /api/worker/jobs/{id}/checkpoint:
+    description: 'Other methods answer 405 (`Allow: GET, POST`).'
+    parameters:
+      - $ref: '#/components/parameters/JobId'
+    post:
+      tags: [worker]
+      operationId: uploadCheckpoint
+      summary: Keep the running job's latest checkpoint
+      description: |
+        Decoded and checked (format, checksum, engine version, the job's parameters) before it
+        replaces the job's checkpoint; kept only while the job runs under this worker and
+        attempt (`stored: false` otherwise). 400 (field `checkpoint`) names the reason.
+      security:
+        - bearerAuth: []
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/CheckpointUpload'
+      responses:
+        '200':
+          description: '`{"stored": true, "bytes", "position"}` or `{"stored": false, "reason"}`.'
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [stored]
+                properties:
+                  stored:
+                    type: boolean
+                  bytes:
+                    type: integer
+                  position:
+                    type: string
+                  reason:
+                    type: string
+                    enum: [cancelled, lease lost]
+        '400':
+          $ref: '#/components/responses/BadRequest'
+        '401':
+          $ref: '#/components/responses/Unauthorized'
+        '404':
+          $ref: '#/components/responses/NotFound'
+        '413':
+          $ref: '#/components/responses/PayloadTooLarge'
+        '500':
+          $ref: '#/components/responses/InternalError'
+    get:
+      tags: [worker]
+      operationId: getCheckpoint
+      summary: The job's latest checkpoint file
+      responses:
+        '200':
+          description: The checkpoint file, as uploaded.
+          content:
+            application/octet-stream:
+              schema:
+                type: string
+                format: binary
+        '404':
+          $ref: '#/components/responses/NotFound'
 
   /api/offline/export:
     description: 'Other methods answer 405 (`Allow: POST`).'
@@ -2116,6 +2236,18 @@ components:
           maximum: 1000000
           default: 0
           description: Higher runs first. A whole-valued float such as `5.0` is accepted here.
+        description:
+          type: string
+          maxLength: 10000
+          description: 'What the sweep is for (400 `field: "description"` when over 10000 characters).'
+        tags:
+          type: array
+          maxItems: 32
+          uniqueItems: true
+          items:
+            type: string
+            pattern: '^[A-Za-z0-9][A-Za-z0-9._:+/-]{0,63}$'
+          description: 'Labels to find it by (`GET /api/sweeps?tag=`); 400 names the tag (`tags[2]`).'
         study:
           $ref: '#/components/schemas/StudySpec'
       example:
@@ -2131,8 +2263,22 @@ components:
     SweepPatch:
       type: object
       additionalProperties: false
-      required: [priority]
+      minProperties: 1
+      description: Any of priority, description and tags; what is not named stays. All are checked before anything is written.
       properties:
+        description:
+          type: string
+          maxLength: 10000
+          description: The new description.
+        tags:
+          type: array
+          maxItems: 32
+          uniqueItems: true
+          items:
+            type: string
+            pattern: '^[A-Za-z0-9][A-Za-z0-9._:+/-]{0,63}$'
+          description: 'Labels to find it by (`GET /api/sweeps?tag=`); 400 names the tag (`tags[2]`).'
+
         priority:
           type: integer
           minimum: -1000000
@@ -2365,14 +2511,19 @@ components:
     Sweep:
       type: object
       description: A sweep summary.
-      required: [id, name, priority, created_at, spec, counts, total, reused, progress, eta_s, eta_basis,
-                 estimated_job_s, state]
+      required: [id, name, description, tags, priority, created_at, spec, counts, total, reused, progress, eta_s,
+                 eta_basis, estimated_job_s, state]
       properties:
         id:
           type: integer
           format: int64
         name:
           type: string
+        description:
+          type: string
+        tags:
+          type: array
+          items: {type: string}
         priority:
           type: integer
           minimum: -1000000
@@ -2633,6 +2784,11 @@ components:
                 `EngineResult`); null unless the job is done.
             provenance:
               $ref: '#/components/schemas/Provenance'
+            checkpoint:
+              allOf:
+                - $ref: '#/components/schemas/CheckpointInfo'
+              nullable: true
+              description: The latest checkpoint while the job is queued or running; else null.
 
     JobsPage:
       type: object
@@ -2854,16 +3010,29 @@ components:
     Snapshot:
       type: object
       description: |
-        A configuration for pictures, as the engine's `dump_json` writes it (`dilatancy-run
-        --dump`; `engine/json/engine_json.hpp`): floats rounded to 7 significant digits,
-        non-finite numbers written as null. `walls` only with walls. In a contact, `i` and `j`
-        index the engine's particle arrays: `j < n_bulk` is a bulk disk (the index into
-        `particles`); with `wall: true`, `j >= n_bulk` is a wall disk, and `row` (`bottom` or
-        `top`) and `k` (its index in that row's `x` and `y`) say which. Forces are those the
-        next step would apply. The server serves what the worker delivered, unchanged.
+        A frame of a state, as the engine's `dump_json` writes it (`dilatancy-run --dump`;
+        `engine/json/engine_json.hpp`, `engine/include/dilatancy/dump.hpp`): every number as the
+        engine had it (the shortest text that reads back as the same double), non-finite
+        numbers written as null. `walls` only with walls. Each group of disks is columns of
+        equal length. `id`: the disk's identity, 1 + its index when the run started (the
+        LAMMPS atom id, stable over a trajectory). In a contact, `i` and `j` index the engine's
+        particle arrays: `j < n_bulk` is a bulk disk (the index into `particles`); with `wall:
+        true`, `j >= n_bulk` is a wall disk, and `row` (`bottom` or `top`) and `k` (its index in
+        that row) say which. `normal`: f_n along n_ij (positive: repulsive); `tangential`: f_t
+        along ẑ × n_ij, on i. Forces are those the next step would apply. Snapshots stored
+        before this version have `box`, `particles` (x, y, diameter), `walls` (x, y per row)
+        and `contacts` only, rounded to 7 significant digits. The server serves what the worker
+        delivered, unchanged. Units: d0 = m0 = kn = 1.
       required: [box, particles, contacts]
       additionalProperties: true
       properties:
+        step:
+          type: integer
+          description: The engine's step count at the frame.
+        time:
+          type: number
+          nullable: true
+          description: The engine's time at the frame (sqrt(m0/kn) units).
         box:
           type: object
           required: [lx, ly, periodic_y]
@@ -2879,28 +3048,12 @@ components:
             periodic_y:
               type: boolean
         particles:
-          type: object
-          description: The bulk disks, x in [0, lx).
-          required: [x, y, diameter]
-          properties:
-            x:
-              type: array
-              items:
-                type: number
-                nullable: true
-            y:
-              type: array
-              items:
-                type: number
-                nullable: true
-            diameter:
-              type: array
-              items:
-                type: number
-                nullable: true
+          allOf:
+            - $ref: '#/components/schemas/SnapshotDisks'
+          description: 'The bulk disks, x in [0, lx); with `diameter`.'
         walls:
           type: object
-          description: The two rows of wall disks (only with walls).
+          description: The two rows of wall disks (only with walls), each disk of `diameter`.
           required: [diameter, y_bottom, y_top, bottom, top]
           properties:
             diameter:
@@ -2913,41 +3066,93 @@ components:
               type: number
               nullable: true
             bottom:
-              $ref: '#/components/schemas/SnapshotWallRow'
+              $ref: '#/components/schemas/SnapshotDisks'
             top:
-              $ref: '#/components/schemas/SnapshotWallRow'
+              $ref: '#/components/schemas/SnapshotDisks'
         contacts:
           type: array
           items:
             $ref: '#/components/schemas/SnapshotContact'
       example:
-        box: {lx: 40.5, ly: 38.2, periodic_y: false}
+        step: 2000
+        time: 100
+        box: {lx: 40, ly: 38.2, periodic_y: false}
         particles:
+          id: [7, 2]
           x: [1.25, 3.5]
           y: [2.75, 2.9]
-          diameter: [1, 1.4]
+          vx: [0.001, -0.0005]
+          vy: [0, 0.0002]
+          omega: [0.01, -0.003]
+          diameter: [1, 0.7]
+          fx: [0.0021, -0.0004]
+          fy: [-0.001, 0.0011]
+          torque: [0.00015, -0.00003]
         walls:
           diameter: 1
           y_bottom: 0
           y_top: 38.2
-          bottom: {x: [0, 1], y: [0, 0]}
-          top: {x: [0, 1], y: [38.2, 38.2]}
+          bottom: {id: [3, 4], x: [0.5, 1.5], y: [0, 0], vx: [0, 0], vy: [0, 0], omega: [0, 0], fx: [0, 0], fy: [0.002, 0], torque: [0, 0]}
+          top: {id: [5, 6], x: [0.5, 1.5], y: [38.2, 38.2], vx: [0, 0], vy: [0, 0], omega: [0, 0], fx: [0, 0], fy: [-0.002, 0], torque: [0, 0]}
         contacts:
           - {i: 0, j: 1, normal: 0.0021, tangential: -0.0003, sliding: false, wall: false}
           - {i: 0, j: 2, normal: 0.0017, tangential: 0.0001, sliding: true, wall: true,
              row: bottom, k: 0}
 
-    SnapshotWallRow:
+    SnapshotDisks:
       type: object
-      description: One row of wall disks.
+      description: >-
+        A group of disks as columns: `id`; `x`, `y`; `vx`, `vy` (the velocity at the time of
+        the positions); `omega` (the spin, 0 for wall disks); `fx`, `fy` (the sum of the disk's
+        contact forces, no body force); `torque` (−(d/2) Σ f_t). The bulk's also `diameter`.
       required: [x, y]
       properties:
+        id:
+          type: array
+          items:
+            type: integer
+            minimum: 1
         x:
           type: array
           items:
             type: number
             nullable: true
         y:
+          type: array
+          items:
+            type: number
+            nullable: true
+        vx:
+          type: array
+          items:
+            type: number
+            nullable: true
+        vy:
+          type: array
+          items:
+            type: number
+            nullable: true
+        omega:
+          type: array
+          items:
+            type: number
+            nullable: true
+        diameter:
+          type: array
+          items:
+            type: number
+            nullable: true
+        fx:
+          type: array
+          items:
+            type: number
+            nullable: true
+        fy:
+          type: array
+          items:
+            type: number
+            nullable: true
+        torque:
           type: array
           items:
             type: number
@@ -3112,6 +3317,56 @@ components:
           type: string
           pattern: '^[0-9_]{1,100}$'
           description: The pilot's Slurm job, `ARRAYJOB_TASK` or `JOBID`; recorded on the job.
+        checkpoints:
+          type: boolean
+          description: |
+            With `remaining_s`: the worker checkpoints and hands on a job it cannot finish,
+            so any job is handed out while `remaining_s` ≥ 2 (API.md, "Checkpoints").
+
+    CheckpointInfo:
+      type: object
+      description: The latest checkpoint of a queued or running job (API.md, "Checkpoints").
+      properties:
+        url:
+          type: string
+          example: /api/worker/jobs/12/checkpoint
+        bytes:
+          type: integer
+        step:
+          type: integer
+          format: int64
+        phase:
+          type: string
+          enum: [growth, relaxation, shear]
+        fraction:
+          type: number
+          nullable: true
+        position:
+          type: string
+          example: 'shear, cycle 3.5 of 20, step 123456'
+        attempt:
+          type: integer
+        worker_id:
+          type: string
+        engine_version:
+          type: string
+        created_at:
+          type: number
+
+    CheckpointUpload:
+      type: object
+      additionalProperties: false
+      required: [worker_id, attempt, checkpoint]
+      properties:
+        worker_id:
+          $ref: '#/components/schemas/WorkerId'
+        attempt:
+          type: integer
+          minimum: 1
+        checkpoint:
+          type: string
+          format: byte
+          description: The checkpoint file (engine/include/dilatancy/checkpoint.hpp) in base64.
 
     Claim:
       type: object
@@ -3135,6 +3390,8 @@ components:
         heartbeat_s:
           type: number
           description: How often to heartbeat, `lease_s / 3`.
+        checkpoint:
+          $ref: '#/components/schemas/CheckpointInfo'
       example:
         job:
           id: 12

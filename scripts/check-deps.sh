@@ -146,6 +146,33 @@ node_package plotly.js-dist-min  # the page's plots, served by dilatancy-server
 # ---- the test suite (test) ---------------------------------------------------------------
 if [[ "$set_name" == test ]]; then
   program awk mawk  # tests/cli
+  # tests/python: `pip install --no-build-isolation ./clients/python` needs pip, setuptools and
+  # wheel in the python3 on PATH or in Debian's /usr/bin/python3 (the test takes either).
+  pip_probe='import importlib.util as u, sys; sys.exit(0 if all(u.find_spec(m) for m in ("pip", "setuptools", "wheel")) else 1)'
+  if { have python3 && python3 -c "$pip_probe" 2>/dev/null; } ||
+     { [[ -x /usr/bin/python3 ]] && /usr/bin/python3 -c "$pip_probe" 2>/dev/null; }; then
+    ok
+  else
+    miss "Python's pip, setuptools and wheel (tests/python: pip install ./clients/python)" \
+      "python3-pip python3-setuptools python3-wheel"
+  fi
+  # tests/dump (dump.lammps, dump.vtk): LAMMPS's read_dump and VTK's Python reader, in the
+  # python3 on PATH or Debian's /usr/bin/python3 (the test takes either).
+  if ! have lmp; then
+    miss "lmp (tests/dump: LAMMPS's read_dump)" lammps
+  elif ! printf 'dimension 2\natom_style sphere\nregion b block 0 1 0 1 -0.5 0.5\ncreate_box 1 b\n' |
+      lmp -log none -screen none -nocite >/dev/null 2>&1; then
+    problem "lmp" "does not run a 2D atom_style sphere input (a LAMMPS built without its GRANULAR package?)"
+  else
+    ok
+  fi
+  vtk_probe='from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader'
+  if { have python3 && python3 -c "$vtk_probe" 2>/dev/null; } ||
+     { [[ -x /usr/bin/python3 ]] && /usr/bin/python3 -c "$vtk_probe" 2>/dev/null; }; then
+    ok
+  else
+    miss "VTK's Python reader vtkmodules.vtkIOXML (tests/dump)" python3-vtk9
+  fi
   node_package playwright-core  # drives chromium in tests/web/test_page.mjs
 
   chromium="${CHROMIUM:-/usr/bin/chromium}"

@@ -21,9 +21,13 @@ packages=(ca-certificates g++ make cmake pkg-config git python3 curl
 command -v npm >/dev/null 2>&1 || packages+=(nodejs npm)
 # The test set. libclang-rt-14-dev: clang's ASan/UBSan/libFuzzer runtimes (libclang_rt.*.a),
 # only a Recommends of clang 14, Debian 12's clang. fonts-dejavu-core: the page's text in the
-# screenshots (chromium only recommends fonts). mawk: awk for tests/cli.
+# screenshots (chromium only recommends fonts). mawk: awk for tests/cli. python3-pip,
+# python3-setuptools, python3-wheel: tests/python's `pip install ./clients/python` into a venv.
 [[ "${1:-}" == test ]] && packages+=(chromium fonts-dejavu-core clang libclang-rt-14-dev
-  slurmctld slurmd slurm-client mawk)
+  slurmctld slurmd slurm-client mawk python3-pip python3-setuptools python3-wheel)
+# lammps (`lmp`): tests/dump reads the LAMMPS dumps back with read_dump; python3-vtk9: VTK's
+# Python reader for the VTU files (for Debian's /usr/bin/python3). About 320 MB together.
+[[ "${1:-}" == test ]] && packages+=(lammps python3-vtk9)
 apt-get install -y --no-install-recommends "${packages[@]}"
 # The page's plotly.js and the browser tests' playwright-core, exactly as locked.
 npm ci --no-audit --no-fund --loglevel=error

@@ -1,5 +1,6 @@
 #include "routes.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <charconv>
 #include <chrono>
@@ -12,7 +13,9 @@
 #include <vector>
 
 #include "api_error.hpp"
+#include "dilatancy/dump.hpp"
 #include "dilatancy/errors.hpp"
+#include "dilatancy/params.hpp"
 #include "engine_json.hpp"
 #include "http_guard.hpp"
 
@@ -60,20 +63,23 @@ void no_body_fields(const Request& req) {
 // Query parameters: only `allowed` ones, each at most once.
 class Query {
  public:
-  Query(const Request& req, std::initializer_list<const char*> allowed) : req_(req) {
+  Query(const Request& req, std::initializer_list<const char*> allowed)
+      : Query(req, std::vector<std::string>(allowed.begin(), allowed.end())) {}
+  Query(const Request& req, const std::vector<std::string>& allowed) : req_(req) {
     std::set<std::string> seen;
     for (const auto& [key, value] : req.params) {
       bool ok = false;
-      for (const char* a : allowed) ok = ok || key == a;
-      if (!ok && allowed.size() == 0) throw InvalidParameter(key, "unknown query parameter; this route takes none");
+      for (const auto& a : allowed) ok = ok || key == a;
+      if (!ok && allowed.empty()) throw InvalidParameter(key, "unknown query parameter; this route takes none");
       if (!ok) {
         std::string list;
-        for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
         throw InvalidParameter(key, "unknown query parameter; known: " + list);
       }
       if (!seen.insert(key).second) throw InvalidParameter(key, "given more than once");
     }
   }
+  bool has(const std::string& key) const { return req_.has_param(key.c_str()); }
   std::optional<std::string> text(const char* key) const {
     if (!req_.has_param(key)) return std::nullopt;
     return req_.get_param_value(key);
@@ -102,6 +108,25 @@ class Query {
   const Request& req_;
 };
 
+// The result filters: the axes, a range of γ, the sweep; any other engine parameter by its
+// key (within 1e-9, as the axes); the preset; the provenance, exact.
+const std::vector<std::string>& result_filter_keys() {
+  static const std::vector<std::string> keys = [] {
+    std::vector<std::string> k{"pressure", "mu", "gamma", "gamma_min", "gamma_max", "sweep"};
+    for (const ParamSpec& spec : protocol_param_specs())
+      if (std::find(k.begin(), k.end(), spec.key) == k.end()) k.push_back(spec.key);
+    k.push_back("preset");
+    for (const char* p : kProvenanceKeys) k.push_back(p);
+    return k;
+  }();
+  return keys;
+}
+
+std::vector<std::string> with_keys(std::vector<std::string> keys, std::initializer_list<const char*> more) {
+  keys.insert(keys.end(), more.begin(), more.end());
+  return keys;
+}
+
 ResultFilter result_filter(const Query& q) {
   ResultFilter f;
   f.pressure = q.number("pressure");
@@ -110,11 +135,16 @@ ResultFilter result_filter(const Query& q) {
   f.gamma_min = q.number("gamma_min");
   f.gamma_max = q.number("gamma_max");
   if (auto s = q.integer("sweep", 1, std::numeric_limits<long long>::max())) f.sweep = *s;
+  for (const ParamSpec& spec : protocol_param_specs()) {
+    const std::string key = spec.key;
+    if (key == "pressure" || key == "mu" || key == "gamma" || !q.has(key)) continue;
+    f.params.push_back({key, *q.number(spec.key)});
+  }
+  f.preset = q.text("preset");
+  for (const char* p : kProvenanceKeys)
+    if (auto v = q.text(p)) f.provenance.emplace_back(p, *v);
   return f;
 }
-
-constexpr std::initializer_list<const char*> kResultFilterKeys = {"pressure", "mu", "gamma", "gamma_min",
-                                                                   "gamma_max", "sweep"};
 
 // Which methods each path pattern answers, for 405 and its Allow header.
 class RouteTable {
@@ -290,8 +320,8 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
   r.get("/api/presets", [s](const Request&, Response& res) { send_json(res, s->presets()); });
 
   r.get("/api/sweeps", [s](const Request& req, Response& res) {
-    Query(req, {});
-    send_json(res, s->sweeps());
+    const Query q(req, {"tag"});
+    send_json(res, s->sweeps(q.text("tag")));
   });
   r.post("/api/sweeps", [s](const Request& req, Response& res) {
     Json out = s->submit_sweep(body_json(req));
@@ -353,22 +383,62 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
     send_json(res, s->campaign_report(path_id(req), phi0));
   });
   r.get(R"(/api/jobs/(\d+))", [s](const Request& req, Response& res) { send_json(res, s->job(path_id(req))); });
+  // ?format=json (the default: the stored JSON text, as is) | lammps | vtu, with part=disks (the
+  // default) | contacts for the last two: the stored snapshot through the engine's writers
+  // (dump.hpp), as `dilatancy-run --dump-format` writes them.
   r.get(R"(/api/jobs/(\d+)/snapshot)", [s](const Request& req, Response& res) {
-    res.set_content(s->snapshot(path_id(req)), "application/json");  // stored JSON text, as is
+    const Query q(req, {"format", "part"});
+    const Id id = path_id(req);
+    const std::string format = q.text("format").value_or("json");
+    const auto parsed = parse_dump_format(format);
+    if (!parsed) throw InvalidParameter("format", std::string("must be ") + kDumpFormats + ", got \"" + format + "\"");
+    const std::optional<std::string> part = q.text("part");
+    if (part && *parsed == DumpFormat::json)
+      throw InvalidParameter("part", "only with format=lammps or format=vtu (the JSON holds both)");
+    if (part && *part != "disks" && *part != "contacts")
+      throw InvalidParameter("part", "must be disks (the default) or contacts, got \"" + *part + "\"");
+    const bool contacts = part && *part == "contacts";
+    std::string text = s->snapshot(id);
+    if (*parsed == DumpFormat::json) return res.set_content(std::move(text), "application/json");
+    Frame f;
+    try {
+      f = json::frame_from_json(json::parse(text, "snapshot"));
+    } catch (const InvalidParameter& e) {
+      throw ApiError(404, "job " + std::to_string(id) + "'s snapshot cannot be written as " + format + " (" +
+                              e.what() + "); format=json serves it as stored", "format");
+    }
+    std::string out;
+    const std::string name = "snapshot-" + std::to_string(id);
+    std::string file;
+    if (*parsed == DumpFormat::lammps) {
+      contacts ? append_lammps_local(out, f) : append_lammps_atoms(out, f);
+      file = name + (contacts ? ".lammps.local" : ".lammps");
+    } else {
+      out = contacts ? vtu_contacts(f) : vtu_disks(f);
+      file = name + (contacts ? ".contacts.vtu" : ".vtu");
+    }
+    res.set_content(std::move(out), *parsed == DumpFormat::vtu ? "application/xml" : "text/plain");
+    res.set_header("Content-Disposition", "attachment; filename=\"" + file + "\"");
   });
   r.get("/api/results/aggregate", [s](const Request& req, Response& res) {
-    const Query q(req, kResultFilterKeys);
+    // Its groups average over seeds: no seed filter here.
+    static const std::vector<std::string> keys = [] {
+      std::vector<std::string> k = result_filter_keys();
+      k.erase(std::remove(k.begin(), k.end(), "seed"), k.end());
+      return k;
+    }();
+    const Query q(req, keys);
     send_json(res, s->aggregate_results(result_filter(q)));
   });
 
   r.get("/api/results", [s](const Request& req, Response& res) {
-    const Query q(req, {"pressure", "mu", "gamma", "gamma_min", "gamma_max", "sweep", "limit", "offset"});
+    const Query q(req, with_keys(result_filter_keys(), {"limit", "offset"}));
     const int limit = static_cast<int>(q.integer("limit", 1, 10000).value_or(100));
     const int offset = static_cast<int>(q.integer("offset", 0, 1000000000).value_or(0));
     send_json(res, s->results(result_filter(q), limit, offset));
   });
   r.get(R"(/api/results\.csv)", [s](const Request& req, Response& res) {
-    const Query q(req, kResultFilterKeys);
+    const Query q(req, result_filter_keys());
     res.set_content(s->results_csv(result_filter(q)), "text/csv");
     res.set_header("Content-Disposition", "attachment; filename=\"dilatancy-results.csv\"");
   });
@@ -449,6 +519,14 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
   r.post(R"(/api/worker/jobs/(\d+)/release)", [s](const Request& req, Response& res) {
     const Id id = path_id(req);
     send_json(res, s->release(id, body_json(req)));
+  });
+  // Checkpoints (issue 16): the latest per job, base64 in JSON up; the file itself down.
+  r.post(R"(/api/worker/jobs/(\d+)/checkpoint)", [s](const Request& req, Response& res) {
+    const Id id = path_id(req);
+    send_json(res, s->upload_checkpoint(id, body_json(req, kMaxResultBytes)));
+  });
+  r.get(R"(/api/worker/jobs/(\d+)/checkpoint)", [s](const Request& req, Response& res) {
+    res.set_content(s->checkpoint_file(path_id(req)), "application/octet-stream");
   });
 
   // Offline batches: jobs leased to a file, results brought back (idempotent).

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "api_error.hpp"
+#include "dilatancy/checkpoint.hpp"
 #include "dilatancy/errors.hpp"
 #include "dilatancy/params.hpp"
 #include "dilatancy/presets.hpp"
@@ -95,7 +96,36 @@ Json progress_of(const Json& p) {
       throw InvalidParameter("progress.phase", "must be a short string");
     out["phase"] = p["phase"];
   }
+  // Where a resumed attempt started (issue 16): {"step", "fraction", "position"} of the
+  // checkpoint it went on from; or why the checkpoint it was handed was refused.
+  if (p.contains("resumed_from") && !p["resumed_from"].is_null()) {
+    const Json& r = p["resumed_from"];
+    if (!r.is_object() || !r.contains("step") || !r["step"].is_number_integer() ||
+        (r.contains("fraction") && !(r["fraction"].is_number() && std::isfinite(r["fraction"].get<double>()))) ||
+        (r.contains("position") && !(r["position"].is_string() && r["position"].get<std::string>().size() <= 200)) ||
+        r.size() > 3)
+      throw InvalidParameter("progress.resumed_from", "must be {\"step\": integer, \"fraction\": number, \"position\": string}");
+    out["resumed_from"] = r;
+  }
+  if (p.contains("resume_refused") && !p["resume_refused"].is_null()) {
+    if (!p["resume_refused"].is_string() || p["resume_refused"].get<std::string>().size() > 1000)
+      throw InvalidParameter("progress.resume_refused", "must be a string of at most 1000 characters");
+    out["resume_refused"] = p["resume_refused"];
+  }
   return out;
+}
+
+Json checkpoint_json(Id job, const CheckpointRow& c) {
+  return {{"url", "/api/worker/jobs/" + std::to_string(job) + "/checkpoint"},
+          {"bytes", c.bytes},
+          {"step", c.step},
+          {"phase", c.phase},
+          {"fraction", c.fraction ? Json(*c.fraction) : Json()},
+          {"position", c.position},
+          {"attempt", c.attempt},
+          {"worker_id", c.worker_id},
+          {"engine_version", c.engine_version},
+          {"created_at", c.created_at}};
 }
 
 std::string csv_number(const Json& v) {
@@ -138,7 +168,9 @@ Json Service::submit_sweep(const Json& body) {
   const SweepSpec spec = parse_sweep(body);
   const double per_job = spec.jobs.empty() ? 0 : spec.estimated_seconds / static_cast<double>(spec.jobs.size());
   const SweepCreated c = store_.create_sweep(spec.name, spec.priority, body.dump(), spec.jobs, config_.max_attempts,
-                                             now_seconds(), per_job, spec.estimate_measured, spec.study);
+                                             now_seconds(), per_job, spec.estimate_measured, spec.study,
+                                             spec.notes.description.value_or(""),
+                                             Json(spec.notes.tags.value_or(std::vector<std::string>{})).dump());
   publish_sweep(c.id);
   return {{"id", c.id},
           {"jobs", c.jobs},
@@ -162,10 +194,10 @@ Json Service::study(Id id) {
 
 std::string Service::study_csv(Id id) { return service::study_csv(study(id)); }
 
-Json Service::sweeps() {
+Json Service::sweeps(const std::optional<std::string>& tag) {
   Json list = Json::array();
   const double now = now_seconds();
-  for (Id id : store_.sweep_ids())
+  for (Id id : store_.sweep_ids(tag))
     if (auto s = store_.sweep(id, now, config_.lease_s)) list.push_back(std::move(*s));
   return {{"sweeps", list}};
 }
@@ -179,6 +211,7 @@ Json Service::sweep(Id id) {
 Json Service::cancel_sweep(Id id) {
   if (!store_.sweep_exists(id)) no_sweep(id);
   const int n = store_.cancel_sweep(id, now_seconds());
+  store_.prune_checkpoints();
   publish_sweep(id);
   return {{"cancelled", n}};
 }
@@ -194,15 +227,27 @@ Json Service::retry_sweep(Id id) {
 Json Service::update_sweep(Id id, const Json& body) {
   if (!body.is_object()) throw InvalidParameter("body", "must be a JSON object");
   for (const auto& item : body.items())
-    if (item.key() != "priority") throw unknown_key("", item.key(), "priority");
-  if (!body.contains("priority")) throw InvalidParameter("priority", "is required");
-  // Read as a double, as POST /api/sweeps does: 5.0 is 5, and 2^64 − 1 cannot wrap around.
-  const Json& p = body["priority"];
-  const double v = p.is_number() ? p.get<double>() : NAN;
-  if (!(v == std::floor(v) && v >= -kMaxPriority && v <= kMaxPriority))
-    throw InvalidParameter("priority", "must be an integer in [-" + std::to_string(kMaxPriority) + ", " +
-                                           std::to_string(kMaxPriority) + "], got " + p.dump());
-  if (!store_.set_priority(id, static_cast<int>(v))) no_sweep(id);
+    if (item.key() != "priority" && item.key() != "description" && item.key() != "tags")
+      throw unknown_key("", item.key(), "priority, description, tags");
+  if (body.empty()) throw InvalidParameter("body", "names nothing to change: priority, description or tags");
+  // Everything is checked before anything is written.
+  std::optional<int> priority;
+  if (body.contains("priority")) {
+    // Read as a double, as POST /api/sweeps does: 5.0 is 5, and 2^64 − 1 cannot wrap around.
+    const Json& p = body["priority"];
+    const double v = p.is_number() ? p.get<double>() : NAN;
+    if (!(v == std::floor(v) && v >= -kMaxPriority && v <= kMaxPriority))
+      throw InvalidParameter("priority", "must be an integer in [-" + std::to_string(kMaxPriority) + ", " +
+                                             std::to_string(kMaxPriority) + "], got " + p.dump());
+    priority = static_cast<int>(v);
+  }
+  const SweepNotes notes = parse_notes(body);
+  if (!store_.sweep_exists(id)) no_sweep(id);
+  if (priority && !store_.set_priority(id, *priority)) no_sweep(id);
+  if ((notes.description || notes.tags) &&
+      !store_.set_notes(id, notes.description,
+                        notes.tags ? std::optional<std::string>(Json(*notes.tags).dump()) : std::nullopt))
+    no_sweep(id);
   publish_sweep(id);
   return sweep(id);
 }
@@ -215,6 +260,8 @@ Json Service::sweep_jobs(Id id, const std::optional<std::string>& state, int lim
 Json Service::job(Id id) {
   auto j = store_.job(id, true);
   if (!j) no_job(id);
+  const auto c = store_.checkpoint(id, false);
+  (*j)["checkpoint"] = c ? checkpoint_json(id, *c) : Json();
   return *j;
 }
 
@@ -225,21 +272,40 @@ Json Service::results(const ResultFilter& f, int limit, int offset) {
 
 std::string Service::results_csv(const ResultFilter& f) {
   if (f.sweep && !store_.sweep_exists(*f.sweep)) no_sweep(*f.sweep, "sweep");
-  static const char* kColumns[] = {"job_id", "sweep_id", "pressure", "gamma", "mu", "seed", "delta_phi",
-                                   "delta_phi_err", "phi0", "storage_modulus", "loss_modulus",
-                                   "engine_version", "finished_at"};
+  // The rows' columns first (as GET /api/results), then every other engine parameter, the
+  // preset and the provenance (issue 16: every parameter a column, and where it came from).
+  static const std::vector<std::string> kRow = {"job_id", "sweep_id", "pressure", "gamma", "mu", "seed", "delta_phi",
+                                                "delta_phi_err", "phi0", "storage_modulus", "loss_modulus",
+                                                "engine_version", "finished_at"};
+  static const std::vector<std::string> kParams = [] {
+    std::vector<std::string> k;
+    for (const ParamSpec& spec : protocol_param_specs())
+      if (std::find(kRow.begin(), kRow.end(), spec.key) == kRow.end()) k.push_back(spec.key);
+    return k;
+  }();
+  static const std::vector<std::string> kProvenance = {"preset",    "git_commit", "build_type", "host",
+                                                       "worker_id", "started_at", "wall_time_s"};
   std::string out;
-  for (const char* c : kColumns) out += std::string(out.empty() ? "" : ",") + c;
+  for (const auto* cols : {&kRow, &kParams, &kProvenance})
+    for (const auto& c : *cols) out += (out.empty() ? "" : ",") + c;
   out += "\n";
-  store_.for_each_result(f, [&](const Json& row) {
-    bool first = true;
-    for (const char* c : kColumns) {
-      if (!first) out += ",";
-      first = false;
-      const Json& v = row[c];
-      out += v.is_string() ? v.get<std::string>() : csv_number(v);  // versions carry no commas
-    }
-    out += "\n";
+  // Texts here are versions, hashes, host and worker names and preset names: quoted when they
+  // hold what CSV quotes.
+  auto cell = [](const Json& v) -> std::string {
+    if (v.is_null()) return "";
+    if (!v.is_string()) return csv_number(v);
+    const std::string t = v.get<std::string>();
+    if (t.find_first_of(",\"\r\n") == std::string::npos) return t;
+    std::string q = "\"";
+    for (char c : t) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return q + "\"";
+  };
+  store_.for_each_result_with_provenance(f, [&](const Json& row, const Json& params, const Json& provenance) {
+    std::string line;
+    for (const auto& c : kRow) line += (line.empty() ? "" : ",") + cell(row[c]);
+    for (const auto& c : kParams) line += "," + cell(params.contains(c) ? params[c] : Json());
+    for (const auto& c : kProvenance) line += "," + cell(provenance[c]);
+    out += line + "\n";
   });
   return out;
 }
@@ -372,7 +438,7 @@ std::string Service::snapshot(Id job) {
 }
 
 std::optional<Json> Service::claim(const Json& body) {
-  const Body b(body, {"worker_id", "host", "engine_version", "remaining_s", "slurm_job"});
+  const Body b(body, {"worker_id", "host", "engine_version", "remaining_s", "slurm_job", "checkpoints"});
   ClaimRequest q;
   q.worker_id = b.text("worker_id");
   q.host = b.text("host", 255);
@@ -388,21 +454,72 @@ std::optional<Json> Service::claim(const Json& body) {
         throw InvalidParameter("slurm_job", "must be a Slurm job id (digits, '_' for an array task), got \"" + job + "\"");
     q.slurm_job = job;
   }
+  if (b.has("checkpoints") && !body["checkpoints"].is_boolean())
+    throw InvalidParameter("checkpoints", "must be true or false");
   if (b.has("remaining_s")) {
     const Json& r = body["remaining_s"];
     if (!r.is_number() || !std::isfinite(r.get<double>()) || r.get<double>() < 0 || r.get<double>() > 1e9)
       throw InvalidParameter("remaining_s", "must be a number of seconds in [0, 1e9], got " + r.dump());
     // Only jobs that fit, with room for a slower node; nothing at all when too little is left.
-    const double fits = (r.get<double>() - kPilotMarginS) / kPilotSafetyFactor;
-    if (fits <= 0) return std::nullopt;
-    q.max_estimated_s = fits;
+    // A worker that checkpoints hands on what it cannot finish: any job, given some time.
+    const bool checkpoints = b.has("checkpoints") && body["checkpoints"].is_boolean() && body["checkpoints"].get<bool>();
+    if (checkpoints) {
+      if (r.get<double>() < kCheckpointingMinS) return std::nullopt;
+    } else {
+      const double fits = (r.get<double>() - kPilotMarginS) / kPilotSafetyFactor;
+      if (fits <= 0) return std::nullopt;
+      q.max_estimated_s = fits;
+    }
   }
   auto c = store_.claim(q, config_.lease_s, now_seconds());
   if (!c) return std::nullopt;
   publish_changes(c->job_id, c->sweep_id);
-  return Json{{"job", {{"id", c->job_id}, {"attempt", c->attempt}, {"params", Json::parse(c->params_json)}}},
-              {"lease_s", config_.lease_s},
-              {"heartbeat_s", config_.lease_s / 3}};
+  Json out{{"job", {{"id", c->job_id}, {"attempt", c->attempt}, {"params", Json::parse(c->params_json)}}},
+           {"lease_s", config_.lease_s},
+           {"heartbeat_s", config_.lease_s / 3}};
+  if (const auto ck = store_.checkpoint(c->job_id, false)) out["checkpoint"] = checkpoint_json(c->job_id, *ck);
+  return out;
+}
+
+Json Service::upload_checkpoint(Id job, const Json& body) {
+  const Body b(body, {"worker_id", "attempt", "checkpoint"});
+  const Hold h = hold_of(job, b);
+  if (!body.contains("checkpoint") || !body["checkpoint"].is_string())
+    throw InvalidParameter("checkpoint", "is required: the checkpoint file in base64");
+  const std::string& text = body["checkpoint"].get_ref<const std::string&>();
+  if (text.size() / 4 * 3 > kMaxCheckpointBytes)
+    throw ApiError(413, "checkpoint: over " + std::to_string(kMaxCheckpointBytes >> 20) + " MiB", "checkpoint");
+  const auto params_text = store_.job_params(job);
+  if (!params_text) no_job(job);
+  CheckpointRow row;
+  ProtocolCheckpoint ck;
+  try {
+    row.data = base64_decode(text);
+    ck = decode_checkpoint(row.data);
+    check_resumable(ck, json::protocol_params_from_json(Json::parse(*params_text)));
+  } catch (const CheckpointError& e) {
+    throw InvalidParameter("checkpoint", std::string("refused: ") + e.what());
+  }
+  row.engine_version = ck.engine_version;
+  row.step = ck.state.step;
+  row.phase = phase_name(ck.cursor.phase);
+  row.fraction = ck.cursor.progress_fraction;
+  row.position = ck.where();
+  row.created_at = now_seconds();
+  Id sweep_id = 0;
+  const HoldState s = store_.put_checkpoint(h, row, &sweep_id);
+  if (s == HoldState::current) {
+    publish_changes(job, sweep_id);
+    return {{"stored", true}, {"bytes", row.data.size()}, {"position", row.position}};
+  }
+  return {{"stored", false}, {"reason", s == HoldState::cancelled ? "cancelled" : "lease lost"}};
+}
+
+std::string Service::checkpoint_file(Id job) {
+  if (!store_.job_exists(job)) no_job(job);
+  auto c = store_.checkpoint(job, true);
+  if (!c) throw ApiError(404, "job " + std::to_string(job) + " has no checkpoint", "id");
+  return std::move(c->data);
 }
 
 Json Service::heartbeat(Id job, const Json& body) {
@@ -431,6 +548,7 @@ Json Service::report_result(Id job, const Json& body) {
   bool duplicate = false, found = false;
   const auto changed = store_.store_result(job, row, now_seconds(), &duplicate, &found);
   for (const JobChange& c : changed) publish_changes(c.job_id, c.sweep_id);
+  store_.prune_checkpoints();  // the job and those of its identity are done
   return {{"stored", true}, {"duplicate", duplicate}};
 }
 
@@ -444,6 +562,7 @@ Json Service::report_failure(Id job, const Json& body) {
                                                                               : error.dump();
   if (message.size() > 2000) message.resize(2000);
   auto c = store_.fail(h, message, body["retryable"].get<bool>(), now_seconds());
+  store_.prune_checkpoints();
   if (!c) {
     if (!store_.job_exists(job)) no_job(job);
     return {{"ignored", true}};
@@ -469,6 +588,7 @@ void Service::expire_leases() {
   // runs out until a whole lease has passed since the last write refused for want of space.
   if (now - sql::last_storage_full_at() < config_.lease_s) return;
   for (const JobChange& c : store_.expire_leases(now)) publish_changes(c.job_id, c.sweep_id);
+  store_.prune_checkpoints();  // of jobs that failed at their last attempt
 }
 
 void Service::publish_changes(Id job_id, Id sweep_id) {

@@ -31,6 +31,12 @@ struct PilotDefaults {
 // what it has left: the estimate is for the reference machine, and nodes differ.
 inline constexpr double kPilotSafetyFactor = 1.5;
 inline constexpr double kPilotMarginS = 10;
+// A worker that checkpoints (claim "checkpoints": true) hands a job on before its time ends,
+// so it may take one that does not fit; not with less than this left.
+inline constexpr double kCheckpointingMinS = 2;
+// The largest checkpoint kept (decoded): N = 10⁶ disks come to about 170 MB, beyond the body
+// limit of worker routes; a paper job (N = 4000) to about 1 MB.
+inline constexpr std::size_t kMaxCheckpointBytes = std::size_t{46} << 20;
 
 class Service {
  public:
@@ -40,7 +46,7 @@ class Service {
   Json presets();
 
   Json submit_sweep(const Json& body);  // {"id", "jobs", "reused", "url"}
-  Json sweeps();
+  Json sweeps(const std::optional<std::string>& tag = std::nullopt);  // newest first; ?tag= filters
   Json sweep(Id id);
   Json cancel_sweep(Id id);
   Json retry_sweep(Id id);
@@ -71,6 +77,11 @@ class Service {
   Json report_result(Id job, const Json& body);
   Json report_failure(Id job, const Json& body);
   Json release(Id job, const Json& body);
+  // Checkpoints (issue 16; API.md "Checkpoints"): the latest one per job, decoded and checked
+  // against the job's parameters and the engine version before it is kept; the next claim of
+  // a requeued job names it, and the worker fetches it (404 when there is none).
+  Json upload_checkpoint(Id job, const Json& body);
+  std::string checkpoint_file(Id job);
 
   void expire_leases();  // called periodically
 

@@ -72,6 +72,11 @@ Statement& Statement::bind(int index, std::string_view v) {
     fail(db_, "bind");
   return *this;
 }
+Statement& Statement::bind_blob(int index, std::string_view v) {
+  if (sqlite3_bind_blob64(stmt_, index, v.data(), static_cast<sqlite3_uint64>(v.size()), SQLITE_TRANSIENT) != SQLITE_OK)
+    fail(db_, "bind");
+  return *this;
+}
 Statement& Statement::bind_null(int index) {
   if (sqlite3_bind_null(stmt_, index) != SQLITE_OK) fail(db_, "bind");
   return *this;
@@ -103,6 +108,10 @@ std::optional<double> Statement::optional_real(int c) const {
 }
 std::string Statement::text(int c) const {
   const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(stmt_, c));
+  return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(stmt_, c))) : std::string();
+}
+std::string Statement::blob(int c) const {
+  const auto* p = static_cast<const char*>(sqlite3_column_blob(stmt_, c));
   return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(stmt_, c))) : std::string();
 }
 std::optional<std::string> Statement::optional_text(int c) const {

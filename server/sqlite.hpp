@@ -55,6 +55,7 @@ class Statement {
   Statement& bind(int index, const char* v) { return bind(index, std::string_view(v)); }
   Statement& bind(int index, const std::string& v) { return bind(index, std::string_view(v)); }
   Statement& bind_null(int index);
+  Statement& bind_blob(int index, std::string_view bytes);  // binary, as a BLOB
   template <class T>
   Statement& bind(int index, const std::optional<T>& v) {
     return v ? bind(index, *v) : bind_null(index);
@@ -70,6 +71,7 @@ class Statement {
   std::optional<double> optional_real(int column) const;
   std::string text(int column) const;
   std::optional<std::string> optional_text(int column) const;
+  std::string blob(int column) const;  // a BLOB's bytes ("" for NULL)
 
  private:
   sqlite3* db_;

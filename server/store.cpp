@@ -26,6 +26,10 @@ Json parse_or_null(const std::optional<std::string>& text) {
   return Json::parse(*text, nullptr, /*allow_exceptions=*/false);
 }
 
+// The preset a sweep ran with: its spec's, a campaign's, or the default.
+constexpr const char* kPresetOfSweep =
+    "coalesce(json_extract(sw.spec, '$.preset'), json_extract(sw.spec, '$.campaign.preset'), 'standard')";
+
 // Result filters in SQL: numbers match within a relative 1e-9, so a value that went through
 // decimal text and back still finds its row.
 std::string filter_sql(const ResultFilter& f, const char* table) {
@@ -40,6 +44,14 @@ std::string filter_sql(const ResultFilter& f, const char* table) {
   if (f.gamma) near("gamma", 3);
   if (f.gamma_min) where += std::string(" AND ") + table + ".gamma >= ?4 * (1 - 1e-9)";
   if (f.gamma_max) where += std::string(" AND ") + table + ".gamma <= ?5 * (1 + 1e-9)";
+  // ?7 and ?8 are the page's limit and offset; the open-ended filters come after them.
+  int k = 9;
+  for (std::size_t i = 0; i < f.params.size(); ++i, k += 2)
+    where += " AND abs(json_extract(j.params, ?" + std::to_string(k) + ") - ?" + std::to_string(k + 1) +
+             ") <= 1e-9 * abs(?" + std::to_string(k + 1) + ")";
+  if (f.preset) where += " AND " + std::string(kPresetOfSweep) + " = ?" + std::to_string(k++);
+  for (const auto& [column, value] : f.provenance)  // column: one of kProvenanceKeys, checked by the route
+    where += std::string(" AND ") + "r." + column + " = ?" + std::to_string(k++);
   return where;
 }
 
@@ -50,14 +62,22 @@ void bind_filter(sql::Statement& st, const ResultFilter& f) {
   if (f.gamma_min) st.bind(4, *f.gamma_min);
   if (f.gamma_max) st.bind(5, *f.gamma_max);
   if (f.sweep) st.bind(6, *f.sweep);
+  int k = 9;
+  for (const auto& p : f.params) {
+    st.bind(k++, "$." + p.key);
+    st.bind(k++, p.value);
+  }
+  if (f.preset) st.bind(k++, *f.preset);
+  for (const auto& pv : f.provenance) st.bind(k++, pv.second);
 }
 
 // Without a sweep: one row per stored result. With one: one row per done job of the sweep.
-std::string results_from(const ResultFilter& f) {
+std::string results_from(const ResultFilter& f, bool with_sweep = false) {
+  const std::string sweeps = with_sweep || f.preset ? " LEFT JOIN sweeps sw ON sw.id = j.sweep_id" : "";
   if (f.sweep)
-    return " FROM jobs j JOIN results r ON r.id = j.result_id" + filter_sql(f, "r") +
+    return " FROM jobs j JOIN results r ON r.id = j.result_id" + sweeps + filter_sql(f, "r") +
            " AND j.sweep_id = ?6 AND j.state = 'done'";
-  return " FROM results r JOIN jobs j ON j.id = r.job_id" + filter_sql(f, "r");
+  return " FROM results r JOIN jobs j ON j.id = r.job_id" + sweeps + filter_sql(f, "r");
 }
 
 constexpr const char* kResultColumns =
@@ -213,17 +233,20 @@ int Store::schema_version() {
 SweepCreated Store::create_sweep(const std::string& name, int priority, const std::string& spec_json,
                                  const std::vector<NewJob>& jobs, int max_attempts, double now,
                                  double estimated_job_s, bool estimate_measured,
-                                 const std::vector<StudyTag>& study) {
+                                 const std::vector<StudyTag>& study, const std::string& description,
+                                 const std::string& tags_json) {
   std::lock_guard lock(mutex_);
   sql::Transaction tx(db_);
-  db_.prepare("INSERT INTO sweeps (name, priority, spec, created_at, estimated_job_s, estimate_measured)"
-              " VALUES (?1, ?2, ?3, ?4, ?5, ?6)")
+  db_.prepare("INSERT INTO sweeps (name, priority, spec, created_at, estimated_job_s, estimate_measured, description, tags)"
+              " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)")
       .bind(1, name)
       .bind(2, priority)
       .bind(3, spec_json)
       .bind(4, now)
       .bind(5, estimated_job_s > 0 ? std::optional<double>(estimated_job_s) : std::nullopt)
       .bind(6, estimate_measured ? 1 : 0)
+      .bind(7, description)
+      .bind(8, tags_json)
       .run();
   SweepCreated out;
   out.id = db_.last_insert_id();
@@ -300,12 +323,28 @@ std::vector<StudyRow> Store::study_rows(Id sweep) {
   return rows;
 }
 
-std::vector<Id> Store::sweep_ids() {
+std::vector<Id> Store::sweep_ids(const std::optional<std::string>& tag) {
   std::lock_guard lock(mutex_);
   std::vector<Id> ids;
-  auto st = db_.prepare("SELECT id FROM sweeps ORDER BY id DESC");
+  auto st = db_.prepare(tag ? "SELECT id FROM sweeps WHERE EXISTS (SELECT 1 FROM json_each(sweeps.tags) WHERE value = ?1)"
+                              " ORDER BY id DESC"
+                            : "SELECT id FROM sweeps ORDER BY id DESC");
+  if (tag) st.bind(1, *tag);
   while (st.step()) ids.push_back(st.integer(0));
   return ids;
+}
+
+bool Store::set_notes(Id id, const std::optional<std::string>& description, const std::optional<std::string>& tags_json) {
+  std::lock_guard lock(mutex_);
+  sql::Transaction tx(db_);
+  db_.prepare("UPDATE sweeps SET description = coalesce(?2, description), tags = coalesce(?3, tags) WHERE id = ?1")
+      .bind(1, id)
+      .bind(2, description)
+      .bind(3, tags_json)
+      .run();
+  if (db_.changes() == 0) return false;
+  tx.commit();
+  return true;
 }
 
 bool Store::sweep_exists(Id id) {
@@ -325,7 +364,8 @@ bool Store::job_exists(Id id) {
 std::optional<Json> Store::sweep(Id id, double now, double lease_s) {
   std::lock_guard lock(mutex_);
   auto st = db_.prepare(
-      "SELECT id, name, priority, spec, created_at, estimated_job_s, estimate_measured FROM sweeps WHERE id = ?1");
+      "SELECT id, name, priority, spec, created_at, estimated_job_s, estimate_measured, description, tags"
+      " FROM sweeps WHERE id = ?1");
   st.bind(1, id);
   if (!st.step()) return std::nullopt;
   return sweep_summary(st, now, lease_s);
@@ -446,6 +486,8 @@ Json Store::sweep_summary(sql::Statement& row, double now, double lease_s) {
 
   return {{"id", id},
           {"name", row.text(1)},
+          {"description", row.text(7)},
+          {"tags", Json::parse(row.text(8), nullptr, /*allow_exceptions=*/false)},
           {"priority", row.integer(2)},
           {"spec", Json::parse(row.text(3))},
           {"created_at", row.real(4)},
@@ -656,6 +698,9 @@ std::vector<JobChange> Store::store_result(Id job_id, const ResultRow& r, double
   std::lock_guard lock(mutex_);
   sql::Transaction tx(db_);
   auto changed = store_result_in(job_id, r, now, duplicate, found);
+  // The checkpoints of the jobs it made done go with the same commit: no reader sees a done
+  // job that still holds one.
+  for (const JobChange& c : changed) db_.prepare("DELETE FROM checkpoints WHERE job_id = ?1").bind(1, c.job_id).run();
   tx.commit();
   return changed;
 }
@@ -815,6 +860,22 @@ void Store::for_each_result(const ResultFilter& f, const std::function<void(cons
   while (st.step()) row(result_row(st));
 }
 
+void Store::for_each_result_with_provenance(
+    const ResultFilter& f, const std::function<void(const Json&, const Json&, const Json&)>& row) {
+  std::lock_guard lock(mutex_);
+  auto st = db_.prepare(std::string(kResultColumns) + ", j.params, " + kPresetOfSweep +
+                        ", r.git_commit, r.build_type, r.host, r.worker_id, r.started_at, r.wall_time_s" +
+                        results_from(f, true) + " ORDER BY r.pressure, r.mu, r.gamma, r.seed, j.id");
+  bind_filter(st, f);
+  while (st.step()) {
+    const Json params = Json::parse(st.text(13), nullptr, /*allow_exceptions=*/false);
+    const Json provenance = {{"preset", st.text(14)},    {"git_commit", st.text(15)}, {"build_type", st.text(16)},
+                             {"host", st.text(17)},      {"worker_id", st.text(18)},  {"started_at", st.real(19)},
+                             {"wall_time_s", st.real(20)}};
+    row(result_row(st), params.is_object() ? params : Json::object(), provenance);
+  }
+}
+
 void Store::for_each_result_with_params(const ResultFilter& f,
                                         const std::function<void(const Json&, const Json&)>& row) {
   std::lock_guard lock(mutex_);
@@ -904,6 +965,88 @@ std::optional<Json> Store::job_event(Id id) {
               {"progress", parse_or_null(st.optional_text(3))},
               {"host", st.is_null(4) ? Json(nullptr) : Json(st.text(4))},
               {"slurm_job", st.is_null(5) ? Json(nullptr) : Json(st.text(5))}};
+}
+
+// ---- checkpoints (issue 16) ----------------------------------------------------------------
+
+HoldState Store::put_checkpoint(const Hold& h, const CheckpointRow& row, Id* sweep_id) {
+  std::lock_guard lock(mutex_);
+  sql::Transaction tx(db_, sql::Durability::crash_safe);
+  auto st = db_.prepare("SELECT state, worker_id, attempts, sweep_id FROM jobs WHERE id = ?1");
+  st.bind(1, h.job_id);
+  if (!st.step()) return HoldState::lost;
+  *sweep_id = st.integer(3);
+  const std::string state = st.text(0);
+  const bool mine = st.optional_text(1) == h.worker_id && st.integer(2) == h.attempt;
+  st.reset();
+  if (!mine || state != "running") {
+    tx.commit();
+    return mine && state == "cancelled" ? HoldState::cancelled : HoldState::lost;
+  }
+  db_.prepare(
+         "INSERT INTO checkpoints (job_id, attempt, worker_id, engine_version, step, phase, fraction, position,"
+         " bytes, data, created_at) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)"
+         " ON CONFLICT (job_id) DO UPDATE SET attempt = excluded.attempt, worker_id = excluded.worker_id,"
+         " engine_version = excluded.engine_version, step = excluded.step, phase = excluded.phase,"
+         " fraction = excluded.fraction, position = excluded.position, bytes = excluded.bytes,"
+         " data = excluded.data, created_at = excluded.created_at")
+      .bind(1, h.job_id)
+      .bind(2, h.attempt)
+      .bind(3, h.worker_id)
+      .bind(4, row.engine_version)
+      .bind(5, row.step)
+      .bind(6, row.phase)
+      .bind(7, row.fraction)
+      .bind(8, row.position)
+      .bind(9, static_cast<std::int64_t>(row.data.size()))
+      .bind_blob(10, row.data)
+      .bind(11, row.created_at)
+      .run();
+  tx.commit();
+  return HoldState::current;
+}
+
+std::optional<CheckpointRow> Store::checkpoint(Id job_id, bool with_data) {
+  std::lock_guard lock(mutex_);
+  auto st = db_.prepare(with_data ? "SELECT attempt, worker_id, engine_version, step, phase, fraction, position, bytes,"
+                                    " created_at, data FROM checkpoints WHERE job_id = ?1"
+                                  : "SELECT attempt, worker_id, engine_version, step, phase, fraction, position, bytes,"
+                                    " created_at FROM checkpoints WHERE job_id = ?1");
+  st.bind(1, job_id);
+  if (!st.step()) return std::nullopt;
+  CheckpointRow c;
+  c.attempt = static_cast<int>(st.integer(0));
+  c.worker_id = st.text(1);
+  c.engine_version = st.text(2);
+  c.step = st.integer(3);
+  c.phase = st.text(4);
+  c.fraction = st.optional_real(5);
+  c.position = st.text(6);
+  c.bytes = st.integer(7);
+  c.created_at = st.real(8);
+  if (with_data) c.data = st.blob(9);
+  return c;
+}
+
+std::optional<std::string> Store::job_params(Id job_id) {
+  std::lock_guard lock(mutex_);
+  auto st = db_.prepare("SELECT params FROM jobs WHERE id = ?1");
+  st.bind(1, job_id);
+  if (!st.step()) return std::nullopt;
+  return st.text(0);
+}
+
+int Store::prune_checkpoints() {
+  std::lock_guard lock(mutex_);
+  sql::Transaction tx(db_, sql::Durability::crash_safe);
+  auto st = db_.prepare(
+      "DELETE FROM checkpoints WHERE job_id IN (SELECT c.job_id FROM checkpoints c JOIN jobs j ON j.id = c.job_id"
+      " WHERE j.state NOT IN ('queued', 'running')) RETURNING job_id");
+  int n = 0;
+  while (st.step()) ++n;
+  st.reset();
+  tx.commit();
+  return n;
 }
 
 }  // namespace dilatancy::service

@@ -3,6 +3,7 @@
 // provenance, in one SQLite file (WAL, synchronous=FULL: a committed result survives a killed
 // process and a power cut). One connection, serialised by a mutex: SQLite has a single writer
 // anyway, and every method is one short transaction, so claims are atomic by construction.
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <mutex>
@@ -96,12 +97,36 @@ struct ResultRow {
 struct ResultFilter {
   std::optional<double> pressure, mu, gamma, gamma_min, gamma_max;
   std::optional<Id> sweep;
+  // Any other engine parameter (a ParamSpec key), within a relative 1e-9 as above.
+  struct Param {
+    std::string key;
+    double value;
+  };
+  std::vector<Param> params;
+  std::optional<std::string> preset;  // the sweep's preset ("standard" when it named none)
+  // Provenance, exact: engine_version, git_commit, build_type, host, worker_id.
+  std::vector<std::pair<std::string, std::string>> provenance;
 };
+// The provenance columns a ResultFilter may name.
+inline constexpr std::array<const char*, 5> kProvenanceKeys = {"engine_version", "git_commit", "build_type", "host",
+                                                                "worker_id"};
 
 // The worker id under which an export holds its jobs.
 std::string export_worker_id(Id export_id);
 
 enum class HoldState { current, cancelled, lost };
+
+// The latest checkpoint a worker uploaded for a job (issue 16; migration 005).
+struct CheckpointRow {
+  int attempt = 0;
+  std::string worker_id, engine_version;
+  std::int64_t step = 0;
+  std::string phase, position;  // "shear", "shear, cycle 3.5 of 20, step 123456"
+  std::optional<double> fraction;
+  std::int64_t bytes = 0;
+  std::string data;  // the checkpoint file; empty when read without it
+  double created_at = 0;
+};
 
 struct JobChange {  // what changed, for the event stream
   Id job_id = 0, sweep_id = 0;
@@ -118,11 +143,15 @@ class Store {
   SweepCreated create_sweep(const std::string& name, int priority, const std::string& spec_json,
                             const std::vector<NewJob>& jobs, int max_attempts, double now,
                             double estimated_job_s = 0, bool estimate_measured = false,
-                            const std::vector<StudyTag>& study = {});
+                            const std::vector<StudyTag>& study = {}, const std::string& description = "",
+                            const std::string& tags_json = "[]");
   // A sweep's study points in (reference, knob, value, preset, seed) order; empty when the
   // sweep is no study.
   std::vector<StudyRow> study_rows(Id sweep);
-  std::vector<Id> sweep_ids();  // newest first
+  std::vector<Id> sweep_ids(const std::optional<std::string>& tag = std::nullopt);  // newest first
+  // A sweep's description and tags (a JSON array text); each left as it is when not given.
+  // False when there is no such sweep.
+  bool set_notes(Id id, const std::optional<std::string>& description, const std::optional<std::string>& tags_json);
   std::optional<Json> sweep(Id id, double now, double lease_s);
   int cancel_sweep(Id id, double now);
   int retry_sweep(Id id);
@@ -173,6 +202,10 @@ class Store {
   void for_each_result(const ResultFilter& f, const std::function<void(const Json&)>& row);
   // The same rows, each with the canonical parameters of its job (jobs.params: every engine
   // parameter, the seed included), for GET /api/results/aggregate.
+  // Each row with the job's parameters and the result's provenance: {"preset", "git_commit",
+  // "build_type", "host", "worker_id", "started_at", "wall_time_s"} (for the CSV).
+  void for_each_result_with_provenance(const ResultFilter& f,
+                                       const std::function<void(const Json&, const Json&, const Json&)>& row);
   void for_each_result_with_params(const ResultFilter& f,
                                    const std::function<void(const Json& row, const Json& params)>& row);
 
@@ -207,6 +240,13 @@ class Store {
     std::int64_t seed = 0;
   };
   std::optional<JobIdentity> job_identity(Id id);
+
+  // Checkpoints (issue 16). put_checkpoint replaces the job's checkpoint when `h` is its
+  // current hold (state running, this worker and attempt), else writes nothing.
+  HoldState put_checkpoint(const Hold& h, const CheckpointRow& row, Id* sweep_id);
+  std::optional<CheckpointRow> checkpoint(Id job_id, bool with_data);
+  std::optional<std::string> job_params(Id job_id);  // the job's params JSON
+  int prune_checkpoints();  // drops those of jobs no longer queued or running; how many
 
  private:
   Json sweep_summary(sql::Statement& row, double now, double lease_s);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <cctype>
+#include <cstring>
 #include <set>
 
 #include "api_error.hpp"
@@ -49,13 +51,51 @@ std::string job_identity(const ProtocolParams& p) {
   return "engine " + build_info().version + " " + canonical_params(p);
 }
 
+SweepNotes parse_notes(const Json& body) {
+  SweepNotes notes;
+  if (body.contains("description")) {
+    const auto& d = body["description"];
+    if (!d.is_string() || d.get_ref<const std::string&>().size() > kMaxDescription)
+      throw InvalidParameter("description", "must be a string of at most " + std::to_string(kMaxDescription) +
+                                                " characters, got " +
+                                                (d.is_string() ? std::to_string(d.get_ref<const std::string&>().size()) +
+                                                                     " characters"
+                                                               : type_name(d)));
+    notes.description = d.get<std::string>();
+  }
+  if (body.contains("tags")) {
+    const auto& t = body["tags"];
+    if (!t.is_array() || t.size() > kMaxTags)
+      throw InvalidParameter("tags", "must be an array of at most " + std::to_string(kMaxTags) + " tags, got " +
+                                         (t.is_array() ? std::to_string(t.size()) + " tags" : type_name(t)));
+    std::vector<std::string> tags;
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const std::string field = "tags[" + std::to_string(i) + "]";
+      const auto& v = t[i];
+      const std::string text = v.is_string() ? v.get<std::string>() : std::string();
+      bool ok = v.is_string() && !text.empty() && text.size() <= 64 && std::isalnum(static_cast<unsigned char>(text[0]));
+      for (char c : text) ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || std::strchr("._:+-/", c));
+      if (!ok)
+        throw InvalidParameter(field,
+                               "must be 1 to 64 letters, digits or . _ : + - /, starting with a letter or digit, got " +
+                                   v.dump());
+      if (std::find(tags.begin(), tags.end(), text) != tags.end())
+        throw InvalidParameter(field, "repeats \"" + text + "\"");
+      tags.push_back(text);
+    }
+    notes.tags = std::move(tags);
+  }
+  return notes;
+}
+
 SweepSpec parse_sweep(const Json& body) {
   if (!body.is_object()) throw InvalidParameter("body", "must be a JSON object, got " + type_name(body));
-  static const std::set<std::string> known{"name",   "pressure", "gamma",    "mu",   "seeds",
-                                           "preset", "params",   "priority", "study"};
+  static const std::set<std::string> known{"name",   "pressure", "gamma",    "mu",    "seeds",      "preset",
+                                           "params", "priority", "study",    "tags",  "description"};
   for (const auto& item : body.items())
     if (!known.count(item.key()))
-      throw unknown_key("", item.key(), "name, pressure, gamma, mu, seeds, preset, params, priority, study");
+      throw unknown_key("", item.key(),
+                        "name, pressure, gamma, mu, seeds, preset, params, priority, study, description, tags");
   if (body.contains("study") && body.contains("seeds"))
     throw InvalidParameter("seeds", "a study varies the seeds as a knob: give them as study.knobs.seeds");
   SweepSpec spec;
@@ -68,6 +108,7 @@ SweepSpec parse_sweep(const Json& body) {
                                        std::to_string(spec.name.size()));
   if (body.contains("priority"))
     spec.priority = static_cast<int>(integer_at(body["priority"], "priority", -kMaxPriority, kMaxPriority));
+  spec.notes = parse_notes(body);
 
   std::string preset = "standard";
   if (body.contains("preset")) {

@@ -3,6 +3,7 @@
 // parameters validated by the engine's own rules. Errors are InvalidParameter naming the path
 // of the offending value in the request ("gamma[2]", "gamma.log", "params.dt", "preset").
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,9 +18,22 @@ inline constexpr std::size_t kMaxJobsPerSweep = 100000;
 inline constexpr int kMaxAxisPoints = 10000;
 inline constexpr int kMaxPriority = 1000000;
 
+inline constexpr std::size_t kMaxDescription = 10000;
+inline constexpr std::size_t kMaxTags = 32;
+
+// A sweep's notes: `description` (a string of at most 10000 characters) and `tags` (at most 32
+// distinct labels of 1 to 64 characters, letters, digits and . _ : + - /, starting with a letter
+// or digit). Each optional; throws InvalidParameter naming the field.
+struct SweepNotes {
+  std::optional<std::string> description;
+  std::optional<std::vector<std::string>> tags;
+};
+SweepNotes parse_notes(const nlohmann::json& body);
+
 struct SweepSpec {
   std::string name;
   int priority = 0;
+  SweepNotes notes;
   std::vector<NewJob> jobs;  // the product of the axes and seeds, duplicates dropped
   std::vector<StudyTag> study;  // a study's points (empty for an ordinary sweep)
   // Σ estimate_cost(job).seconds over the jobs, and whether every one was a measured cost.

@@ -14,6 +14,7 @@ set(ENGINE_TESTS
   test_moduli
   test_neighbor_list
   test_hard_cases
+  test_checkpoint
 )
 foreach(t ${ENGINE_TESTS})
   add_executable(${t} ${t}.cpp)
@@ -42,6 +43,13 @@ endif()
 foreach(c two_disks protocol_scene flags_run bad_flags bad_scenes presets unstable batch)
   add_test(NAME cli.${c}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} ${c})
+  set_tests_properties(cli.${c} PROPERTIES TIMEOUT 300)
+endforeach()
+
+# Checkpoints and restart through dilatancy-run (issue 16).
+foreach(c checkpoint_flags checkpoint_resume)
+  add_test(NAME cli.${c}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_checkpoint_cli.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} ${c})
   set_tests_properties(cli.${c} PROPERTIES TIMEOUT 300)
 endforeach()
 
@@ -87,4 +95,48 @@ if(NODE_EXECUTABLE)
   set_tests_properties(web.page web.report PROPERTIES RUN_SERIAL TRUE)
 else()
   message(WARNING "node not found: the web tests (ctest -L web) are not registered")
+endif()
+
+# The Python client (clients/python, issue 16) against a real server and workers: plain
+# unittest, python3 from PATH; its pip-install check also needs pip, setuptools and wheel
+# (Debian's python3-pip, python3-setuptools, python3-wheel: scripts/install-deps.sh test).
+if(TARGET dilatancy-server AND TARGET dilatancy-worker)
+  add_test(NAME python.client
+           COMMAND python3 ${CMAKE_SOURCE_DIR}/tests/python/test_client.py
+                   --server $<TARGET_FILE:dilatancy-server> --worker $<TARGET_FILE:dilatancy-worker>)
+  set_tests_properties(python.client PROPERTIES LABELS service TIMEOUT 180)
+endif()
+
+# Dumps that standard tools read (issue 16; engine/include/dilatancy/dump.hpp): the writers'
+# formats on a known frame, the JSON round trip, stable ids, the trajectory observer (test_dump);
+# dilatancy-run's --dump-format and --dump-every refused when bad (cli.dump_flags); the LAMMPS
+# dump read back by Debian's LAMMPS (`lmp`, package lammps) and the VTU by VTK's Python reader
+# (python3-vtk9), every number equal to the JSON dump (dump.lammps, dump.vtk); the server's
+# GET /api/jobs/{id}/snapshot?format= against the stored JSON (dump.server). The reader tests
+# skip (exit 77) where their reader is missing.
+add_executable(test_dump test_dump.cpp)
+target_link_libraries(test_dump PRIVATE dilatancy_test_support dilatancy_json GTest::gtest_main)
+set_target_properties(test_dump PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+gtest_discover_tests(test_dump DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+add_test(NAME cli.dump_flags
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_dump_cli.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} dump_flags)
+add_test(NAME cli.dump_files
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_dump_cli.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} dump_files)
+set_tests_properties(cli.dump_flags cli.dump_files PROPERTIES TIMEOUT 120)
+find_program(DILATANCY_DUMP_PYTHON3 NAMES python3)
+if(DILATANCY_DUMP_PYTHON3)
+  foreach(reader lammps vtk)
+    add_test(NAME dump.${reader}
+             COMMAND ${DILATANCY_DUMP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/dump/test_dump_readers.py
+                     --bin ${CMAKE_BINARY_DIR}/bin --source ${CMAKE_SOURCE_DIR} ${reader})
+    set_tests_properties(dump.${reader} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS dump)
+  endforeach()
+  if(TARGET dilatancy-server AND TARGET dilatancy-worker)
+    add_test(NAME dump.server
+             COMMAND ${DILATANCY_DUMP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/dump/test_dump_readers.py
+                     --bin ${CMAKE_BINARY_DIR}/bin --source ${CMAKE_SOURCE_DIR} server)
+    set_tests_properties(dump.server PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS "dump;service")
+  endif()
+else()
+  message(WARNING "no python3: the dump reader tests (dump.lammps, dump.vtk, dump.server) are not registered")
 endif()

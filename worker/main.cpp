@@ -76,7 +76,7 @@ class Worker {
           return 0;
         }
       }
-      const Reply r = client_.claim(host_, version_, remaining, opt_.slurm_job);
+      const Reply r = client_.claim(host_, version_, remaining, opt_.slurm_job, opt_.checkpoint_every_s > 0);
       if (r.status == 204) {
         backoff.reset();
         if (opt_.exit_when_idle) {
@@ -130,9 +130,23 @@ class Worker {
 
   // Runs the job and reports on it. Returns an exit code, or kGoOn.
   int handle_job(const ClaimedJob& job) {
-    log_.info("claimed job " + job.id + " (attempt " + job.attempt.dump() + ")");
-    JobOutcome out = run_job(job, connection_, host_, log_);
+    log_.info("claimed job " + job.id + " (attempt " + job.attempt.dump() + ")" +
+              (job.checkpoint.is_object() ? ", with a checkpoint at " + job.checkpoint.value("position", std::string("?"))
+                                          : std::string()));
+    RunSettings settings;
+    settings.checkpoint_every_s = opt_.checkpoint_every_s;
+    if (opt_.time_budget_s > 0 && opt_.checkpoint_every_s > 0) {
+      // Time to reach a safe point, write, upload and release: a twentieth, 1 s to 30 s.
+      const double margin = std::clamp(0.05 * opt_.time_budget_s, 1.0, 30.0);
+      settings.hand_off_at = started_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                            std::chrono::duration<double>(opt_.time_budget_s - margin));
+    }
+    JobOutcome out = run_job(job, connection_, host_, log_, settings);
     switch (out.kind) {
+      case JobOutcome::Kind::handed_off:
+        log_.info("time budget nearly spent: job " + job.id + " checkpointed; releasing it");
+        release(connection_, job, log_);
+        return kGoOn;
       case JobOutcome::Kind::interrupted:
         log_.info(std::string(stop_signal_name()) + " while job " + job.id + " ran; releasing it");
         release(connection_, job, log_);

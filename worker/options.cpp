@@ -103,7 +103,8 @@ Options parse_options(int argc, const char* const* argv, const char* env_token,
 
   static const std::set<std::string> toggles{"--exit-when-idle", "--quiet"};
   static const std::set<std::string> valued{"--server",        "--token",         "--id",        "--poll-s",
-                                            "--max-backoff-s", "--time-budget-s", "--token-file"};
+                                            "--max-backoff-s", "--time-budget-s", "--token-file",
+                                            "--checkpoint-every-s"};
   std::set<std::string> seen;
   std::optional<std::string> token, token_file;
   for (int i = 1; i < argc; ++i) {
@@ -145,6 +146,12 @@ Options parse_options(int argc, const char* const* argv, const char* env_token,
         throw UsageError("--time-budget-s: must be a number of seconds in (0, " + format_number(kMaxTimeBudgetS) +
                          "], got '" + value + "'");
       opt.time_budget_s = *v;
+    } else if (flag == "--checkpoint-every-s") {
+      const auto v = parse_finite(value);
+      if (!v || *v < 0 || *v > kMaxSeconds)
+        throw UsageError("--checkpoint-every-s: must be a number of seconds in [0, " + format_number(kMaxSeconds) +
+                         "] (0: no checkpoints), got '" + value + "'");
+      opt.checkpoint_every_s = *v;
     } else if (flag == "--poll-s") {
       opt.poll_s = parse_seconds(flag, value);
     } else {
@@ -190,7 +197,7 @@ std::string slurm_job_from_environment() {
 std::string help_text() {
   return "usage: dilatancy-worker --server URL [--token T | --token-file F] [--id NAME]\n"
          "                        [--poll-s 1] [--exit-when-idle] [--max-backoff-s 30]\n"
-         "                        [--time-budget-s S] [--quiet]\n"
+         "                        [--time-budget-s S] [--checkpoint-every-s 300] [--quiet]\n"
          "\n"
          "Claims jobs from a dilatancy-server, runs each with the engine, heartbeats its\n"
          "progress and reports the result or the failure, then claims the next one\n"
@@ -205,6 +212,13 @@ std::string help_text() {
          "  --time-budget-s S   a pilot's budget from its start: claims only jobs the server\n"
          "                      estimates to end in what is left; exits 0 when too little is\n"
          "                      left. Under Slurm the claims also carry the Slurm job id.\n"
+         "  --checkpoint-every-s S\n"
+         "                      upload a checkpoint of the running job every S seconds (the\n"
+         "                      server keeps the latest; a requeued job goes on from it), and\n"
+         "                      on SIGTERM before releasing the job; default 300, 0: none.\n"
+         "                      With --time-budget-s the worker also takes jobs that do not\n"
+         "                      fit in what is left, and checkpoints and releases its job\n"
+         "                      shortly before the budget ends\n"
          "  --id NAME           this worker's id; default <hostname>-<pid>\n"
          "  --poll-s X          seconds to wait after a claim finds no job; default 1,\n"
          "                      in (0, 86400]\n"

@@ -24,6 +24,10 @@ struct Options {
   // A pilot's time budget (seconds from start): each claim says what is left, so the server
   // hands out only a job that fits; the worker exits 0 when too little is left. 0: none.
   double time_budget_s = 0;
+  // Checkpoints (issue 16): uploaded every this many seconds while a job runs, so that a
+  // requeued job goes on from the latest; 0: none. With a time budget the worker also takes
+  // jobs that do not fit, and checkpoints and releases its job before its time ends.
+  double checkpoint_every_s = 300;
   std::string slurm_job;  // from the Slurm environment ("12345_7"); empty outside Slurm
   bool help = false, version = false;  // when set, nothing else was checked
 };

@@ -74,6 +74,9 @@ std::optional<ClaimedJob> parse_claim(const nlohmann::json& body, std::string& p
   // of the lease (of 30 s when that is missing too) leave room for two lost ones.
   job.lease_s = positive_number(body, "lease_s").value_or(30);
   job.heartbeat_s = positive_number(body, "heartbeat_s").value_or(job.lease_s / 3);
+  if (body.contains("checkpoint") && body["checkpoint"].is_object() && body["checkpoint"].contains("url") &&
+      body["checkpoint"]["url"].is_string())
+    job.checkpoint = body["checkpoint"];
   return job;
 }
 
@@ -88,9 +91,10 @@ ServerClient::ServerClient(Connection connection, Timeouts timeouts)
 ServerClient::~ServerClient() = default;
 
 Reply ServerClient::claim(const std::string& host, const std::string& engine_version,
-                          std::optional<double> remaining_s, const std::string& slurm_job) {
+                          std::optional<double> remaining_s, const std::string& slurm_job, bool checkpoints) {
   nlohmann::json body = {{"worker_id", connection_.worker_id}, {"host", host}, {"engine_version", engine_version}};
   if (remaining_s) body["remaining_s"] = *remaining_s;
+  if (remaining_s && checkpoints) body["checkpoints"] = true;
   if (!slurm_job.empty()) body["slurm_job"] = slurm_job;
   return post("/api/worker/claim", body);
 }
@@ -99,6 +103,26 @@ Reply ServerClient::post_job(const ClaimedJob& job, std::string_view route, nloh
   fields["worker_id"] = connection_.worker_id;
   fields["attempt"] = job.attempt;
   return post("/api/worker/jobs/" + job.id + "/" + std::string(route), fields);
+}
+
+Reply ServerClient::get_bytes(const std::string& path, std::string& bytes) {
+  Reply reply;
+  const httplib::Result res = http_->Get(path);
+  if (!res) {
+    reply.problem = network_error(res.error());
+    return reply;
+  }
+  reply.status = res->status;
+  if (reply.ok()) {
+    bytes = res->body;
+    return reply;
+  }
+  reply.body = nlohmann::json::parse(res->body, nullptr, false);
+  if (reply.body.is_discarded()) reply.body = nullptr;
+  reply.problem = reply.body.is_object() && reply.body.contains("error") && reply.body["error"].is_string()
+                      ? reply.body["error"].get<std::string>()
+                      : res->body.substr(0, 200);
+  return reply;
 }
 
 Reply ServerClient::post(const std::string& path, const nlohmann::json& body) {

@@ -45,6 +45,9 @@ struct ClaimedJob {
   nlohmann::json params;
   double lease_s = 0;
   double heartbeat_s = 0;
+  // The job's latest checkpoint, when the server has one (API.md "Checkpoints"): {"url",
+  // "bytes", "step", "phase", "fraction", "position", ...}; null otherwise.
+  nlohmann::json checkpoint;
 };
 
 // The job in a 200 claim answer, or nothing (with `problem` set) when the answer lacks one.
@@ -60,8 +63,13 @@ class ServerClient {
   const Connection& connection() const { return connection_; }
 
   // POST /api/worker/claim {worker_id, host, engine_version[, remaining_s][, slurm_job]}.
+  // checkpoints: this worker hands on what it cannot finish (sent with remaining_s only).
   Reply claim(const std::string& host, const std::string& engine_version,
-              std::optional<double> remaining_s = std::nullopt, const std::string& slurm_job = "");
+              std::optional<double> remaining_s = std::nullopt, const std::string& slurm_job = "",
+              bool checkpoints = false);
+
+  // GET path; the body's bytes in `bytes` when the answer is 200.
+  Reply get_bytes(const std::string& path, std::string& bytes);
 
   // POST /api/worker/jobs/{id}/{route} with `fields` plus worker_id and attempt.
   // route: "heartbeat", "result", "failure", "release".

@@ -22,9 +22,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dilatancy/checkpoint.hpp"
 #include "dilatancy/engine.hpp"
 #include "dilatancy/presets.hpp"
 #include "batch_json.hpp"
+#include "dump_files.hpp"
 #include "engine_json.hpp"
 #include "flags.hpp"
 #include "progress.hpp"
@@ -40,14 +42,22 @@ volatile std::sig_atomic_t g_interrupted = 0;
 extern "C" void on_interrupt(int) { g_interrupted = 1; }
 
 // The first Ctrl-C asks the protocol to stop at its next progress report (so no partial file
-// is left); SA_RESETHAND makes a second one kill the process at once.
-void catch_first_interrupt() {
+// is left); SA_RESETHAND makes a second one kill the process at once. With --checkpoint,
+// SIGTERM too (Slurm's time limit, scancel): the run writes a checkpoint and stops.
+void catch_first_interrupt(bool sigterm_too = false) {
   struct sigaction sa {};
   sa.sa_handler = on_interrupt;
   sa.sa_flags = SA_RESETHAND;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
+  if (sigterm_too) sigaction(SIGTERM, &sa, nullptr);
 }
+
+// Stopped by a signal after writing a checkpoint: exit code 130, with where to resume from.
+class InterruptedAfterCheckpoint : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 struct FileCloser {
   void operator()(std::FILE* f) const { std::fclose(f); }
@@ -127,31 +137,84 @@ struct RunOutput {
   nlohmann::json result, dump;
 };
 
-RunOutput run_protocol(const dilatancy::ProtocolParams& params, bool want_dump,
-                       cli::ProgressReporter& progress) {
-  progress.note("protocol: n=" + std::to_string(params.n) + ", " +
-                std::to_string(params.transient_cycles + params.measured_cycles) +
-                " cycles; growth...");
-  catch_first_interrupt();
-  const dilatancy::ProtocolResult r =
-      dilatancy::run_protocol(params, [&](const dilatancy::ProtocolProgress& p) {
-        progress.update(p);
-        return g_interrupted == 0;
-      });
+// --checkpoint, --checkpoint-every and --resume of a protocol run.
+struct Checkpointing {
+  std::optional<std::string> path;  // --checkpoint
+  double every_s = 300;
+  std::optional<dilatancy::ProtocolCheckpoint> resume;  // --resume, read and checked
+  std::string resume_path;
+};
+
+// --resume FILE: read, decoded and checked against the run's parameters before anything runs;
+// any reason to refuse it is an error of --resume (exit code 2).
+dilatancy::ProtocolCheckpoint load_resume(const std::string& path, const dilatancy::ProtocolParams& params,
+                                          std::string& note) {
+  try {
+    dilatancy::ProtocolCheckpoint c = dilatancy::read_checkpoint_file(path);
+    dilatancy::check_resumable(c, params, &note);
+    return c;
+  } catch (const dilatancy::CheckpointError& e) {
+    throw InvalidParameter("--resume", "'" + path + "' refused: " + e.what());
+  }
+}
+
+RunOutput run_protocol(const dilatancy::ProtocolParams& params, cli::DumpFiles* dump_files,
+                       cli::ProgressReporter& progress, const Checkpointing& ckp = {}) {
+  if (ckp.resume)
+    progress.note("protocol: n=" + std::to_string(params.n) + "; resuming from " + ckp.resume_path + " (" +
+                  ckp.resume->where() + ")...");
+  else
+    progress.note("protocol: n=" + std::to_string(params.n) + ", " +
+                  std::to_string(params.transient_cycles + params.measured_cycles) +
+                  " cycles; growth...");
+  catch_first_interrupt(ckp.path.has_value());
+  dilatancy::RunControl control;
+  // With --checkpoint a signal is answered at the next safe point, by a checkpoint.
+  control.progress = [&](const dilatancy::ProtocolProgress& p) {
+    progress.update(p);
+    return ckp.path || g_interrupted == 0;
+  };
+  control.resume = ckp.resume ? &*ckp.resume : nullptr;
+  control.observer = dump_files;  // --dump-every: a trajectory's frames
+  using Clock = std::chrono::steady_clock;
+  Clock::time_point last = Clock::now();
+  std::string written;  // where the last checkpoint written stands
+  if (ckp.path) {
+    control.checkpoint_due = [&] {
+      return g_interrupted != 0 || std::chrono::duration<double>(Clock::now() - last).count() >= ckp.every_s;
+    };
+    control.checkpoint = [&](const dilatancy::ProtocolCheckpoint& c) {
+      try {
+        dilatancy::write_file_atomically(*ckp.path, dilatancy::encode_checkpoint(c));
+        written = c.where();
+      } catch (const std::exception& e) {
+        // A checkpoint that cannot be written is no reason to lose the run: said, and retried.
+        progress.note(std::string("--checkpoint: ") + e.what() + "; the run goes on");
+      }
+      last = Clock::now();
+      if (g_interrupted == 0) return true;
+      throw InterruptedAfterCheckpoint(
+          written.empty() ? "interrupted; no checkpoint could be written to " + *ckp.path
+                          : "interrupted; checkpoint written to " + *ckp.path + " (" + written +
+                                "): go on with --resume " + *ckp.path);
+    };
+  }
+  const dilatancy::ProtocolResult r = dilatancy::run_protocol(params, control);
   std::signal(SIGINT, SIG_DFL);
+  if (ckp.path) std::signal(SIGTERM, SIG_DFL);
   progress.note("done: " + std::to_string(r.steps) + " steps in " + seconds(r.wall_time_s));
   RunOutput out{dj::to_json(r), nullptr};
-  if (want_dump) out.dump = dj::dump_json(r.final_state, r.shear_effects, r.final_settings);
+  if (dump_files) out.dump = dj::dump_json(r.final_state, r.shear_effects, r.final_settings);
   return out;
 }
 
-RunOutput run_scene(const dilatancy::Scene& scene, bool want_dump, cli::ProgressReporter& progress) {
+RunOutput run_scene(const dilatancy::Scene& scene, cli::DumpFiles* dump_files, cli::ProgressReporter& progress) {
   progress.note("scene: " + std::to_string(scene.particles.size()) + " disks, " +
                 std::to_string(scene.steps) + " steps...");
-  const dilatancy::SceneResult r = dilatancy::run_scene(scene);
+  const dilatancy::SceneResult r = dilatancy::run_scene(scene, dump_files);  // a trajectory's frames
   progress.note("done: " + std::to_string(r.final.state.step) + " steps in " + seconds(r.wall_time_s));
   RunOutput out{dj::to_json(r), nullptr};
-  if (want_dump) out.dump = dj::dump_json(r.final.state, r.final.effects, r.final.settings);
+  if (dump_files) out.dump = dj::dump_json(r.final.state, r.final.effects, r.final.settings);
   return out;
 }
 
@@ -240,23 +303,40 @@ int run(int argc, char** argv) {
 
   std::optional<dj::SceneFile> scene;
   if (opt.scene) scene = dj::scene_file_from_json(dj::parse(read_scene_text(*opt.scene), "scene"));
-  std::optional<StagedFile> output, dump;
+  std::optional<StagedFile> output;
+  std::optional<cli::DumpFiles> dump;
   if (opt.output) output.emplace(*opt.output, "--output");
-  if (opt.dump) dump.emplace(*opt.dump, "--dump");
+  if (opt.dump) dump.emplace(*opt.dump, opt.dump_format, opt.dump_every);
+
+  const auto* protocol = scene ? std::get_if<dilatancy::ProtocolParams>(&*scene) : &opt.params;
+  Checkpointing ckp;
+  std::string resume_note;
+  if (opt.checkpoint || opt.resume) {
+    if (!protocol)
+      throw cli::UsageError("--checkpoint and --resume are for protocol runs; " + *opt.scene +
+                            " is an explicit scene");
+    if (opt.resume) {
+      ckp.resume = load_resume(*opt.resume, *protocol, resume_note);
+      ckp.resume_path = *opt.resume;
+    }
+    if (opt.checkpoint) {
+      StagedFile probe(*opt.checkpoint, "--checkpoint");  // fails now, not at the first checkpoint
+      ckp.path = *opt.checkpoint;
+      ckp.every_s = opt.checkpoint_every_s;
+    }
+  }
 
   RunOutput out;
   {
     cli::ProgressReporter progress(!opt.quiet);
-    if (!scene) out = run_protocol(opt.params, dump.has_value(), progress);
-    else if (const auto* p = std::get_if<dilatancy::ProtocolParams>(&*scene))
-      out = run_protocol(*p, dump.has_value(), progress);
-    else
-      out = run_scene(std::get<dilatancy::Scene>(*scene), dump.has_value(), progress);
+    if (!resume_note.empty()) progress.note("--resume: " + resume_note);
+    if (protocol) out = run_protocol(*protocol, dump ? &*dump : nullptr, progress, ckp);
+    else out = run_scene(std::get<dilatancy::Scene>(*scene), dump ? &*dump : nullptr, progress);
   }
 
   // Everything is written before anything is renamed, so a failure leaves no result behind.
   const std::string text = out.result.dump() + "\n";
-  if (dump) dump->write(out.dump.dump() + "\n");
+  if (dump) dump->final_frame(out.dump);
   if (output) output->write(text);
   else write_stdout(text);
   if (dump) dump->commit();
@@ -289,6 +369,9 @@ int main(int argc, char** argv) {
     return 3;
   } catch (const dilatancy::Cancelled&) {
     report("interrupted");
+    return 130;
+  } catch (const InterruptedAfterCheckpoint& e) {
+    report(e.what());
     return 130;
   } catch (const std::bad_alloc&) {
     report("out of memory");

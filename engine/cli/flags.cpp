@@ -14,7 +14,7 @@ namespace dilatancy::cli {
 
 namespace {
 
-enum class FlagKind { parameter, preset, file, toggle };
+enum class FlagKind { parameter, preset, file, toggle, seconds, dump_option };
 
 struct Flag {
   std::string name;   // canonical: underscores, no leading dashes
@@ -37,8 +37,11 @@ Flag split_flag(std::string_view arg) {
 std::optional<FlagKind> kind_of(const std::string& name) {
   if (find_param(name)) return FlagKind::parameter;
   if (name == "preset") return FlagKind::preset;
-  if (name == "scene" || name == "dump" || name == "output" || name == "batch" || name == "out")
+  if (name == "dump_format" || name == "dump_every") return FlagKind::dump_option;
+  if (name == "scene" || name == "dump" || name == "output" || name == "batch" || name == "out" ||
+      name == "checkpoint" || name == "resume")
     return FlagKind::file;
+  if (name == "checkpoint_every") return FlagKind::seconds;
   if (name == "quiet" || name == "help" || name == "version" || name == "list_presets")
     return FlagKind::toggle;
   return std::nullopt;
@@ -109,15 +112,40 @@ Options parse_flags(int argc, const char* const* argv) {
       // "--output --quiet" is a forgotten file name far more often than a file called --quiet.
       if (value.empty() || value.rfind("--", 0) == 0)
         throw UsageError(flag.typed + ": needs a file name, got '" + value + "'");
-      (flag.name == "scene"   ? opt.scene
-       : flag.name == "dump"  ? opt.dump
-       : flag.name == "batch" ? opt.batch
-       : flag.name == "out"   ? opt.out
-                              : opt.output) = value;
+      (flag.name == "scene"        ? opt.scene
+       : flag.name == "dump"       ? opt.dump
+       : flag.name == "batch"      ? opt.batch
+       : flag.name == "out"        ? opt.out
+       : flag.name == "checkpoint" ? opt.checkpoint
+       : flag.name == "resume"     ? opt.resume
+                                   : opt.output) = value;
+      continue;
+    }
+    if (*kind == FlagKind::seconds) {
+      const auto seconds = parse_finite_number(value);
+      if (!seconds || *seconds <= 0 || *seconds > 1e9)
+        throw InvalidParameter(flag.typed, "must be a number of seconds in (0, 1e9], got '" + value + "'");
+      opt.checkpoint_every_s = *seconds;
+      opt.checkpoint_every_given = true;
       continue;
     }
     if (*kind == FlagKind::preset) {
       opt.preset = value;
+      continue;
+    }
+    if (*kind == FlagKind::dump_option) {
+      if (flag.name == "dump_format") {
+        const auto format = parse_dump_format(value);
+        if (!format)
+          throw InvalidParameter(flag.typed, std::string("must be ") + kDumpFormats + ", got '" + value + "'");
+        opt.dump_format = *format;
+        opt.dump_format_given = true;
+      } else {
+        const auto every = parse_finite_number(value);
+        if (!every || *every < 1 || *every > 1e12 || std::floor(*every) != *every)
+          throw InvalidParameter(flag.typed, "must be a whole number of steps in [1, 1e12], got '" + value + "'");
+        opt.dump_every = static_cast<long long>(*every);
+      }
       continue;
     }
     const auto number = parse_finite_number(value);
@@ -129,7 +157,10 @@ Options parse_flags(int argc, const char* const* argv) {
   if (opt.batch || opt.out) {
     if (!opt.batch) throw UsageError("--out needs --batch FILE (the jobs whose results it holds)");
     if (!opt.out) throw UsageError("--batch needs --out RESULTS (where the results go)");
-    if (opt.scene || opt.preset || !values.empty() || opt.dump || opt.output)
+    if (opt.scene || opt.preset || !values.empty() || opt.dump || opt.output || opt.checkpoint || opt.resume ||
+        opt.checkpoint_every_given)
+      throw UsageError("--batch runs the batch's own parameters; it takes only --out and --quiet");
+    if (opt.dump_format_given || opt.dump_every)
       throw UsageError("--batch runs the batch's own parameters; it takes only --out and --quiet");
     if (*opt.batch == *opt.out) throw UsageError("--batch and --out must name different files");
     return opt;
@@ -155,6 +186,17 @@ Options parse_flags(int argc, const char* const* argv) {
   }
   if (opt.dump && opt.output && *opt.dump == *opt.output)
     throw UsageError("--dump and --output must name different files");
+  if (!opt.dump && opt.dump_format_given)
+    throw UsageError("--dump-format needs --dump FILE (where the dump goes)");
+  if (!opt.dump && opt.dump_every)
+    throw UsageError("--dump-every needs --dump FILE (where the trajectory goes)");
+  if (opt.checkpoint_every_given && !opt.checkpoint)
+    throw UsageError("--checkpoint-every needs --checkpoint FILE (where the checkpoints go)");
+  for (const auto* f : {&opt.checkpoint, &opt.resume}) {
+    const char* name = f == &opt.checkpoint ? "--checkpoint" : "--resume";
+    if (*f && opt.output && **f == *opt.output) throw UsageError(std::string(name) + " and --output must name different files");
+    if (*f && opt.dump && **f == *opt.dump) throw UsageError(std::string(name) + " and --dump must name different files");
+  }
   if (!opt.scene) {
     try {
       validate(opt.params);
@@ -168,7 +210,9 @@ Options parse_flags(int argc, const char* const* argv) {
 std::string help_text() {
   std::string out =
       "usage: dilatancy-run [--preset NAME] [--KEY VALUE ...] [--dump FILE] [--output FILE] [--quiet]\n"
-      "       dilatancy-run --scene FILE [--dump FILE] [--output FILE] [--quiet]\n"
+      "                     [--dump-format json|lammps|vtu] [--dump-every K]\n"
+      "                     [--checkpoint FILE [--checkpoint-every SECONDS]] [--resume FILE]\n"
+      "       dilatancy-run --scene FILE [--dump FILE [--dump-format F] [--dump-every K]] [--output FILE] [--quiet]\n"
       "       dilatancy-run --batch FILE --out RESULTS [--quiet]\n"
       "       dilatancy-run --help | --version | --list-presets\n"
       "\n"
@@ -193,11 +237,34 @@ std::string help_text() {
       "  --scene FILE   run a scene file: {\"protocol\": {...parameters...}} or an explicit\n"
       "                 scene (see engine/json/engine_json.hpp); not combined with --preset\n"
       "                 or parameter flags\n"
-      "  --dump FILE    write the final configuration and contact forces as JSON\n"
+      "  --dump FILE    write the final configuration: every disk (id, kind, position,\n"
+      "                 velocity, spin, diameter, force, torque) and contact (forces, sliding)\n"
+      "  --dump-format json|lammps|vtu\n"
+      "                 json (default): one JSON object (engine/json/engine_json.hpp);\n"
+      "                 lammps: a LAMMPS text dump (dump custom: id type x y vx vy radius\n"
+      "                 omegaz fx fy tqz) in FILE and the contacts as a dump local in\n"
+      "                 FILE.local; vtu: VTK XML files for ParaView, the disks in FILE and the\n"
+      "                 contacts in FILE.contacts.vtu (FILE's .vtu replaced)\n"
+      "  --dump-every K a trajectory: a frame every K steps of the whole run (from step 0,\n"
+      "                 growth and relaxation included) and the final one. json: one object\n"
+      "                 a line; lammps: the frames one after the other in FILE and FILE.local;\n"
+      "                 vtu: FILE is a ParaView collection (.pvd) of FILE_STEP.vtu and\n"
+      "                 FILE_STEP.contacts.vtu (FILE's .pvd dropped). K in [1, 1e12]\n"
       "  --output FILE  write the result to FILE instead of stdout (nothing on failure)\n"
       "  --batch FILE   run the jobs of an offline batch (POST /api/offline/export) one after\n"
       "                 the other; --out RESULTS gets their results, all or nothing, for\n"
       "                 POST /api/offline/import (a job that fails is listed as a failure)\n"
+      "  --checkpoint FILE\n"
+      "                 write a checkpoint of a protocol run to FILE (atomically: FILE.tmp,\n"
+      "                 fsync, rename) every --checkpoint-every seconds, and on SIGINT or\n"
+      "                 SIGTERM, which then stop the run with exit code 130\n"
+      "  --checkpoint-every SECONDS\n"
+      "                 how often, in (0, 1e9]; default 300\n"
+      "  --resume FILE  go on from a checkpoint: the result is the uninterrupted run's, bit\n"
+      "                 for bit (wall_time_s counts both parts). The run's parameters (flags,\n"
+      "                 preset or protocol scene) must be the checkpoint's, and its engine\n"
+      "                 version this one; a damaged, truncated or mismatched checkpoint is\n"
+      "                 refused (exit code 2) with the reason. May name the --checkpoint file\n"
       "  --quiet        no progress on stderr\n"
       "  --help         this text\n"
       "  --version      engine version, git commit and build type\n"

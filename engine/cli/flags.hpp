@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dilatancy/dump.hpp"
 #include "dilatancy/params.hpp"
 
 namespace dilatancy::cli {
@@ -25,6 +26,16 @@ struct Options {
   std::vector<std::string> params_given;  // the keys of the parameter flags given
   std::optional<std::string> preset, scene, dump, output;
   std::optional<std::string> batch, out;  // --batch FILE --out RESULTS (offline jobs)
+  // --dump FILE's format (dump.hpp) and --dump-every K: a frame every K steps (a trajectory)
+  // besides the final one; 0: the final frame only.
+  DumpFormat dump_format = DumpFormat::json;
+  bool dump_format_given = false;
+  long long dump_every = 0;
+  // Checkpoints of a protocol run (issue 16): --checkpoint FILE written every
+  // --checkpoint-every SECONDS (and on SIGINT/SIGTERM), --resume FILE to go on from one.
+  std::optional<std::string> checkpoint, resume;
+  double checkpoint_every_s = 300;
+  bool checkpoint_every_given = false;
   bool quiet = false;
   bool help = false, version = false, list_presets = false;  // when set, nothing else was checked
 };

@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <initializer_list>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -11,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dilatancy/contacts.hpp"
+#include "dilatancy/dump.hpp"
 #include "dilatancy/errors.hpp"
 #include "dilatancy/observables.hpp"
 #include "dilatancy/version.hpp"
@@ -249,20 +251,6 @@ Json numbers(const std::vector<double>& v) {
   return out;
 }
 
-// 7 significant digits: the shortest round-trip form of the rounded double is then short.
-double compact(double v) {
-  if (!std::isfinite(v)) return v;
-  char buf[32];
-  const auto written = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 7);
-  double out = v;
-  std::from_chars(buf, written.ptr, out);
-  return out;
-}
-
-Json compact_number(double v) { return number(compact(v)); }
-
-double wrap(double v, double length) { return v - length * std::floor(v / length); }
-
 }  // namespace
 
 Json parse(std::string_view text, std::string_view field) {
@@ -444,46 +432,51 @@ Json to_json(const SceneResult& r) {
   return out;
 }
 
-Json dump_json(const State& s, const EffectSet& e, const StepSettings& settings) {
-  const auto& p = s.particles;
-  const double lx = s.box.lx;
-  const std::size_t nb = s.n_bulk;
-  const std::size_t nw = s.walls.present ? static_cast<std::size_t>(s.walls.disks_per_wall) : 0;
-
-  Json x = Json::array(), y = Json::array(), d = Json::array();
-  for (std::size_t i = 0; i < nb; ++i) {
-    x.push_back(compact_number(wrap(p.x[i], lx)));
-    y.push_back(compact_number(s.box.periodic_y ? wrap(p.y[i], s.box.ly) : p.y[i]));
-    d.push_back(compact_number(2 * p.radius[i]));
-  }
+Json dump_json(const Frame& f) {
+  const std::size_t nb = f.count(DiskKind::bulk);
+  const std::size_t nw = f.walls ? f.count(DiskKind::bottom_wall) : 0;
+  // The disks [from, to) of the frame as columns; with_diameter for the bulk (wall disks have
+  // the walls' diameter).
+  auto columns = [&](std::size_t from, std::size_t to, bool with_diameter) {
+    Json id = Json::array(), x = Json::array(), y = Json::array(), vx = Json::array(), vy = Json::array(),
+         omega = Json::array(), d = Json::array(), fx = Json::array(), fy = Json::array(), tq = Json::array();
+    for (std::size_t k = from; k < to; ++k) {
+      const FrameDisk& q = f.disks[k];
+      id.push_back(q.id);
+      x.push_back(number(q.x));
+      y.push_back(number(q.y));
+      vx.push_back(number(q.vx));
+      vy.push_back(number(q.vy));
+      omega.push_back(number(q.omega));
+      d.push_back(number(q.diameter));
+      fx.push_back(number(q.fx));
+      fy.push_back(number(q.fy));
+      tq.push_back(number(q.torque));
+    }
+    Json out = {{"id", std::move(id)}, {"x", std::move(x)},   {"y", std::move(y)},   {"vx", std::move(vx)},
+                {"vy", std::move(vy)}, {"omega", std::move(omega)}, {"fx", std::move(fx)}, {"fy", std::move(fy)},
+                {"torque", std::move(tq)}};
+    if (with_diameter) out["diameter"] = std::move(d);
+    return out;
+  };
   Json out = Json::object();
-  // With walls the box's height is the walls' current separation (they may have moved).
-  const double ly = s.walls.present ? s.walls.y_top - s.walls.y_bottom : s.box.ly;
-  out["box"] = {{"lx", number(lx)}, {"ly", number(ly)}, {"periodic_y", s.box.periodic_y}};
-  out["particles"] = {{"x", std::move(x)}, {"y", std::move(y)}, {"diameter", std::move(d)}};
-
-  if (s.walls.present) {
-    auto row = [&](std::size_t first) {
-      Json rx = Json::array(), ry = Json::array();
-      for (std::size_t k = 0; k < nw; ++k) {
-        rx.push_back(compact_number(wrap(p.x[first + k], lx)));
-        ry.push_back(compact_number(p.y[first + k]));
-      }
-      return Json{{"x", std::move(rx)}, {"y", std::move(ry)}};
-    };
-    out["walls"] = {{"diameter", number(s.walls.diameter)},
-                    {"y_bottom", number(s.walls.y_bottom)},
-                    {"y_top", number(s.walls.y_top)},
-                    {"bottom", row(nb)},
-                    {"top", row(nb + nw)}};
+  out["step"] = f.step;
+  out["time"] = number(f.time);
+  out["box"] = {{"lx", number(f.lx)}, {"ly", number(f.ly)}, {"periodic_y", f.periodic_y}};
+  out["particles"] = columns(0, nb, true);
+  if (f.walls) {
+    out["walls"] = {{"diameter", number(f.wall_diameter)},
+                    {"y_bottom", number(f.y_bottom)},
+                    {"y_top", number(f.y_top)},
+                    {"bottom", columns(nb, nb + nw, false)},
+                    {"top", columns(nb + nw, f.disks.size(), false)}};
   }
-
   Json contacts = Json::array();
-  for (const ContactForce& c : contact_forces(s, e, settings)) {
+  for (const FrameContact& c : f.contacts) {
     Json item = {{"i", c.i},
                  {"j", c.j},
-                 {"normal", compact_number(c.normal)},
-                 {"tangential", compact_number(c.tangential)},
+                 {"normal", number(c.normal)},
+                 {"tangential", number(c.tangential)},
                  {"sliding", c.sliding},
                  {"wall", c.j >= nb}};
     if (c.j >= nb) {
@@ -495,6 +488,133 @@ Json dump_json(const State& s, const EffectSet& e, const StepSettings& settings)
   }
   out["contacts"] = std::move(contacts);
   return out;
+}
+
+Json dump_json(const State& s, const EffectSet& e, const StepSettings& settings) {
+  return dump_json(capture_frame(s, e, settings));
+}
+
+namespace {
+
+// Reading a dump back (frame_from_json): what the writers need, each missing or mistyped
+// value an InvalidParameter naming its path. Unknown keys are ignored (later versions may add).
+const Json& member(const Json& obj, const std::string& path, const char* key) {
+  if (!obj.is_object()) throw InvalidParameter(path, "must be an object");
+  const auto it = obj.find(key);
+  if (it == obj.end())
+    throw InvalidParameter(path.empty() ? key : path + "." + key, "missing (a dump written before it was kept?)");
+  return *it;
+}
+
+std::string join(const std::string& path, const char* key) { return path.empty() ? key : path + "." + key; }
+
+// path[k], appended piecewise: "[" + to_string(…) trips a false -Wrestrict in GCC 12.
+std::string at_index(std::string path, std::size_t k) {
+  path += '[';
+  path += std::to_string(k);
+  path += ']';
+  return path;
+}
+
+double dump_number(const Json& v, const std::string& path) {
+  if (v.is_null()) return std::numeric_limits<double>::quiet_NaN();  // written for non-finite
+  if (!v.is_number()) throw InvalidParameter(path, "must be a number or null");
+  return v.get<double>();
+}
+
+std::uint64_t dump_index(const Json& v, const std::string& path, std::uint64_t limit) {
+  if (!v.is_number_unsigned()) throw InvalidParameter(path, "must be a non-negative integer");
+  const std::uint64_t k = v.get<std::uint64_t>();
+  if (k >= limit) throw InvalidParameter(path, "must be below " + std::to_string(limit) + ", got " + std::to_string(k));
+  return k;
+}
+
+// Columns of one group of disks (particles, walls.bottom, walls.top), appended to f.disks.
+void read_columns(const Json& obj, const std::string& path, DiskKind kind, const double* wall_diameter,
+                  Frame& f) {
+  const Json& ids = member(obj, path, "id");
+  if (!ids.is_array()) throw InvalidParameter(join(path, "id"), "must be an array");
+  const std::size_t n = ids.size(), first = f.disks.size();
+  auto column = [&](const char* key) -> const Json& {
+    const Json& c = member(obj, path, key);
+    if (!c.is_array() || c.size() != n)
+      throw InvalidParameter(join(path, key), "must be an array as long as " + join(path, "id") + " (" +
+                                                  std::to_string(n) + ")");
+    return c;
+  };
+  f.disks.resize(first + n);
+  for (std::size_t k = 0; k < n; ++k) {
+    FrameDisk& d = f.disks[first + k];
+    d.kind = kind;
+    if (!ids[k].is_number_unsigned() || ids[k].get<std::uint64_t>() == 0)
+      throw InvalidParameter(at_index(join(path, "id"), k), "must be a positive integer");
+    d.id = ids[k].get<std::uint64_t>();
+  }
+  const std::pair<const char*, double FrameDisk::*> fields[] = {
+      {"x", &FrameDisk::x},         {"y", &FrameDisk::y},   {"vx", &FrameDisk::vx},
+      {"vy", &FrameDisk::vy},       {"omega", &FrameDisk::omega}, {"fx", &FrameDisk::fx},
+      {"fy", &FrameDisk::fy},       {"torque", &FrameDisk::torque}};
+  for (const auto& [key, field] : fields) {
+    const Json& c = column(key);
+    for (std::size_t k = 0; k < n; ++k)
+      f.disks[first + k].*field = dump_number(c[k], at_index(join(path, key), k));
+  }
+  if (wall_diameter) {
+    for (std::size_t k = 0; k < n; ++k) f.disks[first + k].diameter = *wall_diameter;
+  } else {
+    const Json& c = column("diameter");
+    for (std::size_t k = 0; k < n; ++k)
+      f.disks[first + k].diameter = dump_number(c[k], at_index(join(path, "diameter"), k));
+  }
+}
+
+}  // namespace
+
+Frame frame_from_json(const Json& j) {
+  if (!j.is_object()) throw InvalidParameter("snapshot", "must be an object");
+  Frame f;
+  const Json& step = member(j, "", "step");
+  if (!step.is_number_integer()) throw InvalidParameter("step", "must be an integer");
+  f.step = step.get<long long>();
+  f.time = dump_number(member(j, "", "time"), "time");
+  const Json& box = member(j, "", "box");
+  f.lx = dump_number(member(box, "box", "lx"), "box.lx");
+  f.ly = dump_number(member(box, "box", "ly"), "box.ly");
+  const Json& py = member(box, "box", "periodic_y");
+  if (!py.is_boolean()) throw InvalidParameter("box.periodic_y", "must be true or false");
+  f.periodic_y = py.get<bool>();
+  read_columns(member(j, "", "particles"), "particles", DiskKind::bulk, nullptr, f);
+  const std::size_t nb = f.disks.size();
+  std::size_t nw = 0;
+  if (j.contains("walls") && !j["walls"].is_null()) {
+    const Json& w = j["walls"];
+    f.walls = true;
+    f.wall_diameter = dump_number(member(w, "walls", "diameter"), "walls.diameter");
+    f.y_bottom = dump_number(member(w, "walls", "y_bottom"), "walls.y_bottom");
+    f.y_top = dump_number(member(w, "walls", "y_top"), "walls.y_top");
+    read_columns(member(w, "walls", "bottom"), "walls.bottom", DiskKind::bottom_wall, &f.wall_diameter, f);
+    nw = f.disks.size() - nb;
+    read_columns(member(w, "walls", "top"), "walls.top", DiskKind::top_wall, &f.wall_diameter, f);
+    if (f.disks.size() - nb - nw != nw)
+      throw InvalidParameter("walls.top.id", "must be as long as walls.bottom.id (" + std::to_string(nw) + ")");
+  }
+  const Json& contacts = member(j, "", "contacts");
+  if (!contacts.is_array()) throw InvalidParameter("contacts", "must be an array");
+  f.contacts.reserve(contacts.size());
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    const std::string at = at_index("contacts", k);
+    const Json& c = contacts[k];
+    FrameContact fc;
+    fc.i = static_cast<std::uint32_t>(dump_index(member(c, at, "i"), at + ".i", f.disks.size()));
+    fc.j = static_cast<std::uint32_t>(dump_index(member(c, at, "j"), at + ".j", f.disks.size()));
+    fc.normal = dump_number(member(c, at, "normal"), at + ".normal");
+    fc.tangential = dump_number(member(c, at, "tangential"), at + ".tangential");
+    const Json& sl = member(c, at, "sliding");
+    if (!sl.is_boolean()) throw InvalidParameter(at + ".sliding", "must be true or false");
+    fc.sliding = sl.get<bool>();
+    f.contacts.push_back(fc);
+  }
+  return f;
 }
 
 Json error_json(const std::exception& e) {

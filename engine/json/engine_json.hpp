@@ -33,6 +33,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "dilatancy/dump.hpp"
 #include "dilatancy/params.hpp"
 #include "dilatancy/protocol.hpp"
 #include "dilatancy/scene.hpp"
@@ -59,16 +60,30 @@ SceneFile scene_file_from_json(const nlohmann::json& j);
 nlohmann::json to_json(const ProtocolResult& r);
 nlohmann::json to_json(const SceneResult& r);
 
-// The configuration of a state, for pictures (floats rounded to 7 significant digits):
-//   {"box": {"lx", "ly", "periodic_y"},                              ly: wall separation with walls
-//    "particles": {"x": [...], "y": [...], "diameter": [...]},      bulk disks, x in [0, lx)
+// A frame of a state (dump.hpp's Frame; `dilatancy-run --dump`, the stored snapshot of a job),
+// every number as the engine has it (the shortest text that reads back as the same double):
+//   {"step", "time",
+//    "box": {"lx", "ly", "periodic_y"},                              ly: wall separation with walls
+//    "particles": {"id", "x", "y", "vx", "vy", "omega", "diameter", "fx", "fy", "torque"},
+//                                                                     bulk disks, x in [0, lx)
 //    "walls": {"diameter", "y_bottom", "y_top",                       only with walls
-//              "bottom": {"x": [...], "y": [...]}, "top": {"x": [...], "y": [...]}},
+//              "bottom": {"id", "x", "y", "vx", "vy", "omega", "fx", "fy", "torque"},
+//              "top": {same}},
 //    "contacts": [{"i", "j", "normal", "tangential", "sliding", "wall"}, ...]}
-// In a contact, i and j index the engine's particle arrays: j < n_bulk is a bulk disk, and
-// for "wall": true j ≥ n_bulk is a wall disk, "row" ("bottom" or "top") and "k" (its index in
-// that row's x and y arrays) say which. Forces are those the next step would apply.
+// Each group is columns of equal length. id: the disk's identity, 1 + its index when the run
+// started (stable over a trajectory; the LAMMPS atom id). vx, vy: the velocity at the time of
+// the positions; omega: the spin (0 for wall disks); fx, fy: the sum of the disk's contacts'
+// forces, torque −(d/2) Σ f_t (no body force). In a contact, i and j index the engine's
+// particle arrays: j < n_bulk is a bulk disk, and for "wall": true j ≥ n_bulk is a wall disk,
+// "row" ("bottom" or "top") and "k" (its index in that row's columns) say which. normal: f_n
+// along n_ij (positive: repulsive); tangential: f_t along t_ij = ẑ × n_ij, on i. Forces are
+// those the next step would apply. Non-finite numbers are null.
+nlohmann::json dump_json(const Frame& f);
 nlohmann::json dump_json(const State& s, const EffectSet& e, const StepSettings& settings);
+// The frame back from dump_json's object (a stored snapshot, for the LAMMPS and VTU writers).
+// Unknown keys are ignored; a missing or mistyped value is an InvalidParameter naming its path
+// ("particles.vx": a snapshot written before dumps carried velocities); null reads as NaN.
+Frame frame_from_json(const nlohmann::json& j);
 
 // {"error": what(), "kind": "invalid_parameter", "field": field or null} for InvalidParameter,
 // {"error": what(), "kind": "unstable", "step": N} for UnstableRun, and

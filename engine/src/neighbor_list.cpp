@@ -122,6 +122,11 @@ void build_pairs(State& s) {
       for (std::size_t i = 0; i < n; ++i) moved[i] = (*v)[old_index[i]];
       v->swap(moved);
     }
+    if (p.tag.size() == n) {  // the disks' identities follow them (state.hpp)
+      std::vector<std::uint32_t> moved(n);
+      for (std::size_t i = 0; i < n; ++i) moved[i] = p.tag[old_index[i]];
+      p.tag.swap(moved);
+    }
     std::vector<std::uint32_t> new_index(n);
     for (std::size_t i = 0; i < n; ++i) new_index[old_index[i]] = static_cast<std::uint32_t>(i);
     std::vector<std::uint32_t> moved_cell(n);

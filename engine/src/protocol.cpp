@@ -6,10 +6,12 @@
 #include <limits>
 #include <numbers>
 
+#include "dilatancy/checkpoint.hpp"
 #include "dilatancy/errors.hpp"
 #include "dilatancy/moduli.hpp"
 #include "dilatancy/neighbor_list.hpp"
 #include "dilatancy/placement.hpp"
+#include "dilatancy/version.hpp"
 
 namespace dilatancy {
 
@@ -101,14 +103,49 @@ State make_protocol_state(const ProtocolParams& prm) {
 }
 
 ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progress) {
+  RunControl control;
+  control.progress = progress;
+  return run_protocol(prm, control);
+}
+
+// The run's whole state lives in one ProtocolCheckpoint, so that any safe point can hand it out
+// as it is; a resumed run starts from a copy and skips what its cursor says is done.
+ProtocolResult run_protocol(const ProtocolParams& prm, const RunControl& control) {
   const auto t_start = std::chrono::steady_clock::now();
   validate(prm);
-  ProtocolResult res;
-  res.params = prm;
-  State s = make_protocol_state(prm);
-  res.l0 = s.box.lx;
-  res.wall_disks = s.walls.disks_per_wall;
-  std::vector<double> final_d(s.n_bulk);
+  const ProgressFn& progress = control.progress;
+  ProtocolCheckpoint ck;
+  if (control.resume) {
+    check_resumable(*control.resume, prm);
+    ck = *control.resume;
+  } else {
+    ck.params = prm;
+    ck.result.params = prm;
+    ck.state = make_protocol_state(prm);
+    ck.result.l0 = ck.state.box.lx;
+    ck.result.wall_disks = ck.state.walls.disks_per_wall;
+    ck.cursor.relax_phi_prev = std::numeric_limits<double>::quiet_NaN();
+  }
+  {
+    const BuildInfo& b = build_info();
+    ck.engine_version = b.version;
+    ck.git_commit = b.git_commit;
+    ck.build_type = b.build_type;
+    ck.pair_loop = pair_loop_in_use();
+  }
+  const double wall_before = ck.wall_time_s;
+  const auto elapsed = [&] {
+    return wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  };
+  State& s = ck.state;
+  ProtocolResult& res = ck.result;
+  ProtocolCursor& cur = ck.cursor;
+  const auto safe_point = [&] {
+    if (!control.checkpoint_due || !control.checkpoint || !control.checkpoint_due()) return;
+    ck.wall_time_s = elapsed();
+    if (!control.checkpoint(ck)) throw Cancelled();
+  };
+  std::vector<double> final_d(s.n_bulk);  // read during growth only, before any reordering
   for (std::size_t i = 0; i < s.n_bulk; ++i)
     final_d[i] = kDiameters[(4 * i) / s.n_bulk];
 
@@ -117,6 +154,7 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
   set.contact.mu = prm.mu;
   set.max_overlap = prm.max_overlap;
   set.drive.pressure = prm.pressure;
+  set.observer = control.observer;  // a trajectory's frames (dump.hpp); not physics
   StepSums sums;
 
   const double omega = 2 * std::numbers::pi * prm.frequency;
@@ -125,29 +163,32 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
   const double shear_steps = steps_per_cycle * cycles_total;
   ProtocolProgress pg;
   pg.cycles_total = cycles_total;
+  pg.phi_cycles = cur.phi_cycles;
   // Steps done over steps expected: the relaxation is expected to take at least 20 windows
   // (its real length is known only at its end); the fraction reported never decreases.
   const double relax_expected =
       std::max<double>(20.0 * RelaxationCriterion{}.window_steps, static_cast<double>(prm.relax_min_steps));
-  auto progress_fraction = [&, last = 0.0](double done_steps) mutable {
+  auto progress_fraction = [&](double done_steps) {
     const double relax = std::max<double>(relax_expected, res.relaxation.steps);
     const double total = 1.25 * prm.growth_steps + relax + shear_steps;
-    last = std::max(last, std::min(1.0, done_steps / total));
-    return last;
+    cur.progress_fraction = std::max(cur.progress_fraction, std::min(1.0, done_steps / total));
+    return cur.progress_fraction;
   };
 
   // 1. Growth between fixed walls, frictionless by default (friction would freeze a loose
   //    structure in; growth_friction = 1 keeps μ).
-  {
+  if (cur.phase == ProtocolCursor::Phase::growth) {
     StepSettings grow = set;
     if (!prm.growth_friction) grow.contact.mu = 0;
     const EffectSet e = minimal_effects(grow.contact, grow.drive, true, false);
     const long long per = std::max<long long>(1, prm.growth_steps / kGrowthIncrements);
-    for (int k = 1; k <= kGrowthIncrements; ++k) {
+    for (int k = cur.growth_done + 1; k <= kGrowthIncrements; ++k) {
       set_growth(s, final_d, static_cast<double>(k) / kGrowthIncrements);
       build_pairs(s);  // radii changed: the list's reach must follow
       ContactObservation obs;  // observed so the overlap bound is checked during growth too
       advance(s, e, grow, per, sums, &obs);
+      cur.growth_done = k;
+      safe_point();
     }
     // Let the grown packing (below jamming at φ_ini = 0.82) shed the overlaps growth left, so
     // the walls do not start by flying outward under a transient internal pressure.
@@ -157,22 +198,24 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
     pg.phi = area_fraction(s);
     pg.fraction = progress_fraction(1.25 * prm.growth_steps);
     call_progress(progress, pg);
+    // What the relaxation starts with, done here so that a checkpoint between the phases
+    // holds it: from here on the disks' indices carry no meaning, and a frictional growth's
+    // springs must not outlive a frictionless relaxation.
+    s.pairs.sort_spatially = true;
+    if (!prm.relax_friction) clear_springs(s);
+    cur.phase = ProtocolCursor::Phase::relaxation;
+    safe_point();
   }
 
   // 2. Relaxation under P until consecutive windows agree (RelaxationCriterion), and at least
   //    relax_min_steps; with μ by default (relax_friction = 0: frictionless, so φ0 depends on
   //    P̂ alone, the paper's notation φ0(P̂)). Frictionless steps keep no tangential springs, so
   //    the shear then starts with none.
-  s.pairs.sort_spatially = true;  // from here on the disks' indices carry no meaning
-  {
+  if (cur.phase == ProtocolCursor::Phase::relaxation) {
     const RelaxationCriterion crit;
     StepSettings relax = set;
-    if (!prm.relax_friction) {
-      relax.contact.mu = 0;
-      clear_springs(s);  // a frictional growth's springs must not outlive a frictionless phase
-    }
+    if (!prm.relax_friction) relax.contact.mu = 0;
     const EffectSet e = minimal_effects(relax.contact, relax.drive, true, true);
-    double phi_prev = std::numeric_limits<double>::quiet_NaN();
     pg.phase = "relaxation";
     while (res.relaxation.steps < prm.relax_max_steps) {
       sums.clear();
@@ -191,10 +234,10 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
       res.relaxation.pressure_bottom = pb;
       res.relaxation.kinetic_energy = ke;
       const bool converged =
-          std::fabs(phi_mean - phi_prev) < crit.phi_change &&
+          std::fabs(phi_mean - cur.relax_phi_prev) < crit.phi_change &&
           std::fabs(pt - prm.pressure) < crit.pressure_tolerance * prm.pressure &&
           std::fabs(pb - prm.pressure) < crit.pressure_tolerance * prm.pressure;
-      phi_prev = phi_mean;
+      cur.relax_phi_prev = phi_mean;
       pg.phi = area_fraction(s);
       pg.fraction = progress_fraction(1.25 * prm.growth_steps + res.relaxation.steps);
       call_progress(progress, pg);
@@ -202,23 +245,28 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
         res.relaxation.converged = true;
         break;
       }
+      safe_point();
     }
     res.phi0 = res.relaxation.phi0 = area_fraction(s);
+    if (!prm.relax_friction) clear_springs(s);  // friction starts with the shear, from rest
+    cur.time_origin = s.time;                   // t = 0 of the shear
+    cur.phase = ProtocolCursor::Phase::shear;
+    safe_point();
   }
 
   // 3. Oscillatory shear: N_ini transient cycles, then N_meas measured ones. t = 0 here.
-  if (!prm.relax_friction) clear_springs(s);  // friction starts with the shear, from rest
   set.drive.amplitude = prm.gamma * s.box.lx / 2;  // γ0,eff = 2A/L0
   set.drive.omega = omega;
-  set.drive.time_origin = s.time;
+  set.drive.time_origin = cur.time_origin;
   const EffectSet e = minimal_effects(set.contact, set.drive, true, true);
   res.shear_effects = e;
   const long long samples_total = static_cast<long long>(prm.samples_per_cycle) * cycles_total;
   const double steps_per_sample = steps_per_cycle / prm.samples_per_cycle;
-  long long done = 0;
-  std::vector<double> fit_t, fit_stress;
+  long long done = cur.shear_steps_done;
+  std::vector<double>& fit_t = cur.fit_t;
+  std::vector<double>& fit_stress = cur.fit_stress;
   pg.phase = "shear";
-  for (long long k = 1; k <= samples_total; ++k) {
+  for (long long k = cur.shear_samples_done + 1; k <= samples_total; ++k) {
     const long long target = std::llround(k * steps_per_sample);
     sums.clear();
     ContactObservation obs;
@@ -246,11 +294,15 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
     if (k % prm.samples_per_cycle == 0) {
       (measuring ? res.phi_cycles : res.transient_phi_cycles).push_back(phi);
       pg.phi_cycles.push_back(phi);
+      cur.phi_cycles.push_back(phi);
     }
     pg.cycle = static_cast<double>(k) / prm.samples_per_cycle;
     pg.phi = phi;
     pg.fraction = progress_fraction(1.25 * prm.growth_steps + res.relaxation.steps + done);
     call_progress(progress, pg);
+    cur.shear_samples_done = k;
+    cur.shear_steps_done = done;
+    if (k < samples_total) safe_point();
   }
 
   // δφ = ⟨φ(Ωt = 2nπ)⟩ − φ0 (eq. (11)), with the standard error of that mean.
@@ -269,10 +321,10 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
 
   res.steps = s.step;
   res.final_settings = set;
+  res.final_settings.observer = nullptr;  // the observer does not outlive the run
   res.final_state = std::move(s);
-  res.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  return res;
+  res.wall_time_s = elapsed();
+  return std::move(res);
 }
 
 }  // namespace dilatancy

@@ -172,11 +172,12 @@ SceneSetup prepare_scene(const Scene& sc) {
   return out;
 }
 
-SceneResult run_scene(const Scene& sc) {
+SceneResult run_scene(const Scene& sc, StepObserver* observer) {
   const auto t0 = std::chrono::steady_clock::now();
   SceneResult res;
   res.final = prepare_scene(sc);
   SceneSetup& st = res.final;
+  st.settings.observer = observer;
   const long long every = sc.sample_every > 0 ? sc.sample_every : std::max<long long>(sc.steps, 1);
   long long done = 0;
   auto sample = [&](const StepSums& sums, const ContactObservation& obs) {
@@ -205,6 +206,7 @@ SceneResult run_scene(const Scene& sc) {
     done += chunk;
     sample(sums, obs);
   }
+  st.settings.observer = nullptr;  // the observer does not outlive the run
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

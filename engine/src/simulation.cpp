@@ -1,5 +1,6 @@
 #include "dilatancy/simulation.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <string>
@@ -15,6 +16,8 @@ void Particles::resize(std::size_t n) {
     v->assign(n, 0.0);
   hot.assign(n, HotRow{});
   force.assign(n, ForceRow{});
+  tag.resize(n);
+  for (std::size_t i = 0; i < n; ++i) tag[i] = static_cast<std::uint32_t>(i);
 }
 
 namespace {
@@ -91,7 +94,22 @@ void advance(State& s, const EffectSet& effects, const StepSettings& settings, l
   if (!effects.walls && (effects.pressure || effects.oscillation))
     throw InvalidParameter("walls", "pressure control and oscillation need walls");
   if (steps <= 0) return;
-  pick(effects)(s, settings, steps, sums, observe);
+  const RunFn run = pick(effects);
+  StepObserver* const watcher = settings.observer;
+  if (watcher && watcher->every > 0) {
+    // Split the chunk at the watcher's steps; only the chunk's own last step is observed,
+    // so the pair loop runs each step as it would unsplit (StepObserver).
+    const long long every = watcher->every;
+    if (s.step == 0) watcher->on_step(s, effects, settings);
+    for (long long left = steps; left > 0;) {
+      const long long part = std::min(left, every - s.step % every);
+      left -= part;
+      run(s, settings, part, sums, left == 0 ? observe : nullptr);
+      if (s.step % every == 0) watcher->on_step(s, effects, settings);
+    }
+  } else {
+    run(s, settings, steps, sums, observe);
+  }
   check_finite(s);
   check_kinetic_energy(s, settings.dt);
   if (observe && observe->max_overlap > settings.max_overlap)

@@ -26,6 +26,7 @@ set(SERVICE_TESTS
   test_campaign_e2e
   test_storage_faults
   test_load
+  test_checkpoint_e2e
 )
 foreach(t ${SERVICE_TESTS})
   add_executable(${t} ${t}.cpp)
@@ -38,6 +39,12 @@ endforeach()
 # The migration tests build old databases with the sqlite3 C API from schema/migrations/.
 target_link_libraries(test_figures_data PRIVATE SQLite::SQLite3)
 target_compile_definitions(test_figures_data PRIVATE DILATANCY_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# Checkpoints (issue 16): the uninterrupted run by dilatancy-run, a stored checkpoint damaged
+# in the database behind the server's back.
+add_dependencies(test_checkpoint_e2e dilatancy-run)
+target_compile_definitions(test_checkpoint_e2e PRIVATE DILATANCY_RUN_BIN="$<TARGET_FILE:dilatancy-run>")
+target_link_libraries(test_checkpoint_e2e PRIVATE SQLite::SQLite3)
 
 # The storage tests check the database file directly after the server stopped.
 target_link_libraries(test_storage_faults PRIVATE SQLite::SQLite3)

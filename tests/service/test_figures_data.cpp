@@ -342,6 +342,42 @@ TEST_F(FiguresData, AggregateSplitsDifferentParametersAtOnePoint) {
   // The point filter keeps all three apart.
   const Json at_point = api.get_ok("/api/results/aggregate?pressure=0.002&mu=0.5&gamma=0.01");
   EXPECT_EQ(at_point["groups"], agg["groups"]);
+
+  // Every parameter is a filter (issue 16), on the rows, the CSV and the aggregate.
+  auto sweeps_of = [](const std::vector<Json>& rows) {
+    std::set<long long> s;
+    for (const Json& r : rows) s.insert(r["sweep_id"].get<long long>());
+    return s;
+  };
+  EXPECT_EQ(sweeps_of(results(api, "n=68")), (std::set<long long>{parts[2].id}));
+  EXPECT_EQ(sweeps_of(results(api, "n=64")), (std::set<long long>{parts[0].id, parts[1].id}));
+  EXPECT_EQ(sweeps_of(results(api, "frequency=0.02")), (std::set<long long>{parts[1].id}));
+  EXPECT_EQ(sweeps_of(results(api, "n=64&frequency=0.01&seed=2")), (std::set<long long>{parts[0].id}));
+  EXPECT_EQ(results(api, "n=64&frequency=0.01&seed=2").size(), 1u);
+  EXPECT_EQ(results(api, "preset=draft").size(), 6u);
+  EXPECT_TRUE(results(api, "preset=paper").empty());
+  const std::string version = results(api, "")[0]["engine_version"];
+  EXPECT_EQ(results(api, "engine_version=" + version).size(), 6u);
+  EXPECT_TRUE(results(api, "engine_version=0.0.0-other").empty());
+  EXPECT_TRUE(results(api, "host=no-such-host").empty());
+  EXPECT_EQ(api.get_ok("/api/results/aggregate?frequency=0.02")["groups"].size(), 1u);
+  const Reply bad = api.get("/api/results?n=many");
+  EXPECT_EQ(bad.status, 400) << bad.describe();
+  EXPECT_EQ(bad.json.value("field", ""), "n");
+  // The CSV: every parameter and the provenance as columns.
+  const auto table = parse_csv(api.get("/api/results.csv?n=68").body);
+  ASSERT_EQ(table.size(), 3u);
+  std::map<std::string, std::size_t> col;
+  for (std::size_t c = 0; c < table[0].size(); ++c) col[table[0][c]] = c;
+  for (const char* c : {"n", "frequency", "dt", "phi_ini", "transient_cycles", "preset", "git_commit", "build_type",
+                        "host", "worker_id", "started_at", "wall_time_s"})
+    EXPECT_TRUE(col.count(c)) << c << " is not a CSV column";
+  for (std::size_t r = 1; r < table.size(); ++r) {
+    ASSERT_EQ(table[r].size(), table[0].size());
+    EXPECT_EQ(table[r][col["n"]], "68");
+    EXPECT_EQ(table[r][col["preset"]], "draft");
+    EXPECT_EQ(std::stod(table[r][col["frequency"]]), 0.01);
+  }
 }
 
 // GET /api/jobs/{id}/snapshot: 404 before the job is done, the engine's dump_json after.
@@ -522,9 +558,16 @@ TEST_F(FiguresData, AppliesAMissingEarlierMigration) {
   }
   start_server({.workers = 0}, db);
   Db d(db, SQLITE_OPEN_READONLY);
-  // 002 and 003 were missing below the recorded 004: both applied, in order.
-  EXPECT_EQ(d.column("SELECT version FROM schema_migrations ORDER BY version"),
-            (std::vector<std::string>{"1", "2", "3", "4"}));
+  // 002 and 003 were missing below the recorded 004: both applied, in order (and every later
+  // one, 005 on: however many there are).
+  std::vector<std::string> expected{"1", "2", "3", "4"};
+  for (const auto& f : std::filesystem::directory_iterator(std::string(DILATANCY_SOURCE_DIR) + "/schema/migrations")) {
+    const std::string name = f.path().filename().string();
+    if (name.size() > 4 && name.substr(name.size() - 4) == ".sql" && std::stoi(name.substr(0, 3)) > 4)
+      expected.push_back(std::to_string(std::stoi(name.substr(0, 3))));
+  }
+  std::sort(expected.begin() + 4, expected.end(), [](const std::string& a, const std::string& b) { return std::stoi(a) < std::stoi(b); });
+  EXPECT_EQ(d.column("SELECT version FROM schema_migrations ORDER BY version"), expected);
   const auto columns = d.column("SELECT name FROM pragma_table_info('results')");
   EXPECT_NE(std::find(columns.begin(), columns.end(), "snapshot"), columns.end()) << "002 was applied after 004";
   EXPECT_NE(std::find(columns.begin(), columns.end(), "slurm_job"), columns.end()) << "003 was applied after 004";

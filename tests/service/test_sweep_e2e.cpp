@@ -124,10 +124,13 @@ TEST_F(SweepE2E, SmallSweepRunsEndToEnd) {
   ASSERT_GE(table.size(), 1u) << csv.body;
   std::string header;
   for (std::size_t c = 0; c < table[0].size(); ++c) header += (c ? "," : "") + table[0][c];
-  EXPECT_EQ(header, kCsvHeader);
+  // The rows' columns, then every other parameter, the preset and the provenance.
+  EXPECT_EQ(header.substr(0, std::string(kCsvHeader).size() + 1), std::string(kCsvHeader) + ",");
+  EXPECT_NE(header.find(",n,"), std::string::npos) << header;
+  EXPECT_EQ(header.substr(header.size() - std::string("wall_time_s").size()), "wall_time_s") << header;
   ASSERT_EQ(table.size(), 7u) << csv.body;
   for (std::size_t i = 1; i < table.size(); ++i) {
-    ASSERT_EQ(table[i].size(), 13u) << "row " << i << " of\n" << csv.body;
+    ASSERT_EQ(table[i].size(), table[0].size()) << "row " << i << " of\n" << csv.body;
     const long long job_id = std::stoll(table[i][0]);
     ASSERT_TRUE(delta_phi.count(job_id)) << "csv job " << job_id << " not in the JSON results";
     EXPECT_EQ(std::stoll(table[i][1]), id);
@@ -242,7 +245,7 @@ TEST_F(SweepE2E, TimesEndingInAtAreUnixSeconds) {
   const Reply csv = api.get("/api/results.csv?sweep=" + std::to_string(id));
   const auto table = parse_csv(csv.body);
   ASSERT_EQ(table.size(), 2u) << csv.body;
-  ASSERT_EQ(table[1].size(), 13u) << csv.body;
+  ASSERT_EQ(table[1].size(), table[0].size()) << csv.body;
   EXPECT_TRUE(is_unix_time(Json::parse(table[1][12], nullptr, false))) << "csv finished_at: " << table[1][12];
 }
 
@@ -347,6 +350,70 @@ TEST_F(SweepE2E, PresetsAndPriority) {
   ASSERT_EQ(r.status, 200) << r.describe();
   EXPECT_EQ(r.json.value("priority", 0), -7) << r.describe();
   EXPECT_EQ(sweep(api, id).value("priority", 0), -7);
+}
+
+}  // namespace
+}  // namespace svc
+
+namespace svc {
+namespace {
+
+// A sweep's description and tags (issue 16): given at submit, shown in summaries, edited with
+// PATCH, found with ?tag=; bad values refused naming the field, nothing changed.
+TEST_F(SweepE2E, DescriptionAndTagsAreStoredEditableAndFilterable) {
+  Server& server = start_server({.workers = 0});
+  Api& api = server.api();
+  Json a = small_sweep("a");
+  a["description"] = "finite-size check, N = 64";
+  a["tags"] = {"finite-size", "n64"};
+  const long long ida = submit(api, a)["id"];
+  const long long idb = submit(api, small_sweep("b"))["id"];
+  Json sa = sweep(api, ida);
+  EXPECT_EQ(sa["description"], "finite-size check, N = 64");
+  EXPECT_EQ(sa["tags"], Json::array({"finite-size", "n64"}));
+  EXPECT_EQ(sweep(api, idb)["description"], "");
+  EXPECT_EQ(sweep(api, idb)["tags"], Json::array());
+
+  auto ids_with = [&](const std::string& tag) {
+    std::vector<long long> ids;
+    const Json list = api.get_ok("/api/sweeps?tag=" + tag);
+    for (const Json& s : list["sweeps"]) ids.push_back(s["id"]);
+    return ids;
+  };
+  EXPECT_EQ(ids_with("n64"), (std::vector<long long>{ida}));
+  EXPECT_TRUE(ids_with("paper").empty());
+
+  // Edited later: tags on b, a's description; what is not named stays.
+  Json b = api.patch("/api/sweeps/" + std::to_string(idb), {{"tags", {"n64", "draft"}}}).json;
+  EXPECT_EQ(b["tags"], Json::array({"n64", "draft"}));
+  Json a2 = api.patch("/api/sweeps/" + std::to_string(ida), {{"description", "redone"}, {"priority", 3}}).json;
+  EXPECT_EQ(a2["description"], "redone");
+  EXPECT_EQ(a2["tags"], Json::array({"finite-size", "n64"}));
+  EXPECT_EQ(a2["priority"], 3);
+  EXPECT_EQ(ids_with("n64"), (std::vector<long long>{idb, ida}));
+
+  // Refused, naming the field, nothing changed.
+  for (const auto& [body, field] : std::vector<std::pair<Json, std::string>>{
+           {{{"tags", {"ok", "has space"}}}, "tags[1]"},
+           {{{"tags", {"dup", "dup"}}}, "tags[1]"},
+           {{{"tags", "n64"}}, "tags"},
+           {{{"tags", {"-lead"}}}, "tags[0]"},
+           {{{"description", 5}}, "description"},
+           {{{"description", std::string(10001, 'x')}}, "description"},
+           {{{"description", "fine"}, {"priority", 0.5}}, "priority"},
+           {Json::object(), "body"},
+           {{{"colour", "red"}}, "colour"}}) {
+    const Reply r = api.patch("/api/sweeps/" + std::to_string(ida), body);
+    EXPECT_EQ(r.status, 400) << body.dump() << ": " << r.describe();
+    EXPECT_EQ(r.json.value("field", ""), field) << body.dump() << ": " << r.describe();
+  }
+  EXPECT_EQ(sweep(api, ida)["description"], "redone");
+  Json bad = small_sweep("c");
+  bad["tags"] = Json::array({std::string(65, 't')});
+  const Reply r = api.post("/api/sweeps", bad);
+  EXPECT_EQ(r.status, 400);
+  EXPECT_EQ(r.json.value("field", ""), "tags[0]");
+  EXPECT_EQ(api.get_ok("/api/sweeps")["sweeps"].size(), 2u);
 }
 
 }  // namespace

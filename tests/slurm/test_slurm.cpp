@@ -190,7 +190,10 @@ TEST_F(Slurm, APilotKilledOutrightCostsOnlyItsJobsLease) {
   stop_a_pilot_mid_job({"--batch", "--signal=KILL"}, 2);
 }
 
-TEST_F(Slurm, APilotLeavesAJobItCannotFinishBeforeItsTimeLimit) {
+// Pilots checkpoint (issue 16): one whose time limit is too short for its job takes it all
+// the same, and before its budget ends checkpoints it and releases it (the attempt uncounted),
+// for the next pilot to go on from.
+TEST_F(Slurm, APilotHandsOnAJobItCannotFinishBeforeItsTimeLimit) {
   Server& server = start_server({.workers = 0, .token = kToken});
   Api& api = server.api();
   // The paper preset: an estimate of many minutes, against a pilot of one (40 s of budget).
@@ -206,6 +209,10 @@ TEST_F(Slurm, APilotLeavesAJobItCannotFinishBeforeItsTimeLimit) {
   const Json j = sweep_jobs(api, sweep_id).at(0);
   EXPECT_EQ(j.value("state", ""), "queued") << j.dump();
   EXPECT_EQ(j.value("attempts", -1), 0) << j.dump();
+  const Json full = job(api, j["id"]);
+  ASSERT_TRUE(full["checkpoint"].is_object()) << "the pilot left no checkpoint: " << full.dump().substr(0, 800);
+  EXPECT_GT(full["checkpoint"].value("step", 0LL), 0) << full["checkpoint"].dump();
+  EXPECT_EQ(full["checkpoint"].value("attempt", -1), 1) << full["checkpoint"].dump();
 }
 
 }  // namespace

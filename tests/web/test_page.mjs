@@ -324,6 +324,29 @@ async function run() {
     check(slowState === 'cancelled', `the cancelled sweep is ${slowState}`);
     log('cancel button: the sweep is cancelled');
 
+    // -- description and tags: shown, edited in place, filtered by (issue 16) --
+    await page.goto(`${base}/#/sweeps/${slow.json.id}`);
+    await page.click('#sweep-notes button[data-action="edit-notes"]', { timeout: 15000 });
+    await page.fill('#notes-description', 'the paper preset, cancelled on purpose');
+    await page.fill('#notes-tags', 'ui-test, paper bad tag!');
+    await page.click('#sweep-notes button[data-action="save-notes"]');
+    await page.waitForFunction(() => /tags\[3\]/.test(document.querySelector('#sweep-notes .field-error')?.textContent || ''), null, { timeout: 10000 });
+    check(((await api('GET', `/api/sweeps/${slow.json.id}`)).json.tags || []).length === 0, 'a refused edit changed the tags');
+    await page.fill('#notes-tags', 'ui-test, paper');
+    await page.click('#sweep-notes button[data-action="save-notes"]');
+    await page.waitForFunction(() => /cancelled on purpose/.test(document.querySelector('#sweep-notes .description')?.textContent || ''), null, { timeout: 10000 });
+    const notes = (await api('GET', `/api/sweeps/${slow.json.id}`)).json;
+    check(JSON.stringify(notes.tags) === '["ui-test","paper"]' && notes.description === 'the paper preset, cancelled on purpose',
+      `notes stored: ${JSON.stringify([notes.tags, notes.description])}`);
+    await page.goto(`${base}/#/`);
+    await page.fill('#sweeps-tag', 'ui-test');
+    await page.waitForFunction((id) => {
+      const rows = [...document.querySelectorAll('#sweeps .sweep[data-sweep-id]')];
+      return rows.length === 1 && rows[0].dataset.sweepId === String(id) && rows[0].querySelector('.tag[data-tag="ui-test"]');
+    }, slow.json.id, { timeout: 10000 });
+    await page.fill('#sweeps-tag', '');
+    log('notes: the description and tags edited in place; the list filtered by a tag');
+
     // -- thousands of jobs: the views page on the server and stay quick --
     const big = await api('POST', '/api/sweeps', {
       name: 'many', preset: 'draft', gamma: { log: [1e-4, 1e-1, 40] }, mu: { linear: [0, 1, 10] }, seeds: 10, priority: -10,

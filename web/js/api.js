@@ -60,7 +60,8 @@ export function query(params) {
 export const api = {
   health: () => request('GET', '/api/health'),
   presets: () => request('GET', '/api/presets'),
-  sweeps: () => request('GET', '/api/sweeps'),
+  sweeps: (tag) => request('GET', `/api/sweeps${query({ tag })}`),
+  setNotes: (id, notes) => request('PATCH', `/api/sweeps/${id}`, notes),
   sweep: (id) => request('GET', `/api/sweeps/${id}`),
   study: (id) => request('GET', `/api/sweeps/${id}/study`),
   submit: (spec) => request('POST', '/api/sweeps', spec),

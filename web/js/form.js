@@ -95,9 +95,18 @@ function currentParamTexts() {
   return out;
 }
 
+// "a, b c" → ["a", "b", "c"]: tags are split at commas and spaces (the server checks each).
+export function splitTags(text) {
+  return text.split(/[\s,]+/).map((t) => t.trim()).filter((t) => t);
+}
+
 // The request body from the form; throws FieldError on what cannot even be parsed.
 export function readSpec() {
   const spec = { name: $('f-name').value, preset: $('f-preset').value };
+  const description = $('f-description')?.value.trim();
+  if (description) spec.description = description;
+  const tags = splitTags($('f-tags')?.value ?? '');
+  if (tags.length) spec.tags = tags;
   for (const a of AXES) {
     const v = axisSpec(a.key, {
       mode: $(`axis-${a.key}-mode`).value,
@@ -187,7 +196,7 @@ export function showFieldError(field, message) {
     } else if (head === 'seeds') {
       slot = $('err-seeds');
       input = $('f-seeds');
-    } else if (head === 'name' || head === 'preset' || head === 'priority') {
+    } else if (head === 'name' || head === 'preset' || head === 'priority' || head === 'description' || head === 'tags') {
       slot = $(`err-${head}`);
       input = $(`f-${head}`);
     }

@@ -9,13 +9,27 @@ import { drawSnapshot } from './snapshot.js';
 const view = { id: null, job: null, snapshotFor: null, live: null };
 const $ = (id) => document.getElementById(id);
 
+// The final snapshot in the formats standard tools read (GET /api/jobs/{id}/snapshot?format=,
+// server/API.md): a LAMMPS dump and its contacts as a dump local (OVITO, LAMMPS's read_dump),
+// the disks and the contacts as VTU files (ParaView).
+function snapshotDownloads(id) {
+  const url = `/api/jobs/${id}/snapshot`;
+  return [
+    ['format=lammps', `snapshot-${id}.lammps`, 'LAMMPS dump', 'the disks as a LAMMPS dump custom (OVITO, read_dump)'],
+    ['format=lammps&part=contacts', `snapshot-${id}.lammps.local`, 'LAMMPS contacts', 'the contacts as a LAMMPS dump local'],
+    ['format=vtu', `snapshot-${id}.vtu`, 'VTU disks', 'the disks as a VTK UnstructuredGrid (ParaView)'],
+    ['format=vtu&part=contacts', `snapshot-${id}.contacts.vtu`, 'VTU contacts', 'the contacts as VTK lines (ParaView)'],
+  ].map(([query, file, label, title]) => el('a', { class: 'button small ghost', href: `${url}?${query}`, download: file, title }, label));
+}
+
 function renderSummary(j) {
   const children = (...xs) => xs.filter((x) => x !== null && x !== undefined && x !== false);
   $('job-title').replaceChildren(...children(`Job #${j.id} `, badge(j.state), j.reused ? el('span', { class: 'hint' }, ' reused result') : null));
   $('job-actions').replaceChildren(...children(
     el('a', { href: `#/sweeps/${j.sweep_id}`, class: 'button small ghost' }, `sweep #${j.sweep_id}`),
     el('button', { class: 'small ghost', type: 'button', onclick: () => download(`job-${j.id}.json`, JSON.stringify(view.job, null, 2)) }, 'job JSON'),
-    j.state === 'done' ? el('a', { class: 'button small ghost', href: `/api/jobs/${j.id}/snapshot`, download: `snapshot-${j.id}.json` }, 'snapshot JSON') : null));
+    j.state === 'done' ? el('a', { class: 'button small ghost', href: `/api/jobs/${j.id}/snapshot`, download: `snapshot-${j.id}.json` }, 'snapshot JSON') : null,
+    ...(j.state === 'done' ? snapshotDownloads(j.id) : [])));
   $('job-summary').replaceChildren(kvTable([
     ['P̂', num(j.pressure, 6)], ['γ0,eff', num(j.gamma, 6)], ['μ', num(j.mu, 6)], ['seed', String(j.seed)],
     ['attempts', `${j.attempts} of ${j.max_attempts}`],

@@ -3,6 +3,7 @@ import { api } from './api.js';
 import { events } from './events.js';
 import { el, badge, num, progressBar, updateProgressBar, kvTable, formatTime, throttle } from './dom.js';
 import { formatDuration } from './sweepmath.js';
+import { splitTags } from './form.js';
 import { sweepActions } from './sweeps.js';
 
 const PAGE = 50;
@@ -15,6 +16,37 @@ function describeAxis(v) {
   if (v.log) return `log ${num(v.log[0])} … ${num(v.log[1])}, ${v.log[2]} points`;
   if (v.linear) return `linear ${num(v.linear[0])} … ${num(v.linear[1])}, ${v.linear[2]} points`;
   return JSON.stringify(v);
+}
+
+// The sweep's description and tags, shown and edited in place (PATCH /api/sweeps/{id}).
+function notesEditor(s) {
+  const box = el('div', { class: 'sweep-notes', id: 'sweep-notes' });
+  const show = () => box.replaceChildren(
+    el('p', { class: 'description' }, s.description || el('span', { class: 'hint' }, 'no description')),
+    el('p', {}, ...(s.tags || []).map((t) => el('a', { class: 'tag', href: '#/', title: `sweeps tagged ${t}`,
+      onclick: () => { document.getElementById('sweeps-tag').value = t; } }, t)),
+    el('button', { class: 'small ghost', type: 'button', dataset: { action: 'edit-notes' }, onclick: edit }, 'edit description and tags')));
+  const edit = () => {
+    const d = el('textarea', { id: 'notes-description', rows: 3, cols: 60, maxlength: 10000 }, s.description || '');
+    const t = el('input', { id: 'notes-tags', size: 40, value: (s.tags || []).join(', ') });
+    const error = el('span', { class: 'field-error', role: 'alert' });
+    const save = el('button', { class: 'small', type: 'button', dataset: { action: 'save-notes' } }, 'save');
+    save.addEventListener('click', async () => {
+      save.disabled = true;
+      try {
+        const updated = await api.setNotes(s.id, { description: d.value, tags: splitTags(t.value) });
+        view.summary = updated;
+        renderSummary();
+      } catch (e) {
+        error.textContent = e.field ? `${e.field}: ${e.message}` : e.message;
+        save.disabled = false;
+      }
+    });
+    box.replaceChildren(el('label', {}, 'Description ', d), el('label', {}, ' Tags ', t), save,
+      el('button', { class: 'small ghost', type: 'button', onclick: show }, 'cancel'), error);
+  };
+  show();
+  return box;
 }
 
 function renderSummary() {
@@ -52,7 +84,7 @@ function renderSummary() {
         ? ['params', Object.entries(spec.params).map(([k, v]) => `${k} = ${v}`).join(', ')] : null,
       ['priority', priorityEditor(s)],
       ['created', formatTime(s.created_at)],
-    ]));
+    ]), notesEditor(s));
   renderLive();
 }
 

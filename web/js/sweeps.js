@@ -66,6 +66,10 @@ function render(s) {
         s.spec?.campaign ? el('a', { href: `#/campaigns/${s.id}`, class: 'button small ghost', dataset: { action: 'report' } }, 'report') : null,
         el('a', { href: `#/figures?sweep=${s.id}`, class: 'button small ghost' }, 'figures'),
         el('span', { class: 'sweep-buttons' }, sweepActions(s, refresh)))),
+    (s.description || (s.tags || []).length) ? el('div', { class: 'sweep-notes' },
+      ...(s.tags || []).map((t) => el('button', { class: 'tag small ghost', type: 'button', dataset: { tag: t }, title: `only sweeps tagged ${t}`,
+        onclick: () => { document.getElementById('sweeps-tag').value = t; refresh(); } }, t)),
+      s.description ? el('span', { class: 'hint description', title: s.description }, s.description.split('\n')[0].slice(0, 160)) : null) : null,
     bar,
     el('div', { class: 'sweep-foot' },
       el('span', { class: 'counts' }, countsText(s.counts || {})),
@@ -99,11 +103,12 @@ function apply(s) {
 async function load() {
   const box = document.getElementById('sweeps');
   try {
-    const r = await api.sweeps();
+    const tag = document.getElementById('sweeps-tag')?.value.trim() || null;
+    const r = await api.sweeps(tag);
     const list = r.sweeps || [];
     rows.clear();
     if (!list.length) {
-      box.replaceChildren(el('p', { class: 'hint' }, 'No sweeps yet: submit one with the form.'));
+      box.replaceChildren(el('p', { class: 'hint' }, tag ? `No sweep is tagged “${tag}”.` : 'No sweeps yet: submit one with the form.'));
       return;
     }
     box.replaceChildren(...list.map((s) => {
@@ -133,6 +138,7 @@ export function initSweeps() {
   });
   events.on('open', refresh);
   document.addEventListener('sweep-submitted', refresh);
+  document.getElementById('sweeps-tag')?.addEventListener('input', refresh);
   // A slow safety net for the ETA (measured throughput moves without events) and for missed events.
   setInterval(() => {
     if (!document.getElementById('view-home').hidden) refresh();

@@ -62,6 +62,23 @@ struct ProtocolResult {
 
 ProtocolResult run_protocol(const ProtocolParams& params, const ProgressFn& progress = {});
 
+// Checkpoints and restart (checkpoint.hpp). A safe point comes after every chunk of steps: each
+// growth increment, the settling, each relaxation window, each shear sample. At each one
+// `checkpoint_due` is asked; when it says yes, `checkpoint` receives the run's whole state, and
+// returns whether to go on (false: the run throws Cancelled right after it). Writing
+// checkpoints changes nothing in the run. With `resume` the run goes on from that checkpoint
+// (check_resumable first: CheckpointError) and ends with the bits of the uninterrupted run.
+struct ProtocolCheckpoint;
+struct RunControl {
+  ProgressFn progress;
+  const ProtocolCheckpoint* resume = nullptr;
+  std::function<bool()> checkpoint_due;
+  std::function<bool(const ProtocolCheckpoint&)> checkpoint;
+  // Called every observer->every steps over the whole run (simulation.hpp): a trajectory.
+  StepObserver* observer = nullptr;
+};
+ProtocolResult run_protocol(const ProtocolParams& params, const RunControl& control);
+
 // N_w, the disks of each wall row: L0 = N_w d0, chosen so the box is about square at φ_ini.
 int protocol_wall_disks(int n, double phi_ini);
 

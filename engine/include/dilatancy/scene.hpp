@@ -60,6 +60,7 @@ struct SceneResult {
 // Validates every field (InvalidParameter names it, e.g. "particles[3].diameter") and builds
 // the state with the smallest effect set the scene calls for.
 SceneSetup prepare_scene(const Scene& scene);
-SceneResult run_scene(const Scene& scene);
+// observer: called every observer->every steps (a trajectory, simulation.hpp); not physics.
+SceneResult run_scene(const Scene& scene, StepObserver* observer = nullptr);
 
 }  // namespace dilatancy

@@ -9,11 +9,25 @@
 
 namespace dilatancy {
 
+struct StepSettings;
+
+// Looks at the state every `every` steps of a run (a trajectory, dump.hpp): advance stops at
+// each step that is a multiple of `every` — counted by State::step, so over every phase of a
+// run — and calls on_step there (also at the start of a run at step 0). The steps themselves
+// are the same bits as without an observer: a chunk split at a frame runs its part before the
+// frame without observing, exactly as that step ran inside the chunk.
+struct StepObserver {
+  long long every = 0;  // ≤ 0: never called
+  virtual void on_step(const State& s, const EffectSet& effects, const StepSettings& settings) = 0;
+  virtual ~StepObserver() = default;
+};
+
 struct StepSettings {
   ContactParams contact;
   DriveParams drive;
   double dt = 0.05;
   double max_overlap = 0.25;  // δ/d_ij beyond this is reported as unstable
+  StepObserver* observer = nullptr;  // not physics: who watches the run (none by default)
 };
 
 // Runs `steps` steps. Wall readings of every step are added to `sums`; when `observe` is given

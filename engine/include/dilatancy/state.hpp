@@ -50,6 +50,11 @@ struct Particles {
   std::vector<double> inv_mass, inv_inertia;  // 0 for wall disks (never integrated)
   std::vector<double> x_at_build, y_at_build;  // positions at the last neighbour-list build
   std::vector<HotRow> hot;  // see HotRow
+  // Who each row is: the index the disk had when the state was made. The spatial sort
+  // renumbers rows (PairList::sort_spatially) and carries the tag along, so a disk keeps its
+  // identity across frames of a trajectory (dump.hpp). Bookkeeping only: nothing reads it in
+  // the step.
+  std::vector<std::uint32_t> tag;
 
   std::size_t size() const { return x.size(); }
   void resize(std::size_t n);
