@@ -288,7 +288,9 @@ TEST_F(Checkpoints, APilotOutOfTimeHandsItsJobOnAndTheResultIsTheUninterruptedOn
     EXPECT_GT(step, last_step) << "pilot " << pilots << " made no progress";
     last_step = step;
     EXPECT_NE(pilot.log().find("checkpointed; releasing it"), std::string::npos) << pilot.log();
-    if (pilots > 0) EXPECT_NE(pilot.log().find("resuming from its checkpoint"), std::string::npos) << pilot.log();
+    if (pilots > 0) {
+      EXPECT_NE(pilot.log().find("resuming from its checkpoint"), std::string::npos) << pilot.log();
+    }
     std::printf("[info] pilot %d handed the job on at %s\n", pilots, j["checkpoint"].value("position", "").c_str());
   }
   const Json j = api.get_ok(path);

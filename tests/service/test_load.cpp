@@ -90,7 +90,7 @@ TEST_F(LoadTest, FiveHundredStreamsAndTwoHundredSlowClientsDoNotStopTheQueue) {
   const auto t0 = Clock::now();
   // At least 5 s: past the 3 s request deadline of the slow clients.
   while ((state != "done" || seconds_since(t0) < 5) && seconds_since(t0) < 240) {
-    for (const std::string path : {std::string("/api/health"), "/api/results?sweep=" + std::to_string(id),
+    for (const std::string& path : {std::string("/api/health"), "/api/results?sweep=" + std::to_string(id),
                                    "/api/sweeps/" + std::to_string(id)}) {
       Api fresh(server.port());
       const auto t = Clock::now();
