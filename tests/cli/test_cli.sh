@@ -199,7 +199,10 @@ TABLE
       | grep -q True || fail "--list-presets descriptions or params"
     json_get "$tmp/presets.json" "[p for p in d['presets'] if p['name'] == 'draft'][0]['params']['frequency'] == 0.002" \
       | grep -q True || fail "--list-presets draft frequency"
-    "$bin" --help | grep -q "seconds per job" || fail "--help does not describe the draft preset"
+    # Whole, then searched: grep -q stops reading at its match, and with pipefail the writer's
+    # broken pipe would fail the test whenever text follows the match.
+    help_text=$("$bin" --help) || fail "--help failed"
+    grep -q "seconds per job" <<<"$help_text" || fail "--help does not describe the draft preset"
     # The preset replaces the defaults, the flags override it, wherever they stand.
     "$bin" --quiet --n 64 --transient_cycles 0 --preset draft --measured_cycles 1 --growth_steps 1000 \
       >"$tmp/r.json" 2>"$tmp/stderr" || fail "--preset draft run exit $?: $(cat "$tmp/stderr")"
