@@ -34,5 +34,6 @@ refused "--pilots" "${ok[@]}" --pilots 5
 refused "ARRAY_JOB_ID" status 12x
 refused "ARRAY_JOB_ID" cancel
 refused "unknown command" launch
-"$bin" --help | grep -q "dilatancy-slurm submit" || fail "--help"
+help_text=$("$bin" --help) || fail "--help failed"  # whole first: grep -q would close the pipe early
+grep -q "dilatancy-slurm submit" <<<"$help_text" || fail "--help"
 echo "PASS: slurm_flags"
