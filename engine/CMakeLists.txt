@@ -15,7 +15,7 @@ add_library(dilatancy_engine
   src/presets.cpp
   src/cost_model.cpp
   src/checkpoint.cpp
-
+  src/pair_loop_avx512.cpp
 )
 target_include_directories(dilatancy_engine PUBLIC include)
 # Dumps that standard tools read (dump.hpp): the frame, LAMMPS and VTK XML writers.

@@ -15,6 +15,7 @@ set(ENGINE_TESTS
   test_neighbor_list
   test_hard_cases
   test_checkpoint
+  test_contact_laws
 )
 foreach(t ${ENGINE_TESTS})
   add_executable(${t} ${t}.cpp)

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "dilatancy/laws/normal_linear_dashpot.hpp"
 #include "scenes.hpp"
 
 namespace dilatancy {
@@ -50,11 +51,11 @@ struct Analytic {
   double restitution, duration;
 };
 
+// The law's own closed form (NormalLinearDashpot::restitution, ::contact_time).
 Analytic analytic(double diameter) {
   const double m = diameter * diameter, m_eff = m / 2;
-  const double beta = 1.0 / (2 * m_eff);  // ξn = 1
-  const double omega = std::sqrt(1.0 / m_eff - beta * beta);
-  return {std::exp(-std::numbers::pi * beta / omega), std::numbers::pi / omega};
+  const ContactParams c;  // kn = ξn = 1, the paper's
+  return {NormalLinearDashpot::restitution(c, m_eff), NormalLinearDashpot::contact_time(c, m_eff)};
 }
 
 struct PhaseStats {

@@ -9,11 +9,16 @@
 #include <dilatancy/placement.hpp>
 #include <dilatancy/protocol.hpp>
 #include <dilatancy/stepper.hpp>
+#if DILATANCY_HAVE_AVX512_LOOP
+#include <dilatancy/transpose_avx512.hpp>
+#endif
 
 #include "scenes.hpp"
 
 namespace dilatancy {
 namespace {
+
+using Frictional = Contact<NormalLinearDashpot, TangentialCundallStrack>;
 
 // A dense packing relaxed with damping, then given random velocities.
 SceneSetup agitated_packing(double mu, double xi, double speed) {
@@ -147,7 +152,7 @@ TEST(PairLoops, FastLoopMatchesAPlainReferenceLoop) {
       const ForceRow& f = s.particles.force[i];
       worst_force = std::max({worst_force, std::fabs(f.fx() - fx[i]), std::fabs(f.fy() - fy[i])});
       worst_torque =
-          std::max(worst_torque, std::fabs(f.torque(p.radius[i]) - (-p.radius[i] * ft[i])));
+          std::max(worst_torque, std::fabs(Frictional::torque(p.radius[i], f.ft_sum()) - (-p.radius[i] * ft[i])));
     }
     std::printf("%s loop, mu %g: %zu contacts, %zu pairs, largest |f_n| %.3e, worst "
                 "difference: force %.2e, torque %.2e\n",
@@ -157,11 +162,11 @@ TEST(PairLoops, FastLoopMatchesAPlainReferenceLoop) {
   }
 }
 
-#if DILATANCY_HAVE_AVX512_PASS
+#if DILATANCY_HAVE_AVX512_LOOP
 // The AVX-512 pair loop takes r and 1/r from a refined reciprocal-root estimate instead of the
 // divider: both must stay within a relative 4 × 2⁻⁵² (a few units in the last place) of the
 // correctly rounded values, over the distances a contact sees and beyond (and 1/r = 1 at
-// r = 0, as in pair_math).
+// r = 0, as in the portable loop).
 [[gnu::target("arch=x86-64-v4"), gnu::noinline]] void root_block(const double* r2, double* r,
                                                                   double* inv) {
   root_and_inverse_avx512(r2, r, inv);

@@ -94,7 +94,7 @@ void expect_healthy(const State& s, const std::string& what) {
   for (std::size_t i = 0; i < s.n_total(); ++i) {
     const double sum = p.x[i] + p.y[i] + p.vx[i] + p.vy[i] + p.ux[i] + p.uy[i] + p.spin[i] +
                        p.force[i].fx() + p.force[i].fy() +
-                       p.force[i].torque(p.radius[i]);
+                       -p.radius[i] * p.force[i].ft_sum();
     EXPECT_TRUE(std::isfinite(sum)) << what << ": disk " << i;
   }
   EXPECT_TRUE(std::isfinite(area_fraction(s))) << what;

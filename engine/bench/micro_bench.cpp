@@ -53,14 +53,18 @@ BENCHMARK(BM_Step)->Arg(100)->Arg(0)->Unit(benchmark::kMillisecond);
 // The frictional pair loop alone on a fresh list (forces accumulate and springs move on between
 // iterations: only the time matters). Arg: 1 for the fastest loop the CPU allows, 0 portable.
 void BM_PairLoop(benchmark::State& st) {
-  using Loop = dilatancy::Stepper<dilatancy::TangentialCundallStrack, true, dilatancy::PressureControl,
-                                  dilatancy::OscillationSine, dilatancy::BodyForceNone>;
+  using Frictional = dilatancy::Contact<dilatancy::NormalLinearDashpot, dilatancy::TangentialCundallStrack>;
+  using Loop = dilatancy::PairForces<Frictional, true>;
   Prepared run = sheared_packing(1.0);
   dilatancy::build_pairs(run.state);
-  Loop::refresh_hot(run.state, 0, run.state.n_total());
+  dilatancy::refresh_hot(run.state, 0, run.state.n_total());
   dilatancy::set_pair_loop(st.range(0) ? dilatancy::PairLoop::fastest : dilatancy::PairLoop::portable);
   st.SetLabel(dilatancy::pair_loop_in_use());
-  for (auto _ : st) Loop::pair_forces_fast(run.state, run.settings);
+  const dilatancy::Avx512PairLoop avx512 =
+      dilatancy::avx512_pair_loop_selected()
+          ? dilatancy::avx512_pair_loop(Frictional::Normal::id, Frictional::Tangential::id, true)
+          : nullptr;
+  for (auto _ : st) Loop::fast(run.state, run.settings, avx512);
   dilatancy::set_pair_loop(dilatancy::PairLoop::fastest);
   st.SetItemsProcessed(st.iterations() * static_cast<long long>(run.state.n_bulk));
   st.counters["pairs_per_particle"] =

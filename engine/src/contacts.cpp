@@ -2,13 +2,19 @@
 
 #include <cmath>
 
-#include "dilatancy/laws/normal_linear_dashpot.hpp"
-#include "dilatancy/laws/tangential_cundall_strack.hpp"
+#include "dilatancy/contact.hpp"
+#include "dilatancy/errors.hpp"
+#include "dilatancy/laws/laws.hpp"
 
 namespace dilatancy {
 
-std::vector<ContactForce> contact_forces(const State& s, const EffectSet& e,
-                                         const StepSettings& settings) {
+namespace {
+
+// The state's geometry in a plain form of its own (nearbyint for the minimum image, a
+// division for n), so that checks comparing it with the stepper's pair loops test their
+// geometry and sums; the contact itself is the stepper's Contact::evaluate.
+template <class C>
+std::vector<ContactForce> evaluate_all(const State& s, const StepSettings& settings) {
   std::vector<ContactForce> out;
   const auto& p = s.particles;
   const double lx = s.box.lx, ly = s.box.ly;
@@ -18,23 +24,29 @@ std::vector<ContactForce> contact_forces(const State& s, const EffectSet& e,
     dx -= lx * std::nearbyint(dx / lx);
     double dy = p.y[i] - p.y[j];
     if (s.box.periodic_y) dy -= ly * std::nearbyint(dy / ly);
-    const double r = std::sqrt(dx * dx + dy * dy);
-    const double rsum = p.radius[i] + p.radius[j];
-    if (r > rsum || r == 0.0) continue;
-    const double nx = dx / r, ny = dy / r;
-    const double dvx = p.ux[i] - p.ux[j], dvy = p.uy[i] - p.uy[j];
-    ContactForce c{i, j, NormalLinearDashpot::force(settings.contact, rsum - r, dvx * nx + dvy * ny),
-                   0.0, false};
-    if (e.tangential == TangentialLaw::cundall_strack) {
-      const double ct = -dvx * ny + dvy * nx - (p.radius[i] * p.spin[i] + p.radius[j] * p.spin[j]);
-      const auto t = TangentialCundallStrack::force(settings.contact, s.pairs.history[k], ct,
-                                                    c.normal, settings.dt);
-      c.tangential = t.force;
-      c.sliding = t.sliding;
-    }
-    out.push_back(c);
+    const double r2 = dx * dx + dy * dy, r = std::sqrt(r2);
+    if (r > p.radius[i] + p.radius[j] || r == 0.0) continue;
+    double spring = C::friction ? s.pairs.history[k] : 0.0;  // a copy: the state stays as it is
+    const auto o = C::evaluate(settings.contact, settings.dt, dx, dy, r2, r, 1.0 / r, p.ux[i],
+                               p.uy[i], p.spin[i], p.radius[i], p.ux[j], p.uy[j], p.spin[j],
+                               p.radius[j], spring);
+    if (!o.touching) continue;
+    out.push_back(ContactForce{i, j, o.fn, o.ft, o.sliding});
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<ContactForce> contact_forces(const State& s, const EffectSet& e,
+                                         const StepSettings& settings) {
+  using Evaluate = std::vector<ContactForce> (*)(const State&, const StepSettings&);
+  const Evaluate evaluate = with_law(NormalLaws{}, e.normal, [&]<class N>() {
+    return with_law(TangentialLaws{}, e.tangential,
+                    [&]<class T>() -> Evaluate { return &evaluate_all<Contact<N, T>>; });
+  });
+  if (!evaluate) throw InvalidParameter("effects", "names a contact law that laws.hpp does not list");
+  return evaluate(s, settings);
 }
 
 }  // namespace dilatancy

@@ -27,11 +27,7 @@ std::atomic<bool> portable_forced{false};
 void set_pair_loop(PairLoop loop) { portable_forced.store(loop == PairLoop::portable); }
 
 bool avx512_pair_loop_selected() {
-#if DILATANCY_HAVE_AVX512_PASS
   return avx512_available() && !portable_forced.load(std::memory_order_relaxed);
-#else
-  return false;
-#endif
 }
 
 const char* pair_loop_in_use() { return avx512_pair_loop_selected() ? "avx512" : "portable"; }
@@ -62,27 +58,30 @@ namespace {
 
 using RunFn = void (*)(State&, const StepSettings&, long long, StepSums&, ContactObservation*);
 
-template <class Tangential, bool Walls, class Pressure, class Oscillation>
+template <class Contact, bool Walls, class Pressure, class Oscillation>
 RunFn pick_body(bool body_force) {
-  return body_force ? &Stepper<Tangential, Walls, Pressure, Oscillation, BodyForceConstant>::run
-                    : &Stepper<Tangential, Walls, Pressure, Oscillation, BodyForceNone>::run;
+  return body_force ? &Stepper<Contact, Walls, Pressure, Oscillation, BodyForceConstant>::run
+                    : &Stepper<Contact, Walls, Pressure, Oscillation, BodyForceNone>::run;
 }
 
-template <class Tangential>
+template <class Contact>
 RunFn pick_walls(const EffectSet& e) {
-  if (!e.walls) return pick_body<Tangential, false, PressureNone, OscillationNone>(e.body_force);
+  if (!e.walls) return pick_body<Contact, false, PressureNone, OscillationNone>(e.body_force);
   if (e.pressure) {
-    return e.oscillation
-               ? pick_body<Tangential, true, PressureControl, OscillationSine>(e.body_force)
-               : pick_body<Tangential, true, PressureControl, OscillationNone>(e.body_force);
+    return e.oscillation ? pick_body<Contact, true, PressureControl, OscillationSine>(e.body_force)
+                         : pick_body<Contact, true, PressureControl, OscillationNone>(e.body_force);
   }
-  return e.oscillation ? pick_body<Tangential, true, PressureNone, OscillationSine>(e.body_force)
-                       : pick_body<Tangential, true, PressureNone, OscillationNone>(e.body_force);
+  return e.oscillation ? pick_body<Contact, true, PressureNone, OscillationSine>(e.body_force)
+                       : pick_body<Contact, true, PressureNone, OscillationNone>(e.body_force);
 }
 
+// The laws through the one list (laws.hpp): every pair of a normal and a tangential law is a
+// compiled Contact, and each of those a stepper per drive choice.
 RunFn pick(const EffectSet& e) {
-  return e.tangential == TangentialLaw::cundall_strack ? pick_walls<TangentialCundallStrack>(e)
-                                                       : pick_walls<TangentialNone>(e);
+  return with_law(NormalLaws{}, e.normal, [&]<class Normal>() {
+    return with_law(TangentialLaws{}, e.tangential,
+                    [&]<class Tangential>() { return pick_walls<Contact<Normal, Tangential>>(e); });
+  });
 }
 
 }  // namespace
@@ -95,6 +94,7 @@ void advance(State& s, const EffectSet& effects, const StepSettings& settings, l
     throw InvalidParameter("walls", "pressure control and oscillation need walls");
   if (steps <= 0) return;
   const RunFn run = pick(effects);
+  if (!run) throw InvalidParameter("effects", "names a contact law that laws.hpp does not list");
   StepObserver* const watcher = settings.observer;
   if (watcher && watcher->every > 0) {
     // Split the chunk at the watcher's steps; only the chunk's own last step is observed,

@@ -6,12 +6,12 @@
 
 #include "dilatancy/drivers/drive_params.hpp"
 #include "dilatancy/laws/contact_params.hpp"
+#include "dilatancy/laws/law_ids.hpp"
 
 namespace dilatancy {
 
-enum class TangentialLaw { none, cundall_strack };
-
 struct EffectSet {
+  NormalLaw normal = NormalLaw::linear_dashpot;
   TangentialLaw tangential = TangentialLaw::none;
   bool walls = false;        // particle walls; without them the box is periodic in y too
   bool pressure = false;     // walls move under constant pressure (eq. (2))
@@ -21,12 +21,16 @@ struct EffectSet {
   bool operator==(const EffectSet&) const = default;
 };
 
-// The smallest set that reproduces the given values: friction only when μ > 0, the drive only
-// when its amplitude is non-zero, and so on. A caller may pass a larger set (the general path);
+// The smallest set that reproduces the given values: the contact's laws (ContactParams), each
+// replaced by its slot's none law where the law says it is not needed (friction when μ = 0),
+// the drive only when its amplitude is non-zero, and so on. A caller may pass a larger set (the general path);
 // the results are then the same up to round-off (tests check it).
 EffectSet minimal_effects(const ContactParams& contact, const DriveParams& drive, bool walls,
                           bool pressure_control);
 
-std::string describe(const EffectSet& e);  // e.g. "cundall_strack+walls+pressure+oscillation"
+// The laws' names joined by '+', e.g. "cundall_strack+walls+pressure+oscillation"; the normal
+// law is named only when it is not the default (ContactParams: the paper's), so the words of
+// runs stored before the normal slot existed still mean the same.
+std::string describe(const EffectSet& e);
 
 }  // namespace dilatancy

@@ -1,7 +1,9 @@
 #pragma once
-// The paper's protocol (section 2): random placement at 0.6 of the final diameters, growth to
-// φ_ini between fixed walls, relaxation under the pressure P to a steady state (φ0), N_ini
-// transient cycles of oscillatory shear, then N_meas measured cycles.
+// The paper's protocol (section 2): random placement at the final diameters less 0.4 d0
+// (0.6, 0.5, 0.4 and 0.3 d0), growth to 1, 0.9, 0.8 and 0.7 d0 (φ_ini) between fixed walls, a
+// settling of a quarter of the growth's steps, relaxation under the pressure P to a steady
+// state (φ0, RelaxationCriterion), N_ini transient cycles of oscillatory shear, then N_meas
+// measured cycles.
 #include <functional>
 #include <string>
 #include <vector>
@@ -17,7 +19,9 @@ struct ProtocolProgress {
   std::string phase;     // "growth", "relaxation", "shear"
   double cycle = 0;      // shear cycles done (fractional)
   int cycles_total = 0;  // transient + measured
-  double fraction = 0;   // of the whole run, by steps (relaxation counted at its limit)
+  // Of the whole run, by steps, never decreasing. The relaxation's length is known only at its
+  // end: it is counted as 20 criterion windows (or relax_min_steps, if more) until it runs longer.
+  double fraction = 0;
   double phi = 0;
   std::vector<double> phi_cycles;  // φ at the end of each cycle so far
 };

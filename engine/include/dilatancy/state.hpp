@@ -4,15 +4,18 @@
 //
 // Particle indices: [0, n_bulk) are the mobile disks; [n_bulk, n_bulk + n_wall) the bottom
 // wall's disks, then [.., n_total) the top wall's. Wall disks sit in the same arrays so the
-// pair loop treats every contact alike; only the integrator tells them apart.
+// pair loop treats every contact alike; the stepper's stages tell them apart by range: the
+// bulk integrator moves [0, n_bulk), the walls' motion (step/wall_motion.hpp) the rest.
 #include <cstdint>
 #include <vector>
 
 namespace dilatancy {
 
 // What the pair loop reads of a particle, packed in one 64-byte row so that a pair costs two
-// cache-line gathers instead of twelve scattered loads. A copy of the arrays below, refreshed
-// by the stepper; nothing else need keep it.
+// cache-line gathers instead of twelve scattered loads. Inside a run the rows are the truth
+// for the bulk's x, y, u and spin, and the arrays below lag behind; the stepper copies the rows
+// back before each neighbour-list build and when the run returns (step/hot_rows.hpp), so
+// outside advance() the arrays are current and the rows may be stale.
 // The order matters: the frictionless loop reads the first five fields, the frictional one the
 // first six, and gcc vectorises the row reads only when the fields read are contiguous.
 // The last two fields are the position at the last build, for the integrator's rebuild test.
@@ -24,14 +27,14 @@ struct alignas(64) HotRow {
 // line: pairs that list the disk first add to the first half, pairs that list it second to
 // the second. Apart, the two adds never wait on each other; in one field, a pair (i, i+1)
 // followed by a pair (i+1, ·) — common once disks are sorted in cell order — made each add
-// wait for the previous store. Each half is (fx, fy, Σ f_t, 0), one vector. f_t is along t_ij
-// for both disks of a pair, and both get the torque −(d/2) f_t (eq. (6)): one sum serves.
+// wait for the previous store. Each half is (fx, fy, Σ f_t, 0), one vector: f_t is summed
+// whichever side of a pair the disk is on, and Contact::torque (contact.hpp) makes the torque.
 struct alignas(64) ForceRow {
   double fx_first, fy_first, ft_first, unused_first;
   double fx_second, fy_second, ft_second, unused_second;
   double fx() const { return fx_first + fx_second; }
   double fy() const { return fy_first + fy_second; }
-  double torque(double radius) const { return -radius * (ft_first + ft_second); }
+  double ft_sum() const { return ft_first + ft_second; }
 };
 
 // One pair's result, as the pair loop hands it from its vectorised part to the disks: the
@@ -42,7 +45,7 @@ struct alignas(32) PairForce {
 
 struct Particles {
   std::vector<double> x, y, vx, vy, spin;  // spin: z-component of the angular velocity
-  // Translational velocities at the time of the positions (see stepper.hpp): what the
+  // Translational velocities at the time of the positions (stepper.hpp): what the
   // dashpots see.
   std::vector<double> ux, uy;
   std::vector<ForceRow> force;

@@ -2,7 +2,7 @@
 // Eight packed particle rows (HotRow, 64 bytes each) to six lane arrays, out[field][lane]
 // for x, y, ux, uy, radius, spin: each row is one 512-bit load and the 8×8 block is
 // transposed in registers (unpack, two-source permute, 128-bit-lane shuffle), instead of
-// gathering 48 scalars. For the AVX-512 form of the pair loop (stepper.hpp), which also
+// gathering 48 scalars. For the AVX-512 form of the pair loop (src/pair_loop_avx512.cpp), which also
 // stores its results the other way round (store_pair_forces_avx512) and takes r and 1/r from
 // root_and_inverse_avx512.
 #include <immintrin.h>
@@ -65,7 +65,7 @@ template <int Stride>
   _mm512_storeu_pd(o + 24, _mm512_shuffle_f64x2(rows46, rows57, 0xEE));  // rows 6, 7
 }
 
-// r = √r2 and 1/r of eight squared distances (1/r = 1 where r2 = 0, as in pair_math) without
+// r = √r2 and 1/r of eight squared distances (1/r = 1 where r2 = 0, as in the portable loop) without
 // the divider: the 14-bit estimate of 1/√r2 refined by two Newton steps
 // y ← y (3 − r2 y²)/2 (each squares the relative error: 2^-14 → 2^-27 → below 2^-52), so r and
 // 1/r are within a few units in the last place of the correctly rounded values. A vsqrtpd

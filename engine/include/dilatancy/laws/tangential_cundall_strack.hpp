@@ -18,12 +18,17 @@
 #include <cmath>
 
 #include "dilatancy/laws/contact_params.hpp"
+#include "dilatancy/laws/law_ids.hpp"
 
 namespace dilatancy {
 
 struct TangentialCundallStrack {
-  static constexpr int history_size = 1;
+  static constexpr TangentialLaw id = TangentialLaw::cundall_strack;
+  static constexpr const char* name = "cundall_strack";
+  static constexpr int history_size = 1;  // ξ, one scalar along t
   static constexpr bool needs_spin = true;
+  // Without friction the law is the none law: minimal_effects then compiles it out.
+  static constexpr bool needed(const ContactParams& c) { return c.mu > 0.0; }
 
   struct Result {
     double force;   // f_t, along t
@@ -46,6 +51,10 @@ struct TangentialCundallStrack {
   }
   static inline double elastic_energy(const ContactParams& c, double spring) {
     return 0.5 * c.kt * spring * spring;
+  }
+  // How far a force exceeds the Coulomb bound, |f_t| − μ|f_n|: ≤ 0 up to round-off.
+  static inline double coulomb_excess(const ContactParams& c, double force, double normal_force) {
+    return std::fabs(force) - c.mu * std::fabs(normal_force);
   }
 };
 

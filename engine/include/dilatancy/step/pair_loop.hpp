@@ -1,0 +1,158 @@
+#pragma once
+// The pair loop: every pair of the Verlet list through Contact::evaluate, the results added to
+// both disks. Three forms, one physics: the portable loop (compiler-vectorised, every CPU), the
+// AVX-512 loop (pair_loop_avx512.cpp; most pairs where the CPU has AVX-512, the portable loop
+// doing the rest) and the observed loop (a plain scalar loop for the last step of a chunk,
+// which also counts contacts, sliding, energy and the largest overlap). They agree to the last
+// bit: the same evaluate, summed in the same order.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "dilatancy/laws/contact_params.hpp"
+#include "dilatancy/observables.hpp"
+#include "dilatancy/simulation.hpp"
+#include "dilatancy/state.hpp"
+#include "dilatancy/step/cpu_dispatch.hpp"
+#include "dilatancy/step/pair_geometry.hpp"
+
+namespace dilatancy {
+
+// What the fast forms of the pair loop read: the contact coefficients, the box, the rows and
+// the list. The loops read the members into locals first: read through the reference inside a
+// loop they block vectorisation (the stores might alias them, as far as the compiler knows).
+struct PairLoopArgs {
+  ContactParams c;
+  double dt, lx, half_lx, ly, half_ly;
+  const HotRow* row;
+  const std::uint32_t* first;
+  const std::uint32_t* second;
+  double* history;
+  ForceRow* force;
+  std::size_t n_pairs;
+};
+
+// The AVX-512 form for one contact and wall choice (pair_loop_avx512.cpp): does whole batches
+// from the start of the list and returns how many pairs it did.
+using Avx512PairLoop = std::size_t (*)(const PairLoopArgs&);
+// The AVX-512 loop for these laws, or nullptr where the build has none.
+Avx512PairLoop avx512_pair_loop(NormalLaw normal, TangentialLaw tangential, bool walls);
+
+template <class Contact, bool HasWalls>
+struct PairForces {
+  static constexpr bool friction = Contact::friction;
+  using Vec4 = double __attribute__((vector_size(32)));
+
+  // Adds the results of a block of pairs to their disks, in list order: (fx, fy, f_t) as one
+  // vector to the first disk's "first" half, its third-law image to the second disk's
+  // "second" half (ForceRow). A flat loop: a loop per first disk would mispredict its exit at
+  // nearly every disk (0 to 5 pairs each, at random).
+  [[gnu::always_inline]] static inline void add_block(const PairForce* block,
+                                                      const std::uint32_t* first,
+                                                      const std::uint32_t* second,
+                                                      std::size_t count, ForceRow* force) {
+    const Vec4 to_second = {Contact::second_force_sign, Contact::second_force_sign,
+                            Contact::second_ft_sign, 0.0};
+    for (std::size_t l = 0; l < count; ++l) {
+      Vec4 f, on_first, on_second;
+      __builtin_memcpy(&f, &block[l], sizeof f);
+      __builtin_memcpy(&on_first, &force[first[l]].fx_first, sizeof on_first);
+      __builtin_memcpy(&on_second, &force[second[l]].fx_second, sizeof on_second);
+      on_first += f;
+      on_second += f * to_second;
+      __builtin_memcpy(&force[first[l]].fx_first, &on_first, sizeof on_first);
+      __builtin_memcpy(&force[second[l]].fx_second, &on_second, sizeof on_second);
+    }
+  }
+
+  // One pair from its two rows: geometry, then the contact.
+  [[gnu::always_inline]] static inline typename Contact::Result pair(
+      const ContactParams& c, double dt, double lx, double half_lx, double ly, double half_ly,
+      const HotRow& a, const HotRow& b, double& spring) {
+    double dx, dy;
+    const double r2 = pair_separation<HasWalls>(lx, half_lx, ly, half_ly, a.x, a.y, b.x, b.y, dx, dy);
+    const double r = std::sqrt(r2);
+    const double inv_r = 1.0 / (r > 0.0 ? r : 1.0);
+    return Contact::evaluate(c, dt, dx, dy, r2, r, inv_r, a.ux, a.uy, a.spin, a.radius, b.ux, b.uy,
+                             b.spin, b.radius, spring);
+  }
+
+  // The portable form, eight pairs at a time from pair `from` on: a flat, branch-free loop
+  // over the block that the compiler vectorises (gathering the two rows of each pair field by
+  // field), its results left in a small buffer that add_block adds to the disks.
+  DILATANCY_HOT_CLONES static void portable(const PairLoopArgs& q, std::size_t from) {
+    const HotRow* __restrict row = q.row;
+    const std::uint32_t* __restrict first = q.first;
+    const std::uint32_t* __restrict second = q.second;
+    double* __restrict history = q.history;
+    const ContactParams c = q.c;
+    const double dt = q.dt, lx = q.lx, half_lx = q.half_lx, ly = q.ly, half_ly = q.half_ly;
+    alignas(64) PairForce block[8];
+    for (std::size_t k0 = from; k0 < q.n_pairs; k0 += 8) {
+      const std::size_t count = std::min<std::size_t>(8, q.n_pairs - k0);
+#pragma omp simd
+      for (std::size_t l = 0; l < count; ++l) {
+        const auto o = pair(c, dt, lx, half_lx, ly, half_ly, row[first[k0 + l]], row[second[k0 + l]],
+                            history[k0 + l]);
+        block[l] = PairForce{o.fx, o.fy, friction ? o.ft : 0.0, 0.0};
+      }
+      add_block(block, first + k0, second + k0, count, q.force);
+    }
+  }
+
+  // The step's forces, fastest form: one loop, not two passes (a pass storing every pair's
+  // result for a second pass streams 32 bytes per pair through memory twice and pushes the
+  // step's data out of L2). avx512: the AVX-512 loop to use, or nullptr.
+  DILATANCY_HOT_CLONES static void fast(State& s, const StepSettings& set, Avx512PairLoop avx512) {
+    PairList& pl = s.pairs;
+    const PairLoopArgs q{set.contact,     set.dt,           s.box.lx,          0.5 * s.box.lx,
+                         s.box.ly,        0.5 * s.box.ly,   s.particles.hot.data(),
+                         pl.first.data(), pl.second.data(), pl.history.data(), s.particles.force.data(),
+                         pl.size()};
+    const std::size_t done = avx512 ? avx512(q) : 0;
+    portable(q, done);
+  }
+
+  // The observed step: the same evaluate in a plain scalar loop that also fills `obs`.
+  static void observed(State& s, const StepSettings& set, ContactObservation* obs) {
+    const ContactParams c = set.contact;
+    const double dt = set.dt, lx = s.box.lx, ly = s.box.ly;
+    const HotRow* row = s.particles.hot.data();
+    ForceRow* force = s.particles.force.data();
+    const std::uint32_t* first = s.pairs.first.data();
+    const std::uint32_t* second = s.pairs.second.data();
+    double* history = s.pairs.history.data();
+    const std::uint32_t n_bulk = static_cast<std::uint32_t>(s.n_bulk);
+    for (std::size_t k = 0; k < s.pairs.size(); ++k) {
+      const std::uint32_t i = first[k], j = second[k];
+      const auto o = pair(c, dt, lx, 0.5 * lx, ly, 0.5 * ly, row[i], row[j], history[k]);
+      // Summed as add_block sums, so the loops agree to the last bit.
+      force[i].fx_first += o.fx;
+      force[i].fy_first += o.fy;
+      force[j].fx_second += Contact::second_force_sign * o.fx;
+      force[j].fy_second += Contact::second_force_sign * o.fy;
+      if constexpr (friction) {
+        force[i].ft_first += o.ft;
+        force[j].ft_second += Contact::second_ft_sign * o.ft;
+      }
+      if (!o.touching) continue;
+      ++obs->contacts;
+      obs->bulk_contacts += (j < n_bulk) ? 1 : 0;
+      obs->elastic_energy += Contact::normal_energy(c, o.overlap);
+      obs->max_overlap = std::max(obs->max_overlap, o.overlap / o.rsum);
+      if constexpr (friction) {
+        obs->sliding += o.sliding ? 1 : 0;
+        obs->elastic_energy += Contact::tangential_energy(c, history[k]);
+        obs->max_coulomb_excess = std::max(
+            obs->max_coulomb_excess, Contact::Tangential::coulomb_excess(c, o.ft, o.fn));
+      }
+    }
+  }
+};
+
+inline void clear_forces(State& s) {
+  for (ForceRow& f : s.particles.force) f = ForceRow{};
+}
+
+}  // namespace dilatancy

@@ -1,0 +1,85 @@
+// The pair loop, AVX-512 form (pair_loop.hpp has the portable one and the contract): kBatch
+// pairs at a time, each row loaded whole (one 64-byte load) and each 8×8 block transposed in
+// registers instead of 96 scalar loads and inserts, the results transposed back into rows for
+// add_block. In a translation unit of its own, instantiated for every law of laws.hpp, so the
+// rest of the engine compiles no AVX-512 code (Box2D's contact_solver.c / solver.c split).
+#include <cstddef>
+
+#include "dilatancy/contact.hpp"
+#include "dilatancy/laws/laws.hpp"
+#include "dilatancy/step/pair_loop.hpp"
+
+#if DILATANCY_HAVE_AVX512_LOOP
+#include "dilatancy/transpose_avx512.hpp"
+#endif
+
+namespace dilatancy {
+
+#if DILATANCY_HAVE_AVX512_LOOP
+namespace {
+
+// Pairs per batch: each stage (gather, geometry, root, contact, store) runs over the whole
+// batch before the next, so the out-of-order core sees four independent blocks of eight at
+// once instead of one long dependent chain (the root's Newton steps, the law's selects).
+// Measured in README.md, "Speed".
+constexpr int kBatch = 32;
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // false positives in gcc 12's own headers
+template <class Contact, bool HasWalls>
+[[gnu::target("arch=x86-64-v4"), gnu::noinline]] std::size_t pair_blocks_avx512(const PairLoopArgs& q) {
+  constexpr int B = kBatch;
+  const std::size_t batches = q.n_pairs / B;
+  const ContactParams c = q.c;
+  const double dt = q.dt, lx = q.lx, half_lx = q.half_lx, ly = q.ly, half_ly = q.half_ly;
+  // fa[field][lane]: x, y, ux, uy, radius, spin of each pair's first disk; fb of its second.
+  alignas(64) double fa[6][B], fb[6][B];
+  alignas(64) double dx[B], dy[B], r2[B], r[B], inv_r[B];
+  alignas(64) double out_x[B], out_y[B], out_t[B] = {};
+  alignas(64) PairForce block[B];
+  for (std::size_t bt = 0; bt < batches; ++bt) {
+    const std::size_t k0 = bt * B;
+    for (int b = 0; b < B; b += 8) {
+      transpose_rows_avx512<B>(q.row, q.first + k0 + b, &fa[0][b]);
+      transpose_rows_avx512<B>(q.row, q.second + k0 + b, &fb[0][b]);
+    }
+    double* __restrict history = q.history + k0;
+#pragma omp simd
+    for (int l = 0; l < B; ++l)
+      r2[l] = pair_separation<HasWalls>(lx, half_lx, ly, half_ly, fa[0][l], fa[1][l], fb[0][l],
+                                        fb[1][l], dx[l], dy[l]);
+    for (int b = 0; b < B; b += 8) root_and_inverse_avx512(r2 + b, r + b, inv_r + b);
+#pragma omp simd
+    for (int l = 0; l < B; ++l) {
+      const auto o = Contact::evaluate(c, dt, dx[l], dy[l], r2[l], r[l], inv_r[l], fa[2][l],
+                                       fa[3][l], fa[5][l], fa[4][l], fb[2][l], fb[3][l], fb[5][l],
+                                       fb[4][l], history[l]);
+      out_x[l] = o.fx;
+      out_y[l] = o.fy;
+      if constexpr (Contact::friction) out_t[l] = o.ft;
+    }
+    for (int b = 0; b < B; b += 8) store_pair_forces_avx512(out_x + b, out_y + b, out_t + b, block + b);
+    PairForces<Contact, HasWalls>::add_block(block, q.first + k0, q.second + k0, B, q.force);
+  }
+  return batches * B;
+}
+#pragma GCC diagnostic pop
+
+}  // namespace
+
+Avx512PairLoop avx512_pair_loop(NormalLaw normal, TangentialLaw tangential, bool walls) {
+  return with_law(NormalLaws{}, normal, [&]<class N>() {
+    return with_law(TangentialLaws{}, tangential, [&]<class T>() -> Avx512PairLoop {
+      using C = Contact<N, T>;
+      return walls ? &pair_blocks_avx512<C, true> : &pair_blocks_avx512<C, false>;
+    });
+  });
+}
+
+#else
+
+Avx512PairLoop avx512_pair_loop(NormalLaw, TangentialLaw, bool) { return nullptr; }
+
+#endif
+
+}  // namespace dilatancy
