@@ -16,11 +16,14 @@ add_library(dilatancy_engine
   src/cost_model.cpp
   src/checkpoint.cpp
   src/pair_loop_avx512.cpp
+  src/step_team.cpp
 )
 target_include_directories(dilatancy_engine PUBLIC include)
 # Dumps that standard tools read (dump.hpp): the frame, LAMMPS and VTK XML writers.
 target_sources(dilatancy_engine PRIVATE src/dump_frame.cpp src/dump_lammps.cpp src/dump_vtu.cpp)
-target_link_libraries(dilatancy_engine PUBLIC Eigen3::Eigen)
+# Threads: one run's steps on a team of threads (step/team.hpp).
+find_package(Threads REQUIRED)
+target_link_libraries(dilatancy_engine PUBLIC Eigen3::Eigen Threads::Threads)
 # Provenance in a generated header that only version.cpp includes: configure_file rewrites it
 # only when its text changes, so a new commit recompiles one file (as a compile definition on
 # the target it recompiled the whole engine).

@@ -16,6 +16,7 @@ set(ENGINE_TESTS
   test_hard_cases
   test_checkpoint
   test_contact_laws
+  test_threads
 )
 foreach(t ${ENGINE_TESTS})
   add_executable(${t} ${t}.cpp)

@@ -26,7 +26,7 @@ constexpr int kBatch = 32;
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // false positives in gcc 12's own headers
-template <class Contact, bool HasWalls>
+template <class Contact, bool HasWalls, bool Split>
 [[gnu::target("arch=x86-64-v4"), gnu::noinline]] std::size_t pair_blocks_avx512(const PairLoopArgs& q) {
   constexpr int B = kBatch;
   const std::size_t batches = q.n_pairs / B;
@@ -59,7 +59,8 @@ template <class Contact, bool HasWalls>
       if constexpr (Contact::friction) out_t[l] = o.ft;
     }
     for (int b = 0; b < B; b += 8) store_pair_forces_avx512(out_x + b, out_y + b, out_t + b, block + b);
-    PairForces<Contact, HasWalls>::add_block(block, q.first + k0, q.second + k0, B, q.force);
+    PairForces<Contact, HasWalls>::template add_block<Split>(block, q.first + k0, q.second + k0, B,
+                                                             q.force, q);
   }
   return batches * B;
 }
@@ -67,18 +68,19 @@ template <class Contact, bool HasWalls>
 
 }  // namespace
 
-Avx512PairLoop avx512_pair_loop(NormalLaw normal, TangentialLaw tangential, bool walls) {
+Avx512PairLoop avx512_pair_loop(NormalLaw normal, TangentialLaw tangential, bool walls, bool split) {
   return with_law(NormalLaws{}, normal, [&]<class N>() {
     return with_law(TangentialLaws{}, tangential, [&]<class T>() -> Avx512PairLoop {
       using C = Contact<N, T>;
-      return walls ? &pair_blocks_avx512<C, true> : &pair_blocks_avx512<C, false>;
+      if (split) return walls ? &pair_blocks_avx512<C, true, true> : &pair_blocks_avx512<C, false, true>;
+      return walls ? &pair_blocks_avx512<C, true, false> : &pair_blocks_avx512<C, false, false>;
     });
   });
 }
 
 #else
 
-Avx512PairLoop avx512_pair_loop(NormalLaw, TangentialLaw, bool) { return nullptr; }
+Avx512PairLoop avx512_pair_loop(NormalLaw, TangentialLaw, bool, bool) { return nullptr; }
 
 #endif
 

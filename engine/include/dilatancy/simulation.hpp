@@ -28,6 +28,10 @@ struct StepSettings {
   double dt = 0.05;
   double max_overlap = 0.25;  // δ/d_ij beyond this is reported as unstable
   StepObserver* observer = nullptr;  // not physics: who watches the run (none by default)
+  // Threads one run's steps use (stepper.hpp, run_team): the same bits for the same count;
+  // other counts differ by round-off in the order of some force sums, a chaotic packing then
+  // taking another path as a new seed would. Fewer are used for a small bulk.
+  int threads = 1;
 };
 
 // Runs `steps` steps. Wall readings of every step are added to `sums`; when `observe` is given

@@ -21,6 +21,9 @@
 //
 // Included by simulation.cpp; the microbenchmark and the pair-loop tests include it too.
 #include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
 
 #include "dilatancy/contact.hpp"
 #include "dilatancy/drivers/body_force_constant.hpp"
@@ -36,9 +39,20 @@
 #include "dilatancy/step/hot_rows.hpp"
 #include "dilatancy/step/integrator.hpp"
 #include "dilatancy/step/pair_loop.hpp"
+#include "dilatancy/step/team.hpp"
 #include "dilatancy/step/wall_motion.hpp"
 
 namespace dilatancy {
+
+// Fewest bulk disks per thread for a run to use a team: below it the barriers cost more than
+// the threads save (README, "Threads"), and the run takes one thread, with one thread's bits.
+inline constexpr std::size_t kMinDisksPerThread = 1000;
+
+// The threads a run uses: StepSettings::threads, fewer where the bulk is too small for them.
+inline int step_threads(const State& s, const StepSettings& set) {
+  const std::size_t fit = s.n_bulk / kMinDisksPerThread;
+  return static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(set.threads, fit)));
+}
 
 template <class Contact, bool HasWalls, class Pressure, class Oscillation, class BodyForce>
 struct Stepper {
@@ -48,6 +62,8 @@ struct Stepper {
 
   static void run(State& s, const StepSettings& set, long long steps, StepSums& sums,
                   ContactObservation* observe) {
+    const int threads = step_threads(s, set);
+    if (threads > 1) return run_team(s, set, steps, sums, observe, team_of(threads));
     refresh_hot(s, 0, s.n_total());  // callers may have changed the arrays
     const Avx512PairLoop avx512 =
         avx512_pair_loop_selected()
@@ -75,12 +91,95 @@ struct Stepper {
       } else {
         Pairs::fast(s, set, avx512);
       }
-      moved2 = last ? Bulk::template step<true>(s, set) : Bulk::template step<false>(s, set);
+      moved2 = last ? Bulk::template step<true>(s, set, 0, s.n_bulk)
+                    : Bulk::template step<false>(s, set, 0, s.n_bulk);
       if constexpr (HasWalls) moved2 = std::max(moved2, Wall::step(s, set, sums, last));
       s.time += set.dt;
       ++s.step;
     }
     sync_bulk_from_hot<Contact::spin>(s);
+  }
+
+  // The same steps on a team of threads. Member m owns the bulk disks [lo[m], lo[m+1]) (the
+  // last member the wall disks too), ranges cut so that each holds about as many pairs (the
+  // list is ordered by first disk). Its pairs are the pairs whose first disk it owns; it adds
+  // to its own disks directly and spills a push on a later member's disk (SpillList). After a
+  // barrier each member adds the spills aimed at its disks, in member and pair order, then
+  // integrates its disks. Every sum runs in an order fixed by the list and the team's size,
+  // so a run is bit-for-bit the same for the same thread count; against one thread the second
+  // halves of spilled-to disks are summed in another order (round-off: README, "Threads").
+  // The rebuild, the walls and the observed step stay on the calling thread.
+  static void run_team(State& s, const StepSettings& set, long long steps, StepSums& sums,
+                       ContactObservation* observe, StepTeam& team) {
+    const int members = team.size();
+    refresh_hot(s, 0, s.n_total());
+    const Avx512PairLoop avx512 =
+        avx512_pair_loop_selected()
+            ? avx512_pair_loop(Contact::Normal::id, Contact::Tangential::id, HasWalls, true)
+            : nullptr;
+    const double limit2 = 0.25 * s.pairs.skin * s.pairs.skin;
+    double moved2 = needs_rebuild(s) ? 2 * limit2 + 1 : 0.0;
+    clear_forces(s);
+    std::vector<std::uint32_t> lo(static_cast<std::size_t>(members) + 1);
+    std::vector<SpillList> spills(static_cast<std::size_t>(members));
+    std::vector<double> moved(static_cast<std::size_t>(members));
+    if (!s.pairs.begin.empty()) partition(s, lo);
+    bool keep_forces = false;
+    auto job = [&](int m) {
+      const std::uint32_t first_disk = lo[m], end_disk = lo[m + 1];
+      const std::uint32_t owned_end = m + 1 < members ? end_disk : static_cast<std::uint32_t>(s.n_total());
+      SpillList& spill = spills[m];
+      spill.clear();
+      Pairs::fast_split(s, set, s.pairs.begin[first_disk], s.pairs.begin[end_disk], owned_end,
+                        spill, avx512);
+      team.sync();
+      ForceRow* force = s.particles.force.data();
+      for (int from = 0; from < m; ++from)
+        for (const SpilledForce& e : spills[from])
+          if (e.disk >= first_disk && e.disk < owned_end) {
+            ForceRow& f = force[e.disk];
+            f.fx_second += e.force.fx;
+            f.fy_second += e.force.fy;
+            f.ft_second += e.force.ft;
+          }
+      moved[m] = keep_forces ? Bulk::template step<true>(s, set, first_disk, end_disk)
+                             : Bulk::template step<false>(s, set, first_disk, end_disk);
+    };
+    for (long long n = 0; n < steps; ++n) {
+      if (moved2 > limit2) {
+        sync_bulk_from_hot<Contact::spin>(s);
+        build_pairs(s);
+        refresh_hot(s, 0, s.n_total());
+        partition(s, lo);
+      }
+      const bool last = n == steps - 1;
+      if (observe && last) {
+        *observe = ContactObservation{};
+        Pairs::observed(s, set, observe);
+        moved2 = Bulk::template step<true>(s, set, 0, s.n_bulk);
+      } else {
+        keep_forces = last;
+        team.run(job);
+        moved2 = *std::max_element(moved.begin(), moved.end());
+      }
+      if constexpr (HasWalls) moved2 = std::max(moved2, Wall::step(s, set, sums, last));
+      s.time += set.dt;
+      ++s.step;
+    }
+    sync_bulk_from_hot<Contact::spin>(s);
+  }
+
+  // lo[m]: the first bulk disk of member m, the cuts placed at equal shares of the pairs.
+  static void partition(const State& s, std::vector<std::uint32_t>& lo) {
+    const std::size_t members = lo.size() - 1, pairs = s.pairs.size();
+    const auto begin = s.pairs.begin.begin(), bulk_end = begin + static_cast<std::ptrdiff_t>(s.n_bulk);
+    lo.front() = 0;
+    lo.back() = static_cast<std::uint32_t>(s.n_bulk);
+    for (std::size_t m = 1; m < members; ++m) {
+      const std::size_t share = pairs * m / members;
+      const auto cut = std::lower_bound(begin, bulk_end, static_cast<std::uint32_t>(share));
+      lo[m] = std::max(lo[m - 1], static_cast<std::uint32_t>(cut - begin));
+    }
   }
 };
 

@@ -17,12 +17,13 @@ struct BulkIntegrator {
   // written to the hot rows alone (hot_rows.hpp). Each force row is zeroed as it is read,
   // unless KeepForces (a run's last step: its forces are left for the caller). Returns the
   // largest squared displacement of a bulk disk since the last build (the rebuild test).
+  // Disks [from, to) of the bulk: a team's members each take a range.
   template <bool KeepForces>
-  DILATANCY_HOT_CLONES static double step(State& s, const StepSettings& set) {
+  DILATANCY_HOT_CLONES static double step(State& s, const StepSettings& set, std::size_t from,
+                                          std::size_t to) {
     auto& p = s.particles;
     const double dt = set.dt, half = 0.5 * dt;
     const double ax = BodyForce::ax(set.drive), ay = BodyForce::ay(set.drive);
-    const std::size_t n = s.n_bulk;
     double* __restrict vx = p.vx.data();
     double* __restrict vy = p.vy.data();
     ForceRow* __restrict force = p.force.data();
@@ -31,7 +32,7 @@ struct BulkIntegrator {
     HotRow* __restrict hot = p.hot.data();
     double moved2 = 0;
 #pragma omp simd reduction(max : moved2)
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = from; i < to; ++i) {
       const double accel_x = force[i].fx() * inv_m[i] + ax, accel_y = force[i].fy() * inv_m[i] + ay;
       const double vxi = vx[i] + dt * accel_x, vyi = vy[i] + dt * accel_y;
       const double xi = hot[i].x + dt * vxi, yi = hot[i].y + dt * vyi;

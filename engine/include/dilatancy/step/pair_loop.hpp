@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "dilatancy/laws/contact_params.hpp"
 #include "dilatancy/observables.hpp"
@@ -22,6 +23,14 @@ namespace dilatancy {
 // What the fast forms of the pair loop read: the contact coefficients, the box, the rows and
 // the list. The loops read the members into locals first: read through the reference inside a
 // loop they block vectorisation (the stores might alias them, as far as the compiler knows).
+// A pair's push on its second disk that a member of a thread team may not add itself, the disk
+// being in another member's range (stepper.hpp): kept in pair order, added after the loop.
+struct SpilledForce {
+  PairForce force;  // as add_block adds it to the second half
+  std::uint32_t disk;
+};
+using SpillList = std::vector<SpilledForce>;
+
 struct PairLoopArgs {
   ContactParams c;
   double dt, lx, half_lx, ly, half_ly;
@@ -31,13 +40,17 @@ struct PairLoopArgs {
   double* history;
   ForceRow* force;
   std::size_t n_pairs;
+  // The split loops (Split = true) add to second disks below this index and spill the rest.
+  std::uint32_t direct_below = 0;
+  SpillList* spill = nullptr;
 };
 
-// The AVX-512 form for one contact and wall choice (pair_loop_avx512.cpp): does whole batches
-// from the start of the list and returns how many pairs it did.
+// The AVX-512 form for one contact, wall and split choice (pair_loop_avx512.cpp): does whole
+// batches from the start of the list and returns how many pairs it did.
 using Avx512PairLoop = std::size_t (*)(const PairLoopArgs&);
 // The AVX-512 loop for these laws, or nullptr where the build has none.
-Avx512PairLoop avx512_pair_loop(NormalLaw normal, TangentialLaw tangential, bool walls);
+Avx512PairLoop avx512_pair_loop(NormalLaw normal, TangentialLaw tangential, bool walls,
+                                bool split = false);
 
 template <class Contact, bool HasWalls>
 struct PairForces {
@@ -48,16 +61,31 @@ struct PairForces {
   // vector to the first disk's "first" half, its third-law image to the second disk's
   // "second" half (ForceRow). A flat loop: a loop per first disk would mispredict its exit at
   // nearly every disk (0 to 5 pairs each, at random).
+  // Split: second disks at or past q.direct_below are spilled to q.spill instead.
+  template <bool Split>
   [[gnu::always_inline]] static inline void add_block(const PairForce* block,
                                                       const std::uint32_t* first,
                                                       const std::uint32_t* second,
-                                                      std::size_t count, ForceRow* force) {
+                                                      std::size_t count, ForceRow* force,
+                                                      const PairLoopArgs& q) {
     const Vec4 to_second = {Contact::second_force_sign, Contact::second_force_sign,
                             Contact::second_ft_sign, 0.0};
     for (std::size_t l = 0; l < count; ++l) {
       Vec4 f, on_first, on_second;
       __builtin_memcpy(&f, &block[l], sizeof f);
       __builtin_memcpy(&on_first, &force[first[l]].fx_first, sizeof on_first);
+      if constexpr (Split) {
+        if (second[l] >= q.direct_below) [[unlikely]] {
+          on_first += f;
+          __builtin_memcpy(&force[first[l]].fx_first, &on_first, sizeof on_first);
+          const Vec4 g = f * to_second;
+          SpilledForce out;
+          __builtin_memcpy(&out.force, &g, sizeof g);
+          out.disk = second[l];
+          q.spill->push_back(out);
+          continue;
+        }
+      }
       __builtin_memcpy(&on_second, &force[second[l]].fx_second, sizeof on_second);
       on_first += f;
       on_second += f * to_second;
@@ -81,6 +109,7 @@ struct PairForces {
   // The portable form, eight pairs at a time from pair `from` on: a flat, branch-free loop
   // over the block that the compiler vectorises (gathering the two rows of each pair field by
   // field), its results left in a small buffer that add_block adds to the disks.
+  template <bool Split>
   DILATANCY_HOT_CLONES static void portable(const PairLoopArgs& q, std::size_t from) {
     const HotRow* __restrict row = q.row;
     const std::uint32_t* __restrict first = q.first;
@@ -97,7 +126,7 @@ struct PairForces {
                             history[k0 + l]);
         block[l] = PairForce{o.fx, o.fy, friction ? o.ft : 0.0, 0.0};
       }
-      add_block(block, first + k0, second + k0, count, q.force);
+      add_block<Split>(block, first + k0, second + k0, count, q.force, q);
     }
   }
 
@@ -105,13 +134,30 @@ struct PairForces {
   // result for a second pass streams 32 bytes per pair through memory twice and pushes the
   // step's data out of L2). avx512: the AVX-512 loop to use, or nullptr.
   DILATANCY_HOT_CLONES static void fast(State& s, const StepSettings& set, Avx512PairLoop avx512) {
-    PairList& pl = s.pairs;
-    const PairLoopArgs q{set.contact,     set.dt,           s.box.lx,          0.5 * s.box.lx,
-                         s.box.ly,        0.5 * s.box.ly,   s.particles.hot.data(),
-                         pl.first.data(), pl.second.data(), pl.history.data(), s.particles.force.data(),
-                         pl.size()};
+    const PairLoopArgs q = args(s, set, 0, s.pairs.size());
     const std::size_t done = avx512 ? avx512(q) : 0;
-    portable(q, done);
+    portable<false>(q, done);
+  }
+
+  // Pairs [from, to) only, for a member of a team: second disks at or past direct_below go to
+  // `spill`. avx512: the split AVX-512 loop, or nullptr.
+  static void fast_split(State& s, const StepSettings& set, std::size_t from, std::size_t to,
+                         std::uint32_t direct_below, SpillList& spill, Avx512PairLoop avx512) {
+    PairLoopArgs q = args(s, set, from, to);
+    q.direct_below = direct_below;
+    q.spill = &spill;
+    const std::size_t done = avx512 ? avx512(q) : 0;
+    portable<true>(q, done);
+  }
+
+  static PairLoopArgs args(State& s, const StepSettings& set, std::size_t from, std::size_t to) {
+    PairList& pl = s.pairs;
+    return PairLoopArgs{set.contact,            set.dt,
+                        s.box.lx,               0.5 * s.box.lx,
+                        s.box.ly,               0.5 * s.box.ly,
+                        s.particles.hot.data(), pl.first.data() + from,
+                        pl.second.data() + from, pl.history.data() + from,
+                        s.particles.force.data(), to - from};
   }
 
   // The observed step: the same evaluate in a plain scalar loop that also fills `obs`.

@@ -1,0 +1,49 @@
+#pragma once
+// A fixed team of threads that runs one job of a step on all its members at once (the caller
+// is member 0), with a barrier inside the job for its phases. Made once per calling thread
+// and size (team_of), so a run pays for its threads once, not per step or per chunk.
+#include <atomic>
+#include <barrier>
+#include <thread>
+#include <vector>
+
+namespace dilatancy {
+
+class StepTeam {
+ public:
+  explicit StepTeam(int size);
+  ~StepTeam();
+  StepTeam(const StepTeam&) = delete;
+  StepTeam& operator=(const StepTeam&) = delete;
+
+  int size() const { return size_; }
+
+  // Runs job(member) on every member, member 0 on the calling thread; returns when all have
+  // finished. Everything a member wrote is visible to the caller afterwards.
+  template <class Job>
+  void run(Job& job) {
+    job_ = &job;
+    call_ = [](void* j, int member) { (*static_cast<Job*>(j))(member); };
+    go(0);
+  }
+
+  // Inside a job: waits until every member has reached it (their writes then visible to all).
+  void sync() { inner_.arrive_and_wait(); }
+
+ private:
+  void go(int member);
+  void work(int member);
+
+  int size_;
+  void* job_ = nullptr;
+  void (*call_)(void*, int) = nullptr;
+  std::atomic<bool> stop_{false};
+  std::barrier<> start_, inner_, end_;
+  std::vector<std::thread> threads_;
+};
+
+// The calling thread's team of `size` members (created on first use, kept for the thread's
+// life; a call with another size replaces it).
+StepTeam& team_of(int size);
+
+}  // namespace dilatancy

@@ -1,0 +1,104 @@
+// One run's steps on a team of threads (stepper.hpp, run_team): equal to the one-thread steps
+// to round-off, the same bits for the same thread count, and one thread where the bulk is small.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "dilatancy/protocol.hpp"
+#include "dilatancy/stepper.hpp"
+#include "scenes.hpp"
+
+namespace dilatancy {
+namespace {
+
+// A sheared packing between the walls at constant pressure, N = 3200 (big enough for two and
+// three threads), sorted in cell order as the protocol runs it.
+const ProtocolResult& sheared(double mu) {
+  static ProtocolResult frictional, frictionless;
+  ProtocolResult& r = mu > 0 ? frictional : frictionless;
+  if (r.final_state.n_bulk == 0) {
+    ProtocolParams p = testing::one_fast_cycle(3200, mu, 0.1);
+    p.relax_max_steps = 20000;
+    r = run_protocol(p);
+  }
+  return r;
+}
+
+State run_steps(const ProtocolResult& r, int threads, long long steps) {
+  State s = r.final_state;
+  StepSettings set = r.final_settings;
+  set.threads = threads;
+  StepSums sums;
+  // In chunks, as the protocol runs, so the observed last step of each is covered too.
+  for (long long done = 0; done < steps; done += 100) {
+    ContactObservation obs;
+    advance(s, r.shear_effects, set, 100, sums, &obs);
+  }
+  return s;
+}
+
+double worst_position_difference(const State& a, const State& b) {
+  double worst = 0;
+  for (std::size_t i = 0; i < a.n_total(); ++i)
+    worst = std::max({worst, std::fabs(a.particles.x[i] - b.particles.x[i]),
+                      std::fabs(a.particles.y[i] - b.particles.y[i])});
+  return worst;
+}
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+TEST(Threads, TeamStepsEqualOneThreadToRoundOff) {
+  for (double mu : {1.0, 0.0}) {
+    const ProtocolResult& r = sheared(mu);
+    ASSERT_EQ(step_threads(r.final_state, [] { StepSettings s; s.threads = 2; return s; }()), 2);
+    const State one = run_steps(r, 1, 1000);
+    ASSERT_GT(one.pairs.builds, r.final_state.pairs.builds) << "the steps must rebuild the list";
+    for (int threads : {2, 3}) {
+      const State team = run_steps(r, threads, 1000);
+      ASSERT_EQ(team.particles.tag, one.particles.tag) << "the same rebuilds, the same order";
+      const double worst = worst_position_difference(one, team);
+      std::printf("mu %g, %d threads: worst position difference after 1000 steps %.2e d0, %lld "
+                  "builds\n", mu, threads, worst, team.pairs.builds - r.final_state.pairs.builds);
+      EXPECT_LT(worst, 1e-10) << "mu " << mu << ", " << threads << " threads";
+      double worst_v = 0, scale = 0;
+      for (std::size_t i = 0; i < one.n_bulk; ++i) {
+        worst_v = std::max(worst_v, std::fabs(one.particles.vx[i] - team.particles.vx[i]));
+        worst_v = std::max(worst_v, std::fabs(one.particles.spin[i] - team.particles.spin[i]));
+        scale = std::max(scale, std::fabs(one.particles.vx[i]));
+      }
+      EXPECT_LT(worst_v, 1e-8 * scale) << "mu " << mu << ", " << threads << " threads";
+    }
+  }
+}
+
+TEST(Threads, SameThreadCountSameBits) {
+  const ProtocolResult& r = sheared(1.0);
+  const State a = run_steps(r, 2, 600), b = run_steps(r, 2, 600);
+  EXPECT_TRUE(same_bits(a.particles.x, b.particles.x));
+  EXPECT_TRUE(same_bits(a.particles.y, b.particles.y));
+  EXPECT_TRUE(same_bits(a.particles.vx, b.particles.vx));
+  EXPECT_TRUE(same_bits(a.particles.spin, b.particles.spin));
+  EXPECT_TRUE(same_bits(a.pairs.history, b.pairs.history));
+}
+
+TEST(Threads, SmallBulkRunsOnOneThread) {
+  State s;
+  s.n_bulk = kMinDisksPerThread * 2 - 1;
+  StepSettings set;
+  set.threads = 4;
+  EXPECT_EQ(step_threads(s, set), 1);
+  s.n_bulk = kMinDisksPerThread * 2;
+  EXPECT_EQ(step_threads(s, set), 2);
+  s.n_bulk = kMinDisksPerThread * 100;
+  EXPECT_EQ(step_threads(s, set), 4);
+  set.threads = 1;
+  EXPECT_EQ(step_threads(s, set), 1);
+}
+
+}  // namespace
+}  // namespace dilatancy
