@@ -47,6 +47,8 @@ endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.11 REQUIRED)
+# Every program's command line (command_line/): Debian's libcli11-dev, header only.
+find_package(CLI11 2.1 CONFIG REQUIRED)
 
 # Provenance baked into the binaries (issue 4 stores it with every result).
 find_package(Git QUIET)
@@ -61,6 +63,7 @@ if(GIT_FOUND AND EXISTS ${CMAKE_SOURCE_DIR}/.git)
   endif()
 endif()
 
+add_subdirectory(command_line)
 add_subdirectory(engine)
 
 # The sweep service: a server that owns SQLite, and workers that talk to it over HTTP.
@@ -79,4 +82,5 @@ endif()
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
+  add_subdirectory(tests/command_line)  # the house rules of every command line (command_line/)
 endif()

@@ -41,10 +41,10 @@ target_link_libraries(dilatancy_json PUBLIC dilatancy_engine nlohmann_json::nloh
 
 add_executable(dilatancy-run cli/dilatancy_run.cpp cli/progress.cpp cli/flags.cpp)
 target_sources(dilatancy-run PRIVATE cli/dump_files.cpp)  # --dump-format, --dump-every
-target_link_libraries(dilatancy-run PRIVATE dilatancy_json)
+target_link_libraries(dilatancy-run PRIVATE dilatancy_json dilatancy_command_line)
 
 add_executable(dilatancy-bench bench/dilatancy_bench.cpp)
-target_link_libraries(dilatancy-bench PRIVATE dilatancy_json)
+target_link_libraries(dilatancy-bench PRIVATE dilatancy_json dilatancy_command_line)
 
 # Microbenchmarks of the step's parts (Google Benchmark), where the library is installed.
 find_package(benchmark QUIET)

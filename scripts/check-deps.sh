@@ -132,6 +132,8 @@ library "Eigen" libeigen3-dev Eigen/Core eigen3 3.4 \
   "/usr/share/eigen3/cmake/Eigen3Config.cmake /usr/lib/cmake/eigen3/Eigen3Config.cmake" -I/usr/include/eigen3
 library "nlohmann/json" nlohmann-json3-dev nlohmann/json.hpp nlohmann_json 3.11 \
   "/usr/share/cmake/nlohmann_json/nlohmann_jsonConfig.cmake /usr/lib/cmake/nlohmann_json/nlohmann_jsonConfig.cmake"
+library "CLI11" libcli11-dev CLI/CLI.hpp CLI11 2.1 \
+  "/usr/share/cmake/CLI11/CLI11Config.cmake /usr/lib/cmake/CLI11/CLI11Config.cmake /usr/lib/*/cmake/CLI11/CLI11Config.cmake"
 library "cpp-httplib" libcpp-httplib-dev httplib.h cpp-httplib 0.11 ""
 library "SQLite" libsqlite3-dev sqlite3.h sqlite3 3.40 ""
 any_file "/usr/lib/*/libsqlite3.so" "/usr/lib/libsqlite3.so" && ok || miss "libsqlite3.so (to link)" libsqlite3-dev

@@ -14,9 +14,10 @@ cd "$(dirname "$0")/.."
 export DEBIAN_FRONTEND=noninteractive
 apt-get update
 # git: the commit baked into the binaries (CMakeLists.txt; "unknown" without it), and npm's
-# Recommends. ca-certificates: npm ci over https.
+# Recommends. ca-certificates: npm ci over https. libcli11-dev: CLI11, which reads every
+# program's command line (command_line/).
 packages=(ca-certificates g++ make cmake pkg-config git python3 curl
-  libeigen3-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev libsqlite3-dev libcpp-httplib-dev)
+  libeigen3-dev nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev libsqlite3-dev libcpp-httplib-dev)
 # Debian's nodejs is v18 with npm 9; a machine with a newer Node.js (and its npm) keeps it.
 command -v npm >/dev/null 2>&1 || packages+=(nodejs npm)
 # The test set. libclang-rt-14-dev: clang's ASan/UBSan/libFuzzer runtimes (libclang_rt.*.a),

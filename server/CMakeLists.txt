@@ -36,13 +36,13 @@ target_link_libraries(dilatancy_service PUBLIC dilatancy_json dilatancy_slurm SQ
                       Threads::Threads)
 
 add_executable(dilatancy-server main.cpp)
-target_link_libraries(dilatancy-server PRIVATE dilatancy_service)
+target_link_libraries(dilatancy-server PRIVATE dilatancy_service dilatancy_command_line)
 target_compile_definitions(dilatancy-server PRIVATE
   DILATANCY_WEB_DIR="${CMAKE_SOURCE_DIR}/web")
 
 # The service's own costs (submit, claim/complete, queries, requests/s) against a real server.
 add_executable(dilatancy-service-bench bench/service_bench.cpp)
-target_link_libraries(dilatancy-service-bench PRIVATE dilatancy_engine PkgConfig::HTTPLIB
+target_link_libraries(dilatancy-service-bench PRIVATE dilatancy_engine dilatancy_command_line PkgConfig::HTTPLIB
                       nlohmann_json::nlohmann_json Threads::Threads)
 add_dependencies(dilatancy-service-bench dilatancy-server)
 
@@ -53,6 +53,6 @@ target_link_libraries(dilatancy_load_clients PUBLIC Threads::Threads)
 
 # Worker routes' latency under event streams and slowloris connections, against a real server.
 add_executable(dilatancy-load-bench bench/load_bench.cpp)
-target_link_libraries(dilatancy-load-bench PRIVATE dilatancy_engine dilatancy_load_clients PkgConfig::HTTPLIB
+target_link_libraries(dilatancy-load-bench PRIVATE dilatancy_engine dilatancy_command_line dilatancy_load_clients PkgConfig::HTTPLIB
                       nlohmann_json::nlohmann_json Threads::Threads)
 add_dependencies(dilatancy-load-bench dilatancy-server)

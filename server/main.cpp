@@ -15,8 +15,10 @@
 #include <string>
 #include <thread>
 
+#include "command_line.hpp"
 #include "dilatancy/version.hpp"
 #include "events.hpp"
+#include "flag_values.hpp"
 #include "http_guard.hpp"
 #include "log_line.hpp"
 #include "routes.hpp"
@@ -49,110 +51,86 @@ struct Options {
   int event_ring = 2000;
 };
 
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using dilatancy::command_line::UsageError;
+namespace cl = dilatancy::command_line;
 
-const char* kHelp = R"(usage: dilatancy-server [options]
+const char* kDescription =
+    "The sweep service (server/API.md): owns the SQLite file, serves the REST API and the page, "
+    "and supervises the local workers.";
 
-  --db PATH            SQLite file (default dilatancy-data/dilatancy.sqlite; the folder is created)
-  --host HOST          address to listen on (default 127.0.0.1; anything but loopback needs --token)
-  --port N             port in [0, 65535] (default 8080; 0 picks a free one)
-  --workers N          local workers in [0, 1024] (default: one per core; 0: none)
-  --token T            token every state-changing request must carry (Authorization: Bearer T);
-                       also read from DILATANCY_TOKEN
-  --lease-s S          seconds a claim lasts without a heartbeat, in [1, 86400] (default 30)
-  --max-attempts N     claims of a job before it fails, in [1, 100] (default 3)
-  --web DIR            folder served at / (default: the source tree's web/); plotly.js is
-                       served from DIR/../node_modules/plotly.js-dist-min at /vendor/plotly
-  --port-file PATH     write the port here once listening
-  --worker-bin PATH    the dilatancy-worker to start (default: beside this program)
-  --public-url URL     the server as Slurm pilots on compute nodes reach it (default
-                       http://HOST:PORT as bound); pilot scripts and logs go to DB_DIR/slurm/
-  --private            the token is needed for reads too (GET /api/...), for servers on shared
-                       login nodes; the page asks for it once per tab
-  --max-connections N  open connections in [16, 65536] (default 2048); beyond it new ones get
-                       503 with Retry-After; the last 64 serve the worker routes only
-  --max-streams N      open GET /api/events streams in [0, 65536] (default 1024, at most
-                       --max-connections - 64); beyond it 503 with Retry-After
-  --event-ring N       events kept for readers that reconnect (Last-Event-ID), in [16, 1000000]
-                       (default 2000); a reader further behind is told to resync
-  --request-timeout-s S  seconds to receive one request, head and body, in [1, 3600] (default
-                       60); a slower client gets 408 and is disconnected
-  --quiet              only errors on stderr
-  --help, --version
-)";
-
-double parse_number(const std::string& flag, const std::string& text, double lo, double hi, bool integer) {
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (...) {
-    used = 0;
-  }
-  // Built piecewise: "[" + std::to_string(…) trips a false -Wrestrict in GCC 12.
-  std::string range = "[";
-  range += std::to_string(static_cast<long long>(lo));
-  range += ", ";
-  range += std::to_string(static_cast<long long>(hi));
-  range += "]";
-  if (used != text.size() || text.empty() || !std::isfinite(v) || v < lo || v > hi || (integer && v != std::floor(v)))
-    throw UsageError(flag + ": must be " + (integer ? "an integer" : "a number") + " in " + range + ", got \"" + text + "\"");
-  return v;
-}
-
+// Reads the line into `o`; nothing (after printing the help or the version) when one was asked.
 std::optional<Options> parse(int argc, char** argv) {
   Options o;
-  if (const char* t = std::getenv("DILATANCY_TOKEN")) o.token = t;
-  for (int i = 1; i < argc; ++i) {
-    std::string flag = argv[i], value;
-    const bool has_inline = flag.find('=') != std::string::npos;
-    if (has_inline) {
-      value = flag.substr(flag.find('=') + 1);
-      flag = flag.substr(0, flag.find('='));
-    }
-    if (flag == "--help") {
-      std::cout << kHelp;
-      return std::nullopt;
-    }
-    if (flag == "--version") {
-      std::cout << "dilatancy-server " << dilatancy::build_info().version << " (" << dilatancy::build_info().git_commit
-                << ", " << dilatancy::build_info().build_type << ")\n";
-      return std::nullopt;
-    }
-    if (flag == "--quiet") {
-      o.quiet = true;
-      continue;
-    }
-    if (flag == "--private") {
-      o.private_reads = true;
-      continue;
-    }
-    if (!has_inline) {
-      if (i + 1 >= argc) throw UsageError(flag + ": needs a value");
-      value = argv[++i];
-    }
-    if (flag == "--db") o.db = value;
-    else if (flag == "--host") o.host = value;
-    else if (flag == "--port") o.port = static_cast<int>(parse_number(flag, value, 0, 65535, true));
-    else if (flag == "--workers") o.workers = static_cast<int>(parse_number(flag, value, 0, 1024, true));
-    else if (flag == "--token") o.token = value;
-    else if (flag == "--lease-s") o.lease_s = parse_number(flag, value, 1, 86400, false);
-    else if (flag == "--max-attempts") o.max_attempts = static_cast<int>(parse_number(flag, value, 1, 100, true));
-    else if (flag == "--web") o.web_dir = value;
-    else if (flag == "--port-file") o.port_file = value;
-    else if (flag == "--worker-bin") o.worker_bin = value;
-    else if (flag == "--public-url") o.public_url = value;
-    else if (flag == "--max-connections") {
-      o.http.max_connections = static_cast<int>(parse_number(flag, value, 16, 65536, true));
-      o.max_connections_given = true;
-    } else if (flag == "--max-streams") o.max_streams = static_cast<int>(parse_number(flag, value, 0, 65536, true));
-    else if (flag == "--event-ring") o.event_ring = static_cast<int>(parse_number(flag, value, 16, 1000000, true));
-    else if (flag == "--request-timeout-s") o.http.request_timeout_s = parse_number(flag, value, 1, 3600, false);
-    else throw UsageError("unknown flag " + flag + " (see --help)");
-    if (value.empty() && flag != "--token") throw UsageError(flag + ": needs a value");
+  CLI::App app(kDescription, "dilatancy-server");
+  cl::configure(app, "dilatancy-server [options]");
+  app.add_option("--db", o.db, "SQLite file (the folder is created)")
+      ->check(cl::file_name())
+      ->type_name("PATH")
+      ->capture_default_str();
+  app.add_option("--host", o.host, "address to listen on (anything but loopback needs --token)")
+      ->check(cl::not_empty())
+      ->type_name("HOST")
+      ->capture_default_str();
+  cl::add_number(app, "--port", o.port, {.min = 0, .max = 65535, .integer = true}, "port (0 picks a free one)");
+  cl::add_number(app, "--workers", o.workers, {.min = 0, .max = 1024, .integer = true}, "local workers (0: none)")
+      ->default_str("one per core");
+  // An empty --token "" is allowed: it overrides DILATANCY_TOKEN with no token.
+  app.add_option("--token", o.token,
+                 "token every state-changing request must carry (Authorization: Bearer T)")
+      ->envname("DILATANCY_TOKEN")
+      ->type_name("T");
+  cl::add_number(app, "--lease-s", o.lease_s, {.min = 1, .max = 86400, .what = "a number of seconds"},
+                 "seconds a claim lasts without a heartbeat")
+      ->type_name("S");
+  cl::add_number(app, "--max-attempts", o.max_attempts, {.min = 1, .max = 100, .integer = true},
+                 "claims of a job before it fails");
+  app.add_option("--web", o.web_dir,
+                 "folder served at / (default: the source tree's web/); plotly.js is served from "
+                 "DIR/../node_modules/plotly.js-dist-min at /vendor/plotly")
+      ->check(cl::file_name("a directory"))
+      ->type_name("DIR");
+  app.add_option("--port-file", o.port_file, "write the port here once listening")
+      ->check(cl::file_name())
+      ->type_name("PATH");
+  app.add_option("--worker-bin", o.worker_bin, "the dilatancy-worker to start (default: beside this program)")
+      ->check(cl::file_name())
+      ->type_name("PATH");
+  app.add_option("--public-url", o.public_url,
+                 "the server as Slurm pilots on compute nodes reach it (default http://HOST:PORT as "
+                 "bound); pilot scripts and logs go to DB_DIR/slurm/")
+      ->check(cl::not_empty())
+      ->type_name("URL");
+  app.add_flag("--private", o.private_reads,
+               "the token is needed for reads too (GET /api/...), for servers on shared login nodes; "
+               "the page asks for it once per tab");
+  const CLI::Option* max_connections =
+      cl::add_number(app, "--max-connections", o.http.max_connections, {.min = 16, .max = 65536, .integer = true},
+                     "open connections; beyond it new ones get 503 with Retry-After; the last 64 serve "
+                     "the worker routes only");
+  cl::add_number(app, "--max-streams", o.max_streams, {.min = 0, .max = 65536, .integer = true},
+                 "open GET /api/events streams, at most --max-connections - 64; beyond it 503 with Retry-After");
+  cl::add_number(app, "--event-ring", o.event_ring, {.min = 16, .max = 1000000, .integer = true},
+                 "events kept for readers that reconnect (Last-Event-ID); a reader further behind is "
+                 "told to resync");
+  cl::add_number(app, "--request-timeout-s", o.http.request_timeout_s,
+                 {.min = 1, .max = 3600, .what = "a number of seconds"},
+                 "seconds to receive one request, head and body; a slower client gets 408 and is "
+                 "disconnected")
+      ->type_name("S");
+  app.add_flag("--quiet", o.quiet, "only errors on stderr");
+  const CLI::Option* version = app.add_flag("--version")->description("engine version, git commit and build type");
+
+  const cl::Parsed parsed = cl::parse(app, argc, argv, {version});
+  if (parsed.help) {
+    std::cout << parsed.help_text;
+    return std::nullopt;
   }
+  if (parsed.answered) {
+    std::cout << "dilatancy-server " << dilatancy::build_info().version << " (" << dilatancy::build_info().git_commit
+              << ", " << dilatancy::build_info().build_type << ")\n";
+    return std::nullopt;
+  }
+  o.max_connections_given = max_connections->count() > 0;
   if (o.http.worker_reserve > o.http.max_connections / 4) o.http.worker_reserve = o.http.max_connections / 4;
   const int stream_room = o.http.max_connections - o.http.worker_reserve;
   if (o.max_streams > stream_room)

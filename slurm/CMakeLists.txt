@@ -5,4 +5,4 @@ target_include_directories(dilatancy_slurm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dilatancy_slurm PUBLIC dilatancy_engine)
 
 add_executable(dilatancy-slurm main.cpp)
-target_link_libraries(dilatancy-slurm PRIVATE dilatancy_slurm nlohmann_json::nlohmann_json)
+target_link_libraries(dilatancy-slurm PRIVATE dilatancy_slurm dilatancy_command_line nlohmann_json::nlohmann_json)

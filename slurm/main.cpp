@@ -4,13 +4,13 @@
 //                          [--token-file F] [--dir DIR] [--worker-bin PATH]
 //   dilatancy-slurm status ARRAY_JOB_ID
 //   dilatancy-slurm cancel ARRAY_JOB_ID
+// CLI11 subcommands, each with its own --help (command_line.hpp's rules).
 // Output: one JSON document on stdout. Exit 0 done, 2 bad command line (the message names the
 // flag), 1 Slurm refused or is unreachable.
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
-#include <charconv>
 #include <climits>
 #include <cstdio>
 #include <cstdlib>
@@ -23,7 +23,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "command_line.hpp"
 #include "dilatancy/errors.hpp"
+#include "flag_values.hpp"
 #include "launcher.hpp"
 
 namespace {
@@ -32,34 +34,23 @@ namespace fs = std::filesystem;
 namespace sl = dilatancy::slurm;
 using dilatancy::InvalidParameter;
 
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using dilatancy::command_line::UsageError;
+namespace cl = dilatancy::command_line;
 
-const char* kHelp = R"(usage: dilatancy-slurm submit --server URL --pilots K --time-limit T [--concurrent M]
-                              [--partition P] [--account A] [--cpus-per-task C]
-                              [--token-file F] [--dir DIR] [--worker-bin PATH]
-       dilatancy-slurm status ARRAY_JOB_ID
-       dilatancy-slurm cancel ARRAY_JOB_ID
+const char* kDescription =
+    "Pilot workers under Slurm (README, \"Clusters (Slurm) and offline nodes\"). Output: one JSON "
+    "document on stdout.";
 
-submit: one `sbatch --array=1-K%M` of identical dilatancy-worker pilots pointed at the
-server. Each pilot claims jobs until none is left or its time runs low, claiming only jobs
-it can finish before its time limit. Prints {"array_job_id", "script", ...}.
-  --server URL         the server as the compute nodes reach it (http://HOST:PORT)
-  --pilots K           array tasks, in [1, 10000]
-  --concurrent M       at most M pilots at once (%M), in [1, K]; default K
-  --time-limit T       each pilot's limit: M, M:S, H:M:S, D-H, D-H:M or D-H:M:S (>= 1 minute)
-  --partition P, --account A   passed to sbatch
-  --cpus-per-task C    in [1, 1024]; default 1 (the engine runs on one core)
-  --token-file F       a file holding the server's token, read by each pilot (keep it 0600 on
-                       a filesystem the nodes share); default: $DILATANCY_TOKEN is written to
-                       DIR/token (0600). The token never appears on a command line.
-  --dir DIR            the batch script and the pilots' logs (pilot-ARRAY_TASK.log); default
-                       ./dilatancy-pilots
-  --worker-bin PATH    dilatancy-worker on the nodes; default: beside this program
-status: the array's tasks from scontrol: [{"job_id", "state", "node", "run_time", "reason"}].
-cancel: scancel; running pilots get SIGTERM and release their job to the queue.
-)";
+const char* kUsage =
+    "dilatancy-slurm submit --server URL --pilots K --time-limit T [--concurrent M]\n"
+    "                              [--partition P] [--account A] [--cpus-per-task C]\n"
+    "                              [--token-file F] [--dir DIR] [--worker-bin PATH]\n"
+    "       dilatancy-slurm status ARRAY_JOB_ID\n"
+    "       dilatancy-slurm cancel ARRAY_JOB_ID";
+
+const char* kFooter =
+    "Exit 0 done, 2 bad command line (the message names the flag), 1 Slurm refused or is "
+    "unreachable. `dilatancy-slurm COMMAND --help` describes each command's flags.";
 
 std::string flag_of(const std::string& field) {
   std::string f = "--" + field;
@@ -68,13 +59,25 @@ std::string flag_of(const std::string& field) {
   return f;
 }
 
-int integer_flag(const std::string& flag, const std::string& value) {
-  int v = 0;
-  const auto [p, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
-  if (value.empty() || ec != std::errc{} || p != value.data() + value.size())
-    throw UsageError(flag + ": must be an integer, got '" + value + "'");
-  return v;
+CLI::Validator job_id_check() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        try {
+          sl::check_job_id(text);
+        } catch (const InvalidParameter&) {
+          return "must be digits, got '" + text + "'";
+        }
+        return "";
+      },
+      "");
 }
+
+// submit's flags as given; submit() fills in the defaults and makes the paths absolute.
+struct SubmitFlags {
+  sl::PilotSpec spec;
+  std::optional<int> concurrent;
+  std::optional<std::string> dir, worker_bin;
+};
 
 std::string absolute(const std::string& p) { return fs::absolute(p).lexically_normal().string(); }
 
@@ -88,40 +91,12 @@ std::string self_dir() {
 
 void print(const nlohmann::json& j) { std::printf("%s\n", j.dump(2).c_str()); }
 
-int submit(int argc, char** argv) {
-  std::map<std::string, std::string> v;
-  static const char* known[] = {"--server",    "--pilots",        "--concurrent", "--time-limit",
-                                "--partition", "--account",       "--cpus-per-task",
-                                "--token-file", "--dir",          "--worker-bin"};
-  for (int i = 2; i < argc; ++i) {
-    std::string a = argv[i], value;
-    const auto eq = a.find('=');
-    if (eq != std::string::npos) {
-      value = a.substr(eq + 1);
-      a = a.substr(0, eq);
-    } else if (i + 1 < argc) {
-      value = argv[++i];
-    } else {
-      throw UsageError(a + ": needs a value");
-    }
-    bool ok = false;
-    for (const char* k : known) ok = ok || a == k;
-    if (!ok) throw UsageError("unknown flag " + a + "; see --help");
-    if (!v.emplace(a, value).second) throw UsageError(a + ": given more than once");
-  }
-  for (const char* required : {"--server", "--pilots", "--time-limit"})
-    if (!v.count(required)) throw UsageError(std::string(required) + ": required; see --help");
-  sl::PilotSpec s;
-  s.server = v["--server"];
-  s.pilots = integer_flag("--pilots", v["--pilots"]);
-  if (v.count("--concurrent")) s.concurrent = integer_flag("--concurrent", v["--concurrent"]);
-  s.time_limit = v["--time-limit"];
-  if (v.count("--cpus-per-task")) s.cpus_per_task = integer_flag("--cpus-per-task", v["--cpus-per-task"]);
-  if (v.count("--partition")) s.partition = v["--partition"];
-  if (v.count("--account")) s.account = v["--account"];
-  s.dir = absolute(v.count("--dir") ? v["--dir"] : "dilatancy-pilots");
-  s.worker_bin = absolute(v.count("--worker-bin") ? v["--worker-bin"] : self_dir() + "/dilatancy-worker");
-  if (v.count("--token-file")) s.token_file = absolute(v["--token-file"]);
+int submit(SubmitFlags flags) {
+  sl::PilotSpec s = std::move(flags.spec);
+  s.concurrent = flags.concurrent;
+  s.dir = absolute(flags.dir.value_or("dilatancy-pilots"));
+  s.worker_bin = absolute(flags.worker_bin.value_or(self_dir() + "/dilatancy-worker"));
+  if (s.token_file) s.token_file = absolute(*s.token_file);
   sl::validate(s);  // before anything is written
   if (!s.token_file && std::getenv("DILATANCY_TOKEN") && *std::getenv("DILATANCY_TOKEN")) {
     if (::mkdir(s.dir.c_str(), 0700) != 0 && errno != EEXIST)
@@ -147,14 +122,7 @@ int submit(int argc, char** argv) {
   return 0;
 }
 
-int status_or_cancel(const std::string& command, int argc, char** argv) {
-  if (argc != 3) throw UsageError(command + ": needs exactly one ARRAY_JOB_ID; see --help");
-  const std::string id = argv[2];
-  try {
-    sl::check_job_id(id);
-  } catch (const InvalidParameter& e) {
-    throw UsageError(std::string("ARRAY_JOB_ID: must be digits, got '") + id + "'");
-  }
+int status_or_cancel(const std::string& command, const std::string& id) {
   if (command == "cancel") {
     sl::cancel(id);
     print({{"array_job_id", id}, {"cancelled", true}});
@@ -175,15 +143,105 @@ int status_or_cancel(const std::string& command, int argc, char** argv) {
 
 int main(int argc, char** argv) {
   try {
-    const std::string command = argc > 1 ? argv[1] : "";
-    if (command == "--help" || command == "-h" || command == "help") {
-      std::fputs(kHelp, stdout);
+    CLI::App app(kDescription, "dilatancy-slurm");
+    cl::configure(app, kUsage);
+    app.footer(kFooter);
+    app.require_subcommand(1);
+
+    SubmitFlags flags;
+    CLI::App* submit_command = app.add_subcommand(
+        "submit",
+        "one `sbatch --array=1-K%M` of identical dilatancy-worker pilots pointed at the server. Each "
+        "pilot claims jobs until none is left or its time runs low, claiming only jobs it can finish "
+        "before its time limit. Prints {\"array_job_id\", \"script\", ...}.");
+    cl::set_usage(*submit_command,
+                  "dilatancy-slurm submit --server URL --pilots K --time-limit T [--concurrent M]\n"
+                  "                              [--partition P] [--account A] [--cpus-per-task C]\n"
+                  "                              [--token-file F] [--dir DIR] [--worker-bin PATH]");
+    submit_command->footer(
+        "Without --token-file, $DILATANCY_TOKEN is written to DIR/token (0600). The token never "
+        "appears on a command line.");
+    submit_command->add_option("--server", flags.spec.server, "the server as the compute nodes reach it (http://HOST:PORT)")
+        ->type_name("URL")
+        ->required();
+    // The ranges are sl::validate's (shared with POST /api/slurm/pilots), which also checks
+    // --concurrent against --pilots.
+    cl::add_number(*submit_command, "--pilots", flags.spec.pilots,
+                   {.min = 1, .max = sl::kMaxPilots, .integer = true}, "array tasks")
+        ->type_name("K")
+        ->default_str("")
+        ->required();
+    int concurrent = 0;
+    const CLI::Option* concurrent_flag =
+        cl::add_number(*submit_command, "--concurrent", concurrent, {.min = 1, .max = sl::kMaxPilots, .integer = true},
+                       "at most M pilots at once (%M), at most K; default K")
+            ->type_name("M")
+            ->default_str("");
+    submit_command
+        ->add_option("--time-limit", flags.spec.time_limit,
+                     "each pilot's limit: M, M:S, H:M:S, D-H, D-H:M or D-H:M:S (>= 1 minute)")
+        ->type_name("T")
+        ->required();
+    submit_command
+        ->add_option_function<std::string>(
+            "--partition", [&flags](const std::string& p) { flags.spec.partition = p; }, "passed to sbatch")
+        ->type_name("P");
+    submit_command
+        ->add_option_function<std::string>(
+            "--account", [&flags](const std::string& a) { flags.spec.account = a; }, "passed to sbatch")
+        ->type_name("A");
+    cl::add_number(*submit_command, "--cpus-per-task", flags.spec.cpus_per_task,
+                   {.min = 1, .max = sl::kMaxCpusPerTask, .integer = true}, "the engine runs on one core")
+        ->type_name("C");
+    submit_command
+        ->add_option_function<std::string>(
+            "--token-file", [&flags](const std::string& f) { flags.spec.token_file = f; },
+            "a file holding the server's token, read by each pilot (keep it 0600 on a filesystem the "
+            "nodes share); default: $DILATANCY_TOKEN is written to DIR/token (0600)")
+        ->check(cl::file_name())
+        ->type_name("F");
+    submit_command
+        ->add_option_function<std::string>(
+            "--dir", [&flags](const std::string& d) { flags.dir = d; },
+            "the batch script and the pilots' logs (pilot-ARRAY_TASK.log); default ./dilatancy-pilots")
+        ->check(cl::file_name("a directory"))
+        ->type_name("DIR");
+    submit_command
+        ->add_option_function<std::string>(
+            "--worker-bin", [&flags](const std::string& w) { flags.worker_bin = w; },
+            "dilatancy-worker on the nodes; default: beside this program")
+        ->check(cl::file_name())
+        ->type_name("PATH");
+
+    std::string job_id;
+    CLI::App* status_command = app.add_subcommand(
+        "status", "the array's tasks from scontrol: [{\"job_id\", \"state\", \"node\", \"run_time\", \"reason\"}]");
+    cl::set_usage(*status_command, "dilatancy-slurm status ARRAY_JOB_ID");
+    status_command->add_option("ARRAY_JOB_ID", job_id, "the array job's id, as submit printed it")
+        ->check(job_id_check())
+        ->type_name("")
+        ->required();
+    CLI::App* cancel_command =
+        app.add_subcommand("cancel", "scancel: pending pilots go, running ones get SIGTERM and release their job to the queue");
+    cl::set_usage(*cancel_command, "dilatancy-slurm cancel ARRAY_JOB_ID");
+    cancel_command->add_option("ARRAY_JOB_ID", job_id, "the array job's id, as submit printed it")
+        ->check(job_id_check())
+        ->type_name("")
+        ->required();
+    // `dilatancy-slurm help`, as before the commands had --help; not listed.
+    CLI::App* help_command = app.add_subcommand("help", "this text")->group("");
+
+    const cl::Parsed parsed = cl::parse(app, argc, argv);
+    if (parsed.help || help_command->parsed()) {
+      const std::string text = parsed.help ? parsed.help_text
+                                           : app.get_formatter()->make_help(&app, app.get_name(),
+                                                                            CLI::AppFormatMode::Normal);
+      std::fputs(text.c_str(), stdout);
       return 0;
     }
-    if (command == "submit") return submit(argc, argv);
-    if (command == "status" || command == "cancel") return status_or_cancel(command, argc, argv);
-    throw UsageError(command.empty() ? "a command is required: submit, status or cancel; see --help"
-                                     : "unknown command '" + command + "'; known: submit, status, cancel");
+    if (concurrent_flag->count() > 0) flags.concurrent = concurrent;
+    if (submit_command->parsed()) return submit(std::move(flags));
+    return status_or_cancel(status_command->parsed() ? "status" : "cancel", job_id);
   } catch (const UsageError& e) {
     std::fprintf(stderr, "dilatancy-slurm: %s\n", e.what());
     return 2;

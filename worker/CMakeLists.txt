@@ -14,4 +14,4 @@ add_executable(dilatancy-worker
   job_runner.cpp
 )
 target_link_libraries(dilatancy-worker PRIVATE dilatancy_worker_backoff
-  dilatancy_json nlohmann_json::nlohmann_json PkgConfig::HTTPLIB Threads::Threads)
+  dilatancy_json dilatancy_command_line nlohmann_json::nlohmann_json PkgConfig::HTTPLIB Threads::Threads)

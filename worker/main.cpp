@@ -206,7 +206,7 @@ int main(int argc, char** argv) {
   }
   opt.slurm_job = w::slurm_job_from_environment();
   if (opt.help) {
-    std::fputs(w::help_text().c_str(), stdout);
+    std::fputs(opt.help_text.c_str(), stdout);
     return 0;
   }
   if (opt.version) {

@@ -1,17 +1,15 @@
 #pragma once
-// The command line of dilatancy-worker (server/API.md, "Processes"). Parsed strictly: an
-// unknown flag, a missing or malformed value, or a flag given twice is a UsageError (exit 2)
-// whose message names the flag and what it accepts.
+// The command line of dilatancy-worker (server/API.md, "Processes"), read by CLI11 under the
+// house rules (command_line.hpp): an unknown flag, a missing or malformed value, or a flag given
+// twice is a UsageError (exit 2) whose message names the flag and what it accepts.
 #include <cstddef>
-#include <stdexcept>
 #include <string>
+
+#include "usage_error.hpp"
 
 namespace dilatancy::worker {
 
-class UsageError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using UsageError = command_line::UsageError;
 
 struct Options {
   std::string server;  // "http://HOST:PORT", without a trailing slash
@@ -29,7 +27,9 @@ struct Options {
   // jobs that do not fit, and checkpoints and releases its job before its time ends.
   double checkpoint_every_s = 300;
   std::string slurm_job;  // from the Slurm environment ("12345_7"); empty outside Slurm
-  bool help = false, version = false;  // when set, nothing else was checked
+  // When one is set, nothing else was checked. --help: print help_text.
+  bool help = false, version = false;
+  std::string help_text;
 };
 
 inline constexpr double kMaxTimeBudgetS = 366 * 86400.0;
@@ -37,13 +37,13 @@ inline constexpr double kMaxTimeBudgetS = 366 * 86400.0;
 inline constexpr double kMaxSeconds = 86400;  // upper bound of --poll-s and --max-backoff-s
 inline constexpr std::size_t kMaxIdLength = 200;
 
-// `env_token` is DILATANCY_TOKEN (nullptr when unset); --token and --token-file win over it
-// (the file's first line; given both, that is an error).
+// `env_token` is DILATANCY_TOKEN (nullptr when unset), the fallback of --token; --token and
+// --token-file (the file's first line) win over it, and given both, that is an error. (Not
+// CLI11's own environment fallback: it counts the variable as --token given, and a Slurm pilot,
+// started with --token-file, inherits DILATANCY_TOKEN from its submitter's shell.)
 // `default_id` is used when --id is absent.
 Options parse_options(int argc, const char* const* argv, const char* env_token,
                       const std::string& default_id);
-
-std::string help_text();
 
 // SLURM_ARRAY_JOB_ID_SLURM_ARRAY_TASK_ID for an array task, else SLURM_JOB_ID, else "".
 std::string slurm_job_from_environment();

@@ -12,13 +12,16 @@
 #include <cstdio>
 #include <cstdlib>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "command_line.hpp"
 #include "dilatancy/engine.hpp"
 #include "engine_json.hpp"
+#include "flag_values.hpp"
 
 namespace {
 
@@ -33,66 +36,82 @@ struct Options {
   std::string lammps_data;  // where to write the first case's prepared packing, if given
 };
 
-[[noreturn]] void usage(const std::string& why) {
-  std::fprintf(stderr,
-               "dilatancy-bench: %s\n"
-               "usage: dilatancy-bench [--quick] [--n N] [--steps S] [--warmup W] [--repeats R] [--skin S] [--mu M]...\n"
-               "                       [--pair-loop fastest|portable] [--lammps-data FILE]\n"
-               "  --quick      N = 1000, 2000 steps, 1 repeat: seconds, for a smoke test\n"
-               "  --pair-loop  portable: time the compiler-vectorised pair loop even where the\n"
-               "               AVX-512 one would run (default fastest)\n"
-               "  --lammps-data the first case's prepared bulk disks as a LAMMPS data file\n"
-               "               (atom_style sphere, 2D, y periodic), for scripts/lammps-compare.sh\n",
-               why.c_str());
-  std::exit(2);
+namespace cl = dilatancy::command_line;
+
+// The range of a ParamSpec key, for the flags that set one (--n, --skin, --mu).
+cl::NumberRange range_of(const char* key, double min = -1) {
+  const dilatancy::ParamSpec& spec = *dilatancy::find_param(key);
+  return {.min = min >= 0 ? min : spec.min, .max = spec.max, .min_exclusive = spec.min_exclusive, .integer = spec.integer};
 }
 
-Options parse(int argc, char** argv) {
+// Reads the line; nothing (after printing the help) when --help was asked. Throws UsageError.
+std::optional<Options> parse(int argc, char** argv) {
   Options o;
-  bool mu_given = false;
-  for (int k = 1; k < argc; ++k) {
-    const std::string a = argv[k];
-    auto value = [&]() -> double {
-      if (k + 1 >= argc) usage(a + " needs a value");
-      char* end = nullptr;
-      const double v = std::strtod(argv[++k], &end);
-      if (*end != '\0' || !(v == v)) usage(a + ": not a number: " + argv[k]);
-      return v;
-    };
-    if (a == "--quick") {
-      o.n = 1000;
-      o.steps = 2000;
-      o.warmup = 200;
-      o.repeats = 1;
-    } else if (a == "--n") {
-      o.n = static_cast<int>(value());
-    } else if (a == "--steps") {
-      o.steps = static_cast<long long>(value());
-    } else if (a == "--warmup") {
-      o.warmup = static_cast<long long>(value());
-    } else if (a == "--repeats") {
-      o.repeats = static_cast<int>(value());
-    } else if (a == "--skin") {
-      o.skin = value();
-    } else if (a == "--pair-loop") {
-      if (k + 1 >= argc) usage(a + " needs a value");
-      const std::string v = argv[++k];
-      if (v != "fastest" && v != "portable") usage(a + ": must be fastest or portable, not " + v);
-      o.portable = v == "portable";
-    } else if (a == "--lammps-data") {
-      if (k + 1 >= argc) usage(a + " needs a value");
-      o.lammps_data = argv[++k];
-    } else if (a == "--mu") {
-      if (!mu_given) o.mus.clear();
-      mu_given = true;
-      o.mus.push_back(value());
-    } else {
-      usage("unknown flag " + a);
-    }
+  CLI::App app(
+      "Times the engine stepping a dense sheared packing on one core, and prints JSON (medians of "
+      "--repeats).",
+      "dilatancy-bench");
+  cl::configure(app,
+                "dilatancy-bench [--quick] [--n N] [--steps S] [--warmup W] [--repeats R] [--skin S] [--mu M]...\n"
+                "                       [--pair-loop fastest|portable] [--lammps-data FILE]");
+  const CLI::Option* quick =
+      app.add_flag("--quick")->description("N = 1000, 2000 steps, 1 repeat: seconds, for a smoke test; the flags "
+                                           "below override it, wherever they stand");
+  Options given;  // the flags' values, kept apart until --quick is known
+  const CLI::Option* n = cl::add_number(app, "--n", given.n, range_of("n", 40), "bulk disks, a multiple of 4");
+  const CLI::Option* steps =
+      cl::add_number(app, "--steps", given.steps, {.min = 1, .max = 1e12, .integer = true}, "timed steps per repeat");
+  const CLI::Option* warmup =
+      cl::add_number(app, "--warmup", given.warmup, {.min = 0, .max = 1e12, .integer = true},
+                     "steps before the timed ones");
+  const CLI::Option* repeats =
+      cl::add_number(app, "--repeats", given.repeats, {.min = 1, .max = 1000, .integer = true},
+                     "timed runs of --steps; the figures are their medians");
+  cl::add_number(app, "--skin", o.skin, range_of("skin"), "Verlet-list skin in units of d0");
+  std::vector<std::string> mus;
+  app.add_option("--mu", mus, "a case's friction coefficient; repeat the flag for more cases (default: 1 and 0)")
+      ->check(cl::number_in(range_of("mu")))
+      ->expected(1)
+      ->allow_extra_args(false)  // one value a flag: `--mu 1 2` leaves 2 stray
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)  // a list: each --mu adds a case
+      ->type_name("M");
+  std::string pair_loop = "fastest";
+  app.add_option("--pair-loop", pair_loop,
+                 "portable: time the compiler-vectorised pair loop even where the AVX-512 one would run")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            return text == "fastest" || text == "portable" ? "" : "must be fastest or portable, got '" + text + "'";
+          },
+          ""))
+      ->type_name("fastest|portable")
+      ->capture_default_str();
+  app.add_option("--lammps-data", o.lammps_data,
+                 "the first case's prepared bulk disks as a LAMMPS data file (atom_style sphere, 2D, y "
+                 "periodic), for scripts/lammps-compare.sh")
+      ->check(cl::file_name())
+      ->type_name("FILE");
+
+  const cl::Parsed parsed = cl::parse(app, argc, argv);
+  if (parsed.help) {
+    std::fputs(parsed.help_text.c_str(), stdout);
+    return std::nullopt;
   }
-  if (o.n < 40 || o.n % 4 != 0) usage("--n must be a multiple of 4, at least 40");
-  if (o.steps < 1 || o.warmup < 0 || o.repeats < 1) usage("--steps, --warmup, --repeats must be positive");
-  if (!(o.skin >= 0.01 && o.skin <= 1)) usage("--skin must be in [0.01, 1]");
+  if (quick->count() > 0) {
+    o.n = 1000;
+    o.steps = 2000;
+    o.warmup = 200;
+    o.repeats = 1;
+  }
+  if (n->count() > 0) o.n = given.n;
+  if (steps->count() > 0) o.steps = given.steps;
+  if (warmup->count() > 0) o.warmup = given.warmup;
+  if (repeats->count() > 0) o.repeats = given.repeats;
+  if (o.n % 4 != 0) throw cl::UsageError("--n: must be a multiple of 4, got " + std::to_string(o.n));
+  if (!mus.empty()) {
+    o.mus.clear();
+    for (const std::string& mu : mus) o.mus.push_back(*cl::parse_finite_number(mu));
+  }
+  o.portable = pair_loop == "portable";
   return o;
 }
 
@@ -210,7 +229,15 @@ nlohmann::json run_case(const Options& o, double mu) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const Options o = parse(argc, argv);
+  Options o;
+  try {
+    const std::optional<Options> parsed = parse(argc, argv);
+    if (!parsed) return 0;
+    o = *parsed;
+  } catch (const cl::UsageError& e) {
+    std::fprintf(stderr, "dilatancy-bench: %s\n", e.what());
+    return 2;
+  }
   dilatancy::set_pair_loop(o.portable ? dilatancy::PairLoop::portable : dilatancy::PairLoop::fastest);
   nlohmann::json out;
   out["engine"] = dilatancy::json::engine_json();

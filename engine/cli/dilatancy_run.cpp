@@ -286,7 +286,7 @@ int run_batch(const cli::Options& opt) {
 int run(int argc, char** argv) {
   const cli::Options opt = cli::parse_flags(argc, argv);
   if (opt.help) {
-    write_stdout(cli::help_text());
+    write_stdout(opt.help_text);
     return 0;
   }
   if (opt.version) {

@@ -1,25 +1,22 @@
 #pragma once
-// The command line of dilatancy-run. Parameter flags are the ParamSpec keys (`--pressure 2e-3`,
-// `--pressure=2e-3`, `--transient-cycles 5` == `--transient_cycles 5`), parsed strictly: the
-// whole value must be a finite number, and each flag may appear once. `--preset NAME` replaces
-// the defaults with a named set (dilatancy::presets()); parameter flags override it wherever
-// they stand on the line.
+// The command line of dilatancy-run, read by CLI11 under the house rules (command_line.hpp:
+// each flag at most once, '-' and '_' alike in every name). Parameter flags are the ParamSpec
+// keys (`--pressure 2e-3`, `--pressure=2e-3`, `--transient-cycles 5` == `--transient_cycles 5`),
+// declared from the one table (dilatancy::protocol_param_specs()); each value must be a finite
+// number in its key's range. `--preset NAME` replaces the defaults with a named set
+// (dilatancy::presets()); parameter flags override it wherever they stand on the line.
 #include <optional>
-#include <stdexcept>
 #include <string>
-#include <string_view>
 #include <vector>
 
 #include "dilatancy/dump.hpp"
 #include "dilatancy/params.hpp"
+#include "usage_error.hpp"
 
 namespace dilatancy::cli {
 
 // A malformed command line (unknown flag, missing value, conflicting flags). Exit code 2.
-class UsageError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using UsageError = command_line::UsageError;
 
 struct Options {
   ProtocolParams params;  // defaults (or --preset's), overridden by the parameter flags
@@ -37,17 +34,14 @@ struct Options {
   double checkpoint_every_s = 300;
   bool checkpoint_every_given = false;
   bool quiet = false;
-  bool help = false, version = false, list_presets = false;  // when set, nothing else was checked
+  // When one is set, nothing else was checked. --help: print help_text.
+  bool help = false, version = false, list_presets = false;
+  std::string help_text;
 };
 
-// Throws UsageError, or InvalidParameter whose field is the flag ("--mu", "--preset") for a bad
-// value or an unknown preset. Without --scene the parameters are validated together
-// (dilatancy::validate).
+// Throws UsageError, or InvalidParameter whose field is the flag ("--mu", "--preset") for a
+// value that only the whole parameter set rules out. Without --scene the parameters are
+// validated together (dilatancy::validate).
 Options parse_flags(int argc, const char* const* argv);
-
-// The whole text as a finite double, or nothing ("nan", "inf", "1e5x", "" and overflow fail).
-std::optional<double> parse_finite_number(std::string_view text);
-
-std::string help_text();
 
 }  // namespace dilatancy::cli

@@ -28,13 +28,16 @@
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 
+#include "command_line.hpp"
 #include "dilatancy/version.hpp"
+#include "flag_values.hpp"
 #include "load_clients.hpp"
 
 extern char** environ;
 
 namespace {
 
+namespace cl = dilatancy::command_line;
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
@@ -175,27 +178,42 @@ Json measure(const Config& cfg, int port) {
   return samples.summary();
 }
 
+// Reads the line into `cfg`; false (after printing the help) when --help was asked.
+bool parse(Config& cfg, int argc, char** argv) {
+  CLI::App app(
+      "Worker routes' latency under event streams and slowloris connections, against a real "
+      "dilatancy-server on loopback with a fresh SQLite file. Prints one JSON object.",
+      "dilatancy-load-bench");
+  cl::configure(app,
+                "dilatancy-load-bench [--server-bin PATH] [--streams 500] [--slow 200] [--workers 2]\n"
+                "                            [--rate 50] [--seconds 10] [--heartbeats 3]");
+  app.add_option("--server-bin", cfg.server_bin, "the dilatancy-server to run (default: beside this program)")
+      ->check(cl::file_name())
+      ->type_name("PATH");
+  cl::add_number(app, "--streams", cfg.streams, {.min = 0, .max = 65536, .integer = true}, "open event streams");
+  cl::add_number(app, "--slow", cfg.slow, {.min = 0, .max = 65536, .integer = true},
+                 "slowloris connections (one byte a second)");
+  cl::add_number(app, "--workers", cfg.workers, {.min = 1, .max = 1024, .integer = true}, "stand-in workers");
+  cl::add_number(app, "--heartbeats", cfg.heartbeats, {.min = 0, .max = 1000, .integer = true},
+                 "heartbeats per job");
+  cl::add_number(app, "--rate", cfg.rate, {.min = 0, .max = 1e6, .min_exclusive = true},
+                 "the reader's requests per second");
+  cl::add_number(app, "--seconds", cfg.seconds, {.min = 0, .max = 86400, .min_exclusive = true, .what = "a number of seconds"},
+                 "length of each phase");
+  const cl::Parsed parsed = cl::parse(app, argc, argv);
+  if (parsed.help) std::fputs(parsed.help_text.c_str(), stdout);
+  return !parsed.help;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   Config cfg;
   cfg.server_bin = (fs::read_symlink("/proc/self/exe").parent_path() / "dilatancy-server").string();
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string f = argv[i], v = argv[i + 1];
-    if (f == "--server-bin") cfg.server_bin = v;
-    else if (f == "--streams") cfg.streams = std::stoi(v);
-    else if (f == "--slow") cfg.slow = std::stoi(v);
-    else if (f == "--workers") cfg.workers = std::stoi(v);
-    else if (f == "--heartbeats") cfg.heartbeats = std::stoi(v);
-    else if (f == "--rate") cfg.rate = std::stod(v);
-    else if (f == "--seconds") cfg.seconds = std::stod(v);
-    else {
-      std::fprintf(stderr, "unknown flag %s (see the comment at the top of load_bench.cpp)\n", f.c_str());
-      return 2;
-    }
-  }
-  if (cfg.streams < 0 || cfg.slow < 0 || cfg.workers < 1 || cfg.heartbeats < 0 || cfg.rate <= 0 || cfg.seconds <= 0) {
-    std::fprintf(stderr, "--streams, --slow, --heartbeats >= 0; --workers >= 1; --rate, --seconds > 0\n");
+  try {
+    if (!parse(cfg, argc, argv)) return 0;
+  } catch (const cl::UsageError& e) {
+    std::fprintf(stderr, "dilatancy-load-bench: %s\n", e.what());
     return 2;
   }
   try {

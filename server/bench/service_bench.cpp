@@ -24,12 +24,15 @@
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 
+#include "command_line.hpp"
 #include "dilatancy/version.hpp"
+#include "flag_values.hpp"
 
 extern char** environ;
 
 namespace {
 
+namespace cl = dilatancy::command_line;
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
@@ -97,19 +100,30 @@ int main(int argc, char** argv) {
   std::string server_bin = (fs::read_symlink("/proc/self/exe").parent_path() / "dilatancy-server").string();
   int jobs = 10000, load_threads = 4;
   double load_s = 3;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string f = argv[i], v = argv[i + 1];
-    if (f == "--server-bin") server_bin = v;
-    else if (f == "--jobs") jobs = std::stoi(v);
-    else if (f == "--load-s") load_s = std::stod(v);
-    else if (f == "--load-threads") load_threads = std::stoi(v);
-    else {
-      std::fprintf(stderr, "unknown flag %s\n", f.c_str());
-      return 2;
+  try {
+    CLI::App app(
+        "How fast the sweep service's queue and queries are, against a real dilatancy-server on "
+        "loopback with a fresh SQLite file; jobs are completed by a trivial engine stand-in. Prints "
+        "one JSON object.",
+        "dilatancy-service-bench");
+    cl::configure(app, "dilatancy-service-bench [--server-bin PATH] [--jobs 10000] [--load-s 3] [--load-threads 4]");
+    app.add_option("--server-bin", server_bin, "the dilatancy-server to run (default: beside this program)")
+        ->check(cl::file_name())
+        ->type_name("PATH");
+    cl::add_number(app, "--jobs", jobs, {.min = 10, .max = 100000, .integer = true},
+                   "jobs in the sweep, a multiple of 10 (10 pressures)");
+    cl::add_number(app, "--load-s", load_s, {.min = 0, .max = 86400, .min_exclusive = true, .what = "a number of seconds"},
+                   "length of the query load");
+    cl::add_number(app, "--load-threads", load_threads, {.min = 1, .max = 1024, .integer = true},
+                   "client threads of the query load");
+    const cl::Parsed parsed = cl::parse(app, argc, argv);
+    if (parsed.help) {
+      std::fputs(parsed.help_text.c_str(), stdout);
+      return 0;
     }
-  }
-  if (jobs < 1 || jobs > 100000 || jobs % 10 != 0 || load_threads < 1 || load_s <= 0) {
-    std::fprintf(stderr, "--jobs must be a multiple of 10 in [10, 100000]; --load-threads >= 1; --load-s > 0\n");
+    if (jobs % 10 != 0) throw cl::UsageError("--jobs: must be a multiple of 10, got " + std::to_string(jobs));
+  } catch (const cl::UsageError& e) {
+    std::fprintf(stderr, "dilatancy-service-bench: %s\n", e.what());
     return 2;
   }
   try {

@@ -31,7 +31,7 @@ case "$case_name" in
     expect_refused "$allowed 'LAMMPS'" --scene "$scene" --dump "$tmp/d" --dump-format LAMMPS
     expect_refused "$allowed ''" --scene "$scene" --dump "$tmp/d" --dump-format=
     expect_refused "$allowed '--quiet'" --scene "$scene" --dump "$tmp/d" --dump-format --quiet
-    expect_refused "--dump_format: must be json, lammps or vtu, got 'vtk'" --scene "$scene" --dump "$tmp/d" --dump_format vtk
+    expect_refused "--dump-format: must be json, lammps or vtu, got 'vtk'" --scene "$scene" --dump "$tmp/d" --dump_format vtk
     expect_refused "--dump-format: needs a value" --scene "$scene" --dump "$tmp/d" --dump-format
     expect_refused "--dump-format: given more than once" --scene "$scene" --dump "$tmp/d" --dump-format json --dump-format vtu
     every="--dump-every: must be a whole number of steps in \[1, 1e12\], got"
