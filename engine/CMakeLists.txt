@@ -38,6 +38,8 @@ set_source_files_properties(src/version.cpp PROPERTIES INCLUDE_DIRECTORIES ${CMA
 add_library(dilatancy_json json/engine_json.cpp json/batch_json.cpp)
 target_include_directories(dilatancy_json PUBLIC json)
 target_link_libraries(dilatancy_json PUBLIC dilatancy_engine nlohmann_json::nlohmann_json)
+# The strict JSON-object reader every door shares (the scene files here, the server's requests).
+target_sources(dilatancy_json PRIVATE json/object_reader.cpp)
 
 add_executable(dilatancy-run cli/dilatancy_run.cpp cli/progress.cpp cli/flags.cpp)
 target_sources(dilatancy-run PRIVATE cli/dump_files.cpp)  # --dump-format, --dump-every

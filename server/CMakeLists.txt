@@ -21,7 +21,8 @@ add_library(dilatancy_service STATIC
   claims.cpp
   service.cpp
   campaigns.cpp
-  request_fields.cpp
+  sweep_status.cpp
+  records_json.cpp
   result_row.cpp
   offline.cpp
   pilots.cpp

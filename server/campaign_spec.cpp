@@ -7,6 +7,7 @@
 #include "dilatancy/errors.hpp"
 #include "dilatancy/presets.hpp"
 #include "engine_json.hpp"
+#include "object_reader.hpp"
 #include "spec_values.hpp"
 
 namespace dilatancy::service {
@@ -47,32 +48,17 @@ Json paper_campaign_parts() {
 }
 
 CampaignSpec parse_campaign(const Json& body) {
-  if (!body.is_object()) throw InvalidParameter("body", "must be a JSON object, got " + type_name(body));
-  static const std::set<std::string> known{"kind",  "name",  "preset",   "params", "seeds",
-                                           "parts", "gamma", "priority", "dry_run"};
-  for (const auto& item : body.items())
-    if (!known.count(item.key()))
-      throw unknown_key("", item.key(), "kind, name, preset, params, seeds, parts, gamma, priority, dry_run");
+  const json::ObjectReader b(body, "", {"kind", "name", "preset", "params", "seeds", "parts", "gamma", "priority",
+                                        "dry_run"});
   if (!body.contains("kind")) throw InvalidParameter("kind", "is required: \"paper\" (the only kind so far)");
   if (body["kind"] != "paper")
     throw InvalidParameter("kind", "must be \"paper\" (the only kind so far), got " + body["kind"].dump());
 
   CampaignSpec c;
   c.name = "reproduce the paper";
-  if (body.contains("name")) {
-    if (!body["name"].is_string())
-      throw InvalidParameter("name", "must be a string of 1 to 200 characters, got " + type_name(body["name"]));
-    c.name = body["name"].get<std::string>();
-    if (c.name.empty() || c.name.size() > 200)
-      throw InvalidParameter("name", "must be a string of 1 to 200 characters, got " + std::to_string(c.name.size()));
-  }
-  if (body.contains("priority"))
-    c.priority = static_cast<int>(integer_at(body["priority"], "priority", -kMaxPriority, kMaxPriority));
-  if (body.contains("dry_run")) {
-    if (!body["dry_run"].is_boolean())
-      throw InvalidParameter("dry_run", "must be true or false, got " + type_name(body["dry_run"]));
-    c.dry_run = body["dry_run"].get<bool>();
-  }
+  if (b.has("name")) c.name = b.text("name", 200);
+  c.priority = static_cast<int>(b.optional_integer("priority", -kMaxPriority, kMaxPriority).value_or(c.priority));
+  c.dry_run = b.optional_boolean("dry_run").value_or(c.dry_run);
   // The claims need between-seed errors: 3 seeds unless told otherwise.
   Json seeds = 3;
   if (body.contains("seeds")) {
@@ -96,16 +82,12 @@ CampaignSpec parse_campaign(const Json& body) {
                                           " parts {\"figure\", \"pressure\", \"mu\", \"gamma\"}, got " + type_name(parts));
     for (std::size_t i = 0; i < parts.size(); ++i) {
       const std::string at = "parts[" + std::to_string(i) + "]";
-      if (!parts[i].is_object()) throw InvalidParameter(at, "must be an object, got " + type_name(parts[i]));
-      for (const auto& item : parts[i].items())
-        if (item.key() != "figure" && item.key() != "pressure" && item.key() != "mu" && item.key() != "gamma")
-          throw unknown_key(at, item.key(), "figure, pressure, mu, gamma");
+      const json::ObjectReader part(parts[i], at, {"figure", "pressure", "mu", "gamma"});
       for (const char* axis : {"pressure", "mu"})
         if (!parts[i].contains(axis)) throw InvalidParameter(at + "." + axis, "is required: a list or an axis");
       if (!parts[i].contains("gamma") && !body.contains("gamma"))
         throw InvalidParameter(at + ".gamma", "is required (or give \"gamma\" for every part)");
-      if (parts[i].contains("figure") && !parts[i]["figure"].is_string())
-        throw InvalidParameter(at + ".figure", "must be a string, got " + type_name(parts[i]["figure"]));
+      part.optional_text("figure");
     }
   }
   const bool gamma_from_top = body.contains("gamma");

@@ -10,7 +10,7 @@
 #include "campaign_spec.hpp"
 #include "claims.hpp"
 #include "engine_json.hpp"
-#include "request_fields.hpp"
+#include "records_json.hpp"
 #include "service.hpp"
 
 namespace dilatancy::service {
@@ -86,15 +86,19 @@ Json Service::campaigns() {
   Json list = Json::array();
   const double now = now_seconds();
   for (Id id : store_.sweep_ids())
-    if (auto s = store_.sweep(id, now, config_.lease_s); s && is_campaign(*s)) list.push_back(std::move(*s));
+    if (const auto s = summary(id, now)) {
+      Json summary_json = to_json(*s);
+      if (is_campaign(summary_json)) list.push_back(std::move(summary_json));
+    }
   return {{"campaigns", list}};
 }
 
 Json Service::campaign(Id id) {
-  auto s = store_.sweep(id, now_seconds(), config_.lease_s);
+  const auto s = summary(id, now_seconds());
   if (!s) no_sweep(id);
-  if (!is_campaign(*s)) throw ApiError(404, "sweep " + std::to_string(id) + " is no campaign", "id");
-  return *s;
+  Json out = to_json(*s);
+  if (!is_campaign(out)) throw ApiError(404, "sweep " + std::to_string(id) + " is no campaign", "id");
+  return out;
 }
 
 Json Service::campaign_report(Id id, const std::string& phi0) {
@@ -106,13 +110,10 @@ Json Service::campaign_report(Id id, const std::string& phi0) {
   std::vector<ClaimResult> rows, controls;
   ResultFilter filter;
   filter.sweep = id;
-  store_.for_each_result(filter, [&](const Json& r) {
-    const auto number = [&](const char* key) {
-      return r[key].is_number() ? r[key].get<double>() : std::nan("");
-    };
-    ClaimResult row{r["job_id"].get<long long>(), number("pressure"), number("gamma"), number("mu"),
-                    r["seed"].get<long long>(), number("delta_phi"), number("delta_phi_err"), number("phi0"),
-                    number("storage_modulus")};
+  store_.for_each_result(filter, [&](const ResultRecord& r) {
+    const auto number = [](const std::optional<double>& v) { return v.value_or(std::nan("")); };
+    ClaimResult row{r.job_id, r.pressure, r.gamma, r.mu, r.seed, number(r.delta_phi), number(r.delta_phi_err),
+                    number(r.phi0), number(r.storage_modulus)};
     (row.gamma == 0 ? controls : rows).push_back(row);
   });
   std::size_t without_control = 0;

@@ -8,7 +8,7 @@
 #include "api_error.hpp"
 #include "dilatancy/errors.hpp"
 #include "launcher.hpp"
-#include "request_fields.hpp"
+#include "object_reader.hpp"
 #include "service.hpp"
 
 namespace dilatancy::service {
@@ -23,18 +23,19 @@ namespace {
 }  // namespace
 
 Json Service::submit_pilots(const Json& body) {
-  check_keys(body, {"pilots", "concurrent", "time_limit", "partition", "account", "cpus_per_task", "server"});
+  const json::ObjectReader b(
+      body, "", {"pilots", "concurrent", "time_limit", "partition", "account", "cpus_per_task", "server"});
   slurm::PilotSpec spec;
-  spec.pilots = static_cast<int>(integer_field(body, "pilots", 1, slurm::kMaxPilots, std::nullopt));
-  if (body.contains("concurrent"))
-    spec.concurrent = static_cast<int>(integer_field(body, "concurrent", 1, spec.pilots, std::nullopt));
-  const auto limit = text_field(body, "time_limit");
+  spec.pilots = static_cast<int>(b.integer("pilots", 1, slurm::kMaxPilots));
+  if (const auto concurrent = b.optional_integer("concurrent", 1, spec.pilots))
+    spec.concurrent = static_cast<int>(*concurrent);
+  const auto limit = b.optional_text("time_limit");
   if (!limit) throw InvalidParameter("time_limit", "is required: M, M:S, H:M:S, D-H, D-H:M or D-H:M:S");
   spec.time_limit = *limit;
-  spec.cpus_per_task = static_cast<int>(integer_field(body, "cpus_per_task", 1, slurm::kMaxCpusPerTask, 1));
-  spec.partition = text_field(body, "partition");
-  spec.account = text_field(body, "account");
-  spec.server = text_field(body, "server").value_or(pilots_.public_url);
+  spec.cpus_per_task = static_cast<int>(b.optional_integer("cpus_per_task", 1, slurm::kMaxCpusPerTask).value_or(1));
+  spec.partition = b.optional_text("partition");
+  spec.account = b.optional_text("account");
+  spec.server = b.optional_text("server").value_or(pilots_.public_url);
   spec.worker_bin = pilots_.worker_bin;
   spec.dir = pilots_.dir;
   slurm::validate(spec);  // before the token file is written

@@ -10,6 +10,8 @@
 
 namespace dilatancy::service {
 
+using Json = nlohmann::json;
+
 namespace {
 
 // A number of the engine's result: null stays null (the engine writes non-finite values so).

@@ -11,7 +11,8 @@ namespace dilatancy::service {
 
 // `at` prefixes the fields named in errors ("" for a worker, "results[3]." for an import).
 // The result's engine version must be the server's (ApiError 409).
-ResultRow result_row_of(const Store::JobIdentity& job, const Json& result, const Json& provenance,
-                        const Json* snapshot, const std::string& worker_id, const std::string& at);
+ResultRow result_row_of(const Store::JobIdentity& job, const nlohmann::json& result,
+                        const nlohmann::json& provenance, const nlohmann::json* snapshot,
+                        const std::string& worker_id, const std::string& at);
 
 }  // namespace dilatancy::service

@@ -8,7 +8,6 @@
 #include <map>
 #include <memory>
 #include <regex>
-#include <set>
 #include <thread>
 #include <vector>
 
@@ -18,6 +17,8 @@
 #include "dilatancy/params.hpp"
 #include "engine_json.hpp"
 #include "http_guard.hpp"
+#include "job_state.hpp"
+#include "object_reader.hpp"
 
 namespace dilatancy::service {
 
@@ -57,33 +58,29 @@ void no_body_fields(const Request& req) {
   if (req.body.empty()) return;
   const Json b = body_json(req);
   if (!b.is_object()) throw InvalidParameter("body", "must be empty or {}");
-  if (!b.empty()) throw unknown_key("", b.begin().key(), "none: this action takes no parameters");
+  json::ObjectReader(b, "", {});  // any key is unknown: the action takes none
 }
 
-// Query parameters: only `allowed` ones, each at most once.
+// The query's parameters as an object of strings, each at most once.
+Json query_object(const Request& req) {
+  Json out = Json::object();
+  for (const auto& [key, value] : req.params)
+    if (!out.emplace(key, value).second) throw InvalidParameter(key, "given more than once");
+  return out;
+}
+
+// Query parameters: only `allowed` ones (the JSON-object reader's rule), each at most once,
+// their values read from text.
 class Query {
  public:
-  Query(const Request& req, std::initializer_list<const char*> allowed)
+  Query(const Request& req, std::initializer_list<std::string_view> allowed)
       : Query(req, std::vector<std::string>(allowed.begin(), allowed.end())) {}
-  Query(const Request& req, const std::vector<std::string>& allowed) : req_(req) {
-    std::set<std::string> seen;
-    for (const auto& [key, value] : req.params) {
-      bool ok = false;
-      for (const auto& a : allowed) ok = ok || key == a;
-      if (!ok && allowed.empty()) throw InvalidParameter(key, "unknown query parameter; this route takes none");
-      if (!ok) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        throw InvalidParameter(key, "unknown query parameter; known: " + list);
-      }
-      if (!seen.insert(key).second) throw InvalidParameter(key, "given more than once");
-    }
-  }
-  bool has(const std::string& key) const { return req_.has_param(key.c_str()); }
-  std::optional<std::string> text(const char* key) const {
-    if (!req_.has_param(key)) return std::nullopt;
-    return req_.get_param_value(key);
-  }
+  Query(const Request& req, const std::vector<std::string>& allowed)
+      : params_(query_object(req)), reader_(params_, "", allowed, "", "query parameter") {}
+  Query(const Query&) = delete;  // reader_ refers to params_
+  Query& operator=(const Query&) = delete;
+  bool has(const std::string& key) const { return reader_.has(key); }
+  std::optional<std::string> text(const char* key) const { return reader_.optional_text(key); }
   std::optional<double> number(const char* key) const {
     auto t = text(key);
     if (!t) return std::nullopt;
@@ -105,7 +102,8 @@ class Query {
   }
 
  private:
-  const Request& req_;
+  Json params_;
+  json::ObjectReader reader_;
 };
 
 // The result filters: the axes, a range of γ, the sweep; any other engine parameter by its
@@ -343,10 +341,11 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
   });
   r.get(R"(/api/sweeps/(\d+)/jobs)", [s](const Request& req, Response& res) {
     const Query q(req, {"state", "limit", "offset"});
-    auto state = q.text("state");
-    if (state && *state != "queued" && *state != "running" && *state != "done" && *state != "failed" &&
-        *state != "cancelled")
-      throw InvalidParameter("state", "must be one of queued, running, done, failed, cancelled");
+    std::optional<JobState> state;
+    if (const auto text = q.text("state")) {
+      state = parse_job_state(*text);
+      if (!state) throw InvalidParameter("state", "must be one of " + name_list(kJobStateNames));
+    }
     const int limit = static_cast<int>(q.integer("limit", 1, 10000).value_or(100));
     const int offset = static_cast<int>(q.integer("offset", 0, 1000000000).value_or(0));
     send_json(res, s->sweep_jobs(path_id(req), state, limit, offset));

@@ -16,7 +16,8 @@
 #include "dilatancy/presets.hpp"
 #include "dilatancy/version.hpp"
 #include "engine_json.hpp"
-#include "request_fields.hpp"
+#include "object_reader.hpp"
+#include "records_json.hpp"
 #include "result_row.hpp"
 #include "study_analysis.hpp"
 #include "sweep_spec.hpp"
@@ -30,47 +31,12 @@ double now_seconds() {
 
 namespace {
 
-// Reads the fields of a worker's request strictly: each getter names the field it checks.
-class Body {
- public:
-  Body(const Json& j, std::initializer_list<const char*> known) : j_(j) {
-    if (!j.is_object()) throw InvalidParameter("body", "must be a JSON object");
-    for (const auto& item : j.items()) {
-      bool ok = false;
-      for (const char* k : known) ok = ok || item.key() == k;
-      if (!ok) {
-        std::string list;
-        for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-        throw unknown_key("", item.key(), list);
-      }
-    }
-  }
-  std::string text(const char* key, std::size_t max = 200) const {
-    if (!j_.contains(key) || !j_[key].is_string())
-      throw InvalidParameter(key, "is required: a string of 1 to " + std::to_string(max) + " characters");
-    std::string s = j_[key].get<std::string>();
-    if (s.empty() || s.size() > max)
-      throw InvalidParameter(key, "must be a string of 1 to " + std::to_string(max) + " characters");
-    return s;
-  }
-  int attempt() const {
-    if (!j_.contains("attempt") || !j_["attempt"].is_number_integer() || j_["attempt"].get<long long>() < 1 ||
-        j_["attempt"].get<long long>() > 1000000)
-      throw InvalidParameter("attempt", "is required: the integer attempt number given by the claim");
-    return j_["attempt"].get<int>();
-  }
-  const Json& object(const char* key) const {
-    if (!j_.contains(key) || !j_[key].is_object()) throw InvalidParameter(key, "is required: an object");
-    return j_[key];
-  }
-  bool has(const char* key) const { return j_.contains(key); }
-  const Json& raw() const { return j_; }
+using json::ObjectReader;
 
- private:
-  const Json& j_;
-};
-
-Hold hold_of(Id job, const Body& b) { return Hold{job, b.text("worker_id"), b.attempt()}; }
+// A worker's hold: the job in the path, the worker and attempt in the body.
+Hold hold_of(Id job, const ObjectReader& b) {
+  return Hold{job, b.text("worker_id", 200), static_cast<int>(b.exact_integer("attempt", 1, 1000000))};
+}
 
 // Only these progress fields are kept, each checked: the row is rewritten at every beat.
 Json progress_of(const Json& p) {
@@ -115,17 +81,10 @@ Json progress_of(const Json& p) {
   return out;
 }
 
-Json checkpoint_json(Id job, const CheckpointRow& c) {
-  return {{"url", "/api/worker/jobs/" + std::to_string(job) + "/checkpoint"},
-          {"bytes", c.bytes},
-          {"step", c.step},
-          {"phase", c.phase},
-          {"fraction", c.fraction ? Json(*c.fraction) : Json()},
-          {"position", c.position},
-          {"attempt", c.attempt},
-          {"worker_id", c.worker_id},
-          {"engine_version", c.engine_version},
-          {"created_at", c.created_at}};
+// A job's parameters as stored (an object text); an empty object for text that is none.
+Json params_object(const std::string& text) {
+  Json params = Json::parse(text, nullptr, /*allow_exceptions=*/false);
+  return params.is_object() ? params : Json::object();
 }
 
 std::string csv_number(const Json& v) {
@@ -180,15 +139,21 @@ Json Service::submit_sweep(const Json& body) {
           {"estimate_measured", spec.estimate_measured}};
 }
 
+std::optional<SweepSummary> Service::summary(Id id, double now) {
+  auto s = store_.sweep(id, now);
+  if (!s) return std::nullopt;
+  return summarise(std::move(*s), [&] { return store_.eta_facts(id, now, config_.lease_s); });
+}
+
 Json Service::study(Id id) {
-  auto s = store_.sweep(id, now_seconds(), config_.lease_s);
+  const auto s = summary(id, now_seconds());
   if (!s) no_sweep(id);
-  const Json& spec = (*s)["spec"];
+  const Json spec = Json::parse(s->sweep.spec_json);
   if (!spec.contains("study")) throw ApiError(404, "sweep " + std::to_string(id) + " is no study", "id");
   Json out = analyse_study(store_.study_rows(id), spec["study"]);
   out["sweep_id"] = id;
-  out["name"] = (*s)["name"];
-  out["state"] = (*s)["state"];
+  out["name"] = s->sweep.name;
+  out["state"] = std::string(to_string(s->state));
   return out;
 }
 
@@ -198,14 +163,14 @@ Json Service::sweeps(const std::optional<std::string>& tag) {
   Json list = Json::array();
   const double now = now_seconds();
   for (Id id : store_.sweep_ids(tag))
-    if (auto s = store_.sweep(id, now, config_.lease_s)) list.push_back(std::move(*s));
+    if (const auto s = summary(id, now)) list.push_back(to_json(*s));
   return {{"sweeps", list}};
 }
 
 Json Service::sweep(Id id) {
-  auto s = store_.sweep(id, now_seconds(), config_.lease_s);
+  const auto s = summary(id, now_seconds());
   if (!s) no_sweep(id);
-  return *s;
+  return to_json(*s);
 }
 
 Json Service::cancel_sweep(Id id) {
@@ -225,25 +190,13 @@ Json Service::retry_sweep(Id id) {
 }
 
 Json Service::update_sweep(Id id, const Json& body) {
-  if (!body.is_object()) throw InvalidParameter("body", "must be a JSON object");
-  for (const auto& item : body.items())
-    if (item.key() != "priority" && item.key() != "description" && item.key() != "tags")
-      throw unknown_key("", item.key(), "priority, description, tags");
+  const ObjectReader b(body, "", {"priority", "description", "tags"});
   if (body.empty()) throw InvalidParameter("body", "names nothing to change: priority, description or tags");
-  // Everything is checked before anything is written.
-  std::optional<int> priority;
-  if (body.contains("priority")) {
-    // Read as a double, as POST /api/sweeps does: 5.0 is 5, and 2^64 − 1 cannot wrap around.
-    const Json& p = body["priority"];
-    const double v = p.is_number() ? p.get<double>() : NAN;
-    if (!(v == std::floor(v) && v >= -kMaxPriority && v <= kMaxPriority))
-      throw InvalidParameter("priority", "must be an integer in [-" + std::to_string(kMaxPriority) + ", " +
-                                             std::to_string(kMaxPriority) + "], got " + p.dump());
-    priority = static_cast<int>(v);
-  }
+  // Everything is checked before anything is written. The priority as POST /api/sweeps reads it.
+  const std::optional<long long> priority = b.optional_integer("priority", -kMaxPriority, kMaxPriority);
   const SweepNotes notes = parse_notes(body);
   if (!store_.sweep_exists(id)) no_sweep(id);
-  if (priority && !store_.set_priority(id, *priority)) no_sweep(id);
+  if (priority && !store_.set_priority(id, static_cast<int>(*priority))) no_sweep(id);
   if ((notes.description || notes.tags) &&
       !store_.set_notes(id, notes.description,
                         notes.tags ? std::optional<std::string>(Json(*notes.tags).dump()) : std::nullopt))
@@ -252,22 +205,20 @@ Json Service::update_sweep(Id id, const Json& body) {
   return sweep(id);
 }
 
-Json Service::sweep_jobs(Id id, const std::optional<std::string>& state, int limit, int offset) {
+Json Service::sweep_jobs(Id id, const std::optional<JobState>& state, int limit, int offset) {
   if (!store_.sweep_exists(id)) no_sweep(id);
-  return store_.sweep_jobs(id, state, limit, offset);
+  return to_json(store_.sweep_jobs(id, state, limit, offset), limit, offset);
 }
 
 Json Service::job(Id id) {
-  auto j = store_.job(id, true);
+  const auto j = store_.job(id);
   if (!j) no_job(id);
-  const auto c = store_.checkpoint(id, false);
-  (*j)["checkpoint"] = c ? checkpoint_json(id, *c) : Json();
-  return *j;
+  return to_json(*j, store_.checkpoint(id, false));
 }
 
 Json Service::results(const ResultFilter& f, int limit, int offset) {
   if (f.sweep && !store_.sweep_exists(*f.sweep)) no_sweep(*f.sweep, "sweep");
-  return store_.results(f, limit, offset);
+  return to_json(store_.results(f, limit, offset), limit, offset);
 }
 
 std::string Service::results_csv(const ResultFilter& f) {
@@ -300,12 +251,25 @@ std::string Service::results_csv(const ResultFilter& f) {
     for (char c : t) q += c == '"' ? std::string("\"\"") : std::string(1, c);
     return q + "\"";
   };
-  store_.for_each_result_with_provenance(f, [&](const Json& row, const Json& params, const Json& provenance) {
+  store_.for_each_result_with_provenance(f, [&](const ResultRecord& result, const std::string& params_json,
+                                                const ResultOrigin& origin) {
+    const Json row = to_json(result), params = params_object(params_json), provenance = to_json(origin);
+    // Appended piecewise: "," + cell(…) trips a false -Wrestrict in GCC 12.
     std::string line;
-    for (const auto& c : kRow) line += (line.empty() ? "" : ",") + cell(row[c]);
-    for (const auto& c : kParams) line += "," + cell(params.contains(c) ? params[c] : Json());
-    for (const auto& c : kProvenance) line += "," + cell(provenance[c]);
-    out += line + "\n";
+    for (const auto& c : kRow) {
+      if (!line.empty()) line += ',';
+      line += cell(row[c]);
+    }
+    for (const auto& c : kParams) {
+      line += ',';
+      line += cell(params.contains(c) ? params[c] : Json());
+    }
+    for (const auto& c : kProvenance) {
+      line += ',';
+      line += cell(provenance[c]);
+    }
+    out += line;
+    out += '\n';
   });
   return out;
 }
@@ -354,10 +318,10 @@ Json Service::aggregate_results(const ResultFilter& f) {
     std::vector<double> delta_phi, delta_phi_err, phi0, storage, loss;
   };
   std::map<std::vector<Part>, Group> groups;
-  store_.for_each_result_with_params(f, [&](const Json& row, const Json& job_params) {
-    Json params = job_params;
+  store_.for_each_result_with_params(f, [&](const ResultRecord& row, const std::string& params_json) {
+    Json params = params_object(params_json);
     params.erase("seed");
-    const double p = row["pressure"].get<double>(), mu = row["mu"].get<double>(), g = row["gamma"].get<double>();
+    const double p = row.pressure, mu = row.mu, g = row.gamma;
     std::vector<Part> key;
     key.reserve(grouped_by.size() + 1);
     Json rest = params;  // any parameter the engine no longer names (an older job's) counts too
@@ -369,7 +333,7 @@ Json Service::aggregate_results(const ResultFilter& f) {
       } else if (k == "gamma") {
         key.push_back(part_of(g));
       } else if (k == "engine_version") {
-        key.push_back(part_of(row["engine_version"]));
+        key.push_back(part_of(row.engine_version));
       } else {
         key.push_back(part_of(params.contains(k) ? params[k] : Json(nullptr)));
       }
@@ -384,17 +348,17 @@ Json Service::aggregate_results(const ResultFilter& f) {
       grp.mu = mu;
       grp.gamma = g;
       grp.params = std::move(params);
-      grp.engine_version = row["engine_version"].get<std::string>();
+      grp.engine_version = row.engine_version;
     }
-    grp.seeds.push_back(row["seed"].get<long long>());
-    const auto add = [&](std::vector<double>& to, const char* k) {
-      if (row[k].is_number()) to.push_back(row[k].get<double>());
+    grp.seeds.push_back(row.seed);
+    const auto add = [&](std::vector<double>& to, const std::optional<double>& v) {
+      if (v) to.push_back(*v);
     };
-    add(grp.delta_phi, "delta_phi");
-    add(grp.delta_phi_err, "delta_phi_err");
-    add(grp.phi0, "phi0");
-    add(grp.storage, "storage_modulus");
-    add(grp.loss, "loss_modulus");
+    add(grp.delta_phi, row.delta_phi);
+    add(grp.delta_phi_err, row.delta_phi_err);
+    add(grp.phi0, row.phi0);
+    add(grp.storage, row.storage_modulus);
+    add(grp.loss, row.loss_modulus);
   });
   const auto mean = [](const std::vector<double>& v) {
     if (v.empty()) return Json(nullptr);
@@ -438,9 +402,9 @@ std::string Service::snapshot(Id job) {
 }
 
 std::optional<Json> Service::claim(const Json& body) {
-  const Body b(body, {"worker_id", "host", "engine_version", "remaining_s", "slurm_job", "checkpoints"});
+  const ObjectReader b(body, "", {"worker_id", "host", "engine_version", "remaining_s", "slurm_job", "checkpoints"});
   ClaimRequest q;
-  q.worker_id = b.text("worker_id");
+  q.worker_id = b.text("worker_id", 200);
   q.host = b.text("host", 255);
   const std::string version = b.text("engine_version", 100);
   if (version != build_info().version)
@@ -454,15 +418,13 @@ std::optional<Json> Service::claim(const Json& body) {
         throw InvalidParameter("slurm_job", "must be a Slurm job id (digits, '_' for an array task), got \"" + job + "\"");
     q.slurm_job = job;
   }
-  if (b.has("checkpoints") && !body["checkpoints"].is_boolean())
-    throw InvalidParameter("checkpoints", "must be true or false");
-  if (b.has("remaining_s")) {
-    const Json& r = body["remaining_s"];
+  const bool checkpoints = b.optional_boolean("checkpoints").value_or(false);
+  if (const Json* remaining = b.find("remaining_s")) {
+    const Json& r = *remaining;
     if (!r.is_number() || !std::isfinite(r.get<double>()) || r.get<double>() < 0 || r.get<double>() > 1e9)
       throw InvalidParameter("remaining_s", "must be a number of seconds in [0, 1e9], got " + r.dump());
     // Only jobs that fit, with room for a slower node; nothing at all when too little is left.
     // A worker that checkpoints hands on what it cannot finish: any job, given some time.
-    const bool checkpoints = b.has("checkpoints") && body["checkpoints"].is_boolean() && body["checkpoints"].get<bool>();
     if (checkpoints) {
       if (r.get<double>() < kCheckpointingMinS) return std::nullopt;
     } else {
@@ -482,11 +444,12 @@ std::optional<Json> Service::claim(const Json& body) {
 }
 
 Json Service::upload_checkpoint(Id job, const Json& body) {
-  const Body b(body, {"worker_id", "attempt", "checkpoint"});
+  const ObjectReader b(body, "", {"worker_id", "attempt", "checkpoint"});
   const Hold h = hold_of(job, b);
-  if (!body.contains("checkpoint") || !body["checkpoint"].is_string())
+  const Json* checkpoint = b.find("checkpoint");
+  if (!checkpoint || !checkpoint->is_string())
     throw InvalidParameter("checkpoint", "is required: the checkpoint file in base64");
-  const std::string& text = body["checkpoint"].get_ref<const std::string&>();
+  const std::string& text = checkpoint->get_ref<const std::string&>();
   if (text.size() / 4 * 3 > kMaxCheckpointBytes)
     throw ApiError(413, "checkpoint: over " + std::to_string(kMaxCheckpointBytes >> 20) + " MiB", "checkpoint");
   const auto params_text = store_.job_params(job);
@@ -523,9 +486,10 @@ std::string Service::checkpoint_file(Id job) {
 }
 
 Json Service::heartbeat(Id job, const Json& body) {
-  const Body b(body, {"worker_id", "attempt", "progress"});
+  const ObjectReader b(body, "", {"worker_id", "attempt", "progress"});
   const Hold h = hold_of(job, b);
-  const Json progress = b.has("progress") ? progress_of(b.raw()["progress"]) : Json::object();
+  const Json* reported = b.find("progress");
+  const Json progress = reported ? progress_of(*reported) : Json::object();
   Id sweep_id = 0;
   const HoldState s = store_.heartbeat(h, progress.dump(), config_.lease_s, now_seconds(), &sweep_id);
   if (s == HoldState::current) {
@@ -537,14 +501,13 @@ Json Service::heartbeat(Id job, const Json& body) {
 }
 
 Json Service::report_result(Id job, const Json& body) {
-  const Body b(body, {"worker_id", "attempt", "result", "provenance", "snapshot"});
+  const ObjectReader b(body, "", {"worker_id", "attempt", "result", "provenance", "snapshot"});
   const Hold h = hold_of(job, b);
   const Json& result = b.object("result");
   const Json& prov = b.object("provenance");
   auto j = store_.job_identity(job);
   if (!j) no_job(job);
-  const ResultRow row = result_row_of(*j, result, prov, b.has("snapshot") ? &body["snapshot"] : nullptr,
-                                      h.worker_id, "");
+  const ResultRow row = result_row_of(*j, result, prov, b.find("snapshot"), h.worker_id, "");
   bool duplicate = false, found = false;
   const auto changed = store_.store_result(job, row, now_seconds(), &duplicate, &found);
   for (const JobChange& c : changed) publish_changes(c.job_id, c.sweep_id);
@@ -553,15 +516,14 @@ Json Service::report_result(Id job, const Json& body) {
 }
 
 Json Service::report_failure(Id job, const Json& body) {
-  const Body b(body, {"worker_id", "attempt", "error", "retryable"});
+  const ObjectReader b(body, "", {"worker_id", "attempt", "error", "retryable"});
   const Hold h = hold_of(job, b);
   const Json& error = b.object("error");
-  if (!b.has("retryable") || !body["retryable"].is_boolean())
-    throw InvalidParameter("retryable", "is required: true or false");
+  const bool retryable = b.boolean("retryable");
   std::string message = error.contains("error") && error["error"].is_string() ? error["error"].get<std::string>()
                                                                               : error.dump();
   if (message.size() > 2000) message.resize(2000);
-  auto c = store_.fail(h, message, body["retryable"].get<bool>(), now_seconds());
+  auto c = store_.fail(h, message, retryable, now_seconds());
   store_.prune_checkpoints();
   if (!c) {
     if (!store_.job_exists(job)) no_job(job);
@@ -572,8 +534,7 @@ Json Service::report_failure(Id job, const Json& body) {
 }
 
 Json Service::release(Id job, const Json& body) {
-  const Body b(body, {"worker_id", "attempt"});
-  auto c = store_.release(hold_of(job, b));
+  auto c = store_.release(hold_of(job, ObjectReader(body, "", {"worker_id", "attempt"})));
   if (!c) {
     if (!store_.job_exists(job)) no_job(job);
     return {{"released", false}};
@@ -592,18 +553,12 @@ void Service::expire_leases() {
 }
 
 void Service::publish_changes(Id job_id, Id sweep_id) {
-  if (auto e = store_.job_event(job_id)) events_.publish("job", *e);
+  if (auto e = store_.job_event(job_id)) events_.publish("job", to_json(*e));
   publish_sweep(sweep_id);
 }
 
 void Service::publish_sweep(Id sweep_id) {
-  auto s = store_.sweep(sweep_id, now_seconds(), config_.lease_s);
-  if (!s) return;
-  events_.publish("sweep", {{"id", sweep_id},
-                            {"state", (*s)["state"]},
-                            {"counts", (*s)["counts"]},
-                            {"progress", (*s)["progress"]},
-                            {"eta_s", (*s)["eta_s"]}});
+  if (const auto s = summary(sweep_id, now_seconds())) events_.publish("sweep", sweep_event_json(*s));
 }
 
 }  // namespace dilatancy::service

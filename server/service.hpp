@@ -1,7 +1,8 @@
 #pragma once
 // The service layer between the routes and the store: request bodies in, response bodies out,
-// the rules of the queue (leases, attempts, reuse of results) and the change events.
-// Errors: InvalidParameter (400, its field) and ApiError (its status).
+// the rules of the queue (leases, attempts, reuse of results) and the change events. The store
+// answers in records; their JSON is records_json.hpp's, a sweep's state and ETA
+// sweep_status.hpp's. Errors: InvalidParameter (400, its field) and ApiError (its status).
 #include <functional>
 #include <optional>
 #include <string>
@@ -9,9 +10,13 @@
 #include <nlohmann/json.hpp>
 
 #include "events.hpp"
+#include "job_state.hpp"
 #include "store.hpp"
+#include "sweep_status.hpp"
 
 namespace dilatancy::service {
+
+using Json = nlohmann::json;
 
 struct ServiceConfig {
   double lease_s = 30;
@@ -51,7 +56,7 @@ class Service {
   Json cancel_sweep(Id id);
   Json retry_sweep(Id id);
   Json update_sweep(Id id, const Json& body);
-  Json sweep_jobs(Id id, const std::optional<std::string>& state, int limit, int offset);
+  Json sweep_jobs(Id id, const std::optional<JobState>& state, int limit, int offset);
   Json job(Id id);
   Json study(Id id);              // a study sweep's analysis (study_analysis.hpp); 404 for others
   std::string study_csv(Id id);   // its points as CSV
@@ -101,6 +106,7 @@ class Service {
   const ServiceConfig& config() const { return config_; }
 
  private:
+  std::optional<SweepSummary> summary(Id id, double now);
   void publish_changes(Id job_id, Id sweep_id);
   void publish_sweep(Id sweep_id);
 

@@ -14,16 +14,25 @@ namespace dilatancy::service {
 
 namespace {
 
-// From this many results of its own a sweep's ETA uses its own mean time per job.
-constexpr long long kEtaOwnJobs = 3;
+// A state as an SQL literal ('queued'), and a set of them ("('queued', 'running')"): the
+// statements name states through JobState, and the text SQLite sees is the one it saw when
+// they were spelled out (the same plans, jobs_queue and jobs_by_sweep serving them).
+std::string sql_state(JobState s) { return "'" + std::string(to_string(s)) + "'"; }
+std::string sql_states(std::initializer_list<JobState> states) {
+  std::string out;
+  for (JobState s : states) out += (out.empty() ? "(" : ", ") + sql_state(s);
+  return out + ")";
+}
+// The jobs still to run.
+const std::string& unfinished() {
+  static const std::string set = sql_states({JobState::queued, JobState::running});
+  return set;
+}
 
-constexpr const char* kStates[] = {"queued", "running", "done", "failed", "cancelled"};
-
-Json optional_number(const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); }
-
-Json parse_or_null(const std::optional<std::string>& text) {
-  if (!text) return nullptr;
-  return Json::parse(*text, nullptr, /*allow_exceptions=*/false);
+JobState state_at(const sql::Statement& st, int column) {
+  const std::string text = st.text(column);
+  if (const auto s = parse_job_state(text)) return *s;
+  throw sql::Error("jobs.state holds \"" + text + "\", which is no job state");
 }
 
 // The preset a sweep ran with: its spec's, a campaign's, or the default.
@@ -76,7 +85,7 @@ std::string results_from(const ResultFilter& f, bool with_sweep = false) {
   const std::string sweeps = with_sweep || f.preset ? " LEFT JOIN sweeps sw ON sw.id = j.sweep_id" : "";
   if (f.sweep)
     return " FROM jobs j JOIN results r ON r.id = j.result_id" + sweeps + filter_sql(f, "r") +
-           " AND j.sweep_id = ?6 AND j.state = 'done'";
+           " AND j.sweep_id = ?6 AND j.state = " + sql_state(JobState::done);
   return " FROM results r JOIN jobs j ON j.id = r.job_id" + sweeps + filter_sql(f, "r");
 }
 
@@ -84,20 +93,23 @@ constexpr const char* kResultColumns =
     "SELECT j.id, j.sweep_id, r.pressure, r.gamma, r.mu, r.seed, r.delta_phi, r.delta_phi_err,"
     " r.phi0, r.storage_modulus, r.loss_modulus, r.engine_version, r.finished_at";
 
-Json result_row(const sql::Statement& st) {
-  return {{"job_id", st.integer(0)},
-          {"sweep_id", st.integer(1)},
-          {"pressure", st.real(2)},
-          {"gamma", st.real(3)},
-          {"mu", st.real(4)},
-          {"seed", st.integer(5)},
-          {"delta_phi", optional_number(st.optional_real(6))},
-          {"delta_phi_err", optional_number(st.optional_real(7))},
-          {"phi0", optional_number(st.optional_real(8))},
-          {"storage_modulus", optional_number(st.optional_real(9))},
-          {"loss_modulus", optional_number(st.optional_real(10))},
-          {"engine_version", st.text(11)},
-          {"finished_at", st.real(12)}};
+// A row of kResultColumns.
+ResultRecord result_record(const sql::Statement& st) {
+  ResultRecord r;
+  r.job_id = st.integer(0);
+  r.sweep_id = st.integer(1);
+  r.pressure = st.real(2);
+  r.gamma = st.real(3);
+  r.mu = st.real(4);
+  r.seed = st.integer(5);
+  r.delta_phi = st.optional_real(6);
+  r.delta_phi_err = st.optional_real(7);
+  r.phi0 = st.optional_real(8);
+  r.storage_modulus = st.optional_real(9);
+  r.loss_modulus = st.optional_real(10);
+  r.engine_version = st.text(11);
+  r.finished_at = st.real(12);
+  return r;
 }
 
 constexpr const char* kJobColumns =
@@ -105,28 +117,32 @@ constexpr const char* kJobColumns =
     " max_attempts, worker_id, progress, error, reused, created_at, started_at, finished_at,"
     " result_id, host, slurm_job, estimated_s FROM jobs";
 
-Json job_row(const sql::Statement& st) {
-  return {{"id", st.integer(0)},
-          {"sweep_id", st.integer(1)},
-          {"state", st.text(2)},
-          {"params", Json::parse(st.text(3))},
-          {"identity", st.text(4)},
-          {"pressure", st.real(5)},
-          {"gamma", st.real(6)},
-          {"mu", st.real(7)},
-          {"seed", st.integer(8)},
-          {"attempts", st.integer(9)},
-          {"max_attempts", st.integer(10)},
-          {"worker_id", st.is_null(11) ? Json(nullptr) : Json(st.text(11))},
-          {"progress", parse_or_null(st.optional_text(12))},
-          {"error", st.is_null(13) ? Json(nullptr) : Json(st.text(13))},
-          {"reused", st.integer(14) != 0},
-          {"created_at", st.real(15)},
-          {"started_at", optional_number(st.optional_real(16))},
-          {"finished_at", optional_number(st.optional_real(17))},
-          {"host", st.is_null(19) ? Json(nullptr) : Json(st.text(19))},
-          {"slurm_job", st.is_null(20) ? Json(nullptr) : Json(st.text(20))},
-          {"estimated_s", optional_number(st.optional_real(21))}};
+// A row of kJobColumns.
+JobRecord job_record(const sql::Statement& st) {
+  JobRecord j;
+  j.id = st.integer(0);
+  j.sweep_id = st.integer(1);
+  j.state = state_at(st, 2);
+  j.params_json = st.text(3);
+  j.identity = st.text(4);
+  j.pressure = st.real(5);
+  j.gamma = st.real(6);
+  j.mu = st.real(7);
+  j.seed = st.integer(8);
+  j.attempts = st.integer(9);
+  j.max_attempts = st.integer(10);
+  j.worker_id = st.optional_text(11);
+  j.progress_json = st.optional_text(12);
+  j.error = st.optional_text(13);
+  j.reused = st.integer(14) != 0;
+  j.created_at = st.real(15);
+  j.started_at = st.optional_real(16);
+  j.finished_at = st.optional_real(17);
+  if (!st.is_null(18)) j.result_id = st.integer(18);
+  j.host = st.optional_text(19);
+  j.slurm_job = st.optional_text(20);
+  j.estimated_s = st.optional_real(21);
+  return j;
 }
 
 constexpr const char* kLeftAsIs =
@@ -265,7 +281,7 @@ SweepCreated Store::create_sweep(const std::string& name, int priority, const st
     insert.reset();
     insert.bind(1, out.id).bind(2, priority).bind(3, j.identity).bind(4, j.params_json);
     insert.bind(5, j.pressure).bind(6, j.gamma).bind(7, j.mu).bind(8, j.seed);
-    insert.bind(9, result ? "done" : "queued").bind(10, max_attempts).bind(11, result);
+    insert.bind(9, to_string(result ? JobState::done : JobState::queued)).bind(10, max_attempts).bind(11, result);
     insert.bind(12, result ? 1 : 0).bind(13, now);
     if (result)
       insert.bind(14, now);
@@ -308,7 +324,7 @@ std::vector<StudyRow> Store::study_rows(Id sweep) {
     r.value = st.optional_real(2);
     r.preset = st.is_null(3) ? "" : st.text(3);
     r.job_id = st.integer(4);
-    r.state = st.text(5);
+    r.state = state_at(st, 5);
     r.params_json = st.text(6);
     r.pressure = st.real(7);
     r.gamma = st.real(8);
@@ -361,152 +377,93 @@ bool Store::job_exists(Id id) {
   return st.step();
 }
 
-std::optional<Json> Store::sweep(Id id, double now, double lease_s) {
+std::optional<SweepRecord> Store::sweep(Id id, double now) {
   std::lock_guard lock(mutex_);
-  auto st = db_.prepare(
+  auto row = db_.prepare(
       "SELECT id, name, priority, spec, created_at, estimated_job_s, estimate_measured, description, tags"
       " FROM sweeps WHERE id = ?1");
-  st.bind(1, id);
-  if (!st.step()) return std::nullopt;
-  return sweep_summary(st, now, lease_s);
-}
-
-Json Store::sweep_summary(sql::Statement& row, double now, double lease_s) {
-  const Id id = row.integer(0);
-  Json counts = Json::object();
-  for (const char* s : kStates) counts[s] = 0;
-  int total = 0;
-  int reused = 0;
+  row.bind(1, id);
+  if (!row.step()) return std::nullopt;
+  SweepRecord s;
+  s.id = row.integer(0);
+  s.name = row.text(1);
+  s.priority = row.integer(2);
+  s.spec_json = row.text(3);
+  s.created_at = row.real(4);
+  s.estimated_job_s = row.optional_real(5);
+  s.estimate_measured = !row.is_null(6) && row.integer(6) != 0;
+  s.description = row.text(7);
+  s.tags_json = row.text(8);
   {
     // Covered by the index jobs_by_sweep (sweep_id, state, reused): no table rows read.
     auto st = db_.prepare("SELECT state, COUNT(*), SUM(reused) FROM jobs WHERE sweep_id = ?1 GROUP BY state");
     st.bind(1, id);
     while (st.step()) {
-      counts[st.text(0)] = st.integer(1);
-      total += static_cast<int>(st.integer(1));
-      reused += static_cast<int>(st.integer(2));
+      s.jobs.counts.of(state_at(st, 0)) = st.integer(1);
+      s.jobs.reused += st.integer(2);
     }
   }
-  double running_fraction = 0, running_elapsed_per_fraction = 0;
-  {
-    auto st = db_.prepare(
-        "SELECT COALESCE(SUM(MIN(1.0, MAX(0.0, COALESCE(json_extract(progress, '$.fraction'), 0)))), 0),"
-        " AVG(CASE WHEN json_extract(progress, '$.fraction') > 0.02 THEN"
-        "   (?2 - started_at) / json_extract(progress, '$.fraction') END)"
-        " FROM jobs WHERE sweep_id = ?1 AND state = 'running'");
-    st.bind(1, id).bind(2, now);
-    st.step();
-    running_fraction = st.real(0);
-    running_elapsed_per_fraction = st.is_null(1) ? 0 : st.real(1);
-  }
-  const auto count = [&](const char* s) { return counts[s].get<int>(); };
-  const int queued = count("queued"), running = count("running"), done = count("done"),
-            failed = count("failed"), cancelled = count("cancelled");
-  const double progress =
-      total == 0 ? 1.0 : (done + failed + cancelled + running_fraction) / static_cast<double>(total);
+  static const std::string running = "SELECT COALESCE(SUM(MIN(1.0, MAX(0.0, COALESCE(json_extract(progress, '$.fraction'), 0)))), 0),"
+                                     " AVG(CASE WHEN json_extract(progress, '$.fraction') > 0.02 THEN"
+                                     "   (?2 - started_at) / json_extract(progress, '$.fraction') END)"
+                                     " FROM jobs WHERE sweep_id = ?1 AND state = " + sql_state(JobState::running);
+  auto st = db_.prepare(running);
+  st.bind(1, id).bind(2, now);
+  st.step();
+  s.jobs.running_fraction = st.real(0);
+  s.jobs.running_s_per_job = st.is_null(1) ? 0 : st.real(1);
+  return s;
+}
 
-  std::string state;
-  if (queued + running == 0)
-    state = failed > 0 ? "failed" : (cancelled > 0 ? "cancelled" : "done");
-  else if (running > 0 || done + failed + cancelled > 0)
-    state = "running";
-  else
-    state = "queued";
+EtaFacts Store::eta_facts(Id id, double now, double lease_s) {
+  std::lock_guard lock(mutex_);
+  EtaFacts f;
+  auto w = db_.prepare("SELECT COUNT(*) FROM workers WHERE last_seen >= ?1");
+  w.bind(1, now - lease_s);
+  w.step();
+  f.workers = w.integer(0);
 
-  // ETA. Each job carries its estimated CPU seconds (a preset's measured cost, or the cost
-  // model; jobs.estimated_s), so the work left is the sum over queued jobs and the unfinished
-  // fraction of running ones — weighted by job, which matters for a study whose jobs differ
-  // 500-fold. Once the sweep has computed kEtaOwnJobs jobs of its own, the estimate is scaled
-  // by what its last 50 actually took against their estimates (wall time: the machine's load
-  // and speed included); before that the estimates stand. Spread over the workers seen within
-  // one lease, and never below the longest job left. A sweep whose jobs predate the estimates
-  // falls back to mean times: its own, the last 50 results of any sweep, the running jobs'.
-  Json eta = nullptr;
-  std::string eta_basis;
-  const double remaining = queued + running - running_fraction;
-  if (remaining <= 0) {
-    eta = 0.0;
-  } else {
-    auto w = db_.prepare("SELECT COUNT(*) FROM workers WHERE last_seen >= ?1");
-    w.bind(1, now - lease_s);
-    w.step();
-    const double workers = std::max<double>(1.0, static_cast<double>(w.integer(0)));
-    const double parallel = std::min(workers, std::ceil(remaining));
+  static const std::string left_sql =
+      "SELECT COUNT(*), COUNT(estimated_s),"
+      " SUM(estimated_s * (1.0 - CASE WHEN state = " + sql_state(JobState::running) + " THEN"
+      "   MIN(1.0, MAX(0.0, COALESCE(json_extract(progress, '$.fraction'), 0))) ELSE 0 END)),"
+      " MAX(estimated_s)"
+      " FROM jobs WHERE sweep_id = ?1 AND state IN " + unfinished();
+  auto left = db_.prepare(left_sql);
+  left.bind(1, id);
+  left.step();
+  f.left = left.integer(0);
+  f.left_estimated = left.integer(1);
+  f.left_estimated_s = left.real(2);  // SUM and MAX of no rows are NULL: 0
+  f.longest_left_s = left.real(3);
 
-    auto left = db_.prepare(
-        "SELECT COUNT(*), COUNT(estimated_s),"
-        " SUM(estimated_s * (1.0 - CASE WHEN state = 'running' THEN"
-        "   MIN(1.0, MAX(0.0, COALESCE(json_extract(progress, '$.fraction'), 0))) ELSE 0 END)),"
-        " MAX(estimated_s)"
-        " FROM jobs WHERE sweep_id = ?1 AND state IN ('queued', 'running')");
-    left.bind(1, id);
-    left.step();
-    const bool all_estimated = left.integer(0) > 0 && left.integer(0) == left.integer(1);
-    auto own = db_.prepare(
-        "SELECT COUNT(*), AVG(wall_time_s), SUM(wall_time_s), SUM(estimated_s), COUNT(estimated_s) FROM"
-        " (SELECT r.wall_time_s, j.estimated_s FROM results r JOIN jobs j ON j.id = r.job_id"
-        "  WHERE j.sweep_id = ?1 ORDER BY r.id DESC LIMIT 50)");
-    own.bind(1, id);
-    own.step();
-    const long long own_jobs = own.integer(0);
-    const double own_mean = own.is_null(1) ? 0 : own.real(1);
+  auto own = db_.prepare(
+      "SELECT COUNT(*), AVG(wall_time_s), SUM(wall_time_s), SUM(estimated_s), COUNT(estimated_s) FROM"
+      " (SELECT r.wall_time_s, j.estimated_s FROM results r JOIN jobs j ON j.id = r.job_id"
+      "  WHERE j.sweep_id = ?1 ORDER BY r.id DESC LIMIT 50)");
+  own.bind(1, id);
+  own.step();
+  f.own = own.integer(0);
+  f.own_mean_wall_s = own.is_null(1) ? 0 : own.real(1);
+  f.own_wall_s = own.real(2);
+  f.own_estimated_s = own.real(3);
+  f.own_estimated = own.integer(4);
 
-    if (all_estimated && left.real(2) > 0) {
-      double scale = 1;
-      eta_basis = !row.is_null(6) && row.integer(6) != 0 ? "preset cost" : "cost model";
-      if (own_jobs >= kEtaOwnJobs && own.integer(4) == own_jobs && own.real(3) > 0 && own.real(2) > 0) {
-        scale = own.real(2) / own.real(3);
-        eta_basis = "own jobs";
-      } else {
-        // Before it has its own, the server's last 50 results of any sweep say how this
-        // machine compares with the estimates (the cost model is another machine's).
-        const CostRatio recent = recent_ratio("r.wall_time_s", 50);
-        if (recent.results >= kEtaOwnJobs) {
-          scale = recent.ratio;
-          eta_basis = "recent results";
-        }
-      }
-      eta = std::max(left.real(2) / parallel, left.real(3)) * scale;
-    } else {
-      double per_job = own_mean;
-      if (per_job > 0) eta_basis = "own jobs";
-      if (per_job <= 0) {
-        auto recent = db_.prepare(
-            "SELECT AVG(wall_time_s) FROM (SELECT wall_time_s FROM results ORDER BY id DESC LIMIT 50)");
-        if (recent.step() && !recent.is_null(0)) per_job = recent.real(0);
-        if (per_job > 0) eta_basis = "recent results";
-      }
-      if (per_job <= 0) {
-        per_job = running_elapsed_per_fraction;
-        if (per_job > 0) eta_basis = "running jobs";
-      }
-      if (per_job > 0) eta = remaining * per_job / parallel;
-    }
-  }
-
-  return {{"id", id},
-          {"name", row.text(1)},
-          {"description", row.text(7)},
-          {"tags", Json::parse(row.text(8), nullptr, /*allow_exceptions=*/false)},
-          {"priority", row.integer(2)},
-          {"spec", Json::parse(row.text(3))},
-          {"created_at", row.real(4)},
-          {"counts", counts},
-          {"total", total},
-          {"reused", reused},
-          {"progress", progress},
-          {"eta_s", eta},
-          {"eta_basis", eta_basis.empty() ? Json(nullptr) : Json(eta_basis)},
-          {"estimated_job_s", optional_number(row.optional_real(5))},
-          {"state", state}};
+  const CostRatio recent = recent_ratio("r.wall_time_s", 50);
+  f.recent_estimated = recent.results;
+  f.recent_wall_ratio = recent.ratio;
+  auto mean = db_.prepare("SELECT AVG(wall_time_s) FROM (SELECT wall_time_s FROM results ORDER BY id DESC LIMIT 50)");
+  if (mean.step() && !mean.is_null(0)) f.recent_mean_wall_s = mean.real(0);
+  return f;
 }
 
 int Store::cancel_sweep(Id id, double now) {
   std::lock_guard lock(mutex_);
   sql::Transaction tx(db_);
-  auto st = db_.prepare(
-      "UPDATE jobs SET state = 'cancelled', finished_at = ?2, lease_expires = NULL"
-      " WHERE sweep_id = ?1 AND state IN ('queued', 'running')");
+  static const std::string cancel = "UPDATE jobs SET state = " + sql_state(JobState::cancelled) +
+                                    ", finished_at = ?2, lease_expires = NULL"
+                                    " WHERE sweep_id = ?1 AND state IN " + unfinished();
+  auto st = db_.prepare(cancel);
   st.bind(1, id).bind(2, now).run();
   const int n = db_.changes();
   tx.commit();
@@ -516,10 +473,11 @@ int Store::cancel_sweep(Id id, double now) {
 int Store::retry_sweep(Id id) {
   std::lock_guard lock(mutex_);
   sql::Transaction tx(db_);
-  auto st = db_.prepare(
-      "UPDATE jobs SET state = 'queued', attempts = 0, worker_id = NULL, lease_expires = NULL,"
-      " progress = NULL, started_at = NULL, finished_at = NULL"
-      " WHERE sweep_id = ?1 AND state = 'failed'");
+  static const std::string retry = "UPDATE jobs SET state = " + sql_state(JobState::queued) +
+                                   ", attempts = 0, worker_id = NULL, lease_expires = NULL,"
+                                   " progress = NULL, started_at = NULL, finished_at = NULL"
+                                   " WHERE sweep_id = ?1 AND state = " + sql_state(JobState::failed);
+  auto st = db_.prepare(retry);
   st.bind(1, id).run();
   const int n = db_.changes();
   tx.commit();
@@ -536,46 +494,49 @@ bool Store::set_priority(Id id, int priority) {
   return true;
 }
 
-std::optional<Json> Store::job(Id id, bool with_result) {
+std::optional<JobWithResult> Store::job(Id id) {
   std::lock_guard lock(mutex_);
   auto st = db_.prepare(std::string(kJobColumns) + " WHERE id = ?1");
   st.bind(1, id);
   if (!st.step()) return std::nullopt;
-  Json j = job_row(st);
-  j["result"] = nullptr;
-  j["provenance"] = nullptr;
-  if (!st.is_null(18)) {
-    auto r = db_.prepare(
-        "SELECT result, engine_version, git_commit, build_type, seed, host, worker_id,"
-        " started_at, finished_at, wall_time_s, job_id, slurm_job, cpu_time_s FROM results WHERE id = ?1");
-    r.bind(1, st.integer(18));
-    if (r.step()) {
-      if (with_result) j["result"] = Json::parse(r.text(0));
-      j["provenance"] = {{"engine_version", r.text(1)}, {"git_commit", r.text(2)},
-                         {"build_type", r.text(3)},     {"seed", r.integer(4)},
-                         {"host", r.text(5)},           {"worker_id", r.text(6)},
-                         {"started_at", r.real(7)},     {"finished_at", r.real(8)},
-                         {"wall_time_s", r.real(9)},    {"computed_by_job", r.integer(10)},
-                         {"slurm_job", r.is_null(11) ? Json(nullptr) : Json(r.text(11))},
-                         {"cpu_time_s", optional_number(r.optional_real(12))}};
-    }
-  }
-  return j;
+  JobWithResult out{job_record(st), std::nullopt, std::nullopt};
+  if (!out.job.result_id) return out;
+  auto r = db_.prepare(
+      "SELECT result, engine_version, git_commit, build_type, seed, host, worker_id,"
+      " started_at, finished_at, wall_time_s, job_id, slurm_job, cpu_time_s FROM results WHERE id = ?1");
+  r.bind(1, *out.job.result_id);
+  if (!r.step()) return out;
+  out.result_json = r.text(0);
+  ResultProvenance& p = out.provenance.emplace();
+  p.engine_version = r.text(1);
+  p.git_commit = r.text(2);
+  p.build_type = r.text(3);
+  p.seed = r.integer(4);
+  p.host = r.text(5);
+  p.worker_id = r.text(6);
+  p.started_at = r.real(7);
+  p.finished_at = r.real(8);
+  p.wall_time_s = r.real(9);
+  p.computed_by_job = r.integer(10);
+  p.slurm_job = r.optional_text(11);
+  p.cpu_time_s = r.optional_real(12);
+  return out;
 }
 
-Json Store::sweep_jobs(Id sweep, const std::optional<std::string>& state, int limit, int offset) {
+JobPage Store::sweep_jobs(Id sweep, const std::optional<JobState>& state, int limit, int offset) {
   std::lock_guard lock(mutex_);
   const std::string where = state ? " WHERE sweep_id = ?1 AND state = ?2" : " WHERE sweep_id = ?1";
   auto st = db_.prepare(std::string(kJobColumns) + where + " ORDER BY id LIMIT ?3 OFFSET ?4");
   st.bind(1, sweep).bind(3, limit).bind(4, offset);
-  if (state) st.bind(2, *state);
-  Json jobs = Json::array();
-  while (st.step()) jobs.push_back(job_row(st));
+  if (state) st.bind(2, to_string(*state));
+  JobPage page;
+  while (st.step()) page.jobs.push_back(job_record(st));
   auto count = db_.prepare("SELECT COUNT(*) FROM jobs" + where);
   count.bind(1, sweep);
-  if (state) count.bind(2, *state);
+  if (state) count.bind(2, to_string(*state));
   count.step();
-  return {{"jobs", jobs}, {"total", count.integer(0)}, {"limit", limit}, {"offset", offset}};
+  page.total = count.integer(0);
+  return page;
 }
 
 std::string export_worker_id(Id export_id) { return "export-" + std::to_string(export_id); }
@@ -592,13 +553,14 @@ std::optional<Claim> Store::claim(const ClaimRequest& q, double lease_s, double 
       .run();
   // One statement picks and takes the job, inside an IMMEDIATE transaction: atomic. A pilot
   // with a time limit skips jobs estimated to run longer than it has left.
-  auto st = db_.prepare(
-      "UPDATE jobs SET state = 'running', attempts = attempts + 1, worker_id = ?1,"
+  static const std::string take =
+      "UPDATE jobs SET state = " + sql_state(JobState::running) + ", attempts = attempts + 1, worker_id = ?1,"
       " lease_expires = ?2, started_at = ?3, progress = NULL, host = ?5, slurm_job = ?6"
-      " WHERE id = (SELECT id FROM jobs WHERE state = 'queued'"
+      " WHERE id = (SELECT id FROM jobs WHERE state = " + sql_state(JobState::queued) +
       "   AND (?4 IS NULL OR estimated_s IS NULL OR estimated_s <= ?4)"
       "   ORDER BY priority DESC, id LIMIT 1)"
-      " RETURNING id, sweep_id, attempts, params, identity");
+      " RETURNING id, sweep_id, attempts, params, identity";
+  auto st = db_.prepare(take);
   st.bind(1, q.worker_id).bind(2, now + lease_s).bind(3, now).bind(4, q.max_estimated_s);
   st.bind(5, q.host).bind(6, q.slurm_job);
   std::optional<Claim> c;
@@ -619,12 +581,14 @@ ExportCreated Store::export_jobs(int limit, std::optional<Id> sweep, double leas
       .bind(2, out.lease_expires)
       .run();
   out.id = db_.last_insert_id();
-  auto st = db_.prepare(
-      "UPDATE jobs SET state = 'running', attempts = attempts + 1, worker_id = ?1,"
+  static const std::string take =
+      "UPDATE jobs SET state = " + sql_state(JobState::running) + ", attempts = attempts + 1, worker_id = ?1,"
       " lease_expires = ?2, started_at = ?3, progress = NULL, host = 'offline', slurm_job = NULL"
-      " WHERE id IN (SELECT id FROM jobs WHERE state = 'queued' AND (?4 IS NULL OR sweep_id = ?4)"
+      " WHERE id IN (SELECT id FROM jobs WHERE state = " + sql_state(JobState::queued) +
+      " AND (?4 IS NULL OR sweep_id = ?4)"
       "   ORDER BY priority DESC, id LIMIT ?5)"
-      " RETURNING id, sweep_id, attempts, params, identity");
+      " RETURNING id, sweep_id, attempts, params, identity";
+  auto st = db_.prepare(take);
   st.bind(1, export_worker_id(out.id)).bind(2, out.lease_expires).bind(3, now).bind(4, sweep);
   st.bind(5, limit);
   while (st.step())
@@ -642,7 +606,7 @@ ExportCreated Store::export_jobs(int limit, std::optional<Id> sweep, double leas
 std::vector<std::pair<Id, std::string>> Store::jobs_without_estimate() {
   std::lock_guard lock(mutex_);
   std::vector<std::pair<Id, std::string>> out;
-  auto st = db_.prepare("SELECT id, params FROM jobs WHERE estimated_s IS NULL AND state IN ('queued', 'running')");
+  auto st = db_.prepare("SELECT id, params FROM jobs WHERE estimated_s IS NULL AND state IN " + unfinished());
   while (st.step()) out.emplace_back(st.integer(0), st.text(1));
   return out;
 }
@@ -669,18 +633,18 @@ HoldState Store::heartbeat(const Hold& h, const std::string& progress_json, doub
   st.bind(1, h.job_id);
   if (!st.step()) return HoldState::lost;
   *sweep_id = st.integer(3);
-  const std::string state = st.text(0);
+  const JobState state = state_at(st, 0);
   const bool mine = st.optional_text(1) == h.worker_id && st.integer(2) == h.attempt;
   st.reset();
   if (!mine) {
     tx.commit();
     return HoldState::lost;
   }
-  if (state == "cancelled") {
+  if (state == JobState::cancelled) {
     tx.commit();
     return HoldState::cancelled;
   }
-  if (state != "running") {
+  if (state != JobState::running) {
     tx.commit();
     return HoldState::lost;
   }
@@ -738,11 +702,12 @@ std::vector<JobChange> Store::store_result_in(Id job_id, const ResultRow& r, dou
 
   // Every job still waiting on this identity is done now, whichever sweep it belongs to; the
   // reporting job too if its lease had run out meanwhile. Cancelled jobs stay cancelled.
-  auto upd = db_.prepare(
-      "UPDATE jobs SET state = 'done', result_id = ?2, finished_at = ?3, lease_expires = NULL,"
+  static const std::string done =
+      "UPDATE jobs SET state = " + sql_state(JobState::done) + ", result_id = ?2, finished_at = ?3, lease_expires = NULL,"
       " error = NULL, reused = (id <> ?4 AND ?5)"
-      " WHERE identity = ?1 AND (state IN ('queued', 'running') OR (id = ?4 AND state = 'failed'))"
-      " RETURNING id, sweep_id");
+      " WHERE identity = ?1 AND (state IN " + unfinished() + " OR (id = ?4 AND state = " + sql_state(JobState::failed) + "))"
+      " RETURNING id, sweep_id";
+  auto upd = db_.prepare(done);
   upd.bind(1, identity).bind(2, result_id).bind(3, now).bind(4, job_id).bind(5, 1);
   while (upd.step()) changed.push_back({upd.integer(0), upd.integer(1)});
   upd.reset();
@@ -781,12 +746,14 @@ Store::ImportOutcome Store::import_batch(const std::vector<ImportedResult>& resu
 }
 
 std::optional<JobChange> Store::fail_in(const Hold& h, const std::string& error, bool retryable, double now) {
-  auto st = db_.prepare(
-      "UPDATE jobs SET state = CASE WHEN ?4 AND attempts < max_attempts THEN 'queued' ELSE 'failed' END,"
+  static const std::string fail =
+      "UPDATE jobs SET state = CASE WHEN ?4 AND attempts < max_attempts THEN " + sql_state(JobState::queued) +
+      " ELSE " + sql_state(JobState::failed) + " END,"
       " error = ?5, worker_id = CASE WHEN ?4 AND attempts < max_attempts THEN NULL ELSE worker_id END,"
       " lease_expires = NULL, finished_at = CASE WHEN ?4 AND attempts < max_attempts THEN NULL ELSE ?6 END"
-      " WHERE id = ?1 AND worker_id = ?2 AND attempts = ?3 AND state = 'running'"
-      " RETURNING id, sweep_id");
+      " WHERE id = ?1 AND worker_id = ?2 AND attempts = ?3 AND state = " + sql_state(JobState::running) +
+      " RETURNING id, sweep_id";
+  auto st = db_.prepare(fail);
   st.bind(1, h.job_id).bind(2, h.worker_id).bind(3, h.attempt).bind(4, retryable ? 1 : 0);
   st.bind(5, error).bind(6, now);
   std::optional<JobChange> c;
@@ -798,11 +765,12 @@ std::optional<JobChange> Store::fail_in(const Hold& h, const std::string& error,
 std::optional<JobChange> Store::release(const Hold& h) {
   std::lock_guard lock(mutex_);
   sql::Transaction tx(db_, sql::Durability::crash_safe);
-  auto st = db_.prepare(
-      "UPDATE jobs SET state = 'queued', attempts = attempts - 1, worker_id = NULL,"
+  static const std::string requeue =
+      "UPDATE jobs SET state = " + sql_state(JobState::queued) + ", attempts = attempts - 1, worker_id = NULL,"
       " lease_expires = NULL, progress = NULL, started_at = NULL"
-      " WHERE id = ?1 AND worker_id = ?2 AND attempts = ?3 AND state = 'running'"
-      " RETURNING id, sweep_id");
+      " WHERE id = ?1 AND worker_id = ?2 AND attempts = ?3 AND state = " + sql_state(JobState::running) +
+      " RETURNING id, sweep_id";
+  auto st = db_.prepare(requeue);
   st.bind(1, h.job_id).bind(2, h.worker_id).bind(3, h.attempt);
   std::optional<JobChange> c;
   if (st.step()) c = JobChange{st.integer(0), st.integer(1)};
@@ -815,15 +783,17 @@ std::vector<JobChange> Store::expire_leases(double now) {
   std::lock_guard lock(mutex_);
   sql::Transaction tx(db_, sql::Durability::crash_safe);
   std::vector<JobChange> changed;
-  auto st = db_.prepare(
+  static const std::string expire =
       "UPDATE jobs SET"
-      " state = CASE WHEN attempts < max_attempts THEN 'queued' ELSE 'failed' END,"
+      " state = CASE WHEN attempts < max_attempts THEN " + sql_state(JobState::queued) + " ELSE " +
+      sql_state(JobState::failed) + " END,"
       " error = 'lease expired: worker ' || worker_id || ' stopped heartbeating (attempt ' ||"
       "   attempts || ' of ' || max_attempts || ')',"
       " worker_id = CASE WHEN attempts < max_attempts THEN NULL ELSE worker_id END,"
       " finished_at = CASE WHEN attempts < max_attempts THEN NULL ELSE ?1 END,"
       " lease_expires = NULL"
-      " WHERE state = 'running' AND lease_expires < ?1 RETURNING id, sweep_id");
+      " WHERE state = " + sql_state(JobState::running) + " AND lease_expires < ?1 RETURNING id, sweep_id";
+  auto st = db_.prepare(expire);
   st.bind(1, now);
   while (st.step()) changed.push_back({st.integer(0), st.integer(1)});
   st.reset();
@@ -831,63 +801,54 @@ std::vector<JobChange> Store::expire_leases(double now) {
   return changed;
 }
 
-Json Store::results(const ResultFilter& f, int limit, int offset) {
+ResultPage Store::results(const ResultFilter& f, int limit, int offset) {
   std::lock_guard lock(mutex_);
   const std::string from = results_from(f);
   auto st = db_.prepare(std::string(kResultColumns) + from +
                         " ORDER BY r.pressure, r.mu, r.gamma, r.seed, j.id LIMIT ?7 OFFSET ?8");
   bind_filter(st, f);
   st.bind(7, limit).bind(8, offset);
-  Json rows = Json::array();
-  while (st.step()) rows.push_back(result_row(st));
+  ResultPage page;
+  while (st.step()) page.results.push_back(result_record(st));
   auto count = db_.prepare("SELECT COUNT(*)" + from);
   bind_filter(count, f);
   count.step();
-  const std::int64_t total = count.integer(0);
-  const std::int64_t next = offset + static_cast<std::int64_t>(rows.size());
-  return {{"results", rows},
-          {"total", total},
-          {"limit", limit},
-          {"offset", offset},
-          {"next_offset", next < total ? Json(next) : Json(nullptr)}};
+  page.total = count.integer(0);
+  return page;
 }
 
-void Store::for_each_result(const ResultFilter& f, const std::function<void(const Json&)>& row) {
+void Store::for_each_result(const ResultFilter& f, const std::function<void(const ResultRecord&)>& row) {
   std::lock_guard lock(mutex_);
   auto st = db_.prepare(std::string(kResultColumns) + results_from(f) +
                         " ORDER BY r.pressure, r.mu, r.gamma, r.seed, j.id");
   bind_filter(st, f);
-  while (st.step()) row(result_row(st));
+  while (st.step()) row(result_record(st));
 }
 
 void Store::for_each_result_with_provenance(
-    const ResultFilter& f, const std::function<void(const Json&, const Json&, const Json&)>& row) {
+    const ResultFilter& f,
+    const std::function<void(const ResultRecord&, const std::string&, const ResultOrigin&)>& row) {
   std::lock_guard lock(mutex_);
   auto st = db_.prepare(std::string(kResultColumns) + ", j.params, " + kPresetOfSweep +
                         ", r.git_commit, r.build_type, r.host, r.worker_id, r.started_at, r.wall_time_s" +
                         results_from(f, true) + " ORDER BY r.pressure, r.mu, r.gamma, r.seed, j.id");
   bind_filter(st, f);
   while (st.step()) {
-    const Json params = Json::parse(st.text(13), nullptr, /*allow_exceptions=*/false);
-    const Json provenance = {{"preset", st.text(14)},    {"git_commit", st.text(15)}, {"build_type", st.text(16)},
-                             {"host", st.text(17)},      {"worker_id", st.text(18)},  {"started_at", st.real(19)},
-                             {"wall_time_s", st.real(20)}};
-    row(result_row(st), params.is_object() ? params : Json::object(), provenance);
+    const ResultOrigin origin{st.text(14), st.text(15), st.text(16), st.text(17),
+                              st.text(18), st.real(19), st.real(20)};
+    row(result_record(st), st.text(13), origin);
   }
 }
 
 void Store::for_each_result_with_params(const ResultFilter& f,
-                                        const std::function<void(const Json&, const Json&)>& row) {
+                                        const std::function<void(const ResultRecord&, const std::string&)>& row) {
   std::lock_guard lock(mutex_);
   // j.params is column 13, after kResultColumns' 13. Without `sweep`, j is the job that
   // computed the result: its params are the result's identity (less the engine version).
   auto st = db_.prepare(std::string(kResultColumns) + ", j.params" + results_from(f) +
                         " ORDER BY r.pressure, r.mu, r.gamma, r.seed, j.id");
   bind_filter(st, f);
-  while (st.step()) {
-    const Json params = Json::parse(st.text(13), nullptr, /*allow_exceptions=*/false);
-    row(result_row(st), params.is_object() ? params : Json::object());
-  }
+  while (st.step()) row(result_record(st), st.text(13));
 }
 
 std::optional<std::string> Store::snapshot(Id job_id) {
@@ -923,7 +884,7 @@ Store::SweepCost Store::sweep_cost(Id sweep) {
   std::lock_guard lock(mutex_);
   auto st = db_.prepare(
       "SELECT COUNT(*), COALESCE(SUM(cpu_time_s), 0), COALESCE(SUM(wall_time_s), 0) FROM results"
-      " WHERE id IN (SELECT result_id FROM jobs WHERE sweep_id = ?1 AND state = 'done')");
+      " WHERE id IN (SELECT result_id FROM jobs WHERE sweep_id = ?1 AND state = " + sql_state(JobState::done) + ")");
   st.bind(1, sweep);
   st.step();
   return {static_cast<int>(st.integer(0)), st.real(1), st.real(2)};
@@ -954,17 +915,13 @@ bool Store::has_snapshot(Id job_id) {
   return st.step() && st.integer(0) != 0;
 }
 
-std::optional<Json> Store::job_event(Id id) {
+std::optional<JobEventRecord> Store::job_event(Id id) {
   std::lock_guard lock(mutex_);
   auto st = db_.prepare("SELECT id, sweep_id, state, progress, host, slurm_job FROM jobs WHERE id = ?1");
   st.bind(1, id);
   if (!st.step()) return std::nullopt;
-  return Json{{"id", st.integer(0)},
-              {"sweep_id", st.integer(1)},
-              {"state", st.text(2)},
-              {"progress", parse_or_null(st.optional_text(3))},
-              {"host", st.is_null(4) ? Json(nullptr) : Json(st.text(4))},
-              {"slurm_job", st.is_null(5) ? Json(nullptr) : Json(st.text(5))}};
+  return JobEventRecord{st.integer(0), st.integer(1), state_at(st, 2), st.optional_text(3), st.optional_text(4),
+                        st.optional_text(5)};
 }
 
 // ---- checkpoints (issue 16) ----------------------------------------------------------------
@@ -976,12 +933,12 @@ HoldState Store::put_checkpoint(const Hold& h, const CheckpointRow& row, Id* swe
   st.bind(1, h.job_id);
   if (!st.step()) return HoldState::lost;
   *sweep_id = st.integer(3);
-  const std::string state = st.text(0);
+  const JobState state = state_at(st, 0);
   const bool mine = st.optional_text(1) == h.worker_id && st.integer(2) == h.attempt;
   st.reset();
-  if (!mine || state != "running") {
+  if (!mine || state != JobState::running) {
     tx.commit();
-    return mine && state == "cancelled" ? HoldState::cancelled : HoldState::lost;
+    return mine && state == JobState::cancelled ? HoldState::cancelled : HoldState::lost;
   }
   db_.prepare(
          "INSERT INTO checkpoints (job_id, attempt, worker_id, engine_version, step, phase, fraction, position,"
@@ -1039,9 +996,10 @@ std::optional<std::string> Store::job_params(Id job_id) {
 int Store::prune_checkpoints() {
   std::lock_guard lock(mutex_);
   sql::Transaction tx(db_, sql::Durability::crash_safe);
-  auto st = db_.prepare(
+  static const std::string prune =
       "DELETE FROM checkpoints WHERE job_id IN (SELECT c.job_id FROM checkpoints c JOIN jobs j ON j.id = c.job_id"
-      " WHERE j.state NOT IN ('queued', 'running')) RETURNING job_id");
+      " WHERE j.state NOT IN " + unfinished() + ") RETURNING job_id";
+  auto st = db_.prepare(prune);
   int n = 0;
   while (st.step()) ++n;
   st.reset();

@@ -3,6 +3,9 @@
 // provenance, in one SQLite file (WAL, synchronous=FULL: a committed result survives a killed
 // process and a power cut). One connection, serialised by a mutex: SQLite has a single writer
 // anyway, and every method is one short transaction, so claims are atomic by construction.
+// It answers in typed records (job_record.hpp, sweep_record.hpp, result_record.hpp, and the
+// structs below), never in JSON: the JSON texts it keeps (parameters, progress, results) it
+// hands back as text.
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -11,13 +14,14 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
+#include "job_record.hpp"
+#include "job_state.hpp"
+#include "result_record.hpp"
 #include "sqlite.hpp"
+#include "sweep_record.hpp"
 
 namespace dilatancy::service {
 
-using Json = nlohmann::json;
 using Id = std::int64_t;
 
 struct NewJob {
@@ -44,7 +48,8 @@ struct StudyRow {
   std::optional<double> value;
   std::string preset;
   Id job_id = 0;
-  std::string state, params_json;
+  JobState state = JobState::queued;
+  std::string params_json;
   double pressure = 0, gamma = 0, mu = 0;
   std::int64_t seed = 0;
   std::optional<double> delta_phi, delta_phi_err, cpu_time_s, wall_time_s;
@@ -152,13 +157,17 @@ class Store {
   // A sweep's description and tags (a JSON array text); each left as it is when not given.
   // False when there is no such sweep.
   bool set_notes(Id id, const std::optional<std::string>& description, const std::optional<std::string>& tags_json);
-  std::optional<Json> sweep(Id id, double now, double lease_s);
+  // The sweep's row and its jobs' tally (running_s_per_job measured at `now`).
+  std::optional<SweepRecord> sweep(Id id, double now);
+  // What the ETA rules need of the work a sweep has left (sweep_eta); workers are those seen
+  // within lease_s before now.
+  EtaFacts eta_facts(Id id, double now, double lease_s);
   int cancel_sweep(Id id, double now);
   int retry_sweep(Id id);
   bool set_priority(Id id, int priority);
 
-  std::optional<Json> job(Id id, bool with_result);
-  Json sweep_jobs(Id sweep, const std::optional<std::string>& state, int limit, int offset);
+  std::optional<JobWithResult> job(Id id);
+  JobPage sweep_jobs(Id sweep, const std::optional<JobState>& state, int limit, int offset);
 
   std::optional<Claim> claim(const ClaimRequest& request, double lease_s, double now);
   // Leases up to `limit` queued jobs (of one sweep, or any) to a new export under the worker
@@ -198,16 +207,17 @@ class Store {
   // Running jobs whose lease ended: back to the queue, or failed after max_attempts.
   std::vector<JobChange> expire_leases(double now);
 
-  Json results(const ResultFilter& f, int limit, int offset);
-  void for_each_result(const ResultFilter& f, const std::function<void(const Json&)>& row);
-  // The same rows, each with the canonical parameters of its job (jobs.params: every engine
-  // parameter, the seed included), for GET /api/results/aggregate.
-  // Each row with the job's parameters and the result's provenance: {"preset", "git_commit",
-  // "build_type", "host", "worker_id", "started_at", "wall_time_s"} (for the CSV).
-  void for_each_result_with_provenance(const ResultFilter& f,
-                                       const std::function<void(const Json&, const Json&, const Json&)>& row);
+  // Rows in (pressure, mu, gamma, seed, job) order.
+  ResultPage results(const ResultFilter& f, int limit, int offset);
+  void for_each_result(const ResultFilter& f, const std::function<void(const ResultRecord&)>& row);
+  // The same rows, each with the canonical parameters of its job (jobs.params, a JSON object
+  // text: every engine parameter, the seed included), for GET /api/results/aggregate.
   void for_each_result_with_params(const ResultFilter& f,
-                                   const std::function<void(const Json& row, const Json& params)>& row);
+                                   const std::function<void(const ResultRecord&, const std::string& params_json)>& row);
+  // And with where each came from, for the CSV.
+  void for_each_result_with_provenance(
+      const ResultFilter& f,
+      const std::function<void(const ResultRecord&, const std::string& params_json, const ResultOrigin&)>& row);
 
   // The snapshot of the result a job is linked to; nullopt when it has none.
   std::optional<std::string> snapshot(Id job_id);
@@ -232,7 +242,7 @@ class Store {
   bool has_snapshot(Id job_id);
   bool job_exists(Id id);
   bool sweep_exists(Id id);
-  std::optional<Json> job_event(Id id);    // {"id","sweep_id","state","progress","host","slurm_job"}
+  std::optional<JobEventRecord> job_event(Id id);
   // The identity and current hold of a job, for checking an imported result against it.
   struct JobIdentity {
     std::string identity;
@@ -249,7 +259,6 @@ class Store {
   int prune_checkpoints();  // drops those of jobs no longer queued or running; how many
 
  private:
-  Json sweep_summary(sql::Statement& row, double now, double lease_s);
   // store_result and fail with the lock held, inside the caller's transaction.
   std::vector<JobChange> store_result_in(Id job_id, const ResultRow& row, double now, bool* duplicate,
                                          bool* found);

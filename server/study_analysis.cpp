@@ -105,7 +105,7 @@ Json analyse_study(const std::vector<StudyRow>& rows, const Json& study) {
     p.value = r.value;
     p.preset = r.preset;
     ++p.jobs;
-    if (r.state == "done") {
+    if (r.state == JobState::done) {
       ++p.done;
       if (r.delta_phi && std::isfinite(*r.delta_phi)) {
         p.delta_phi.push_back(*r.delta_phi);
@@ -228,8 +228,8 @@ Json analyse_study(const std::vector<StudyRow>& rows, const Json& study) {
   int total = 0, finished = 0;
   for (const auto& [id, r] : distinct_jobs) {
     ++total;
-    if (r->state == "done" || r->state == "failed" || r->state == "cancelled") ++finished;
-    if (r->state != "done" || !r->cpu_time_s) continue;
+    if (is_final(r->state)) ++finished;
+    if (r->state != JobState::done || !r->cpu_time_s) continue;
     const ProtocolParams params = json::protocol_params_from_json(Json::parse(r->params_json));
     const double particle_steps = model_cost(params).particle_steps;
     (params.mu > 0 ? frictional : frictionless).push_back(*r->cpu_time_s / particle_steps * 1e9);
@@ -261,9 +261,13 @@ std::string study_csv(const Json& analysis) {
       "reference", "pressure", "gamma",        "mu",    "knob",        "value", "preset",
       "jobs",      "done",     "delta_phi",    "delta_phi_se", "cpu_s", "wall_s",
       "is_reference", "error", "combined_se",  "z",     "significant"};
+  // Appended piecewise: "," + text trips a false -Wrestrict in GCC 12.
   std::string out;
-  for (const char* c : columns) out += (out.empty() ? "" : ",") + std::string(c);
-  out += "\n";
+  for (const char* c : columns) {
+    if (!out.empty()) out += ',';
+    out += c;
+  }
+  out += '\n';
   std::map<long long, Json> refs;
   for (const Json& r : analysis["references"]) refs[r["index"].get<long long>()] = r;
   for (const Json& p : analysis["points"]) {
@@ -272,9 +276,11 @@ std::string study_csv(const Json& analysis) {
     for (const char* c : columns) {
       const std::string key = c;
       const Json& v = (key == "pressure" || key == "gamma" || key == "mu") ? ref[key] : p[key];
-      line += (line.empty() ? "" : ",") + csv_field(v);
+      if (!line.empty()) line += ',';
+      line += csv_field(v);
     }
-    out += line + "\n";
+    out += line;
+    out += '\n';
   }
   return out;
 }

@@ -6,6 +6,7 @@
 #include "dilatancy/errors.hpp"
 #include "dilatancy/presets.hpp"
 #include "api_error.hpp"
+#include "object_reader.hpp"
 #include "spec_values.hpp"
 #include "sweep_spec.hpp"
 
@@ -17,10 +18,10 @@ using Json = nlohmann::json;
 
 constexpr long long kMaxStudySeeds = 1000;
 
-std::string knob_list() {
-  std::string out;
-  for (const StudyKnob& k : study_knobs()) out += (out.empty() ? "" : ", ") + std::string(k.name);
-  return out;
+std::vector<std::string_view> knob_names() {
+  std::vector<std::string_view> names;
+  for (const StudyKnob& k : study_knobs()) names.push_back(k.name);
+  return names;
 }
 
 // "seeds": k or [k1, k2, ...], each a count of seeds 1 … k.
@@ -78,11 +79,9 @@ std::vector<StudyTag> expand_study(const Json& study, const ProtocolParams& base
   if (!study.is_object())
     throw InvalidParameter("study", "must be an object {\"knobs\": {...}, \"presets\": [...]}, got " +
                                         type_name(study));
-  for (const auto& item : study.items())
-    if (item.key() != "knobs" && item.key() != "presets" && item.key() != "reference_preset")
-      throw InvalidParameter("study." + item.key(), "unknown key; known: knobs, presets, reference_preset");
+  const json::ObjectReader keys_known(study, "study", {"knobs", "presets", "reference_preset"});
   if (!study.contains("knobs") || !study["knobs"].is_object() || study["knobs"].empty())
-    throw InvalidParameter("study.knobs", "is required: an object of at least one knob (" + knob_list() +
+    throw InvalidParameter("study.knobs", "is required: an object of at least one knob (" + name_list(knob_names()) +
                                               ") and its values");
 
   // Read every knob's values first: a bad value is reported before anything is expanded.
@@ -93,7 +92,7 @@ std::vector<StudyTag> expand_study(const Json& study, const ProtocolParams& base
   std::vector<Knob> knobs;
   for (const auto& item : study["knobs"].items()) {
     const std::string field = "study.knobs." + item.key();
-    if (!find_study_knob(item.key())) throw InvalidParameter(field, "unknown knob; known: " + knob_list());
+    if (!find_study_knob(item.key())) throw InvalidParameter(field, "unknown knob; " + known_names(knob_names()));
     Knob k{item.key(), field, {}};
     if (item.key() == "seeds") {
       for (long long c : seed_counts(item.value(), field)) k.values.push_back(static_cast<double>(c));

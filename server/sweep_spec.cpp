@@ -5,7 +5,6 @@
 #include <map>
 #include <cctype>
 #include <cstring>
-#include <set>
 
 #include "api_error.hpp"
 #include "dilatancy/cost_model.hpp"
@@ -13,6 +12,7 @@
 #include "dilatancy/presets.hpp"
 #include "dilatancy/version.hpp"
 #include "engine_json.hpp"
+#include "object_reader.hpp"
 #include "spec_values.hpp"
 #include "study_spec.hpp"
 
@@ -21,6 +21,9 @@ namespace dilatancy::service {
 namespace {
 
 using Json = nlohmann::json;
+
+// The parameters a sweep gives as its axes and seeds, never in "params".
+bool is_swept(std::string_view key) { return key == "pressure" || key == "gamma" || key == "mu" || key == "seed"; }
 
 std::vector<long long> seed_values(const Json& v) {
   const ParamSpec* spec = find_param("seed");
@@ -89,25 +92,13 @@ SweepNotes parse_notes(const Json& body) {
 }
 
 SweepSpec parse_sweep(const Json& body) {
-  if (!body.is_object()) throw InvalidParameter("body", "must be a JSON object, got " + type_name(body));
-  static const std::set<std::string> known{"name",   "pressure", "gamma",    "mu",    "seeds",      "preset",
-                                           "params", "priority", "study",    "tags",  "description"};
-  for (const auto& item : body.items())
-    if (!known.count(item.key()))
-      throw unknown_key("", item.key(),
-                        "name, pressure, gamma, mu, seeds, preset, params, priority, study, description, tags");
-  if (body.contains("study") && body.contains("seeds"))
+  const json::ObjectReader b(body, "", {"name", "pressure", "gamma", "mu", "seeds", "preset", "params", "priority",
+                                        "study", "description", "tags"});
+  if (b.has("study") && b.has("seeds"))
     throw InvalidParameter("seeds", "a study varies the seeds as a knob: give them as study.knobs.seeds");
   SweepSpec spec;
-  if (!body.contains("name")) throw InvalidParameter("name", "is required: a string of 1 to 200 characters");
-  if (!body["name"].is_string())
-    throw InvalidParameter("name", "must be a string of 1 to 200 characters, got " + type_name(body["name"]));
-  spec.name = body["name"].get<std::string>();
-  if (spec.name.empty() || spec.name.size() > 200)
-    throw InvalidParameter("name", "must be a string of 1 to 200 characters, got " +
-                                       std::to_string(spec.name.size()));
-  if (body.contains("priority"))
-    spec.priority = static_cast<int>(integer_at(body["priority"], "priority", -kMaxPriority, kMaxPriority));
+  spec.name = b.text("name", 200);
+  spec.priority = static_cast<int>(b.optional_integer("priority", -kMaxPriority, kMaxPriority).value_or(0));
   spec.notes = parse_notes(body);
 
   std::string preset = "standard";
@@ -122,20 +113,23 @@ SweepSpec parse_sweep(const Json& body) {
     const Json& params = body["params"];
     if (!params.is_object())
       throw InvalidParameter("params", "must be an object of engine parameters, got " + type_name(params));
+    // The first key that is swept or unknown, in the keys' order, is the one refused.
     for (const auto& item : params.items()) {
-      const std::string field = "params." + item.key();
-      if (item.key() == "pressure" || item.key() == "gamma" || item.key() == "mu" || item.key() == "seed")
-        throw InvalidParameter(field, "is swept: give it as the sweep's \"" +
-                                          std::string(item.key() == "seed" ? "seeds" : item.key()) +
-                                          "\" instead");
-      if (!find_param(item.key())) {
-        std::string list;
-        for (const ParamSpec& s : protocol_param_specs())
-          if (std::string(s.key) != "pressure" && std::string(s.key) != "gamma" &&
-              std::string(s.key) != "mu" && std::string(s.key) != "seed")
-            list += (list.empty() ? "" : ", ") + std::string(s.key);
-        throw unknown_key("params", item.key(), list);
-      }
+      if (is_swept(item.key()))
+        throw InvalidParameter("params." + item.key(), "is swept: give it as the sweep's \"" +
+                                                           std::string(item.key() == "seed" ? "seeds" : item.key()) +
+                                                           "\" instead");
+      if (!find_param(item.key())) break;
+    }
+    static const std::vector<std::string> settable = [] {
+      std::vector<std::string> keys;
+      for (const ParamSpec& s : protocol_param_specs())
+        if (!is_swept(s.key)) keys.emplace_back(s.key);
+      return keys;
+    }();
+    const json::ObjectReader p(params, "params", settable);
+    for (const auto& item : params.items()) {
+      const std::string field = p.field(item.key());
       const double v = number_at(item.value(), field);
       check_param(item.key().c_str(), v, field);
       set_param(base, item.key(), v);

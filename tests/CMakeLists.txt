@@ -33,6 +33,18 @@ if(TARGET dilatancy_service)
   gtest_discover_tests(test_study DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 endif()
 
+# Issue 17, without processes: job states, a sweep's state and ETA rules and its JSON
+# (server/sweep_status.hpp); the strict JSON-object reader every door shares (object_reader.hpp).
+if(TARGET dilatancy_service)
+  add_executable(test_sweep_status test_sweep_status.cpp)
+  target_link_libraries(test_sweep_status PRIVATE dilatancy_service GTest::gtest_main)
+  set_target_properties(test_sweep_status PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  gtest_discover_tests(test_sweep_status DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+endif()
+add_executable(test_object_reader test_object_reader.cpp)
+target_link_libraries(test_object_reader PRIVATE dilatancy_json GTest::gtest_main)
+set_target_properties(test_object_reader PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+gtest_discover_tests(test_object_reader DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
 # The worker's retry backoff with jitter (worker/backoff.hpp, issue 15).
 if(TARGET dilatancy_worker_backoff)
   add_executable(test_backoff test_backoff.cpp)

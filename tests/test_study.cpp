@@ -123,7 +123,7 @@ StudyRow row(int reference, const std::string& knob, std::optional<double> value
   r.value = value;
   r.preset = preset;
   r.job_id = job;
-  r.state = "done";
+  r.state = JobState::done;
   ProtocolParams p;
   p.n = 100;
   p.seed = seed;
@@ -220,7 +220,7 @@ TEST(StudyAnalysis, ErrorsAgainstEachKnobsAccurateEnd) {
 
 TEST(StudyAnalysis, UnfinishedPointsHaveNoError) {
   std::vector<StudyRow> rows{row(0, "dt", 0.01, 0.01, 0.003, 5, 1), row(0, "dt", 0.05, 0.002, 0.004, 1, 2)};
-  rows[0].state = "running";
+  rows[0].state = JobState::running;
   rows[0].delta_phi.reset();
   const Json a = analyse_study(rows, Json::object());
   EXPECT_EQ(a["complete"], false);

@@ -16,6 +16,7 @@
 #include "dilatancy/errors.hpp"
 #include "dilatancy/observables.hpp"
 #include "dilatancy/version.hpp"
+#include "object_reader.hpp"
 
 namespace dilatancy::json {
 
@@ -135,25 +136,6 @@ class StrictBuilder final : public nlohmann::json_sax<Json> {
 // ---------------------------------------------------------------------------------------------
 // Reading values strictly, with the dotted path in every error.
 
-std::string describe_value(const Json& v) {
-  if (v.is_string()) {
-    std::string s = v.get<std::string>();
-    if (s.size() > 40) {
-      std::size_t cut = 40;
-      while (cut > 0 && (static_cast<unsigned char>(s[cut]) & 0xC0) == 0x80) --cut;  // UTF-8
-      s = s.substr(0, cut) + "...";
-    }
-    return "the string " + Json(s).dump();
-  }
-  if (v.is_array()) return "an array";
-  if (v.is_object()) return "an object";
-  return v.type_name();  // "boolean", "null"
-}
-
-std::string join(std::string_view path, std::string_view key) {
-  return path.empty() ? std::string(key) : std::string(path) + "." + std::string(key);
-}
-
 double as_number(const Json& v, const std::string& path) {
   if (!v.is_number()) throw InvalidParameter(path, "must be a number, got " + describe_value(v));
   return v.get<double>();
@@ -168,68 +150,33 @@ long long as_count(const Json& v, const std::string& path) {
   return static_cast<long long>(d);
 }
 
-// One JSON object whose keys must all be known.
-class Fields {
- public:
-  Fields(const Json& j, std::string path, std::initializer_list<std::string_view> known)
-      : j_(j), path_(std::move(path)) {
-    const std::string name = path_.empty() ? "scene" : path_;
-    if (!j.is_object()) throw InvalidParameter(name, "must be an object, got " + describe_value(j));
-    for (const auto& item : j.items()) {
-      bool ok = false;
-      for (std::string_view k : known) ok = ok || item.key() == k;
-      if (!ok) {
-        std::string list;
-        for (std::string_view k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-        throw unknown_key(path_, item.key(), list, "scene");
-      }
-    }
-  }
+// Scene objects: unknown keys refused, "scene" naming the top.
+ObjectReader scene_object(const Json& j, std::string path, std::initializer_list<std::string_view> known) {
+  return ObjectReader(j, std::move(path), known, "scene");
+}
 
-  bool has(std::string_view key) const { return j_.contains(key); }
-  std::string path(std::string_view key) const { return join(path_, key); }
-
-  const Json& required(std::string_view key, const char* why = "is required") const {
-    if (!has(key)) throw InvalidParameter(path(key), why);
-    return j_.at(std::string(key));
-  }
-  double number(std::string_view key) const { return as_number(required(key), path(key)); }
-  void read(std::string_view key, double& out) const {
-    if (has(key)) out = as_number(j_.at(std::string(key)), path(key));
-  }
-  void read_count(std::string_view key, long long& out) const {
-    if (has(key)) out = as_count(j_.at(std::string(key)), path(key));
-  }
-  void check_description() const {
-    if (has("description") && !j_.at("description").is_string())
-      throw InvalidParameter(path("description"),
-                             "must be a string, got " + describe_value(j_.at("description")));
-  }
-
- private:
-  const Json& j_;
-  std::string path_;
-};
+// An optional number read into `out`, which keeps its default when the key is absent.
+void read(const ObjectReader& f, std::string_view key, double& out) { out = f.optional_number(key).value_or(out); }
 
 DiskSpec disk_from_json(const Json& j, const std::string& path) {
-  const Fields f(j, path, {"x", "y", "vx", "vy", "spin", "diameter"});
+  const ObjectReader f = scene_object(j, path, {"x", "y", "vx", "vy", "spin", "diameter"});
   DiskSpec d;
   d.x = f.number("x");
   d.y = f.number("y");
   d.diameter = f.number("diameter");
-  f.read("vx", d.vx);
-  f.read("vy", d.vy);
-  f.read("spin", d.spin);
+  read(f, "vx", d.vx);
+  read(f, "vy", d.vy);
+  read(f, "spin", d.spin);
   return d;
 }
 
 WallsSpec walls_from_json(const Json& j) {
-  const Fields f(j, "walls", {"diameter", "y_bottom", "y_top", "damping", "pressure"});
+  const ObjectReader f = scene_object(j, "walls", {"diameter", "y_bottom", "y_top", "damping", "pressure"});
   WallsSpec w;
-  f.read("diameter", w.diameter);
+  read(f, "diameter", w.diameter);
   w.y_bottom = f.number("y_bottom");
   w.y_top = f.number("y_top");
-  f.read("damping", w.damping);
+  read(f, "damping", w.damping);
   if (f.has("pressure")) w.pressure = f.number("pressure");
   return w;
 }
@@ -262,19 +209,14 @@ Json parse(std::string_view text, std::string_view field) {
 }
 
 ProtocolParams protocol_params_from_json(const Json& j) {
-  if (!j.is_object())
-    throw InvalidParameter("protocol", "must be an object of parameters, got " + describe_value(j));
+  static const std::vector<std::string> keys = [] {
+    std::vector<std::string> k;
+    for (const ParamSpec& spec : protocol_param_specs()) k.emplace_back(spec.key);
+    return k;
+  }();
+  const ObjectReader f(j, "", keys, "protocol");
   ProtocolParams p;
-  for (const auto& item : j.items()) {
-    const std::string& key = item.key();
-    if (!find_param(key)) {
-      std::string known;
-      for (const ParamSpec& spec : protocol_param_specs())
-        known += (known.empty() ? "" : ", ") + std::string(spec.key);
-      throw unknown_key("", key, known, "protocol");
-    }
-    set_param(p, key, as_number(item.value(), key));
-  }
+  for (const auto& item : j.items()) set_param(p, item.key(), f.number(item.key()));
   validate(p);
   return p;
 }
@@ -289,13 +231,13 @@ Json to_json(const ProtocolParams& p) {
 }
 
 Scene scene_from_json(const Json& j) {
-  const Fields top(j, "", {"description", "box", "particles", "contact", "walls", "shear",
-                           "gravity", "dt", "steps", "sample_every", "skin"});
-  top.check_description();
+  const ObjectReader top = scene_object(j, "", {"description", "box", "particles", "contact", "walls", "shear",
+                                                "gravity", "dt", "steps", "sample_every", "skin"});
+  top.optional_text("description");
   Scene sc;
   const bool has_walls = top.has("walls");
 
-  const Fields box(top.required("box"), "box", {"lx", "ly"});
+  const ObjectReader box = scene_object(top.required("box"), "box", {"lx", "ly"});
   sc.lx = box.number("lx");
   if (has_walls) {
     if (box.has("ly"))
@@ -314,17 +256,17 @@ Scene scene_from_json(const Json& j) {
     sc.particles.push_back(disk_from_json(particles[i], "particles[" + std::to_string(i) + "]"));
 
   if (top.has("contact")) {
-    const Fields c(j.at("contact"), "contact", {"mu", "kt", "xi_n", "xi_t"});
-    c.read("mu", sc.contact.mu);
-    c.read("kt", sc.contact.kt);
-    c.read("xi_n", sc.contact.xi_n);
-    c.read("xi_t", sc.contact.xi_t);
+    const ObjectReader c = scene_object(j.at("contact"), "contact", {"mu", "kt", "xi_n", "xi_t"});
+    read(c, "mu", sc.contact.mu);
+    read(c, "kt", sc.contact.kt);
+    read(c, "xi_n", sc.contact.xi_n);
+    read(c, "xi_t", sc.contact.xi_t);
   }
   if (has_walls) sc.walls = walls_from_json(j.at("walls"));
   if (top.has("shear")) {
-    const Fields s(j.at("shear"), "shear", {"gamma", "frequency"});
-    s.read("gamma", sc.gamma);
-    s.read("frequency", sc.frequency);
+    const ObjectReader s = scene_object(j.at("shear"), "shear", {"gamma", "frequency"});
+    read(s, "gamma", sc.gamma);
+    read(s, "frequency", sc.frequency);
   }
   if (top.has("gravity")) {
     const Json& g = j.at("gravity");
@@ -333,10 +275,10 @@ Scene scene_from_json(const Json& j) {
     sc.gravity_x = as_number(g[0], "gravity[0]");
     sc.gravity_y = as_number(g[1], "gravity[1]");
   }
-  top.read("dt", sc.dt);
+  read(top, "dt", sc.dt);
   sc.steps = as_count(top.required("steps"), "steps");
-  top.read_count("sample_every", sc.sample_every);
-  top.read("skin", sc.skin);
+  if (const Json* every = top.find("sample_every")) sc.sample_every = as_count(*every, "sample_every");
+  read(top, "skin", sc.skin);
 
   prepare_scene(sc);  // every range and consistency check, once, while the file is at hand
   return sc;
@@ -344,8 +286,8 @@ Scene scene_from_json(const Json& j) {
 
 SceneFile scene_file_from_json(const Json& j) {
   if (!j.is_object() || !j.contains("protocol")) return scene_from_json(j);
-  const Fields top(j, "", {"protocol", "description"});
-  top.check_description();
+  const ObjectReader top = scene_object(j, "", {"protocol", "description"});
+  top.optional_text("description");
   try {
     return protocol_params_from_json(j.at("protocol"));
   } catch (const InvalidParameter& e) {

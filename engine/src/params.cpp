@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 #include <sstream>
+#include <vector>
 
 #include "dilatancy/errors.hpp"
 #include "dilatancy/protocol.hpp"
@@ -91,9 +92,9 @@ std::string format_range(const ParamSpec& spec) {
 void set_param(ProtocolParams& p, std::string_view key, double value) {
   const ParamSpec* spec = find_param(key);
   if (!spec) {
-    std::string known;
-    for (const auto& s : kSpecs) known += (known.empty() ? "" : ", ") + std::string(s.key);
-    throw InvalidParameter(std::string(key), "unknown parameter; known: " + known);
+    std::vector<std::string_view> keys;
+    for (const auto& s : kSpecs) keys.push_back(s.key);
+    throw InvalidParameter(std::string(key), "unknown parameter; " + known_names(keys));
   }
   check_value(*spec, value);
   spec->set(p, value);

@@ -67,9 +67,9 @@ const Preset* find_preset(std::string_view name) {
 ProtocolParams preset_params(std::string_view name) {
   const Preset* preset = find_preset(name);
   if (!preset) {
-    std::string known;
-    for (const Preset& p : kPresets) known += (known.empty() ? "" : ", ") + std::string(p.name);
-    throw InvalidParameter("preset", "unknown preset \"" + std::string(name) + "\"; known: " + known);
+    std::vector<std::string_view> names;
+    for (const Preset& p : kPresets) names.push_back(p.name);
+    throw InvalidParameter("preset", "unknown preset \"" + std::string(name) + "\"; " + known_names(names));
   }
   ProtocolParams params;
   for (const auto& [key, value] : preset->values) set_param(params, key, value);
