@@ -16,9 +16,14 @@ add_library(dilatancy_engine
   src/cost_model.cpp
   src/checkpoint.cpp
   src/pair_loop_avx512.cpp
+  src/pair_loop_avx2.cpp
   src/step_team.cpp
 )
 target_include_directories(dilatancy_engine PUBLIC include)
+# The AVX2 pair loop's `omp simd` loops vectorise only if gcc may evaluate both arms of their
+# selects: without AVX-512's masked arithmetic it will not speculate an FP operation that might
+# trap. No value changes (no reassociation, no contraction beyond the default).
+set_source_files_properties(src/pair_loop_avx2.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 # Dumps that standard tools read (dump.hpp): the frame, LAMMPS and VTK XML writers.
 target_sources(dilatancy_engine PRIVATE src/dump_frame.cpp src/dump_lammps.cpp src/dump_vtu.cpp)
 # Threads: one run's steps on a team of threads (step/team.hpp).
@@ -53,4 +58,7 @@ find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(dilatancy-microbench bench/micro_bench.cpp)
   target_link_libraries(dilatancy-microbench PRIVATE dilatancy_engine benchmark::benchmark)
+  # The pair loop's forms side by side (issue 19: the AVX2 loop against the portable one).
+  add_executable(dilatancy-pair-loop-bench bench/pair_loop_bench.cpp)
+  target_link_libraries(dilatancy-pair-loop-bench PRIVATE dilatancy_engine benchmark::benchmark)
 endif()

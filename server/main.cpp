@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "command_line.hpp"
+#include "dilatancy/protocol.hpp"
 #include "dilatancy/version.hpp"
 #include "events.hpp"
 #include "flag_values.hpp"
@@ -35,7 +36,8 @@ struct Options {
   std::string db = "dilatancy-data/dilatancy.sqlite";
   std::string host = "127.0.0.1";
   int port = 8080;
-  int workers = -1;  // -1: one per core
+  int workers = -1;  // -1: one per core, or per --worker-threads cores
+  int worker_threads = 1;  // each local worker's --threads
   std::string token;
   double lease_s = 30;
   int max_attempts = 3;
@@ -73,7 +75,11 @@ std::optional<Options> parse(int argc, char** argv) {
       ->capture_default_str();
   cl::add_number(app, "--port", o.port, {.min = 0, .max = 65535, .integer = true}, "port (0 picks a free one)");
   cl::add_number(app, "--workers", o.workers, {.min = 0, .max = 1024, .integer = true}, "local workers (0: none)")
-      ->default_str("one per core");
+      ->default_str("one per core, or per T cores with --worker-threads T");
+  cl::add_number(app, "--worker-threads", o.worker_threads,
+                 {.min = 1, .max = dilatancy::kMaxThreads, .integer = true},
+                 "threads for each job of the local workers (dilatancy-worker --threads T): for large N, "
+                 "where one job on T cores beats T jobs");
   // An empty --token "" is allowed: it overrides DILATANCY_TOKEN with no token.
   app.add_option("--token", o.token,
                  "token every state-changing request must carry (Authorization: Bearer T)")
@@ -211,7 +217,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "dilatancy-server: %s\n", e.what());
     return 2;
   }
-  if (o.workers < 0) o.workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (o.workers < 0)
+    o.workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency() / static_cast<unsigned>(o.worker_threads)));
 
   // SIGINT/SIGTERM go to one thread that stops everything in order; block them everywhere
   // else before any thread starts.
@@ -285,6 +292,7 @@ int main(int argc, char** argv) {
     command.program = o.worker_bin.empty() ? (self_dir() / "dilatancy-worker").string() : o.worker_bin;
     command.args = {"--server", "http://" + url_host + ":" + std::to_string(port)};
     if (o.quiet) command.args.push_back("--quiet");
+    if (o.worker_threads > 1) command.args.insert(command.args.end(), {"--threads", std::to_string(o.worker_threads)});
     command.token = o.token;
     Supervisor supervisor(command, o.workers, o.quiet);
     service.set_pilot_defaults(PilotDefaults{

@@ -180,6 +180,8 @@ std::string batch_script(const PilotSpec& s) {
       "exec " + quoted(s.worker_bin) + " --server " + quoted(s.server) + " --exit-when-idle --time-budget-s " +
       budget_text;
   if (s.token_file) out += " --token-file " + quoted(*s.token_file);
+  // One job at a time on all of the task's CPUs.
+  if (s.cpus_per_task > 1) out += " --threads " + std::to_string(s.cpus_per_task);
   out += "\n";
   return out;
 }

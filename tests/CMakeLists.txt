@@ -17,6 +17,7 @@ set(ENGINE_TESTS
   test_checkpoint
   test_contact_laws
   test_threads
+  test_pair_loop_avx2
 )
 foreach(t ${ENGINE_TESTS})
   add_executable(${t} ${t}.cpp)
@@ -45,6 +46,7 @@ add_executable(test_object_reader test_object_reader.cpp)
 target_link_libraries(test_object_reader PRIVATE dilatancy_json GTest::gtest_main)
 set_target_properties(test_object_reader PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 gtest_discover_tests(test_object_reader DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+
 # The worker's retry backoff with jitter (worker/backoff.hpp, issue 15).
 if(TARGET dilatancy_worker_backoff)
   add_executable(test_backoff test_backoff.cpp)

@@ -107,7 +107,7 @@ TEST(PairLoops, ObservedAndFastLoopsGiveTheSameStep) {
 // cell order as the protocol runs it, with and without friction: every disk's force and torque
 // after one step must agree to round-off.
 TEST(PairLoops, FastLoopMatchesAPlainReferenceLoop) {
-  for (PairLoop loop : {PairLoop::fastest, PairLoop::portable})
+  for (PairLoop loop : {PairLoop::fastest, PairLoop::avx2, PairLoop::portable})
   for (double mu : {1.0, 0.0}) {
     ProtocolParams pp;
     pp.n = 400;

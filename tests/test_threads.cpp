@@ -86,6 +86,28 @@ TEST(Threads, SameThreadCountSameBits) {
   EXPECT_TRUE(same_bits(a.pairs.history, b.pairs.history));
 }
 
+// A whole protocol run on two threads: finite, on two threads, and its δφ within the scatter
+// of the one-thread run's (another path through the same packing, as a new seed would be).
+TEST(Threads, ProtocolOnTwoThreadsIsWithinTheOneThreadScatter) {
+  ProtocolParams p = testing::one_fast_cycle(2000, 0.5, 0.05);
+  p.transient_cycles = 1;
+  p.measured_cycles = 4;
+  p.relax_max_steps = 20000;
+  RunControl two;
+  two.threads = 2;
+  const ProtocolResult r1 = run_protocol(p), r2 = run_protocol(p, two);
+  EXPECT_EQ(r1.threads, 1);
+  EXPECT_EQ(r2.threads, 2);
+  ASSERT_TRUE(std::isfinite(r2.delta_phi) && std::isfinite(r2.delta_phi_err));
+  const double sigma = std::hypot(r1.delta_phi_err, r2.delta_phi_err);
+  std::printf("delta_phi: one thread %.3e +- %.1e, two threads %.3e +- %.1e\n", r1.delta_phi,
+              r1.delta_phi_err, r2.delta_phi, r2.delta_phi_err);
+  EXPECT_LT(std::fabs(r2.delta_phi - r1.delta_phi), 5 * sigma + 1e-4);
+  RunControl bad;
+  bad.threads = 0;
+  EXPECT_THROW(run_protocol(p, bad), InvalidParameter);
+}
+
 TEST(Threads, SmallBulkRunsOnOneThread) {
   State s;
   s.n_bulk = kMinDisksPerThread * 2 - 1;

@@ -73,9 +73,12 @@ struct Shared {
 
 // CPU seconds of the calling thread: the engine's cost figure, steadier than wall time on a
 // shared machine (a job waiting for a core costs wall time, not CPU time).
-double thread_cpu_seconds() {
+// With a team of threads (--threads) the whole process's: the team's members are its threads
+// too, and the worker's own threads cost next to nothing.
+double cpu_seconds(bool whole_process) {
   timespec ts{};
-  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) != 0) return std::numeric_limits<double>::quiet_NaN();
+  if (clock_gettime(whole_process ? CLOCK_PROCESS_CPUTIME_ID : CLOCK_THREAD_CPUTIME_ID, &ts) != 0)
+    return std::numeric_limits<double>::quiet_NaN();
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
@@ -161,11 +164,13 @@ JobOutcome failure_of(std::exception_ptr error) {
 }
 
 void run_engine(std::shared_ptr<Shared> sh, ProtocolParams params, std::string host,
-                std::shared_ptr<const ProtocolCheckpoint> resume, double checkpoint_every_s, bool checkpoints) {
+                std::shared_ptr<const ProtocolCheckpoint> resume, double checkpoint_every_s, bool checkpoints,
+                int threads) {
   JobOutcome out;
   const double started_at = unix_now();
   const auto t0 = std::chrono::steady_clock::now();
-  const double cpu0 = thread_cpu_seconds();
+  const bool team = threads > 1;
+  const double cpu0 = cpu_seconds(team);
   const auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
@@ -184,6 +189,7 @@ void run_engine(std::shared_ptr<Shared> sh, ProtocolParams params, std::string h
       return !sh->stop.load();
     };
     control.resume = resume.get();
+    control.threads = threads;
     if (checkpoints) {
       control.checkpoint_due = [sh, checkpoint_every_s] {
         if (sh->final_requested.load()) return true;
@@ -216,7 +222,7 @@ void run_engine(std::shared_ptr<Shared> sh, ProtocolParams params, std::string h
                       {"started_at", started_at},
                       {"finished_at", unix_now()},
                       {"wall_time_s", out.wall_time_s},
-                      {"cpu_time_s", number_or_null(thread_cpu_seconds() - cpu0)},
+                      {"cpu_time_s", number_or_null(cpu_seconds(team) - cpu0)},
                       {"engine", json::engine_json()}};
   } catch (const Cancelled&) {
     // Only our stop flag cancels, or the final checkpoint's callback.
@@ -339,7 +345,8 @@ JobOutcome run_job(const ClaimedJob& job, const Connection& connection, const st
   std::thread engine, heartbeats, uploads;
   {
     const StopSignalsBlocked blocked;  // the signals stay with this thread
-    engine = std::thread(run_engine, sh, params, host, resume, settings.checkpoint_every_s, checkpoints);
+    engine = std::thread(run_engine, sh, params, host, resume, settings.checkpoint_every_s, checkpoints,
+                         settings.threads);
     heartbeats = std::thread(send_heartbeats, sh, job, connection, log);
     if (checkpoints) uploads = std::thread(send_checkpoints, sh, job, connection, log);
   }

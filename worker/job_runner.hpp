@@ -35,6 +35,7 @@ struct JobOutcome {
 // Checkpoints (issue 16; API.md "Checkpoints").
 struct RunSettings {
   double checkpoint_every_s = 0;  // upload one this often while the job runs; 0: never
+  int threads = 1;  // the engine's threads for the job (RunControl::threads)
   // Checkpoint and stop there (a pilot's time running out): the outcome is handed_off.
   std::optional<std::chrono::steady_clock::time_point> hand_off_at;
 };

@@ -135,6 +135,7 @@ class Worker {
                                           : std::string()));
     RunSettings settings;
     settings.checkpoint_every_s = opt_.checkpoint_every_s;
+    settings.threads = opt_.threads;
     if (opt_.time_budget_s > 0 && opt_.checkpoint_every_s > 0) {
       // Time to reach a safe point, write, upload and release: a twentieth, 1 s to 30 s.
       const double margin = std::clamp(0.05 * opt_.time_budget_s, 1.0, 30.0);

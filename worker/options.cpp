@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "command_line.hpp"
+#include "dilatancy/protocol.hpp"
 #include "flag_values.hpp"
 
 namespace dilatancy::worker {
@@ -84,7 +85,7 @@ const char* kDescription =
 const char* kUsage =
     "dilatancy-worker --server URL [--token T | --token-file F] [--id NAME]\n"
     "                        [--poll-s 1] [--exit-when-idle] [--max-backoff-s 30]\n"
-    "                        [--time-budget-s S] [--checkpoint-every-s 300] [--quiet]";
+    "                        [--time-budget-s S] [--checkpoint-every-s 300] [--threads T] [--quiet]";
 
 const char* kFooter =
     "Exit 0 on SIGTERM/SIGINT (a running job is released first) or, with --exit-when-idle, when a "
@@ -140,6 +141,10 @@ Options parse_options(int argc, const char* const* argv, const char* env_token,
                  "With --time-budget-s the worker also takes jobs that do not fit in what is left, and "
                  "checkpoints and releases its job shortly before the budget ends")
       ->type_name("S");
+  cl::add_number(app, "--threads", opt.threads, {.min = 1, .max = dilatancy::kMaxThreads, .integer = true},
+                 "run each job's steps on T threads (a job then takes T cores; results are the same bits "
+                 "for the same T, within round-off of other counts)")
+      ->type_name("T");
   app.add_option_function<std::string>(
          "--id", [&opt](const std::string& id) { opt.id = id; }, "this worker's id; default <hostname>-<pid>")
       ->check(id_check())

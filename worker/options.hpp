@@ -26,6 +26,9 @@ struct Options {
   // requeued job goes on from the latest; 0: none. With a time budget the worker also takes
   // jobs that do not fit, and checkpoints and releases its job before its time ends.
   double checkpoint_every_s = 300;
+  // Threads for each job's steps (RunControl::threads): a job then takes T cores' worth, so a
+  // machine runs cores/T such workers (dilatancy-server --worker-threads).
+  int threads = 1;
   std::string slurm_job;  // from the Slurm environment ("12345_7"); empty outside Slurm
   // When one is set, nothing else was checked. --help: print help_text.
   bool help = false, version = false;

@@ -32,7 +32,8 @@ struct Options {
   int repeats = 3;
   double skin = 0.15;
   std::vector<double> mus{1.0, 0.0};
-  bool portable = false;
+  dilatancy::PairLoop pair_loop = dilatancy::PairLoop::fastest;
+  int threads = 1;  // one run's steps on a team (StepSettings::threads)
   std::string lammps_data;  // where to write the first case's prepared packing, if given
 };
 
@@ -48,12 +49,12 @@ cl::NumberRange range_of(const char* key, double min = -1) {
 std::optional<Options> parse(int argc, char** argv) {
   Options o;
   CLI::App app(
-      "Times the engine stepping a dense sheared packing on one core, and prints JSON (medians of "
+      "Times the engine stepping a dense sheared packing on one core (or --threads), and prints JSON (medians of "
       "--repeats).",
       "dilatancy-bench");
   cl::configure(app,
                 "dilatancy-bench [--quick] [--n N] [--steps S] [--warmup W] [--repeats R] [--skin S] [--mu M]...\n"
-                "                       [--pair-loop fastest|portable] [--lammps-data FILE]");
+                "                       [--pair-loop fastest|avx2|portable] [--threads T] [--lammps-data FILE]");
   const CLI::Option* quick =
       app.add_flag("--quick")->description("N = 1000, 2000 steps, 1 repeat: seconds, for a smoke test; the flags "
                                            "below override it, wherever they stand");
@@ -77,14 +78,20 @@ std::optional<Options> parse(int argc, char** argv) {
       ->type_name("M");
   std::string pair_loop = "fastest";
   app.add_option("--pair-loop", pair_loop,
-                 "portable: time the compiler-vectorised pair loop even where the AVX-512 one would run")
+                 "avx2: time the AVX2 pair loop even where the AVX-512 one would run; portable: the "
+                 "portable loop even where a hand-vectorised one would")
       ->check(CLI::Validator(
           [](std::string& text) -> std::string {
-            return text == "fastest" || text == "portable" ? "" : "must be fastest or portable, got '" + text + "'";
+            return text == "fastest" || text == "avx2" || text == "portable"
+                       ? ""
+                       : "must be fastest, avx2 or portable, got '" + text + "'";
           },
           ""))
-      ->type_name("fastest|portable")
+      ->type_name("fastest|avx2|portable")
       ->capture_default_str();
+  cl::add_number(app, "--threads", o.threads, {.min = 1, .max = dilatancy::kMaxThreads, .integer = true},
+                 "threads for one run's steps, the preparation's too (fewer for a small N: "
+                 "\"threads_used\" says)");
   app.add_option("--lammps-data", o.lammps_data,
                  "the first case's prepared bulk disks as a LAMMPS data file (atom_style sphere, 2D, y "
                  "periodic), for scripts/lammps-compare.sh")
@@ -111,7 +118,9 @@ std::optional<Options> parse(int argc, char** argv) {
     o.mus.clear();
     for (const std::string& mu : mus) o.mus.push_back(*cl::parse_finite_number(mu));
   }
-  o.portable = pair_loop == "portable";
+  o.pair_loop = pair_loop == "portable" ? dilatancy::PairLoop::portable
+                : pair_loop == "avx2"   ? dilatancy::PairLoop::avx2
+                                        : dilatancy::PairLoop::fastest;
   return o;
 }
 
@@ -180,7 +189,9 @@ nlohmann::json run_case(const Options& o, double mu) {
   p.samples_per_cycle = 4;
   p.relax_max_steps = 100000;
   p.skin = o.skin;
-  ProtocolResult prep = run_protocol(p);
+  RunControl control;
+  control.threads = o.threads;
+  ProtocolResult prep = run_protocol(p, control);
   State s = std::move(prep.final_state);
   StepSettings set = prep.final_settings;
   set.drive.omega = 2 * std::numbers::pi * 1e-4;  // the paper's frequency for the timed steps
@@ -212,10 +223,13 @@ nlohmann::json run_case(const Options& o, double mu) {
   c["steps"] = o.steps;
   c["skin"] = o.skin;
   c["repeats"] = o.repeats;
+  c["threads"] = o.threads;
+  c["threads_used"] = step_threads(s, set);
   c["ns_per_particle_step"] = median(ns);
   c["ns_per_particle_step_all"] = ns;
-  // The same on the thread's CPU clock: on a shared machine wall time also counts the time the
-  // thread waited for a core; the two agree on a quiet one.
+  // The same on the calling thread's CPU clock: on a shared machine wall time also counts the
+  // time the thread waited for a core; the two agree on a quiet one. With threads, only the
+  // caller's share.
   c["cpu_ns_per_particle_step"] = median(cpu_ns);
   c["steps_per_s"] = median(sps);
   c["contacts_per_particle"] = static_cast<double>(obs.contacts) / s.n_bulk;
@@ -238,12 +252,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "dilatancy-bench: %s\n", e.what());
     return 2;
   }
-  dilatancy::set_pair_loop(o.portable ? dilatancy::PairLoop::portable : dilatancy::PairLoop::fastest);
+  dilatancy::set_pair_loop(o.pair_loop);
   nlohmann::json out;
   out["engine"] = dilatancy::json::engine_json();
   out["kernel"] = kernel_isa();
   out["pair_loop"] = dilatancy::pair_loop_in_use();
-  out["workload"] = "sheared packing, P=2e-3, gamma_0,eff=0.1, Omega/2pi=1e-4, dt=0.05, one core";
+  out["workload"] = "sheared packing, P=2e-3, gamma_0,eff=0.1, Omega/2pi=1e-4, dt=0.05, " +
+                    (o.threads == 1 ? std::string("one core") : std::to_string(o.threads) + " threads");
   out["cases"] = nlohmann::json::array();
   try {
     for (double mu : o.mus) {

@@ -60,11 +60,9 @@ void BM_PairLoop(benchmark::State& st) {
   dilatancy::refresh_hot(run.state, 0, run.state.n_total());
   dilatancy::set_pair_loop(st.range(0) ? dilatancy::PairLoop::fastest : dilatancy::PairLoop::portable);
   st.SetLabel(dilatancy::pair_loop_in_use());
-  const dilatancy::Avx512PairLoop avx512 =
-      dilatancy::avx512_pair_loop_selected()
-          ? dilatancy::avx512_pair_loop(Frictional::Normal::id, Frictional::Tangential::id, true)
-          : nullptr;
-  for (auto _ : st) Loop::fast(run.state, run.settings, avx512);
+  const dilatancy::VectorPairLoop vector_loop =
+      dilatancy::vector_pair_loop(Frictional::Normal::id, Frictional::Tangential::id, true);
+  for (auto _ : st) Loop::fast(run.state, run.settings, vector_loop);
   dilatancy::set_pair_loop(dilatancy::PairLoop::fastest);
   st.SetItemsProcessed(st.iterations() * static_cast<long long>(run.state.n_bulk));
   st.counters["pairs_per_particle"] =

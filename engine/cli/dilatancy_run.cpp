@@ -159,7 +159,7 @@ dilatancy::ProtocolCheckpoint load_resume(const std::string& path, const dilatan
 }
 
 RunOutput run_protocol(const dilatancy::ProtocolParams& params, cli::DumpFiles* dump_files,
-                       cli::ProgressReporter& progress, const Checkpointing& ckp = {}) {
+                       cli::ProgressReporter& progress, int threads, const Checkpointing& ckp = {}) {
   if (ckp.resume)
     progress.note("protocol: n=" + std::to_string(params.n) + "; resuming from " + ckp.resume_path + " (" +
                   ckp.resume->where() + ")...");
@@ -176,6 +176,7 @@ RunOutput run_protocol(const dilatancy::ProtocolParams& params, cli::DumpFiles* 
   };
   control.resume = ckp.resume ? &*ckp.resume : nullptr;
   control.observer = dump_files;  // --dump-every: a trajectory's frames
+  control.threads = threads;
   using Clock = std::chrono::steady_clock;
   Clock::time_point last = Clock::now();
   std::string written;  // where the last checkpoint written stands
@@ -259,11 +260,13 @@ int run_batch(const cli::Options& opt) {
                   std::to_string(batch.jobs.size()) + ")");
     const double started_at = unix_now();
     try {
-      const dilatancy::ProtocolResult r =
-          dilatancy::run_protocol(job.params, [&](const dilatancy::ProtocolProgress& p) {
-            progress.update(p);
-            return g_interrupted == 0;
-          });
+      dilatancy::RunControl control;
+      control.progress = [&](const dilatancy::ProtocolProgress& p) {
+        progress.update(p);
+        return g_interrupted == 0;
+      };
+      control.threads = opt.threads;
+      const dilatancy::ProtocolResult r = dilatancy::run_protocol(job.params, control);
       results.push_back(dj::batch_result_json(job, r, host, started_at, unix_now()));
     } catch (const dilatancy::Cancelled&) {
       throw;
@@ -330,7 +333,7 @@ int run(int argc, char** argv) {
   {
     cli::ProgressReporter progress(!opt.quiet);
     if (!resume_note.empty()) progress.note("--resume: " + resume_note);
-    if (protocol) out = run_protocol(*protocol, dump ? &*dump : nullptr, progress, ckp);
+    if (protocol) out = run_protocol(*protocol, dump ? &*dump : nullptr, progress, opt.threads, ckp);
     else out = run_scene(std::get<dilatancy::Scene>(*scene), dump ? &*dump : nullptr, progress);
   }
 

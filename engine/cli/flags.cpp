@@ -7,6 +7,7 @@
 #include "command_line.hpp"
 #include "dilatancy/errors.hpp"
 #include "dilatancy/presets.hpp"
+#include "dilatancy/protocol.hpp"
 #include "flag_values.hpp"
 
 namespace dilatancy::cli {
@@ -75,11 +76,11 @@ const char* kDescription =
     "d0 = m0 = kn = 1.";
 
 const char* kUsage =
-    "dilatancy-run [--preset NAME] [--KEY VALUE ...] [--dump FILE] [--output FILE] [--quiet]\n"
+    "dilatancy-run [--preset NAME] [--KEY VALUE ...] [--dump FILE] [--output FILE] [--quiet] [--threads T]\n"
     "                     [--dump-format json|lammps|vtu] [--dump-every K]\n"
     "                     [--checkpoint FILE [--checkpoint-every SECONDS]] [--resume FILE]\n"
     "       dilatancy-run --scene FILE [--dump FILE [--dump-format F] [--dump-every K]] [--output FILE] [--quiet]\n"
-    "       dilatancy-run --batch FILE --out RESULTS [--quiet]\n"
+    "       dilatancy-run --batch FILE --out RESULTS [--quiet] [--threads T]\n"
     "       dilatancy-run --help | --version | --list-presets";
 
 const char* kParameterGroup =
@@ -189,6 +190,14 @@ Options parse_flags(int argc, const char* const* argv) {
            "counts both parts). The run's parameters (flags, preset or protocol scene) must be the "
            "checkpoint's, and its engine version this one; a damaged, truncated or mismatched "
            "checkpoint is refused (exit code 2) with the reason. May name the --checkpoint file")
+      ->group(other);
+  cl::add_number(app, "--threads", opt.threads,
+                 {.min = 1, .max = dilatancy::kMaxThreads, .integer = true},
+                 "run a protocol's steps (growth, relaxation, shear) on T threads: the same bits for "
+                 "the same T; other counts agree to round-off, and a chaotic packing then takes "
+                 "another path, as a new seed would. Fewer where N is small (1000 disks a thread at "
+                 "least); the result's \"threads\" says how many ran")
+      ->type_name("T")
       ->group(other);
   app.add_flag("--quiet", opt.quiet, "no progress on stderr")->group(other);
   const CLI::Option* version = app.add_flag("--version")->description("engine version, git commit and build type")->group(other);

@@ -34,6 +34,7 @@ struct Options {
   double checkpoint_every_s = 300;
   bool checkpoint_every_given = false;
   bool quiet = false;
+  int threads = 1;  // --threads T: one protocol run's steps on T threads (RunControl::threads)
   // When one is set, nothing else was checked. --help: print help_text.
   bool help = false, version = false, list_presets = false;
   std::string help_text;

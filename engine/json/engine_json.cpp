@@ -317,6 +317,7 @@ Json to_json(const ProtocolResult& r) {
   out["l0"] = number(r.l0);
   out["wall_disks"] = r.wall_disks;
   out["effects"] = describe(r.shear_effects);
+  out["threads"] = r.threads;  // the shear's threads (RunControl::threads; fewer for a small N)
   out["relaxation"] = {{"steps", rx.steps},
                        {"converged", rx.converged},
                        {"phi0", number(rx.phi0)},

@@ -68,9 +68,9 @@ template <class Contact, bool HasWalls, bool Split>
 
 }  // namespace
 
-Avx512PairLoop avx512_pair_loop(NormalLaw normal, TangentialLaw tangential, bool walls, bool split) {
+VectorPairLoop avx512_pair_loop(NormalLaw normal, TangentialLaw tangential, bool walls, bool split) {
   return with_law(NormalLaws{}, normal, [&]<class N>() {
-    return with_law(TangentialLaws{}, tangential, [&]<class T>() -> Avx512PairLoop {
+    return with_law(TangentialLaws{}, tangential, [&]<class T>() -> VectorPairLoop {
       using C = Contact<N, T>;
       if (split) return walls ? &pair_blocks_avx512<C, true, true> : &pair_blocks_avx512<C, false, true>;
       return walls ? &pair_blocks_avx512<C, true, false> : &pair_blocks_avx512<C, false, false>;
@@ -80,7 +80,7 @@ Avx512PairLoop avx512_pair_loop(NormalLaw normal, TangentialLaw tangential, bool
 
 #else
 
-Avx512PairLoop avx512_pair_loop(NormalLaw, TangentialLaw, bool, bool) { return nullptr; }
+VectorPairLoop avx512_pair_loop(NormalLaw, TangentialLaw, bool, bool) { return nullptr; }
 
 #endif
 

@@ -155,6 +155,10 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const RunControl& control
   set.max_overlap = prm.max_overlap;
   set.drive.pressure = prm.pressure;
   set.observer = control.observer;  // a trajectory's frames (dump.hpp); not physics
+  if (control.threads < 1 || control.threads > kMaxThreads)
+    throw InvalidParameter("threads", "must be an integer in [1, " + std::to_string(kMaxThreads) +
+                                          "], got " + std::to_string(control.threads));
+  set.threads = control.threads;
   StepSums sums;
 
   const double omega = 2 * std::numbers::pi * prm.frequency;
@@ -320,6 +324,7 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const RunControl& control
   res.loss_modulus = mod.loss;
 
   res.steps = s.step;
+  res.threads = step_threads(s, set);
   res.final_settings = set;
   res.final_settings.observer = nullptr;  // the observer does not outlive the run
   res.final_state = std::move(s);

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "dilatancy/errors.hpp"
+#include "dilatancy/step/pair_loop.hpp"
 #include "dilatancy/stepper.hpp"
 
 namespace dilatancy {
@@ -21,16 +22,45 @@ void Particles::resize(std::size_t n) {
 }
 
 namespace {
-std::atomic<bool> portable_forced{false};
+std::atomic<PairLoop> pair_loop_asked{PairLoop::fastest};
+
+enum class VectorForm { none, avx2, avx512 };
+
+VectorForm vector_form() {
+  const PairLoop asked = pair_loop_asked.load(std::memory_order_relaxed);
+  if (asked == PairLoop::portable) return VectorForm::none;
+  if (asked == PairLoop::fastest && avx512_available()) return VectorForm::avx512;
+  return avx2_available() ? VectorForm::avx2 : VectorForm::none;
+}
 }  // namespace
 
-void set_pair_loop(PairLoop loop) { portable_forced.store(loop == PairLoop::portable); }
+void set_pair_loop(PairLoop loop) { pair_loop_asked.store(loop); }
 
-bool avx512_pair_loop_selected() {
-  return avx512_available() && !portable_forced.load(std::memory_order_relaxed);
+bool avx512_pair_loop_selected() { return vector_form() == VectorForm::avx512; }
+
+VectorPairLoop vector_pair_loop(NormalLaw normal, TangentialLaw tangential, bool walls, bool split) {
+  switch (vector_form()) {
+    case VectorForm::avx512: return avx512_pair_loop(normal, tangential, walls, split);
+    case VectorForm::avx2: return avx2_pair_loop(normal, tangential, walls, split);
+    case VectorForm::none: break;
+  }
+  return nullptr;
 }
 
-const char* pair_loop_in_use() { return avx512_pair_loop_selected() ? "avx512" : "portable"; }
+int step_threads(const State& s, const StepSettings& settings) {
+  const std::size_t fit = s.n_bulk / kMinDisksPerThread;
+  const std::size_t wanted = settings.threads > 1 ? static_cast<std::size_t>(settings.threads) : 1;
+  return static_cast<int>(std::max<std::size_t>(1, std::min(wanted, fit)));
+}
+
+const char* pair_loop_in_use() {
+  switch (vector_form()) {
+    case VectorForm::avx512: return "avx512";
+    case VectorForm::avx2: return "avx2";
+    case VectorForm::none: break;
+  }
+  return "portable";
+}
 
 namespace {
 double wrap_periodic(double v, double length) { return v - length * std::floor(v / length); }

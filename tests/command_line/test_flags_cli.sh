@@ -55,6 +55,8 @@ case "$program" in
     refused "--n: must be an integer in [4, 1000000], got 4.5" "$b" --n 4.5
     refused "unknown flag --colour; see --help" "$b" --colour red
     refused "unexpected argument 'extra'; see --help" "$b" --preset draft extra
+    refused "--threads: must be an integer in [1, 1024], got '0'" "$b" --preset draft --threads 0
+    refused "--threads: must be an integer in [1, 1024], got '1.5'" "$b" --preset draft --threads 1.5
     # --help and --version answer whatever else is on the line.
     "$b" --bogus --version >/dev/null || fail "--version with a bad flag exited $?"
     ;;
@@ -73,6 +75,7 @@ case "$program" in
     refused "--token: must not be empty" "$b" "${ok[@]}" --token=
     refused "--token and --token-file: give one of them" "$b" "${ok[@]}" --token t --token-file "$tmp/t"
     refused "unknown flag --colour; see --help" "$b" "${ok[@]}" --colour red
+    refused "--threads: must be an integer in [1, 1024], got '2000'" "$b" "${ok[@]}" --threads 2000
     ;;
   server)
     b="$bin_dir/dilatancy-server"
@@ -81,6 +84,7 @@ case "$program" in
     refused "--private: given more than once" "$b" --private --private
     refused "--port: must be an integer in [0, 65535], got '65536'" "$b" --port 65536
     refused "--workers: must be an integer in [0, 1024], got '2.5'" "$b" --workers 2.5
+    refused "--worker-threads: must be an integer in [1, 1024], got '0'" "$b" --worker-threads 0
     refused "--lease-s: must be a number of seconds in [1, 86400], got '0.5'" "$b" --lease-s 0.5
     refused "--db: needs a file name, got ''" "$b" --db ""
     refused "unknown flag --colour; see --help" "$b" --colour red
@@ -116,7 +120,8 @@ case "$program" in
     refused "--skin: must be a number in [0.01, 1], got '5'" "$b" --skin 5
     refused "--mu: must be a number in [0, 10], got '-1'" "$b" --mu 1 --mu -1
     refused "--quick: given more than once" "$b" --quick --quick
-    refused "--pair-loop: must be fastest or portable, got 'avx'" "$b" --pair-loop avx
+    refused "--pair-loop: must be fastest, avx2 or portable, got 'avx'" "$b" --pair-loop avx
+    refused "--threads: must be an integer in [1, 1024], got '-2'" "$b" --threads -2
     refused "--jobs: must be a multiple of 10, got 15" "$bin_dir/dilatancy-service-bench" --jobs 15
     refused "--seconds: must be a number of seconds in (0, 86400], got '0'" "$bin_dir/dilatancy-load-bench" --seconds 0
     refused "--streams: given more than once" "$bin_dir/dilatancy-load-bench" --streams 1 --streams 2

@@ -62,6 +62,7 @@ struct ProtocolResult {
   double wall_time_s = 0;
   State final_state;
   StepSettings final_settings;
+  int threads = 1;  // the threads the shear ran on (step_threads: fewer for a small bulk)
 };
 
 ProtocolResult run_protocol(const ProtocolParams& params, const ProgressFn& progress = {});
@@ -80,7 +81,12 @@ struct RunControl {
   std::function<bool(const ProtocolCheckpoint&)> checkpoint;
   // Called every observer->every steps over the whole run (simulation.hpp): a trajectory.
   StepObserver* observer = nullptr;
+  // Threads for the run's steps, growth and relaxation included (StepSettings::threads), in
+  // [1, kMaxThreads]. Not a parameter of the physics: the same bits for the same count, other
+  // counts within round-off of each other at every step (README, "Threads").
+  int threads = 1;
 };
+inline constexpr int kMaxThreads = 1024;
 ProtocolResult run_protocol(const ProtocolParams& params, const RunControl& control);
 
 // N_w, the disks of each wall row: L0 = N_w d0, chosen so the box is about square at φ_ini.

@@ -1,6 +1,8 @@
 #pragma once
 // Advancing a state: the run-level entry point. It picks the compiled stepper for the given
 // effect set once, then runs `steps` symplectic-Euler steps of length dt.
+#include <cstddef>
+
 #include "dilatancy/drivers/drive_params.hpp"
 #include "dilatancy/effects.hpp"
 #include "dilatancy/laws/contact_params.hpp"
@@ -42,13 +44,22 @@ void advance(State& s, const EffectSet& effects, const StepSettings& settings, l
              StepSums& sums, ContactObservation* observe = nullptr);
 
 // Which form of the pair loop advance uses: `fastest` (the default) is the AVX-512 loop where
-// the CPU has AVX-512, else the portable one; `portable` forces the portable, compiler-
-// vectorised loop (the same physics, agreeing to round-off), so tests and the benchmark can
-// check and time it on any machine. Process-wide; set it before running.
-enum class PairLoop { fastest, portable };
+// the CPU has AVX-512, else the AVX2 loop where it has AVX2, else the portable one; `avx2`
+// takes the AVX2 loop even where AVX-512 would run (to compare them on one machine); `portable`
+// forces the portable loop. All compute the same physics and agree to round-off, so tests and
+// the benchmarks can check and time each on any machine that has it. Process-wide; set it
+// before running.
+enum class PairLoop { fastest, avx2, portable };
 void set_pair_loop(PairLoop loop);
-// The loop advance runs now: "avx512" or "portable".
+// The loop advance runs now: "avx512", "avx2" or "portable".
 const char* pair_loop_in_use();
+
+// Fewest bulk disks per thread for a run to use a team: below it the barriers cost more than
+// the threads save (README, "Threads"), and the run takes one thread, with one thread's bits.
+inline constexpr std::size_t kMinDisksPerThread = 1000;
+
+// The threads advance uses: settings.threads, fewer where the bulk is too small for them.
+int step_threads(const State& s, const StepSettings& settings);
 
 // Puts wall disks where the walls are (after changing wall fields by hand).
 void place_wall_disks(State& s);

@@ -44,16 +44,6 @@
 
 namespace dilatancy {
 
-// Fewest bulk disks per thread for a run to use a team: below it the barriers cost more than
-// the threads save (README, "Threads"), and the run takes one thread, with one thread's bits.
-inline constexpr std::size_t kMinDisksPerThread = 1000;
-
-// The threads a run uses: StepSettings::threads, fewer where the bulk is too small for them.
-inline int step_threads(const State& s, const StepSettings& set) {
-  const std::size_t fit = s.n_bulk / kMinDisksPerThread;
-  return static_cast<int>(std::max<std::size_t>(1, std::min<std::size_t>(set.threads, fit)));
-}
-
 template <class Contact, bool HasWalls, class Pressure, class Oscillation, class BodyForce>
 struct Stepper {
   using Pairs = PairForces<Contact, HasWalls>;
@@ -65,10 +55,8 @@ struct Stepper {
     const int threads = step_threads(s, set);
     if (threads > 1) return run_team(s, set, steps, sums, observe, team_of(threads));
     refresh_hot(s, 0, s.n_total());  // callers may have changed the arrays
-    const Avx512PairLoop avx512 =
-        avx512_pair_loop_selected()
-            ? avx512_pair_loop(Contact::Normal::id, Contact::Tangential::id, HasWalls)
-            : nullptr;
+    const VectorPairLoop vector_loop =
+        vector_pair_loop(Contact::Normal::id, Contact::Tangential::id, HasWalls);
     // Largest squared displacement since the last build, kept by the integrator so the
     // rebuild test costs no pass of its own (Verlet: rebuild past half the skin).
     const double limit2 = 0.25 * s.pairs.skin * s.pairs.skin;
@@ -89,7 +77,7 @@ struct Stepper {
         *observe = ContactObservation{};
         Pairs::observed(s, set, observe);
       } else {
-        Pairs::fast(s, set, avx512);
+        Pairs::fast(s, set, vector_loop);
       }
       moved2 = last ? Bulk::template step<true>(s, set, 0, s.n_bulk)
                     : Bulk::template step<false>(s, set, 0, s.n_bulk);
@@ -113,10 +101,8 @@ struct Stepper {
                        ContactObservation* observe, StepTeam& team) {
     const int members = team.size();
     refresh_hot(s, 0, s.n_total());
-    const Avx512PairLoop avx512 =
-        avx512_pair_loop_selected()
-            ? avx512_pair_loop(Contact::Normal::id, Contact::Tangential::id, HasWalls, true)
-            : nullptr;
+    const VectorPairLoop vector_loop =
+        vector_pair_loop(Contact::Normal::id, Contact::Tangential::id, HasWalls, true);
     const double limit2 = 0.25 * s.pairs.skin * s.pairs.skin;
     double moved2 = needs_rebuild(s) ? 2 * limit2 + 1 : 0.0;
     clear_forces(s);
@@ -131,7 +117,7 @@ struct Stepper {
       SpillList& spill = spills[m];
       spill.clear();
       Pairs::fast_split(s, set, s.pairs.begin[first_disk], s.pairs.begin[end_disk], owned_end,
-                        spill, avx512);
+                        spill, vector_loop);
       team.sync();
       ForceRow* force = s.particles.force.data();
       for (int from = 0; from < m; ++from)

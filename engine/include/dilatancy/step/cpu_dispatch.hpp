@@ -12,8 +12,9 @@
 #endif
 
 // The pair loop has a hand-transposed AVX-512 form (pair_loop_avx512.cpp), used where the CPU
-// has AVX-512 (checked once at run time) unless set_pair_loop(portable) says otherwise. It
-// needs gcc's target attribute and intrinsics, so other compilers build the portable loop only.
+// has AVX-512 (checked once at run time) unless set_pair_loop(portable) says otherwise, and an
+// AVX2 form (pair_loop_avx2.cpp) under the same guard. They need gcc's target attribute and
+// intrinsics, so other compilers build the portable loop only.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define DILATANCY_HAVE_AVX512_LOOP 1
 #else
@@ -27,8 +28,14 @@ inline bool avx512_available() {
   static const bool yes = __builtin_cpu_supports("x86-64-v4");
   return yes;
 }
+// Whether the CPU runs x86-64-v3 code (AVX2, FMA, BMI2): the AVX2 pair loop's target.
+inline bool avx2_available() {
+  static const bool yes = __builtin_cpu_supports("x86-64-v3");
+  return yes;
+}
 #else
 inline bool avx512_available() { return false; }
+inline bool avx2_available() { return false; }
 #endif
 bool avx512_pair_loop_selected();  // simulation.cpp: available and not set_pair_loop(portable)
 

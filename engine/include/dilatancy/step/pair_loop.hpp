@@ -1,10 +1,13 @@
 #pragma once
 // The pair loop: every pair of the Verlet list through Contact::evaluate, the results added to
-// both disks. Three forms, one physics: the portable loop (compiler-vectorised, every CPU), the
+// both disks. Four forms, one physics: the portable loop (every CPU; vectorised by the compiler
+// where it may if-convert, which gcc 12 does only for the AVX-512 clone), the
 // AVX-512 loop (pair_loop_avx512.cpp; most pairs where the CPU has AVX-512, the portable loop
-// doing the rest) and the observed loop (a plain scalar loop for the last step of a chunk,
-// which also counts contacts, sliding, energy and the largest overlap). They agree to the last
-// bit: the same evaluate, summed in the same order.
+// doing the rest), its AVX2 counterpart (pair_loop_avx2.cpp, the same way round) and the
+// observed loop (a plain scalar loop for the last step of a chunk, which also counts contacts,
+// sliding, energy and the largest overlap). The portable and observed loops agree to the last
+// bit: the same evaluate, summed in the same order; the hand-vectorised ones take r and 1/r
+// their own way and agree to round-off.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -45,12 +48,23 @@ struct PairLoopArgs {
   SpillList* spill = nullptr;
 };
 
-// The AVX-512 form for one contact, wall and split choice (pair_loop_avx512.cpp): does whole
-// batches from the start of the list and returns how many pairs it did.
-using Avx512PairLoop = std::size_t (*)(const PairLoopArgs&);
+// A hand-vectorised form of the loop for one contact, wall and split choice
+// (pair_loop_avx512.cpp, pair_loop_avx2.cpp): does whole batches from the start of the list
+// and returns how many pairs it did; the portable loop does the rest.
+using VectorPairLoop = std::size_t (*)(const PairLoopArgs&);
 // The AVX-512 loop for these laws, or nullptr where the build has none.
-Avx512PairLoop avx512_pair_loop(NormalLaw normal, TangentialLaw tangential, bool walls,
+VectorPairLoop avx512_pair_loop(NormalLaw normal, TangentialLaw tangential, bool walls,
                                 bool split = false);
+// The vector loop advance runs (simulation.cpp: set_pair_loop and the CPU choose the AVX-512,
+// the AVX2 or no vector loop), for these laws; nullptr: the portable loop does every pair.
+VectorPairLoop vector_pair_loop(NormalLaw normal, TangentialLaw tangential, bool walls,
+                                bool split = false);
+// The AVX2 form of the same loop (pair_loop_avx2.cpp: four-row transposes, for CPUs with
+// AVX2 and FMA but no AVX-512; run it only where avx2_available()), the same contract and
+// type: whole batches from the start of the list, returning how many pairs it did; nullptr
+// where the build has none. It agrees with the portable loop to round-off, not to the bit.
+VectorPairLoop avx2_pair_loop(NormalLaw normal, TangentialLaw tangential, bool walls,
+                              bool split = false);
 
 template <class Contact, bool HasWalls>
 struct PairForces {
@@ -132,21 +146,21 @@ struct PairForces {
 
   // The step's forces, fastest form: one loop, not two passes (a pass storing every pair's
   // result for a second pass streams 32 bytes per pair through memory twice and pushes the
-  // step's data out of L2). avx512: the AVX-512 loop to use, or nullptr.
-  DILATANCY_HOT_CLONES static void fast(State& s, const StepSettings& set, Avx512PairLoop avx512) {
+  // step's data out of L2). vector_loop: the hand-vectorised loop to use, or nullptr.
+  DILATANCY_HOT_CLONES static void fast(State& s, const StepSettings& set, VectorPairLoop vector_loop) {
     const PairLoopArgs q = args(s, set, 0, s.pairs.size());
-    const std::size_t done = avx512 ? avx512(q) : 0;
+    const std::size_t done = vector_loop ? vector_loop(q) : 0;
     portable<false>(q, done);
   }
 
   // Pairs [from, to) only, for a member of a team: second disks at or past direct_below go to
-  // `spill`. avx512: the split AVX-512 loop, or nullptr.
+  // `spill`. vector_loop: the split hand-vectorised loop, or nullptr.
   static void fast_split(State& s, const StepSettings& set, std::size_t from, std::size_t to,
-                         std::uint32_t direct_below, SpillList& spill, Avx512PairLoop avx512) {
+                         std::uint32_t direct_below, SpillList& spill, VectorPairLoop vector_loop) {
     PairLoopArgs q = args(s, set, from, to);
     q.direct_below = direct_below;
     q.spill = &spill;
-    const std::size_t done = avx512 ? avx512(q) : 0;
+    const std::size_t done = vector_loop ? vector_loop(q) : 0;
     portable<true>(q, done);
   }
 
