@@ -16,9 +16,11 @@
 namespace svc {
 namespace {
 
-// About 3–8 s a job on one core here: 400 disks, 5 cycles of 40000 steps.
+// 400 disks, 5 cycles of 80000 steps: slow enough (a few seconds a job on one core) that a
+// resumed attempt reports its progress before it ends; at 40000 steps a cycle the AVX2 pair
+// loop made the resumed part end within the first progress report.
 Json job_params() {
-  return {{"n", 400}, {"frequency", 5e-4}, {"transient_cycles", 2}, {"measured_cycles", 3},
+  return {{"n", 400}, {"frequency", 2.5e-4}, {"transient_cycles", 2}, {"measured_cycles", 3},
           {"samples_per_cycle", 10}, {"growth_steps", 1000}};
 }
 
