@@ -260,7 +260,7 @@ TEST_F(Checkpoints, APilotOutOfTimeHandsItsJobOnAndTheResultIsTheUninterruptedOn
   Server& server = start_server({.workers = 0});
   Api& api = server.api();
   Json params = job_params();
-  params["frequency"] = 2.5e-4;  // twice as long
+  params["frequency"] = 1.25e-4;  // twice as long
   const Json answer = submit(api, {{"name", "ckpt-pilot"}, {"preset", "draft"}, {"params", params}});
   const long long sweep_id = answer["id"];
   const long long job_id = sweep_jobs(api, sweep_id).at(0)["id"];
