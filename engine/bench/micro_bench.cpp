@@ -4,40 +4,16 @@
 // `items_per_second` inverts to ns per particle-step.
 #include <benchmark/benchmark.h>
 
-#include <map>
-#include <numbers>
 
 #include "dilatancy/engine.hpp"
 #include "dilatancy/neighbor_list.hpp"
 #include "dilatancy/stepper.hpp"
+#include "sheared_packing.hpp"
 
 namespace {
 
-struct Prepared {
-  dilatancy::State state;
-  dilatancy::EffectSet effects;
-  dilatancy::StepSettings settings;
-};
-
-const Prepared& sheared_packing(double mu) {
-  static std::map<double, Prepared> cache;
-  auto it = cache.find(mu);
-  if (it != cache.end()) return it->second;
-  dilatancy::ProtocolParams p;
-  p.n = 4000;
-  p.mu = mu;
-  p.gamma = 0.1;
-  p.frequency = 1e-2;
-  p.transient_cycles = 0;
-  p.measured_cycles = 1;
-  p.growth_steps = 4000;
-  p.samples_per_cycle = 4;
-  p.relax_max_steps = 100000;
-  dilatancy::ProtocolResult r = dilatancy::run_protocol(p);
-  r.final_settings.drive.omega = 2 * std::numbers::pi * 1e-4;
-  return cache.emplace(mu, Prepared{std::move(r.final_state), r.shear_effects, r.final_settings})
-      .first->second;
-}
+using dilatancy::bench::Prepared;
+using dilatancy::bench::sheared_packing;
 
 void BM_Step(benchmark::State& st) {
   const double mu = st.range(0) / 100.0;

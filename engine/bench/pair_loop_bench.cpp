@@ -13,11 +13,11 @@
 #include <benchmark/benchmark.h>
 
 #include <map>
-#include <numbers>
 
 #include "dilatancy/engine.hpp"
 #include "dilatancy/neighbor_list.hpp"
 #include "dilatancy/stepper.hpp"
+#include "sheared_packing.hpp"
 
 namespace {
 
@@ -31,24 +31,13 @@ struct Prepared {
   dilatancy::StepSettings settings;
 };
 
-// As micro_bench.cpp's sheared_packing, then a fresh list and hot rows.
-const Prepared& sheared_packing(double mu) {
+// The shared workload (sheared_packing.hpp) with a fresh list and hot rows.
+const Prepared& fresh_packing(double mu) {
   static std::map<double, Prepared> cache;
   auto it = cache.find(mu);
   if (it != cache.end()) return it->second;
-  dilatancy::ProtocolParams p;
-  p.n = 4000;
-  p.mu = mu;
-  p.gamma = 0.1;
-  p.frequency = 1e-2;
-  p.transient_cycles = 0;
-  p.measured_cycles = 1;
-  p.growth_steps = 4000;
-  p.samples_per_cycle = 4;
-  p.relax_max_steps = 100000;
-  dilatancy::ProtocolResult r = dilatancy::run_protocol(p);
-  r.final_settings.drive.omega = 2 * std::numbers::pi * 1e-4;
-  Prepared out{std::move(r.final_state), r.final_settings};
+  const dilatancy::bench::Prepared& shared = dilatancy::bench::sheared_packing(mu);
+  Prepared out{shared.state, shared.settings};
   dilatancy::build_pairs(out.state);
   dilatancy::refresh_hot(out.state, 0, out.state.n_total());
   return cache.emplace(mu, std::move(out)).first->second;
@@ -59,7 +48,7 @@ enum class Form { portable, avx2, avx512 };
 template <class C, Form F>
 void BM_PairLoop(benchmark::State& st) {
   using Loop = dilatancy::PairForces<C, true>;
-  Prepared run = sheared_packing(st.range(0) / 100.0);
+  Prepared run = fresh_packing(st.range(0) / 100.0);
   dilatancy::VectorPairLoop vector_loop = nullptr;
   if constexpr (F == Form::avx2) {
     if (!dilatancy::avx2_available()) return st.SkipWithError("no AVX2 on this CPU");

@@ -7,6 +7,7 @@
 
 #include "dilatancy/contact.hpp"
 #include "dilatancy/laws/laws.hpp"
+#include "dilatancy/step/batch_stages.hpp"
 #include "dilatancy/step/pair_loop.hpp"
 
 #if DILATANCY_HAVE_AVX512_LOOP
@@ -43,21 +44,10 @@ template <class Contact, bool HasWalls, bool Split>
       transpose_rows_avx512<B>(q.row, q.first + k0 + b, &fa[0][b]);
       transpose_rows_avx512<B>(q.row, q.second + k0 + b, &fb[0][b]);
     }
-    double* __restrict history = q.history + k0;
-#pragma omp simd
-    for (int l = 0; l < B; ++l)
-      r2[l] = pair_separation<HasWalls>(lx, half_lx, ly, half_ly, fa[0][l], fa[1][l], fb[0][l],
-                                        fb[1][l], dx[l], dy[l]);
+    using Stages = BatchStages<Contact, HasWalls, B>;
+    Stages::separations(lx, half_lx, ly, half_ly, fa, fb, dx, dy, r2);
     for (int b = 0; b < B; b += 8) root_and_inverse_avx512(r2 + b, r + b, inv_r + b);
-#pragma omp simd
-    for (int l = 0; l < B; ++l) {
-      const auto o = Contact::evaluate(c, dt, dx[l], dy[l], r2[l], r[l], inv_r[l], fa[2][l],
-                                       fa[3][l], fa[5][l], fa[4][l], fb[2][l], fb[3][l], fb[5][l],
-                                       fb[4][l], history[l]);
-      out_x[l] = o.fx;
-      out_y[l] = o.fy;
-      if constexpr (Contact::friction) out_t[l] = o.ft;
-    }
+    Stages::contacts(c, dt, fa, fb, dx, dy, r2, r, inv_r, q.history + k0, out_x, out_y, out_t);
     for (int b = 0; b < B; b += 8) store_pair_forces_avx512(out_x + b, out_y + b, out_t + b, block + b);
     PairForces<Contact, HasWalls>::template add_block<Split>(block, q.first + k0, q.second + k0, B,
                                                              q.force, q);
