@@ -23,8 +23,10 @@ import {
 const TOTAL_TIMEOUT_MS = 240000;
 
 // ---- the test -----------------------------------------------------------------------------
+// Long enough (a few tenths of a second a job) that the live bar shows values between 0 and 1:
+// at frequency 0.01 the AVX2 pair loop made the whole sweep end within one event batch.
 const TINY = {
-  n: '64', frequency: '0.01', transient_cycles: '1', measured_cycles: '2', samples_per_cycle: '10', growth_steps: '1000',
+  n: '64', frequency: '0.003', transient_cycles: '1', measured_cycles: '2', samples_per_cycle: '10', growth_steps: '1000',
 };
 
 async function run() {

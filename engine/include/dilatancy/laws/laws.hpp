@@ -32,10 +32,10 @@ decltype(auto) with_law(LawList<Laws...>, Id id, Fn&& fn) {
   using First = std::tuple_element_t<0, std::tuple<Laws...>>;
   using Result = decltype(fn.template operator()<First>());
   if constexpr (std::is_void_v<Result>) {
-    ((Laws::id == id ? (fn.template operator()<Laws>(), true) : false) || ...);
+    (void)((Laws::id == id ? (fn.template operator()<Laws>(), true) : false) || ...);
   } else {
     Result out{};
-    ((Laws::id == id ? (out = fn.template operator()<Laws>(), true) : false) || ...);
+    (void)((Laws::id == id ? (out = fn.template operator()<Laws>(), true) : false) || ...);
     return out;
   }
 }
