@@ -12,15 +12,19 @@ add_custom_command(
 add_library(dilatancy_service STATIC
   sqlite.cpp
   store.cpp
+  store_refinement.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp
   spec_values.cpp
   sweep_spec.cpp
   study_spec.cpp
   study_analysis.cpp
   campaign_spec.cpp
+  goal_spec.cpp
+  refinement.cpp
   claims.cpp
   service.cpp
   campaigns.cpp
+  refinements.cpp
   sweep_status.cpp
   records_json.cpp
   result_row.cpp

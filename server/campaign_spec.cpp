@@ -49,7 +49,7 @@ Json paper_campaign_parts() {
 
 CampaignSpec parse_campaign(const Json& body) {
   const json::ObjectReader b(body, "", {"kind", "name", "preset", "params", "seeds", "parts", "gamma", "priority",
-                                        "dry_run"});
+                                        "dry_run", "goal"});
   if (!body.contains("kind")) throw InvalidParameter("kind", "is required: \"paper\" (the only kind so far)");
   if (body["kind"] != "paper")
     throw InvalidParameter("kind", "must be \"paper\" (the only kind so far), got " + body["kind"].dump());
@@ -68,6 +68,11 @@ CampaignSpec parse_campaign(const Json& body) {
                                           "), got " + type_name(s));
     integer_at(s, "seeds", 1, kMaxCampaignSeeds);
     seeds = s;
+  }
+  if (b.has("goal")) {
+    c.goal = parse_goal(body["goal"]);
+    if (c.goal->delta_phi_error && seeds.get<long long>() < 2)
+      throw InvalidParameter("seeds", "a goal with delta_phi_error needs a between-seed error: at least 2 seeds");
   }
   const std::string preset = body.contains("preset") ? (body["preset"].is_string() ? body["preset"].get<std::string>() : "")
                                                      : std::string("paper");
@@ -126,6 +131,8 @@ CampaignSpec parse_campaign(const Json& body) {
   }
   c.sweep.name = c.name;
   c.sweep.priority = c.priority;
+  c.sweep.goal = c.goal;
+  c.sweep.seeds = seed_values(Json{{"seeds", seeds}});
 
   // The base parameters every job shares (pressure, gamma, mu and seed aside): the fidelity.
   Json fidelity = json::to_json(preset_params(preset));

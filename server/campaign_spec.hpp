@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "goal_spec.hpp"
 #include "sweep_spec.hpp"
 
 namespace dilatancy::service {
@@ -21,6 +22,7 @@ struct CampaignSpec {
   // seeds (the list), parts with their value lists, and the base parameters ("fidelity").
   nlohmann::json definition;
   SweepSpec sweep;  // the union of the parts' jobs, each identity once, in part order
+  std::optional<Goal> goal;  // an adaptive campaign's (goal_spec.hpp), kept in the spec as "goal"
 };
 
 CampaignSpec parse_campaign(const nlohmann::json& body);

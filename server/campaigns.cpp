@@ -29,6 +29,7 @@ bool is_campaign(const Json& summary) {
 
 Json Service::submit_campaign(const Json& body, bool* created) {
   const CampaignSpec c = parse_campaign(body);
+  check_goal_budget(c.sweep);
   std::vector<std::string> identities;
   identities.reserve(c.sweep.jobs.size());
   for (const NewJob& j : c.sweep.jobs) identities.push_back(j.identity);
@@ -70,10 +71,14 @@ Json Service::submit_campaign(const Json& body, bool* created) {
     return out;
   }
   const double per_job = c.sweep.jobs.empty() ? 0 : c.sweep.estimated_seconds / static_cast<double>(c.sweep.jobs.size());
-  const Json spec = {{"name", c.name}, {"campaign", c.definition}};
-  const SweepCreated s = store_.create_sweep(c.name, c.priority, spec.dump(), c.sweep.jobs, config_.max_attempts,
-                                             now_seconds(), per_job, c.sweep.estimate_measured);
+  Json spec = {{"name", c.name}, {"campaign", c.definition}};
+  if (c.goal) spec["goal"] = body["goal"];  // as given: parse_goal reads it again
+  const double now = now_seconds();
+  const RefinementRoundRecord first = initial_round(c.sweep, now);
+  const SweepCreated s = store_.create_sweep(c.name, c.priority, spec.dump(), c.sweep.jobs, config_.max_attempts, now,
+                                             per_job, c.sweep.estimate_measured, {}, "", "[]", c.goal ? &first : nullptr);
   publish_sweep(s.id);
+  if (c.goal) refine_after({s.id});
   out["id"] = s.id;
   out["reused"] = s.reused;  // as created: a result may have landed since the count
   out["to_run"] = s.jobs - s.reused;

@@ -236,6 +236,7 @@ int main(int argc, char** argv) {
     EventHub events(static_cast<std::size_t>(o.event_ring));
     Service service(store, events, ServiceConfig{o.lease_s, o.max_attempts, o.workers});
     service.fill_in_estimates();
+    service.resume_refinements();  // a round a killed server left unplanned
 
     GuardedServer server(o.http);
     fs::path web = fs::absolute(o.web_dir).lexically_normal();
@@ -274,6 +275,7 @@ int main(int argc, char** argv) {
       // Leases are checked four times per lease, at least once a second.
       const auto period = std::chrono::duration<double>(std::min(1.0, o.lease_s / 4));
       auto next = std::chrono::steady_clock::now();
+      auto next_refinement = next + std::chrono::seconds(5);  // rounds missed by their trigger
       while (!stopping) {
         if (std::chrono::steady_clock::now() >= next) {
           try {
@@ -282,6 +284,14 @@ int main(int argc, char** argv) {
             log_line("lease check failed: %s", e.what());
           }
           next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+        }
+        if (std::chrono::steady_clock::now() >= next_refinement) {
+          try {
+            service.resume_refinements();
+          } catch (const std::exception& e) {
+            log_line("refinement check failed: %s", e.what());
+          }
+          next_refinement = std::chrono::steady_clock::now() + std::chrono::seconds(5);
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
       }

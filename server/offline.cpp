@@ -126,7 +126,12 @@ Json Service::import_results(const Json& body) {
   imported_failures.reserve(fails.size());
   for (Failure& f : fails) imported_failures.push_back({f.hold, std::move(f.error), f.retryable});
   const Store::ImportOutcome o = store_.import_batch(imported, imported_failures, now_seconds());
-  for (const JobChange& ch : o.changed) publish_changes(ch.job_id, ch.sweep_id);
+  std::vector<Id> sweeps;
+  for (const JobChange& ch : o.changed) {
+    publish_changes(ch.job_id, ch.sweep_id);
+    sweeps.push_back(ch.sweep_id);
+  }
+  refine_after(sweeps);
   const int stored = o.stored, duplicates = o.duplicates, failed = o.failed, ignored = o.ignored;
   return {{"stored", stored}, {"duplicates", duplicates}, {"failed", failed}, {"ignored", ignored}};
 }

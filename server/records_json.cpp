@@ -29,7 +29,7 @@ Json counts_json(const JobCounts& c) {
 
 Json to_json(const SweepSummary& s) {
   const SweepRecord& r = s.sweep;
-  return {{"id", r.id},
+  Json out = {{"id", r.id},
           {"name", r.name},
           {"description", r.description},
           {"tags", Json::parse(r.tags_json, nullptr, /*allow_exceptions=*/false)},
@@ -44,14 +44,30 @@ Json to_json(const SweepSummary& s) {
           {"eta_basis", or_null(s.eta.basis)},
           {"estimated_job_s", or_null(r.estimated_job_s)},
           {"state", state_json(s.state)}};
+  if (s.refinement) out["refinement"] = refinement_status_json(*s.refinement);
+  return out;
+}
+
+Json refinement_status_json(const RefinementStatus& r) {
+  return {{"round", r.round},
+          {"state", r.refining() ? "refining" : "stopped"},
+          {"outcome", r.outcome},
+          {"reason", r.reason},
+          {"spent_cpu_s", r.spent_cpu_s},
+          {"budget_cpu_s", or_null(r.budget_cpu_s)}};
 }
 
 Json sweep_event_json(const SweepSummary& s) {
-  return {{"id", s.sweep.id},
-          {"state", state_json(s.state)},
-          {"counts", counts_json(s.sweep.jobs.counts)},
-          {"progress", s.progress},
-          {"eta_s", or_null(s.eta.seconds)}};
+  Json out = {{"id", s.sweep.id},
+              {"state", state_json(s.state)},
+              {"counts", counts_json(s.sweep.jobs.counts)},
+              {"progress", s.progress},
+              {"eta_s", or_null(s.eta.seconds)}};
+  if (s.refinement)
+    out["refinement"] = {{"round", s.refinement->round},
+                         {"state", s.refinement->refining() ? "refining" : "stopped"},
+                         {"outcome", s.refinement->outcome}};
+  return out;
 }
 
 Json to_json(const JobRecord& j) {

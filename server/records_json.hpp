@@ -14,7 +14,11 @@
 namespace dilatancy::service {
 
 nlohmann::json to_json(const SweepSummary& s);   // the sweep summary
-nlohmann::json sweep_event_json(const SweepSummary& s);  // {"id", "state", "counts", "progress", "eta_s"}
+// {"id", "state", "counts", "progress", "eta_s"}, and "refinement" {"round", "state", "outcome"}
+// for a sweep with a goal.
+nlohmann::json sweep_event_json(const SweepSummary& s);
+// {"round", "state": "refining" | "stopped", "outcome", "reason", "spent_cpu_s", "budget_cpu_s"}
+nlohmann::json refinement_status_json(const RefinementStatus& r);
 
 nlohmann::json to_json(const JobRecord& j);      // a job without its result
 // A job with "result", "provenance" (null when it has none) and "checkpoint" (null for none).

@@ -350,6 +350,9 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
     const int offset = static_cast<int>(q.integer("offset", 0, 1000000000).value_or(0));
     send_json(res, s->sweep_jobs(path_id(req), state, limit, offset));
   });
+  r.get(R"(/api/sweeps/(\d+)/refinement)", [s](const Request& req, Response& res) {
+    send_json(res, s->refinement(path_id(req)));
+  });
   r.get(R"(/api/sweeps/(\d+)/study)", [s](const Request& req, Response& res) {
     Query(req, {});
     send_json(res, s->study(path_id(req)));

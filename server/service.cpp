@@ -125,12 +125,17 @@ Json Service::presets() {
 
 Json Service::submit_sweep(const Json& body) {
   const SweepSpec spec = parse_sweep(body);
+  check_goal_budget(spec);
   const double per_job = spec.jobs.empty() ? 0 : spec.estimated_seconds / static_cast<double>(spec.jobs.size());
+  const double now = now_seconds();
+  const RefinementRoundRecord first = initial_round(spec, now);
   const SweepCreated c = store_.create_sweep(spec.name, spec.priority, body.dump(), spec.jobs, config_.max_attempts,
-                                             now_seconds(), per_job, spec.estimate_measured, spec.study,
+                                             now, per_job, spec.estimate_measured, spec.study,
                                              spec.notes.description.value_or(""),
-                                             Json(spec.notes.tags.value_or(std::vector<std::string>{})).dump());
+                                             Json(spec.notes.tags.value_or(std::vector<std::string>{})).dump(),
+                                             spec.goal ? &first : nullptr);
   publish_sweep(c.id);
+  if (spec.goal) refine_after({c.id});  // a grid of stored results only is refined at once
   return {{"id", c.id},
           {"jobs", c.jobs},
           {"reused", c.reused},
@@ -142,7 +147,10 @@ Json Service::submit_sweep(const Json& body) {
 std::optional<SweepSummary> Service::summary(Id id, double now) {
   auto s = store_.sweep(id, now);
   if (!s) return std::nullopt;
-  return summarise(std::move(*s), [&] { return store_.eta_facts(id, now, config_.lease_s); });
+  std::optional<RefinementStatus> refinement = refinement_status(id, s->spec_json);
+  SweepSummary out = summarise(std::move(*s), [&] { return store_.eta_facts(id, now, config_.lease_s); });
+  apply_refinement(out, std::move(refinement));
+  return out;
 }
 
 Json Service::study(Id id) {
@@ -178,6 +186,7 @@ Json Service::cancel_sweep(Id id) {
   const int n = store_.cancel_sweep(id, now_seconds());
   store_.prune_checkpoints();
   publish_sweep(id);
+  refine_after({id});  // a refining sweep stops, saying it was cancelled
   return {{"cancelled", n}};
 }
 
@@ -510,8 +519,13 @@ Json Service::report_result(Id job, const Json& body) {
   const ResultRow row = result_row_of(*j, result, prov, b.find("snapshot"), h.worker_id, "");
   bool duplicate = false, found = false;
   const auto changed = store_.store_result(job, row, now_seconds(), &duplicate, &found);
-  for (const JobChange& c : changed) publish_changes(c.job_id, c.sweep_id);
+  std::vector<Id> sweeps;
+  for (const JobChange& c : changed) {
+    publish_changes(c.job_id, c.sweep_id);
+    sweeps.push_back(c.sweep_id);
+  }
   store_.prune_checkpoints();  // the job and those of its identity are done
+  refine_after(sweeps);
   return {{"stored", true}, {"duplicate", duplicate}};
 }
 
@@ -530,6 +544,7 @@ Json Service::report_failure(Id job, const Json& body) {
     return {{"ignored", true}};
   }
   publish_changes(c->job_id, c->sweep_id);
+  refine_after({c->sweep_id});
   return {{"ignored", false}};
 }
 
@@ -548,8 +563,13 @@ void Service::expire_leases() {
   // While the disk is full heartbeats are refused (503) and their workers run on: no lease
   // runs out until a whole lease has passed since the last write refused for want of space.
   if (now - sql::last_storage_full_at() < config_.lease_s) return;
-  for (const JobChange& c : store_.expire_leases(now)) publish_changes(c.job_id, c.sweep_id);
+  std::vector<Id> sweeps;
+  for (const JobChange& c : store_.expire_leases(now)) {
+    publish_changes(c.job_id, c.sweep_id);
+    sweeps.push_back(c.sweep_id);
+  }
   store_.prune_checkpoints();  // of jobs that failed at their last attempt
+  refine_after(sweeps);
 }
 
 void Service::publish_changes(Id job_id, Id sweep_id) {

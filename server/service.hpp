@@ -4,6 +4,7 @@
 // answers in records; their JSON is records_json.hpp's, a sweep's state and ETA
 // sweep_status.hpp's. Errors: InvalidParameter (400, its field) and ApiError (its status).
 #include <functional>
+#include <mutex>
 #include <optional>
 #include <string>
 
@@ -12,6 +13,7 @@
 #include "events.hpp"
 #include "job_state.hpp"
 #include "store.hpp"
+#include "sweep_spec.hpp"
 #include "sweep_status.hpp"
 
 namespace dilatancy::service {
@@ -71,6 +73,14 @@ class Service {
   // same seed, runs the same cycles without shear: δφ less the γ0,eff = 0 control's δφ).
   Json campaign_report(Id id, const std::string& phi0 = "relaxed");
 
+  // Adaptive sweeps (refinements.cpp, issue 18): a sweep or campaign with a "goal" is refined
+  // round by round; its rounds, decisions and the located γ_c and δφ_max of each curve.
+  Json refinement(Id id);  // 404 for a sweep without a goal
+  // Plans the sweep's next rounds when none of its jobs is left (idempotent: a round lands once).
+  void refine(Id sweep);
+  // Every refining sweep (at start, and periodically: a round a crash or a missed trigger left).
+  void resume_refinements();
+
   Json results(const ResultFilter& f, int limit, int offset);
   std::string results_csv(const ResultFilter& f);
   Json aggregate_results(const ResultFilter& f);  // grouped over seeds (API.md)
@@ -109,11 +119,18 @@ class Service {
   std::optional<SweepSummary> summary(Id id, double now);
   void publish_changes(Id job_id, Id sweep_id);
   void publish_sweep(Id sweep_id);
+  // Refinement: round 0 of a sweep with a goal, the budget it must fit, the status a summary
+  // shows, and the rounds to plan once jobs of these sweeps ended (errors logged, not thrown).
+  static RefinementRoundRecord initial_round(const SweepSpec& spec, double now);
+  void check_goal_budget(const SweepSpec& spec);
+  std::optional<RefinementStatus> refinement_status(Id sweep, const std::string& spec_json);
+  void refine_after(const std::vector<Id>& sweeps);
 
   Store& store_;
   EventHub& events_;
   ServiceConfig config_;
   PilotDefaults pilots_;
+  std::mutex refine_mutex_;  // one planner at a time (the store keeps a round from landing twice anyway)
 };
 
 double now_seconds();  // Unix time

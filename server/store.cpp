@@ -250,7 +250,7 @@ SweepCreated Store::create_sweep(const std::string& name, int priority, const st
                                  const std::vector<NewJob>& jobs, int max_attempts, double now,
                                  double estimated_job_s, bool estimate_measured,
                                  const std::vector<StudyTag>& study, const std::string& description,
-                                 const std::string& tags_json) {
+                                 const std::string& tags_json, const RefinementRoundRecord* first_round) {
   std::lock_guard lock(mutex_);
   sql::Transaction tx(db_);
   db_.prepare("INSERT INTO sweeps (name, priority, spec, created_at, estimated_job_s, estimate_measured, description, tags)"
@@ -267,32 +267,8 @@ SweepCreated Store::create_sweep(const std::string& name, int priority, const st
   SweepCreated out;
   out.id = db_.last_insert_id();
   std::vector<Id> job_ids;  // by index in `jobs`, for the study's tags
-  job_ids.reserve(jobs.size());
-  auto find = db_.prepare("SELECT id FROM results WHERE identity = ?1");
-  auto insert = db_.prepare(
-      "INSERT INTO jobs (sweep_id, priority, identity, params, pressure, gamma, mu, seed, state,"
-      " max_attempts, result_id, reused, created_at, finished_at, estimated_s)"
-      " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15)");
-  for (const NewJob& j : jobs) {
-    find.reset();
-    find.bind(1, j.identity);
-    std::optional<Id> result;
-    if (find.step()) result = find.integer(0);
-    insert.reset();
-    insert.bind(1, out.id).bind(2, priority).bind(3, j.identity).bind(4, j.params_json);
-    insert.bind(5, j.pressure).bind(6, j.gamma).bind(7, j.mu).bind(8, j.seed);
-    insert.bind(9, to_string(result ? JobState::done : JobState::queued)).bind(10, max_attempts).bind(11, result);
-    insert.bind(12, result ? 1 : 0).bind(13, now);
-    if (result)
-      insert.bind(14, now);
-    else
-      insert.bind_null(14);
-    insert.bind(15, j.estimated_s);
-    insert.run();
-    job_ids.push_back(db_.last_insert_id());
-    ++out.jobs;
-    if (result) ++out.reused;
-  }
+  std::tie(out.jobs, out.reused) = insert_jobs_in(out.id, priority, jobs, max_attempts, now, &job_ids);
+  if (first_round) insert_round_in(out.id, *first_round, out.jobs);
   auto tag = db_.prepare(
       "INSERT INTO study_points (sweep_id, job_id, reference, knob, value, preset) VALUES (?1, ?2, ?3, ?4, ?5, ?6)");
   for (const StudyTag& t : study) {
@@ -306,6 +282,40 @@ SweepCreated Store::create_sweep(const std::string& name, int priority, const st
   }
   tx.commit();
   return out;
+}
+
+std::pair<int, int> Store::insert_jobs_in(Id sweep, int priority, const std::vector<NewJob>& jobs, int max_attempts,
+                                          double now, std::vector<Id>* ids) {
+  int inserted = 0, reused = 0;
+  if (ids) ids->reserve(jobs.size());
+  auto find = db_.prepare("SELECT id FROM results WHERE identity = ?1");
+  auto insert = db_.prepare(
+      "INSERT INTO jobs (sweep_id, priority, identity, params, pressure, gamma, mu, seed, state,"
+      " max_attempts, result_id, reused, created_at, finished_at, estimated_s)"
+      " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15)"
+      " ON CONFLICT (sweep_id, identity) DO NOTHING");
+  for (const NewJob& j : jobs) {
+    find.reset();
+    find.bind(1, j.identity);
+    std::optional<Id> result;
+    if (find.step()) result = find.integer(0);
+    insert.reset();
+    insert.bind(1, sweep).bind(2, priority).bind(3, j.identity).bind(4, j.params_json);
+    insert.bind(5, j.pressure).bind(6, j.gamma).bind(7, j.mu).bind(8, j.seed);
+    insert.bind(9, to_string(result ? JobState::done : JobState::queued)).bind(10, max_attempts).bind(11, result);
+    insert.bind(12, result ? 1 : 0).bind(13, now);
+    if (result)
+      insert.bind(14, now);
+    else
+      insert.bind_null(14);
+    insert.bind(15, j.estimated_s);
+    insert.run();
+    if (db_.changes() == 0) continue;
+    if (ids) ids->push_back(db_.last_insert_id());
+    ++inserted;
+    if (result) ++reused;
+  }
+  return {inserted, reused};
 }
 
 std::vector<StudyRow> Store::study_rows(Id sweep) {

@@ -16,6 +16,7 @@
 
 #include "job_record.hpp"
 #include "job_state.hpp"
+#include "refinement_record.hpp"
 #include "result_record.hpp"
 #include "sqlite.hpp"
 #include "sweep_record.hpp"
@@ -149,7 +150,8 @@ class Store {
                             const std::vector<NewJob>& jobs, int max_attempts, double now,
                             double estimated_job_s = 0, bool estimate_measured = false,
                             const std::vector<StudyTag>& study = {}, const std::string& description = "",
-                            const std::string& tags_json = "[]");
+                            const std::string& tags_json = "[]",
+                            const RefinementRoundRecord* first_round = nullptr);
   // A sweep's study points in (reference, knob, value, preset, seed) order; empty when the
   // sweep is no study.
   std::vector<StudyRow> study_rows(Id sweep);
@@ -251,6 +253,20 @@ class Store {
   };
   std::optional<JobIdentity> job_identity(Id id);
 
+  // Adaptive sweeps (issue 18; store_refinement.cpp). add_round writes a planned round, its
+  // decisions and its jobs in one transaction, and only when `round.round` is the next round of
+  // the sweep and none of its jobs is queued or running: -1 when not (a round planned twice,
+  // by two threads or across a restart, lands once), else the jobs it added.
+  RefinementFacts refinement_facts(Id sweep);
+  std::optional<RefinementRoundRecord> last_round(Id sweep);  // without decisions
+  int add_round(Id sweep, const RefinementRoundRecord& round, const std::vector<NewJob>& jobs, int max_attempts,
+                double now);
+  std::vector<RefinementRoundRecord> refinement_rounds(Id sweep);  // with decisions, in order
+  std::vector<Id> refining_sweeps();  // those whose latest round is a batch
+  int unfinished_jobs(Id sweep);      // queued or running
+  // CPU seconds of the results the sweep's own jobs computed (wall where a result has no CPU).
+  double spent_cpu_s(Id sweep);
+
   // Checkpoints (issue 16). put_checkpoint replaces the job's checkpoint when `h` is its
   // current hold (state running, this worker and attempt), else writes nothing.
   HoldState put_checkpoint(const Hold& h, const CheckpointRow& row, Id* sweep_id);
@@ -259,6 +275,12 @@ class Store {
   int prune_checkpoints();  // drops those of jobs no longer queued or running; how many
 
  private:
+  // Inserts a sweep's jobs, each linked to a stored result of its identity when there is one
+  // (reused, done); a job whose identity the sweep has already is skipped. Lock held, inside
+  // the caller's transaction. Returns {jobs inserted, reused}; their ids in `ids` when given.
+  std::pair<int, int> insert_jobs_in(Id sweep, int priority, const std::vector<NewJob>& jobs, int max_attempts,
+                                     double now, std::vector<Id>* ids);
+  void insert_round_in(Id sweep, const RefinementRoundRecord& round, int jobs);
   // store_result and fail with the lock held, inside the caller's transaction.
   std::vector<JobChange> store_result_in(Id job_id, const ResultRow& row, double now, bool* duplicate,
                                          bool* found);

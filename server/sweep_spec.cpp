@@ -25,7 +25,7 @@ using Json = nlohmann::json;
 // The parameters a sweep gives as its axes and seeds, never in "params".
 bool is_swept(std::string_view key) { return key == "pressure" || key == "gamma" || key == "mu" || key == "seed"; }
 
-std::vector<long long> seed_values(const Json& v) {
+std::vector<long long> seed_list(const Json& v) {
   const ParamSpec* spec = find_param("seed");
   const auto max_seed = static_cast<long long>(spec->max);
   std::vector<long long> out;
@@ -45,6 +45,10 @@ std::vector<long long> seed_values(const Json& v) {
 }
 
 }  // namespace
+
+std::vector<long long> seed_values(const Json& body) {
+  return body.contains("seeds") ? seed_list(body["seeds"]) : std::vector<long long>{1};
+}
 
 std::string canonical_params(const ProtocolParams& p) { return json::to_json(p).dump(); }
 
@@ -93,7 +97,7 @@ SweepNotes parse_notes(const Json& body) {
 
 SweepSpec parse_sweep(const Json& body) {
   const json::ObjectReader b(body, "", {"name", "pressure", "gamma", "mu", "seeds", "preset", "params", "priority",
-                                        "study", "description", "tags"});
+                                        "study", "description", "tags", "goal"});
   if (b.has("study") && b.has("seeds"))
     throw InvalidParameter("seeds", "a study varies the seeds as a knob: give them as study.knobs.seeds");
   SweepSpec spec;
@@ -142,8 +146,19 @@ SweepSpec parse_sweep(const Json& body) {
   const std::vector<double> pressures = axis("pressure", base.pressure);
   const std::vector<double> gammas = axis("gamma", base.gamma);
   const std::vector<double> mus = axis("mu", base.mu);
-  const std::vector<long long> seeds =
-      body.contains("seeds") ? seed_values(body["seeds"]) : std::vector<long long>{1};
+  const std::vector<long long> seeds = seed_values(body);
+  if (b.has("goal")) {
+    if (b.has("study")) throw InvalidParameter("goal", "a study varies its knobs one at a time: it takes no goal");
+    spec.goal = parse_goal(body["goal"]);
+    if (spec.goal->delta_phi_error && seeds.size() < 2)
+      throw InvalidParameter("seeds", "a goal with delta_phi_error needs a between-seed error: at least 2 seeds, got " +
+                                          std::to_string(seeds.size()));
+    if (spec.goal->gamma_resolution &&
+        std::count_if(gammas.begin(), gammas.end(), [](double g) { return g > 0; }) < 2)
+      throw InvalidParameter("gamma", "a goal with gamma_resolution refines between grid points: give at least 2 "
+                                      "values of gamma above 0");
+  }
+  spec.seeds = seeds;
 
   const double count = static_cast<double>(pressures.size()) * gammas.size() * mus.size() * seeds.size();
   if (count > static_cast<double>(kMaxJobsPerSweep))

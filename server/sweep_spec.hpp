@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dilatancy/params.hpp"
+#include "goal_spec.hpp"
 #include "store.hpp"
 
 namespace dilatancy::service {
@@ -36,12 +37,17 @@ struct SweepSpec {
   SweepNotes notes;
   std::vector<NewJob> jobs;  // the product of the axes and seeds, duplicates dropped
   std::vector<StudyTag> study;  // a study's points (empty for an ordinary sweep)
+  std::optional<Goal> goal;     // an adaptive sweep's (goal_spec.hpp): the grid is its round 0
+  std::vector<long long> seeds;  // the grid's seeds (a study's: none)
   // Σ estimate_cost(job).seconds over the jobs, and whether every one was a measured cost.
   double estimated_seconds = 0;
   bool estimate_measured = true;
 };
 
 SweepSpec parse_sweep(const nlohmann::json& body);
+
+// The grid's seeds as a sweep body gives them ("seeds": k or a list; none: seed 1).
+std::vector<long long> seed_values(const nlohmann::json& body);
 
 // A job's identity: the engine version and its canonical parameters (every ParamSpec key),
 // so a default that changes between versions never reuses a stale result.

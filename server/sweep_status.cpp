@@ -78,4 +78,9 @@ SweepSummary summarise(SweepRecord sweep, const std::function<EtaFacts()>& facts
   return s;
 }
 
+void apply_refinement(SweepSummary& s, std::optional<RefinementStatus> refinement) {
+  s.refinement = std::move(refinement);
+  if (s.refinement && s.refinement->refining() && s.state != JobState::queued) s.state = JobState::running;
+}
+
 }  // namespace dilatancy::service

@@ -37,13 +37,28 @@ struct Eta {
 // estimates are presets' measured costs (the basis is then "preset cost").
 Eta sweep_eta(const SweepTally& jobs, bool estimate_measured, const std::function<EtaFacts()>& facts);
 
+// An adaptive sweep's refinement (issue 18): its latest round, and what it has spent.
+struct RefinementStatus {
+  int round = 0;
+  std::string outcome = "batch";  // batch: refining; else why it stopped
+  std::string reason;
+  double spent_cpu_s = 0;
+  std::optional<double> budget_cpu_s;
+  bool refining() const { return outcome == "batch"; }
+};
+
 // A sweep as GET /api/sweeps/{id} answers it: the record and what the rules make of it.
 struct SweepSummary {
   SweepRecord sweep;
   JobState state = JobState::queued;
   double progress = 0;
   Eta eta;
+  std::optional<RefinementStatus> refinement;  // a sweep with a goal
 };
+
+// A refining sweep with none of its jobs left is running still: its next round is planned
+// when its last job ends (or, after a restart, at the next check).
+void apply_refinement(SweepSummary& s, std::optional<RefinementStatus> refinement);
 
 SweepSummary summarise(SweepRecord sweep, const std::function<EtaFacts()>& facts);
 

@@ -27,6 +27,7 @@ set(SERVICE_TESTS
   test_storage_faults
   test_load
   test_checkpoint_e2e
+  test_adaptive_e2e
 )
 foreach(t ${SERVICE_TESTS})
   add_executable(${t} ${t}.cpp)
