@@ -31,12 +31,14 @@ Goal parse_goal(const nlohmann::json& body) {
   const json::ObjectReader r(body, "goal",
                              {"delta_phi_error", "gamma_resolution", "budget_cpu_s", "max_seeds", "z", "max_rounds"});
   Goal g;
-  if (r.has("delta_phi_error")) g.delta_phi_error = positive(r, "delta_phi_error", 0, 1, true);
-  if (r.has("gamma_resolution")) g.gamma_resolution = positive(r, "gamma_resolution", kMinGammaResolution, 1e6, false);
-  if (r.has("budget_cpu_s")) g.budget_cpu_s = positive(r, "budget_cpu_s", 0, 1e12, true);
-  if (r.has("z")) g.z = positive(r, "z", 0, 10, true);
-  g.max_seeds = static_cast<int>(r.optional_integer("max_seeds", 2, kMaxGoalSeeds).value_or(g.max_seeds));
-  g.max_rounds = static_cast<int>(r.optional_integer("max_rounds", 1, kMaxGoalRounds).value_or(g.max_rounds));
+  // null is "not set", as leaving the key out (a client's None).
+  const auto given = [&](const char* key) { return r.has(key) && !body[key].is_null(); };
+  if (given("delta_phi_error")) g.delta_phi_error = positive(r, "delta_phi_error", 0, 1, true);
+  if (given("gamma_resolution")) g.gamma_resolution = positive(r, "gamma_resolution", kMinGammaResolution, 1e6, false);
+  if (given("budget_cpu_s")) g.budget_cpu_s = positive(r, "budget_cpu_s", 0, 1e12, true);
+  if (given("z")) g.z = positive(r, "z", 0, 10, true);
+  if (given("max_seeds")) g.max_seeds = static_cast<int>(r.integer("max_seeds", 2, kMaxGoalSeeds));
+  if (given("max_rounds")) g.max_rounds = static_cast<int>(r.integer("max_rounds", 1, kMaxGoalRounds));
   if (!g.delta_phi_error && !g.gamma_resolution)
     throw InvalidParameter("goal", "names nothing to reach: give delta_phi_error (a between-seed error of δφ, in "
                                    "(0, 1]) or gamma_resolution (a factor of γ0,eff, in [1.01, 1e6]), or both");

@@ -346,9 +346,10 @@ class Planner {
         onset += f.gamma_c_bracket ? 1 : 0;
         peak += f.peak_gamma ? 1 : 0;
       }
-      parts.push_back("γ_c bracketed within a factor " + fmt(res()) + " on " + std::to_string(onset) + " of " +
-                      std::to_string(curves_.size()) + " curves and δφ_max located on " + std::to_string(peak) +
-                      " (the others have no onset, or no compaction, on their grid)");
+      const std::string of = " of " + std::to_string(curves_.size()) + " curves";
+      parts.push_back("γ_c bracketed within a factor " + fmt(res()) + " on " + std::to_string(onset) + of +
+                      ", δφ_max located on " + std::to_string(peak) + of +
+                      " (a curve without is one with no onset of dilatancy, or no compaction, on its grid)");
     }
     for (std::size_t i = 0; i < parts.size(); ++i) text += (i == 0 ? ": " : "; ") + parts[i];
     return text;

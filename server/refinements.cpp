@@ -191,8 +191,7 @@ std::optional<RefinementStatus> Service::refinement_status(Id sweep, const std::
   s.reason = last->reason;
   s.spent_cpu_s = store_.spent_cpu_s(sweep);
   const Json spec = Json::parse(spec_json, nullptr, false);
-  if (spec.is_object() && spec.contains("goal") && spec["goal"].is_object() && spec["goal"].contains("budget_cpu_s"))
-    s.budget_cpu_s = spec["goal"]["budget_cpu_s"].get<double>();
+  if (spec.is_object() && spec.contains("goal")) s.budget_cpu_s = parse_goal(spec["goal"]).budget_cpu_s;
   return s;
 }
 

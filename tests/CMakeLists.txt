@@ -116,9 +116,14 @@ if(NODE_EXECUTABLE)
            COMMAND ${NODE_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/web/test_events.mjs
                    --bin ${CMAKE_BINARY_DIR}/bin --web ${CMAKE_SOURCE_DIR}/web
                    --artifacts ${CMAKE_BINARY_DIR}/web-artifacts)
-  set_tests_properties(web.logic web.page web.report web.events PROPERTIES LABELS web TIMEOUT 300)
+  # An adaptive sweep (issue 18): the refinement card live, the phase diagram's boundary γ_c(μ).
+  add_test(NAME web.refinement
+           COMMAND ${NODE_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/web/test_refinement.mjs
+                   --bin ${CMAKE_BINARY_DIR}/bin --web ${CMAKE_SOURCE_DIR}/web
+                   --artifacts ${CMAKE_BINARY_DIR}/web-artifacts)
+  set_tests_properties(web.logic web.page web.report web.events web.refinement PROPERTIES LABELS web TIMEOUT 300)
   # Their waits are on real jobs with one-second heartbeats: not beside the other suites' load.
-  set_tests_properties(web.page web.report PROPERTIES RUN_SERIAL TRUE)
+  set_tests_properties(web.page web.report web.refinement PROPERTIES RUN_SERIAL TRUE)
 else()
   message(WARNING "node not found: the web tests (ctest -L web) are not registered")
 endif()

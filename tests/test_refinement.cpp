@@ -290,6 +290,10 @@ TEST(Goal, BadGoalsAreRefusedNamingTheField) {
   EXPECT_EQ(field_of({{"gamma_resolution", 2}, {"resolution", 2}}).rfind("goal.resolution |", 0), 0u);
   EXPECT_EQ(field_of(nlohmann::json::array()).rfind("goal", 0), 0u);
   EXPECT_EQ(field_of({{"delta_phi_error", 2e-4}, {"gamma_resolution", 1.26}, {"budget_cpu_s", 2e4}}), "accepted");
+  // null is "not set" (a client's None), as leaving the key out.
+  EXPECT_EQ(field_of({{"gamma_resolution", 2}, {"budget_cpu_s", nullptr}, {"z", nullptr}}), "accepted");
+  EXPECT_FALSE(parse_goal({{"gamma_resolution", 2}, {"budget_cpu_s", nullptr}}).budget_cpu_s);
+  EXPECT_EQ(field_of({{"delta_phi_error", nullptr}, {"gamma_resolution", nullptr}}).rfind("goal |", 0), 0u);
 }
 
 }  // namespace

@@ -2,7 +2,8 @@
 // The page's pure functions (web/js/sweepmath.js, web/js/report_math.js) in node, no browser:
 // the form's axes and job count, the cost estimate, the figures' grouping (Fig. 2, 3, 4, phase
 // diagram), and the campaign's request and report: its figures' data, claims, fidelity, cost and
-// the HTML download's embedded JSON.
+// the HTML download's embedded JSON; an adaptive sweep's refinement panel and phase-diagram
+// boundary (web/js/refinement_math.js).
 //   node tests/web/test_logic.mjs
 import assert from 'node:assert/strict';
 import path from 'node:path';
@@ -11,6 +12,7 @@ import { fileURLToPath, pathToFileURL } from 'node:url';
 const here = path.dirname(fileURLToPath(import.meta.url));
 const m = await import(pathToFileURL(path.join(here, '..', '..', 'web', 'js', 'sweepmath.js')).href);
 const r = await import(pathToFileURL(path.join(here, '..', '..', 'web', 'js', 'report_math.js')).href);
+const rf = await import(pathToFileURL(path.join(here, '..', '..', 'web', 'js', 'refinement_math.js')).href);
 
 let failures = 0;
 let count = 0;
@@ -437,6 +439,148 @@ test('HTML download: the JSON goes in verbatim unless it could close the script;
   assert.match(svg, / width="100%"/);
   assert.doesNotMatch(svg, / height="430"/);
   assert.equal(r.escapeHtml('<a href="x">&'), '&lt;a href=&quot;x&quot;&gt;&amp;');
+});
+
+// ---- an adaptive sweep (issue 18): GET /api/sweeps/{id}/refinement as the server answers it --
+const REFINEMENT = {
+  sweep_id: 3,
+  goal: { delta_phi_error: 2e-4, gamma_resolution: 1.26, budget_cpu_s: 20000, max_seeds: 12, z: 2, max_rounds: 20 },
+  state: 'refining', outcome: 'batch', reason: 'round 2: 9 jobs', round: 2, spent_cpu_s: 812.5, budget_cpu_s: 20000,
+  rounds: [
+    { round: 0, planned_at: 1766000000.5, jobs: 21, estimated_cpu_s: 70.2, spent_cpu_s: 0, outcome: 'batch', reason: 'the initial grid: 21 jobs',
+      decisions: [{ kind: 'grid', pressure: 2e-4, mu: 1, gamma: null, seeds: [1, 2, 3], jobs: 21, reason: 'the initial grid: 7 γ × 3 seeds' }] },
+    { round: 2, planned_at: 1766000100, jobs: 9, estimated_cpu_s: 30, spent_cpu_s: 89.5, outcome: 'batch', reason: 'round 2: 9 jobs',
+      decisions: [
+        { kind: 'gamma', pressure: 2e-4, mu: 1, gamma: 0.00316, seeds: [1, 2, 3], jobs: 3, reason: 'γ = 3.16e-3 inserted: δφ changes sign between 1e-3 and 1e-2 beyond 2σ' },
+        { kind: 'seeds', pressure: 2e-4, mu: 0.1, gamma: 0.01, seeds: [4, 5], jobs: 2 },
+      ] },
+    { round: 1, planned_at: 1766000050, jobs: 6, estimated_cpu_s: 20, spent_cpu_s: 70, outcome: 'batch', reason: 'round 1: 6 jobs', decisions: [] },
+  ],
+  curves: [
+    // Out of μ order on purpose; a μ with no γ_c; another P̂; μ = 0 (off a log μ axis).
+    { pressure: 2e-4, mu: 1, points: 9, gamma_c: 0.42, gamma_c_bracket: [0.316, 0.562], gamma_c_resolved: false, gamma_c_note: '',
+      peak_gamma: 0.0316, peak_bracket: [0.0178, 0.0562], delta_phi_max: 0.004, delta_phi_max_se: 0.0003, peak_resolved: true },
+    { pressure: 2e-4, mu: 0.1, points: 7, gamma_c: 0.1, gamma_c_bracket: [0.0794, 0.126], gamma_c_resolved: true, gamma_c_note: '',
+      peak_gamma: null, peak_bracket: null, delta_phi_max: null, delta_phi_max_se: null, peak_resolved: false,
+      peak_note: 'no compaction: the largest δφ is not significantly positive' },
+    { pressure: 2e-4, mu: 0.3, points: 7, gamma_c: null, gamma_c_bracket: null, gamma_c_resolved: false, gamma_c_note: 'δφ never significantly negative',
+      peak_gamma: 0.01, peak_bracket: null, delta_phi_max: 0.002, delta_phi_max_se: null, peak_resolved: false },
+    { pressure: 2e-3, mu: 1, points: 5, gamma_c: 0.05, gamma_c_bracket: [0.02, 0.1], gamma_c_resolved: false, gamma_c_note: '' },
+    { pressure: 2.00000000001e-4, mu: 0, points: 5, gamma_c: 0.2, gamma_c_bracket: [0.1, 0.4], gamma_c_resolved: true, gamma_c_note: '' },
+  ],
+};
+
+test('refinement: which sweeps have a goal; a total from the counts an event carries', () => {
+  assert.equal(rf.hasGoal({ id: 1, spec: {} }), false);
+  assert.equal(rf.hasGoal({ id: 1, refinement: { round: 0 } }), true);
+  assert.equal(rf.hasGoal({ id: 1, spec: { goal: { gamma_resolution: 2 } } }), true);
+  assert.equal(rf.hasGoal(null), false);
+  assert.equal(rf.countsTotal({ queued: 3, running: 1, done: 10, failed: 0, cancelled: 2 }), 16);
+  assert.equal(rf.countsTotal(undefined), 0);
+});
+
+test('refinement: the goal\'s rows, unset targets said so; spent against the budget', () => {
+  const rows = Object.fromEntries(rf.goalRows(REFINEMENT.goal));
+  assert.match(rows['δφ error target'], /^2e-4 /);
+  assert.equal(rows['γ resolution'], '× 1.26 in γ0,eff');
+  assert.equal(rows.budget, '20000 CPU s');
+  assert.equal(rows['seeds at most'], '12');
+  assert.equal(rows.significance, '2 σ');
+  assert.equal(rows['rounds at most'], '20');
+  const bare = Object.fromEntries(rf.goalRows({ gamma_resolution: 3, delta_phi_error: null, budget_cpu_s: null }));
+  assert.match(bare['δφ error target'], /^none/);
+  assert.equal(bare.budget, 'none');
+  const s = rf.spentSummary(812.5, 20000);
+  assert.equal(s.text, '812.5 of 20000 CPU s (4.1 %)');
+  assert.ok(Math.abs(s.fraction - 812.5 / 20000) < 1e-15);
+  assert.equal(s.over, false);
+  const over = rf.spentSummary(25000, 20000);
+  assert.equal(over.fraction, 1);
+  assert.equal(over.over, true);
+  assert.deepEqual(rf.spentSummary(3.14159, null), { text: '3.14 CPU s (no budget)', fraction: null });
+  assert.equal(rf.spentSummary(undefined, 0).text, '0 CPU s (no budget)');
+  assert.equal(rf.outcomeText('budget'), 'the budget is spent');
+  assert.equal(rf.outcomeText('something new'), 'something new');
+});
+
+test('refinement: rounds newest first, each with its jobs, outcome, reason and its decisions\' reasons', () => {
+  const items = rf.roundItems(REFINEMENT);
+  assert.deepEqual(items.map((i) => i.round), [2, 1, 0]);
+  // A round's spent_cpu_s: the sweep's when it was planned (0 for the grid).
+  assert.equal(items[0].head, 'Round 2 · 9 jobs · estimated 30 CPU s · planned after 89.5 CPU s spent');
+  assert.equal(items[1].head, 'Round 1 · 6 jobs · estimated 20 CPU s · planned after 70 CPU s spent');
+  assert.equal(items[2].head, 'Round 0 · 21 jobs · estimated 70.2 CPU s');
+  assert.deepEqual(items.map((i) => i.open), [true, false, false]);
+  assert.equal(items[0].outcome, 'batch');
+  assert.equal(items[0].reason, 'round 2: 9 jobs');
+  assert.equal(items[0].plannedAt, 1766000100);
+  assert.deepEqual(items[0].decisions.map((d) => d.kind), ['gamma', 'seeds']);
+  assert.equal(items[0].decisions[0].text, 'γ = 3.16e-3 inserted: δφ changes sign between 1e-3 and 1e-2 beyond 2σ');
+  // Without a reason: what it did, where.
+  assert.equal(items[0].decisions[1].text, 'seeds at P̂ 2e-4, μ 0.1, γ 0.01: 2 jobs');
+  assert.deepEqual(items[1].decisions, []);
+  assert.deepEqual(rf.roundItems({}), []);
+  // A stopped refinement's last round adds no jobs: it is open, and so is the newest that decided something.
+  const stopped = rf.roundItems({ rounds: [...REFINEMENT.rounds,
+    { round: 3, jobs: 0, estimated_cpu_s: 0, spent_cpu_s: 900, outcome: 'goal', reason: 'goal met', decisions: [] }] });
+  assert.equal(stopped[0].head, 'Round 3 · no jobs · planned after 900 CPU s spent');
+  assert.deepEqual(stopped.map((i) => [i.round, i.open]), [[3, true], [2, true], [1, false], [0, false]]);
+  assert.equal(REFINEMENT.rounds[0].round, 0, 'the answer itself is left in its order');
+});
+
+test('refinement: the curves\' table rows by P̂ then μ, brackets and resolution shown', () => {
+  const rows = rf.curveRows(REFINEMENT);
+  assert.deepEqual(rows.map((c) => [c.pressure, c.mu]), [[2e-4, 0.1], [2e-4, 0.3], [2e-4, 1], [2.00000000001e-4, 0], [2e-3, 1]]);
+  const mu1 = rows[2];
+  assert.equal(mu1.gammaC, '0.42 [0.316, 0.562]');
+  assert.equal(mu1.peakNote, '');
+  assert.equal(mu1.gammaCResolved, false);
+  assert.equal(mu1.peak, '0.0316 [0.0178, 0.0562]');
+  assert.equal(mu1.peakResolved, true);
+  assert.equal(mu1.deltaPhiMax, '0.004 ± 3e-4');
+  assert.equal(rows[1].gammaC, null);
+  assert.equal(rows[1].gammaCNote, 'δφ never significantly negative');
+  assert.equal(rows[1].peak, '0.01');
+  assert.equal(rows[0].peak, null);
+  assert.equal(rows[0].peakNote, 'no compaction: the largest δφ is not significantly positive');
+  assert.equal(rows[0].deltaPhiMax, '—');
+});
+
+test('phase diagram boundary: γ_c(μ) at the chosen P̂, sorted by μ, brackets as bars and a closed band', () => {
+  const b = rf.boundarySeries(REFINEMENT.curves, 2e-4, { logMu: true });
+  // μ = 0.3 has no γ_c; μ = 0 (P̂ equal to 9 digits) cannot sit on a log μ axis; P̂ 2e-3 is another panel.
+  assert.deepEqual(b.gammaC.y, [0.1, 1]);
+  assert.deepEqual(b.gammaC.x, [0.1, 0.42]);
+  assert.deepEqual(b.gammaC.lo, [0.0794, 0.316]);
+  assert.deepEqual(b.gammaC.hi, [0.126, 0.562]);
+  assert.ok(Math.abs(b.gammaC.minus[1] - (0.42 - 0.316)) < 1e-15 && Math.abs(b.gammaC.plus[1] - (0.562 - 0.42)) < 1e-15);
+  assert.deepEqual(b.gammaC.resolved, [true, false]);
+  assert.match(b.gammaC.text[1], /γ_c 0\.42 at μ 1<br>between 0\.316 and 0\.562<br>not yet resolved/);
+  // The band: lo up in μ, hi back down: a closed region plotly fills with fill: 'toself'.
+  assert.deepEqual(b.band, { x: [0.0794, 0.316, 0.562, 0.126], y: [0.1, 1, 1, 0.1] });
+  // The γ of δφ_max: where there is one; no bracket, no bar.
+  assert.deepEqual(b.peak.y, [0.3, 1]);
+  assert.deepEqual(b.peak.x, [0.01, 0.0316]);
+  assert.deepEqual(b.peak.minus, [0, 0.0316 - 0.0178]);
+  assert.deepEqual(b.peak.resolved, [false, true]);
+  assert.deepEqual(b.notes, ['μ = 0 not on the log μ axis', 'no γ_c at μ = 0.3 (δφ never significantly negative)']);
+  // On a linear μ axis μ = 0 is drawn.
+  const lin = rf.boundarySeries(REFINEMENT.curves, 2e-4, { logMu: false });
+  assert.deepEqual(lin.gammaC.y, [0, 0.1, 1]);
+  assert.deepEqual(lin.band.y, [0, 0.1, 1, 1, 0.1, 0]);
+  // One μ: a point with its bars, no band.
+  const one = rf.boundarySeries(REFINEMENT.curves, 2e-3);
+  assert.deepEqual(one.gammaC.x, [0.05]);
+  assert.equal(one.band, null);
+  assert.deepEqual([one.gammaC.minus[0], one.gammaC.plus[0]], [0.05 - 0.02, 0.1 - 0.05]);
+  // A bracket given high first is still lo, hi; a missing or bad bracket: no bar.
+  const odd = rf.boundarySeries([{ pressure: 1e-3, mu: 1, gamma_c: 0.3, gamma_c_bracket: [0.5, 0.2] },
+    { pressure: 1e-3, mu: 2, gamma_c: 0.3, gamma_c_bracket: [0, 0.5] }], 1e-3);
+  assert.deepEqual(odd.gammaC.lo, [0.2, 0.3]);
+  assert.deepEqual(odd.gammaC.hi, [0.5, 0.3]);
+  assert.deepEqual(odd.gammaC.minus, [0.3 - 0.2, 0]);
+  assert.deepEqual(rf.boundarySeries(undefined, 1e-3), { gammaC: { x: [], y: [], minus: [], plus: [], lo: [], hi: [], resolved: [], text: [] },
+    band: null, peak: { x: [], y: [], minus: [], plus: [], lo: [], hi: [], resolved: [], text: [] }, notes: [] });
 });
 
 console.log(`${count - failures}/${count} passed`);

@@ -64,6 +64,8 @@ export const api = {
   setNotes: (id, notes) => request('PATCH', `/api/sweeps/${id}`, notes),
   sweep: (id) => request('GET', `/api/sweeps/${id}`),
   study: (id) => request('GET', `/api/sweeps/${id}/study`),
+  // A sweep with a goal: its rounds, decisions and curves (404 for a sweep without one).
+  refinement: (id) => request('GET', `/api/sweeps/${id}/refinement`),
   submit: (spec) => request('POST', '/api/sweeps', spec),
   cancel: (id) => request('POST', `/api/sweeps/${id}/cancel`),
   retry: (id) => request('POST', `/api/sweeps/${id}/retry`),

@@ -7,9 +7,15 @@ import { el, num, plot, download, throttle } from './dom.js';
 import {
   distinct, fig2Series, fig3Series, fig4Series, phasePoints, same, formatNumber,
 } from './sweepmath.js';
+import { boundarySeries, hasGoal, countsTotal, outcomeText } from './refinement_math.js';
 
 const PAGE = 50;
-const view = { groups: [], filters: {}, offset: 0, loaded: false, doneCounts: new Map(), seq: 0 };
+// refinement: GET /api/sweeps/{id}/refinement of the chosen sweep when it has a goal (its
+// curves give the phase diagram's boundary); goalSweeps: the ids of the sweeps with one.
+const view = {
+  groups: [], filters: {}, offset: 0, loaded: false, doneCounts: new Map(), seq: 0,
+  refinement: null, goalSweeps: new Set(),
+};
 const $ = (id) => document.getElementById(id);
 
 // Diverging, centred at 0: dilatancy (δφ < 0) blue, no change white, compaction (δφ > 0) red.
@@ -171,6 +177,7 @@ function drawFigures() {
       marker: { symbol: 'circle-open', size: 9, color: '#333', line: { width: 1 } }, hoverinfo: 'skip',
       showlegend: flat.some(Boolean),
     },
+    ...boundaryTraces(P, logMu),
   ], {
     // A sweep's grid: ticks at its values when there are few of them.
     xaxis: { ...xGamma, ...gridTicks(xs, 470, true) },
@@ -181,6 +188,57 @@ function drawFigures() {
   $('figures-status').textContent = groups.length
     ? `${groups.length} (P̂, γ0,eff, μ) groups from ${groups.reduce((a, g) => a + g.n, 0)} results; means over seeds, error bars where seeds repeat (standard error between seeds)${single ? ' and each single run\'s own error' : ''}.${notes.length ? ` ${notes.join('; ')}.` : ''}`
     : 'No stored results match: submit a sweep and wait for its jobs.';
+}
+
+// An adaptive sweep's boundary at P̂: γ_c(μ) through its points sorted by μ, the brackets as a
+// shaded band (two μ or more) and as horizontal bars; the γ of δφ_max dotted. Open markers: not
+// yet resolved to the goal's γ resolution. Says what it drew under the plot.
+function boundaryTraces(P, logMu) {
+  const note = $('phase-boundary-note');
+  const div = $('fig-phase');
+  const r = view.refinement;
+  if (!r || !view.groups.length) {
+    note.hidden = true;
+    div.dataset.boundaryPoints = '0';
+    return [];
+  }
+  const b = boundarySeries(r.curves, P, { logMu });
+  const bars = (s, color) => ({
+    type: 'data', symmetric: false, array: s.plus, arrayminus: s.minus, visible: s.plus.some((v) => v > 0) || s.minus.some((v) => v > 0),
+    thickness: 1.5, width: 5, color,
+  });
+  const out = [];
+  if (b.band) {
+    out.push({
+      name: 'γ_c bracket', x: b.band.x, y: b.band.y, type: 'scatter', mode: 'lines', fill: 'toself',
+      fillcolor: 'rgba(20,20,20,0.14)', line: { color: 'rgba(20,20,20,0.35)', width: 0.5 }, hoverinfo: 'skip', meta: { boundary: 'band' },
+    });
+  }
+  if (b.gammaC.x.length) {
+    out.push({
+      name: 'γ_c(μ): dilatancy sets in', x: b.gammaC.x, y: b.gammaC.y, type: 'scatter', mode: 'lines+markers',
+      line: { color: '#111', width: 2 }, error_x: bars(b.gammaC, '#111'),
+      marker: { color: '#111', size: 8, symbol: b.gammaC.resolved.map((ok) => (ok ? 'circle' : 'circle-open')), line: { width: 1.5, color: '#111' } },
+      text: b.gammaC.text, hoverinfo: 'text', meta: { boundary: 'gamma_c', pressure: P, lo: b.gammaC.lo, hi: b.gammaC.hi },
+    });
+  }
+  if (b.peak.x.length) {
+    out.push({
+      name: 'γ of δφ_max', x: b.peak.x, y: b.peak.y, type: 'scatter', mode: 'lines+markers',
+      line: { color: '#7a3b00', width: 1.5, dash: 'dot' }, error_x: bars(b.peak, '#7a3b00'),
+      marker: { color: '#7a3b00', size: 8, symbol: b.peak.resolved.map((ok) => (ok ? 'diamond' : 'diamond-open')), line: { width: 1.5, color: '#7a3b00' } },
+      text: b.peak.text, hoverinfo: 'text', meta: { boundary: 'peak', pressure: P },
+    });
+  }
+  div.dataset.boundaryPoints = String(b.gammaC.x.length);
+  const rounds = Array.isArray(r.rounds) ? r.rounds.length : 0;
+  note.hidden = false;
+  note.textContent = `Boundary from the refinement of sweep #${r.sweep_id} (${rounds} round${rounds === 1 ? '' : 's'}, ` +
+    `${r.state === 'stopped' ? `stopped: ${outcomeText(r.outcome)}` : 'refining'}): γ_c(μ), the γ0,eff from which δφ is significantly negative, ` +
+    'between the grid point below and the first significantly negative one (band and bars); dotted: the γ of δφ_max; ' +
+    `open markers: not yet resolved${r.goal?.gamma_resolution ? ` to × ${formatNumber(r.goal.gamma_resolution)}` : ''}.` +
+    (b.notes.length ? ` ${b.notes.join('; ')}.` : '');
+  return out;
 }
 
 async function loadTable() {
@@ -225,10 +283,14 @@ async function load({ keepPage } = {}) {
   $('download-csv').setAttribute('download', filters.sweep ? `sweep-${filters.sweep}-results.csv` : 'results.csv');
   $('figures-status').textContent = 'loading…';
   loadTable();
+  const refinement = filters.sweep && view.goalSweeps.has(String(filters.sweep))
+    ? api.refinement(filters.sweep).catch(() => null) : Promise.resolve(null);
   try {
     const r = await api.aggregate(filters);
+    const ref = await refinement;
     if (seq !== view.seq) return;
     view.groups = r.groups || [];
+    view.refinement = ref;
     fillSelect($('fig-pressure'), distinct(view.groups, 'pressure'), wantedP, (v) => num(v));
     const mus = distinct(view.groups, 'mu');
     fillSelect($('fig-mu'), mus, wantedMu, (v) => num(v));
@@ -241,6 +303,7 @@ async function load({ keepPage } = {}) {
   } catch (e) {
     if (seq !== view.seq) return;
     view.groups = [];
+    view.refinement = null;
     drawFigures();
     $('figures-status').textContent = '';
     $('figures-error').textContent = e.status === 404 && !e.field
@@ -256,6 +319,7 @@ async function fillSweeps(wanted) {
   try {
     const r = await api.sweeps();
     const sel = $('fig-sweep');
+    view.goalSweeps = new Set((r.sweeps || []).filter(hasGoal).map((s) => String(s.id)));
     sel.replaceChildren(el('option', { value: '' }, 'every stored result'),
       ...(r.sweeps || []).map((s) => el('option', { value: String(s.id) }, `sweep #${s.id} ${s.name} (${s.counts?.done ?? 0}/${s.total} done)`)));
     if (wanted && [...sel.options].some((o) => o.value === String(wanted))) sel.value = String(wanted);
@@ -328,9 +392,12 @@ export function initFigures() {
     download(view.filters.sweep ? `sweep-${view.filters.sweep}-groups.json` : 'groups.json',
       JSON.stringify({ filters: view.filters, total: view.groups.length, groups: view.groups }, null, 1));
   });
-  // New results: refresh the figures (at most every 3 s) when a shown sweep finishes jobs.
+  // New results: refresh the figures (at most every 3 s) when a shown sweep finishes jobs; an
+  // adaptive sweep's also when a round is planned or it stops (its boundary moves).
   events.on('sweep', (s) => {
-    const done = s.counts?.done ?? 0;
+    if (s.refinement) view.goalSweeps.add(String(s.id)); // the events of a sweep with a goal say so
+    const goal = view.goalSweeps.has(String(s.id));
+    const done = goal ? `${s.counts?.done ?? 0}|${countsTotal(s.counts)}|${s.state}` : s.counts?.done ?? 0;
     const before = view.doneCounts.get(s.id);
     view.doneCounts.set(s.id, done);
     if (!visible() || !view.loaded || before === done) return;

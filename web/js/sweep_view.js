@@ -5,6 +5,8 @@ import { el, badge, num, progressBar, updateProgressBar, kvTable, formatTime, th
 import { formatDuration } from './sweepmath.js';
 import { splitTags } from './form.js';
 import { sweepActions } from './sweeps.js';
+import { hasGoal, countsTotal } from './refinement_math.js';
+import { showRefinement, hideRefinement, refreshRefinement } from './refinement_panel.js';
 
 const PAGE = 50;
 const view = { id: null, offset: 0, summary: null, jobRows: new Map() };
@@ -86,6 +88,9 @@ function renderSummary() {
       ['created', formatTime(s.created_at)],
     ]), notesEditor(s));
   renderLive();
+  // An adaptive sweep (a goal): its refinement, live.
+  if (hasGoal(s)) showRefinement(s.id);
+  else hideRefinement();
 }
 
 // The parts that move with every event: the bar, the counts, the ETA.
@@ -194,6 +199,7 @@ export function showSweep(id) {
     $('sweep-title').textContent = `Sweep #${id}`;
     $('sweep-summary').replaceChildren();
     $('jobs-table').tBodies[0].replaceChildren();
+    hideRefinement();
   }
   reloadSummary();
 }
@@ -211,6 +217,9 @@ export function initSweepView() {
     if (!visible() || s.id !== view.id || !view.summary) return;
     const before = view.summary;
     view.summary = { ...before, ...s };
+    // The events carry the counts, not the total: a refining sweep's total grows each round.
+    if (s.counts) view.summary.total = countsTotal(s.counts);
+    if (hasGoal(view.summary)) refreshRefinement();
     const keys = ['queued', 'running', 'done', 'failed', 'cancelled'];
     const shapeChanged = before.state !== view.summary.state ||
       keys.some((k) => ((before.counts || {})[k] > 0) !== ((view.summary.counts || {})[k] > 0));
@@ -221,8 +230,9 @@ export function initSweepView() {
     if (!visible() || j.sweep_id !== view.id) return;
     const tr = view.jobRows.get(j.id);
     if (!tr) {
-      // A job of this sweep changed state outside the shown page or filter: refetch the page.
-      if ($('jobs-state').value) reloadJobs();
+      // A job of this sweep changed state outside the shown page or filter, or a new one (a
+      // refining sweep's next round) would fit on a page not yet full: refetch the page.
+      if ($('jobs-state').value || view.jobRows.size < PAGE) reloadJobs();
       return;
     }
     tr.querySelector('.job-state').replaceChildren(badge(j.state));

@@ -4,6 +4,7 @@ import { api } from './api.js';
 import { events } from './events.js';
 import { el, badge, progressBar, updateProgressBar, formatTime, throttle } from './dom.js';
 import { formatDuration } from './sweepmath.js';
+import { countsTotal, hasGoal } from './refinement_math.js';
 
 const rows = new Map(); // sweep id → {node, summary}
 const pending = new Map(); // sweep id → latest event, applied in batches every 60 ms
@@ -61,7 +62,7 @@ function render(s) {
     el('div', { class: 'sweep-head' },
       el('a', { href: `#/sweeps/${s.id}`, class: 'sweep-name' }, `#${s.id} ${s.name}`),
       badge(s.state),
-      el('span', { class: 'hint' }, `${s.total} job${s.total === 1 ? '' : 's'}${s.reused ? ` (${s.reused} reused)` : ''} · ${s.spec?.preset ?? s.spec?.campaign?.preset ?? 'standard'}${s.spec?.campaign ? ' · campaign' : ''} · ${formatTime(s.created_at)}`),
+      el('span', { class: 'hint' }, `${s.total} job${s.total === 1 ? '' : 's'}${s.reused ? ` (${s.reused} reused)` : ''} · ${s.spec?.preset ?? s.spec?.campaign?.preset ?? 'standard'}${s.spec?.campaign ? ' · campaign' : ''}${hasGoal(s) ? ' · adaptive' : ''} · ${formatTime(s.created_at)}`),
       el('span', { class: 'actions' },
         s.spec?.campaign ? el('a', { href: `#/campaigns/${s.id}`, class: 'button small ghost', dataset: { action: 'report' } }, 'report') : null,
         el('a', { href: `#/figures?sweep=${s.id}`, class: 'button small ghost' }, 'figures'),
@@ -82,6 +83,8 @@ function apply(s) {
   const row = rows.get(s.id);
   if (!row) return false;
   const merged = { ...row.summary, ...s };
+  // The events carry the counts, not the total: a refining sweep's total grows each round.
+  if (s.counts) merged.total = countsTotal(s.counts);
   const stateChanged = merged.state !== row.summary.state ||
     COUNT_KEYS.some((k) => ((merged.counts || {})[k] > 0) !== ((row.summary.counts || {})[k] > 0));
   row.summary = merged;
