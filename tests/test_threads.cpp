@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "dilatancy/neighbor_list.hpp"
 #include "dilatancy/protocol.hpp"
 #include "dilatancy/stepper.hpp"
 #include "scenes.hpp"
@@ -72,6 +73,31 @@ TEST(Threads, TeamStepsEqualOneThreadToRoundOff) {
         scale = std::max(scale, std::fabs(one.particles.vx[i]));
       }
       EXPECT_LT(worst_v, 1e-8 * scale) << "mu " << mu << ", " << threads << " threads";
+    }
+  }
+}
+
+// The rebuild's pair search on a team (neighbor_list.hpp): the serial build's list, bit for
+// bit — pairs, their order, each disk's first pair, the carried springs and the reordering.
+TEST(Threads, TeamBuildIsTheSerialBuild) {
+  for (double mu : {1.0, 0.0}) {
+    State base = run_steps(sheared(mu), 1, 200);  // springs to carry, disks out of cell order
+    for (int members : {2, 3, 5}) {
+      State serial = base, team = base;
+      build_pairs(serial);
+      build_pairs(team, &team_of(members));
+      ASSERT_GT(serial.pairs.size(), 1000u);
+      EXPECT_EQ(team.pairs.first, serial.pairs.first) << members << " members, mu " << mu;
+      EXPECT_EQ(team.pairs.second, serial.pairs.second) << members << " members, mu " << mu;
+      EXPECT_EQ(team.pairs.begin, serial.pairs.begin) << members << " members, mu " << mu;
+      EXPECT_TRUE(same_bits(team.pairs.history, serial.pairs.history)) << members << " members, mu " << mu;
+      EXPECT_EQ(team.particles.tag, serial.particles.tag);
+      EXPECT_TRUE(same_bits(team.particles.x, serial.particles.x));
+      if (mu > 0) {
+        const auto carried = std::count_if(team.pairs.history.begin(), team.pairs.history.end(),
+                                           [](double h) { return h != 0; });
+        EXPECT_GT(carried, 100) << "the springs must have been carried";
+      }
     }
   }
 }

@@ -1,5 +1,7 @@
 #include "dilatancy/neighbor_list.hpp"
 
+#include "dilatancy/step/team.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <utility>
@@ -61,7 +63,9 @@ bool needs_rebuild(const State& s) {
   return max2 > limit2;
 }
 
-void build_pairs(State& s) {
+void build_pairs(State& s) { build_pairs(s, nullptr); }
+
+void build_pairs(State& s, StepTeam* team) {
   auto& p = s.particles;
   const std::size_t n = p.size();
   const std::size_t nb = s.n_bulk;
@@ -174,62 +178,96 @@ void build_pairs(State& s) {
     cand_y[q] = p.y[j];
     cand_r[q] = p.radius[j];
   }
-  // Branch-free compaction: every candidate is written, and the count advances only for a
-  // pair (whether a candidate is one is a coin toss the branch predictor loses).
-  std::vector<std::uint32_t>& first = out.first;
-  std::vector<std::uint32_t>& second = out.second;
-  first.resize(std::max<std::size_t>(old.first.size() + n, 64));
-  second.resize(first.size());
-  std::size_t count = 0;
   const bool periodic_y = s.box.periodic_y;
   const std::uint32_t n_bulk = static_cast<std::uint32_t>(nb);
-  for (std::size_t i = 0; i < n; ++i) {
-    out.begin[i] = static_cast<std::uint32_t>(count);
-    const int cx = static_cast<int>(cell_of[i] % ax.cells), cy = static_cast<int>(cell_of[i] / ax.cells);
-    int xs[3], ys[3];
-    const int nxs = neighbours(ax, cx, xs), nys = neighbours(ay, cy, ys);
-    std::size_t cells[9], n_near = 0, candidates = 0;
-    for (int a = 0; a < nys; ++a)
-      for (int b = 0; b < nxs; ++b) {
-        cells[n_near] = static_cast<std::size_t>(ys[a]) * ax.cells + xs[b];
-        candidates += cell_start[cells[n_near] + 1] - cell_start[cells[n_near]];
-        ++n_near;
+  // The pairs of disks [i0, i1) appended to (first, second) from `count` on; begin[i] = the
+  // count where disk i's pairs start. Branch-free compaction: every candidate is written, and
+  // the count advances only for a pair (whether a candidate is one is a coin toss the branch
+  // predictor loses).
+  auto search = [&](std::size_t i0, std::size_t i1, std::vector<std::uint32_t>& first,
+                    std::vector<std::uint32_t>& second, std::uint32_t* begin) {
+    std::size_t count = 0;
+    for (std::size_t i = i0; i < i1; ++i) {
+      begin[i] = static_cast<std::uint32_t>(count);
+      const int cx = static_cast<int>(cell_of[i] % ax.cells), cy = static_cast<int>(cell_of[i] / ax.cells);
+      int xs[3], ys[3];
+      const int nxs = neighbours(ax, cx, xs), nys = neighbours(ay, cy, ys);
+      std::size_t cells[9], n_near = 0, candidates = 0;
+      for (int a = 0; a < nys; ++a)
+        for (int b = 0; b < nxs; ++b) {
+          cells[n_near] = static_cast<std::size_t>(ys[a]) * ax.cells + xs[b];
+          candidates += cell_start[cells[n_near] + 1] - cell_start[cells[n_near]];
+          ++n_near;
+        }
+      if (count + candidates > first.size()) {
+        first.resize(2 * (count + candidates));
+        second.resize(first.size());
       }
-    if (count + candidates > first.size()) {
-      first.resize(2 * (count + candidates));
-      second.resize(first.size());
-    }
-    const double xi = p.x[i], yi = p.y[i], reach_i = p.radius[i] + skin;
-    const std::uint32_t ii = static_cast<std::uint32_t>(i);
-    // Wall–wall pairs are never listed (the walls are rigid): a wall disk pairs with no j > i.
-    const std::uint32_t j_min = ii + 1, j_end = ii < n_bulk ? static_cast<std::uint32_t>(n) : 0;
-    for (std::size_t c = 0; c < n_near; ++c) {
-      for (std::uint32_t q = cell_start[cells[c]]; q < cell_start[cells[c] + 1]; ++q) {
-        const std::uint32_t j = cell_items[q];
-        const double dx = minimum_image(xi - cand_x[q], lx);
-        const double dy = periodic_y ? minimum_image(yi - cand_y[q], ly) : yi - cand_y[q];
-        const double reach = reach_i + cand_r[q];
-        const bool pair = (j >= j_min) & (j < j_end) & (dx * dx + dy * dy < reach * reach);
-        first[count] = ii;
-        second[count] = j;
-        count += pair ? 1 : 0;
+      const double xi = p.x[i], yi = p.y[i], reach_i = p.radius[i] + skin;
+      const std::uint32_t ii = static_cast<std::uint32_t>(i);
+      // Wall–wall pairs are never listed (the walls are rigid): a wall disk pairs with no j > i.
+      const std::uint32_t j_min = ii + 1, j_end = ii < n_bulk ? static_cast<std::uint32_t>(n) : 0;
+      for (std::size_t c = 0; c < n_near; ++c) {
+        for (std::uint32_t q = cell_start[cells[c]]; q < cell_start[cells[c] + 1]; ++q) {
+          const std::uint32_t j = cell_items[q];
+          const double dx = minimum_image(xi - cand_x[q], lx);
+          const double dy = periodic_y ? minimum_image(yi - cand_y[q], ly) : yi - cand_y[q];
+          const double reach = reach_i + cand_r[q];
+          const bool pair = (j >= j_min) & (j < j_end) & (dx * dx + dy * dy < reach * reach);
+          first[count] = ii;
+          second[count] = j;
+          count += pair ? 1 : 0;
+        }
       }
     }
-  }
-  first.resize(count);
-  second.resize(count);
-  out.history.assign(count, 0.0);
-  if (carry) {
-    // The stored spring is a scalar along t_ij; swapping i and j flips both the relative
-    // displacement and t, so it carries over whichever disk was listed first.
-    for (std::size_t k = 0; k < count; ++k) {
-      const std::uint32_t a = std::min(old_index[first[k]], old_index[second[k]]);
-      const std::uint32_t b = std::max(old_index[first[k]], old_index[second[k]]);
+    first.resize(count);
+    second.resize(count);
+  };
+  // The stored spring is a scalar along t_ij; swapping i and j flips both the relative
+  // displacement and t, so it carries over whichever disk was listed first.
+  auto carry_history = [&](std::size_t k0, std::size_t k1) {
+    for (std::size_t k = k0; k < k1; ++k) {
+      const std::uint32_t a = std::min(old_index[out.first[k]], old_index[out.second[k]]);
+      const std::uint32_t b = std::max(old_index[out.first[k]], old_index[out.second[k]]);
       double h = 0;
       for (std::uint32_t o = old.begin[a]; o < old.begin[a + 1]; ++o)
         if (old.second[o] == b) h = old.history[o];
       out.history[k] = h;
     }
+  };
+
+  const int members = team ? team->size() : 1;
+  if (members == 1) {
+    out.first.resize(std::max<std::size_t>(old.first.size() + n, 64));
+    out.second.resize(out.first.size());
+    search(0, n, out.first, out.second, out.begin.data());
+    out.history.assign(out.first.size(), 0.0);
+    if (carry) carry_history(0, out.first.size());
+  } else {
+    // Member m searches disks [n m / T, n (m + 1) / T) into its own lists; then each copies
+    // its lists to their place in the one list. The list is the serial build's, bit for bit.
+    std::vector<std::vector<std::uint32_t>> firsts(members), seconds(members);
+    std::vector<std::size_t> offset(static_cast<std::size_t>(members) + 1, 0);
+    auto job = [&](int m) {
+      const std::size_t i0 = n * m / members, i1 = n * (m + 1) / members;
+      firsts[m].resize(std::max<std::size_t>((old.first.size() + n) / members, 64));
+      seconds[m].resize(firsts[m].size());
+      search(i0, i1, firsts[m], seconds[m], out.begin.data());
+      team->sync();
+      if (m == 0) {
+        for (int k = 0; k < members; ++k) offset[k + 1] = offset[k] + firsts[k].size();
+        out.first.resize(offset[members]);
+        out.second.resize(offset[members]);
+        out.history.assign(offset[members], 0.0);
+      }
+      team->sync();
+      const std::uint32_t shift = static_cast<std::uint32_t>(offset[m]);
+      for (std::size_t i = i0; i < i1; ++i) out.begin[i] += shift;
+      std::copy(firsts[m].begin(), firsts[m].end(), out.first.begin() + static_cast<std::ptrdiff_t>(offset[m]));
+      std::copy(seconds[m].begin(), seconds[m].end(), out.second.begin() + static_cast<std::ptrdiff_t>(offset[m]));
+      if (carry) carry_history(offset[m], offset[m + 1]);
+    };
+    team->run(job);
   }
   out.begin[n] = static_cast<std::uint32_t>(out.first.size());
   p.x_at_build = p.x;

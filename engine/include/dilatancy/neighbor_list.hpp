@@ -11,6 +11,11 @@ namespace dilatancy {
 // Wall–wall pairs are never listed: the walls are rigid.
 void build_pairs(State& s);
 
+class StepTeam;
+// The same build with the pair search and the carried history split over a team's members
+// (a run's threads, step/team.hpp): the same list, bit for bit. Called outside a team job.
+void build_pairs(State& s, StepTeam* team);
+
 // True when some particle has moved more than skin/2 since the last build (or none was built).
 bool needs_rebuild(const State& s);
 

@@ -96,7 +96,8 @@ struct Stepper {
   // integrates its disks. Every sum runs in an order fixed by the list and the team's size,
   // so a run is bit-for-bit the same for the same thread count; against one thread the second
   // halves of spilled-to disks are summed in another order (round-off: README, "Threads").
-  // The rebuild, the walls and the observed step stay on the calling thread.
+  // The rebuild's pair search runs on the team too (the same list); the walls and the
+  // observed step stay on the calling thread.
   static void run_team(State& s, const StepSettings& set, long long steps, StepSums& sums,
                        ContactObservation* observe, StepTeam& team) {
     const int members = team.size();
@@ -134,7 +135,7 @@ struct Stepper {
     for (long long n = 0; n < steps; ++n) {
       if (moved2 > limit2) {
         sync_bulk_from_hot<Contact::spin>(s);
-        build_pairs(s);
+        build_pairs(s, &team);
         refresh_hot(s, 0, s.n_total());
         partition(s, lo);
       }
