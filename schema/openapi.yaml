@@ -155,6 +155,17 @@ paths:
         `priority` or an unknown key. The sweep may expand to at most 100000 jobs (400 with
         `field: null` and the cap in the message).
 
+        With a `goal` (`Goal`; API.md, "Adaptive sweeps") the grid is round 0 and the server
+        refines the sweep itself, round by round (`GET /api/sweeps/{id}/refinement`). Besides
+        the goal's own keys (`goal.KEY`, with its range; `goal` when it is not an object or
+        names neither `delta_phi_error` nor `gamma_resolution`), a goal is refused with
+        `field: "seeds"` (a `delta_phi_error` with fewer than 2 seeds), `"gamma"` (a
+        `gamma_resolution` with fewer than 2 values of gamma above 0), `"goal"` (with a
+        `study`: a study takes no goal) and `"goal.budget_cpu_s"` (a budget below the initial
+        grid's estimated cost, `estimated_cpu_s` with the jobs that will reuse a stored result
+        included, scaled by this server's recent CPU time against the estimates once it has 3
+        results). Nothing is written then.
+
         A job whose identity already has a stored result is created `done`, linked to that
         result and counted in `reused`.
       security:
@@ -181,6 +192,16 @@ paths:
                 summary: One job of the standard preset
                 value:
                   name: one job
+              adaptive:
+                summary: A grid the server refines until gamma_c is bracketed within a factor 3
+                value:
+                  name: adaptive
+                  pressure: [0.002]
+                  gamma: {log: [0.0001, 1, 5]}
+                  mu: [0.1, 1]
+                  seeds: 3
+                  preset: draft
+                  goal: {gamma_resolution: 3, max_rounds: 4}
       responses:
         '201':
           description: Created. Jobs are queued (or done, where reused).
@@ -374,6 +395,42 @@ paths:
         '500':
           $ref: '#/components/responses/InternalError'
 
+  /api/sweeps/{id}/refinement:
+    description: 'Other methods answer 405 (`Allow: GET, HEAD`).'
+    parameters:
+      - $ref: '#/components/parameters/SweepId'
+    get:
+      tags: [sweeps]
+      operationId: getRefinement
+      summary: An adaptive sweep's refinement, round by round, and where its curves' features stand
+      description: |
+        For a sweep or campaign with a `goal` (API.md, "Adaptive sweeps"): the goal (every key,
+        the defaults filled in, null where unset), the latest round's state, outcome and
+        reason, the CPU seconds spent against the budget, every round with its decisions and
+        their reasons (round 0 is the grid; the last round of a stopped refinement adds no
+        jobs and carries the stop), and for each curve (P̂, μ) the bracket of γ_c and the
+        neighbourhood of δφ_max as they stand (partial while it runs). Query parameters are
+        not read.
+      security: []
+      responses:
+        '200':
+          description: The refinement.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Refinement'
+        '404':
+          description: 'No such sweep, or the sweep has no goal (`field: "id"`).'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+              example:
+                error: 'sweep 3 has no goal: it is not refined'
+                field: id
+        '500':
+          $ref: '#/components/responses/InternalError'
+
   /api/sweeps/{id}/jobs:
     description: 'Other methods answer 405 (`Allow: GET, HEAD`).'
     parameters:
@@ -439,6 +496,17 @@ paths:
         The union of the parts' products (default: the paper's grid behind Figs. 2-4) on one
         preset (default paper) and params, seeds 1 … k (default 3), as one sweep. Stored
         results are reused by identity. With `dry_run: true` nothing is written (200).
+
+        With a `goal` (`Goal`; API.md, "Adaptive sweeps") the campaign's grid is round 0 and
+        the server refines it as it refines a sweep (`GET /api/sweeps/{id}/refinement`; the
+        report runs the claims on the refined points too). Besides the goal's own keys
+        (`goal.KEY`, with its range; `goal` when it is not an object or names neither
+        `delta_phi_error` nor `gamma_resolution`), a goal is refused with `field: "seeds"` (a
+        `delta_phi_error` with `seeds` below 2) and `"goal.budget_cpu_s"` (a budget below the
+        estimated cost of all of the grid's jobs, those with a stored result included, scaled
+        as `estimate_scale`), also with `dry_run`. Unlike a
+        sweep, a campaign is not refused for a `gamma_resolution` with fewer than 2 values of
+        gamma above 0 on a curve (such a curve gets no gamma inserted).
       security:
         - bearerAuth: []
       requestBody:
@@ -471,7 +539,15 @@ paths:
                 gamma: {description: an axis replacing every part's gamma}
                 priority: {type: integer}
                 dry_run: {type: boolean}
-            example: {kind: paper, preset: paper, params: {n: 1000}, seeds: 3, dry_run: true}
+                goal:
+                  $ref: '#/components/schemas/Goal'
+            examples:
+              paper:
+                summary: The paper's grid at N = 1000, counted and estimated
+                value: {kind: paper, preset: paper, params: {n: 1000}, seeds: 3, dry_run: true}
+              adaptive:
+                summary: The paper's grid, refined until gamma_c and delta_phi_max are located within a factor 1.26, within a budget
+                value: {kind: paper, preset: paper, seeds: 3, goal: {gamma_resolution: 1.26, delta_phi_error: 0.0002, budget_cpu_s: 1000000}, dry_run: true}
       responses:
         '200':
           description: 'Dry run: `{"jobs", "reused", "to_run", "estimated_cpu_s", "estimated_wall_s", "workers", "estimate_measured", "dry_run": true}`.'
@@ -810,10 +886,11 @@ paths:
         - `job` (data: `JobEvent`, `{"id", "sweep_id", "state", "progress"}`): after a claim,
           a heartbeat that extended its lease, a result (for every job it made done, in any
           sweep), a failure report that was applied, a release, or a lease expiry.
-        - `sweep` (data: `SweepEvent`, `{"id", "state", "counts", "progress", "eta_s"}`):
-          after each of those job changes (for the job's sweep), and after a sweep is created,
-          cancelled, retried or its priority changed. Creating, cancelling and retrying
-          publish no `job` events for the jobs they change.
+        - `sweep` (data: `SweepEvent`, `{"id", "state", "counts", "progress", "eta_s"}`, and
+          `"refinement": {"round", "state", "outcome"}` for a sweep with a goal): after each of
+          those job changes (for the job's sweep), after a sweep is created, cancelled, retried
+          or its priority changed, and after a refinement round is written. Creating,
+          cancelling, retrying and refining publish no `job` events for the jobs they change.
 
         A comment line `: keep-alive` is sent after 15 s without events. A reader that falls
         more than the ring behind gets `event: resync`. The stream ends when the server stops.
@@ -2208,7 +2285,8 @@ components:
       required: [name]
       description: |
         A sweep: only these keys (any other is 400 with `field` = the key). The product
-        pressure x gamma x mu x seeds, duplicates dropped, at most 100000 jobs.
+        pressure x gamma x mu x seeds, duplicates dropped, at most 100000 jobs. `goal` and
+        `study` exclude each other (400 `field: "goal"`).
       properties:
         name:
           type: string
@@ -2250,6 +2328,8 @@ components:
           description: 'Labels to find it by (`GET /api/sweeps?tag=`); 400 names the tag (`tags[2]`).'
         study:
           $ref: '#/components/schemas/StudySpec'
+        goal:
+          $ref: '#/components/schemas/Goal'
       example:
         name: demo
         pressure: [0.002]
@@ -2443,6 +2523,242 @@ components:
               nullable: true
               properties: {ns_per_particle_step: {type: number}, weighted_ns_per_particle_step: {type: number}, jobs: {type: integer}}
 
+    Goal:
+      type: object
+      additionalProperties: false
+      description: |
+        What "good enough" means for an adaptive sweep or campaign (issue 18; API.md,
+        "Adaptive sweeps"): the grid is round 0, and whenever none of the sweep's jobs is
+        queued or running the server plans the next round from every job's δφ, until the goal
+        is met, the budget is spent or a cap is reached. Only these keys (any other is 400 with
+        `field: "goal.KEY"`); a key set to null is not set, as one left out. At least one of
+        `delta_phi_error` and `gamma_resolution` (400 `field: "goal"` otherwise, and for a goal
+        that is not an object, null included). A value out of its range is 400 naming
+        `goal.KEY` and the range. Integers are read as `priority` is: a whole-valued float
+        such as `12.0` is accepted.
+      properties:
+        delta_phi_error:
+          type: number
+          nullable: true
+          minimum: 0
+          exclusiveMinimum: true
+          maximum: 1
+          description: |
+            The between-seed standard error of δφ (sd/√n over seeds) every point must reach, in
+            (0, 1]: seeds are added where it is larger, up to `max_seeds`. Needs at least 2
+            seeds in the grid (400 `field: "seeds"`). Also the floor below which a δφ counts as
+            no sign (unset: 1 % of the curve's largest |δφ|). Null or absent: not set (no seeds
+            are added for precision; a point whose δφ came from fewer than 2 seeds still gets
+            seeds).
+        gamma_resolution:
+          type: number
+          nullable: true
+          minimum: 1.01
+          maximum: 1000000
+          description: |
+            The factor of gamma (γ0,eff) within which γ_c, the onset of dilatancy, and the γ of
+            δφ_max are located, in [1.01, 1e6]: a bracket wider than it gets its geometric
+            midpoint (rounded to 4 significant digits). A sweep needs at least 2 values of
+            gamma above 0 (400 `field: "gamma"`). Null or absent: not set (no gamma is
+            inserted).
+        budget_cpu_s:
+          type: number
+          nullable: true
+          minimum: 0
+          exclusiveMinimum: true
+          maximum: 1000000000000
+          description: |
+            CPU seconds the sweep may spend on the results its own jobs compute (a reused
+            result costs nothing), in (0, 1e12]; it must cover the initial grid's estimate (400
+            `field: "goal.budget_cpu_s"`). Decisions are taken in their order of priority while
+            their estimated cost fits what is left (a job is expected to cost at most 1.2 x the
+            dearest result the sweep has computed; before it has one, its mean estimate scaled
+            by this server's recent CPU time against the estimates). Null or absent: no budget.
+        max_seeds:
+          type: integer
+          nullable: true
+          minimum: 2
+          maximum: 1000
+          default: 12
+          description: 'The most seeds a point may reach, 2..1000; a goal that needs more stops with `cap`. Null or absent: 12.'
+        z:
+          type: number
+          nullable: true
+          minimum: 0
+          exclusiveMinimum: true
+          maximum: 10
+          default: 2
+          description: 'The significance, in between-seed standard errors, of a sign of δφ (mean ± z se), in (0, 10]. Null or absent: 2.'
+        max_rounds:
+          type: integer
+          nullable: true
+          minimum: 1
+          maximum: 200
+          default: 20
+          description: 'The most rounds after the grid, 1..200; the round after the last stops with `cap`. Null or absent: 20.'
+      example:
+        delta_phi_error: 0.0002
+        gamma_resolution: 1.26
+        budget_cpu_s: 20000
+
+    RefinementState:
+      type: string
+      enum: [refining, stopped]
+      description: '`refining` while the latest round''s outcome is `batch` (its jobs run, or the next round is being planned); `stopped` once a round stopped the refinement.'
+
+    RefinementOutcome:
+      type: string
+      enum: [batch, goal, budget, cap, cancelled]
+      description: |
+        A round's outcome: `batch` (it added jobs, or is the grid: the refinement goes on);
+        or why the refinement stopped: `goal` (nothing left to do), `budget` (the next decision
+        does not fit the budget), `cap` (the goal needs more than `max_seeds` somewhere, or
+        `max_rounds` ran out), `cancelled` (jobs of the sweep were cancelled).
+
+    RefinementStatus:
+      type: object
+      description: |
+        An adaptive sweep's refinement in a sweep summary (`Sweep.refinement`), and at the top
+        of `GET /api/sweeps/{id}/refinement`: its latest round. While `refining` the sweep's
+        `state` is `running` (once any job has run), also between rounds.
+      required: [round, state, outcome, reason, spent_cpu_s, budget_cpu_s]
+      properties:
+        round:
+          type: integer
+          minimum: 0
+          description: The latest round written (0 is the grid).
+        state:
+          $ref: '#/components/schemas/RefinementState'
+        outcome:
+          $ref: '#/components/schemas/RefinementOutcome'
+        reason:
+          type: string
+          description: 'The latest round''s reason: "the initial grid: 30 jobs", "round 2: 4 decisions, 12 jobs (~1.25 CPU s)", "goal met: ...", "budget: ...".'
+        spent_cpu_s:
+          type: number
+          minimum: 0
+          description: CPU seconds of the results the sweep's own jobs computed (wall seconds where a result has no CPU time); a reused result costs nothing.
+        budget_cpu_s:
+          type: number
+          nullable: true
+          description: The goal's `budget_cpu_s`; null when it has none.
+      example:
+        round: 2
+        state: refining
+        outcome: batch
+        reason: 'round 2: 4 decisions, 12 jobs (~1.25 CPU s)'
+        spent_cpu_s: 3.61
+        budget_cpu_s: null
+
+    RefinementDecision:
+      type: object
+      description: |
+        One decision of a round: `grid` (round 0: the initial grid; no pressure, mu or gamma),
+        `gamma` (a point inserted at `gamma` on the curve (pressure, mu), running the grid's
+        seeds) or `seeds` (seeds added at the point). `jobs` counts its jobs, the unsheared
+        controls (gamma 0) of new seeds included where the curve has controls.
+      required: [kind, pressure, mu, gamma, seeds, jobs, reason]
+      properties:
+        kind:
+          type: string
+          enum: [grid, gamma, seeds]
+        pressure: {type: number, nullable: true}
+        mu: {type: number, nullable: true}
+        gamma: {type: number, nullable: true}
+        seeds:
+          type: array
+          description: 'The seeds it runs at the point (`grid`: the grid''s seeds).'
+          items: {type: integer, format: int64}
+        jobs: {type: integer, minimum: 0}
+        reason:
+          type: string
+          description: 'What and why: "γ = 0.00316 inserted at P̂ = 0.0002, μ = 1: δφ changes sign beyond 2σ (the onset of dilatancy, γ_c) between γ = 0.001 (+0.0012 ± 0.00016) and γ = 0.01 (-0.004 ± 0.00067), a factor 10 > 1.26".'
+
+    RefinementRound:
+      type: object
+      description: |
+        One round, written once with its decisions and jobs (a round is planned once, whatever
+        restarts or concurrent reports happen). The last round of a stopped refinement adds no
+        jobs and carries the stop in `outcome` and `reason`.
+      required: [round, planned_at, jobs, estimated_cpu_s, spent_cpu_s, outcome, reason, decisions]
+      properties:
+        round: {type: integer, minimum: 0}
+        planned_at: {type: number, description: Unix seconds.}
+        jobs: {type: integer, minimum: 0, description: Jobs the round added (as written).}
+        estimated_cpu_s: {type: number, minimum: 0, description: 'The estimated CPU seconds of its jobs (round 0: the grid''s estimate).'}
+        spent_cpu_s: {type: number, minimum: 0, description: What the sweep had spent when the round was planned.}
+        outcome: {$ref: '#/components/schemas/RefinementOutcome'}
+        reason: {type: string}
+        decisions:
+          type: array
+          items: {$ref: '#/components/schemas/RefinementDecision'}
+
+    RefinementCurve:
+      type: object
+      description: |
+        Where one curve (pressure, mu) stands, from the sweep's jobs as they are now
+        (statistics over seeds: a point with fewer than 2 seeds that gave a δφ decides
+        nothing). Null where there is no value yet; each note says why, or where it stands.
+      required: [pressure, mu, points, gamma_c, gamma_c_bracket, gamma_c_resolved, gamma_c_note,
+                 peak_gamma, peak_bracket, delta_phi_max, delta_phi_max_se, peak_resolved, peak_note]
+      properties:
+        pressure: {type: number}
+        mu: {type: number}
+        points: {type: integer, minimum: 0, description: Points with gamma above 0 whose δφ came from at least 2 seeds.}
+        gamma_c:
+          type: number
+          nullable: true
+          description: The geometric mean of `gamma_c_bracket` (not the claims checker's γ_c, which is the bracket's upper end).
+        gamma_c_bracket:
+          type: array
+          nullable: true
+          minItems: 2
+          maxItems: 2
+          items: {type: number}
+          description: '[lo, hi]: hi the smallest gamma from which on δφ is significantly negative (mean + z se < 0) at every larger gamma, lo the point below it; null when there is none (no onset on the grid, or at its smallest gamma).'
+        gamma_c_resolved: {type: boolean, description: 'hi / lo within `gamma_resolution` (false without one).'}
+        gamma_c_note: {type: string}
+        peak_gamma: {type: number, nullable: true, description: The gamma of the largest mean δφ when it is significantly positive.}
+        peak_bracket:
+          type: array
+          nullable: true
+          minItems: 2
+          maxItems: 2
+          items: {type: number}
+          description: '[lo, hi]: the peak''s neighbours (the peak itself at an edge of the grid).'
+        delta_phi_max: {type: number, nullable: true}
+        delta_phi_max_se: {type: number, nullable: true, description: Its between-seed standard error.}
+        peak_resolved: {type: boolean, description: 'Both gaps to its neighbours within `gamma_resolution` (false without one).'}
+        peak_note: {type: string}
+
+    Refinement:
+      type: object
+      description: |
+        `GET /api/sweeps/{id}/refinement`: the `RefinementStatus` keys, the sweep's id and
+        goal, every round and every curve.
+      required: [sweep_id, goal, round, state, outcome, reason, spent_cpu_s, budget_cpu_s, rounds, curves]
+      properties:
+        sweep_id: {type: integer, format: int64}
+        goal:
+          description: 'The goal with every key: the defaults filled in (`max_seeds`, `z`, `max_rounds` are never null), null where `delta_phi_error`, `gamma_resolution` or `budget_cpu_s` is unset.'
+          required: [delta_phi_error, gamma_resolution, budget_cpu_s, max_seeds, z, max_rounds]
+          allOf:
+            - $ref: '#/components/schemas/Goal'
+        round: {type: integer, minimum: 0}
+        state: {$ref: '#/components/schemas/RefinementState'}
+        outcome: {$ref: '#/components/schemas/RefinementOutcome'}
+        reason: {type: string}
+        spent_cpu_s: {type: number, minimum: 0}
+        budget_cpu_s: {type: number, nullable: true}
+        rounds:
+          type: array
+          description: Every round, oldest (0, the grid) first.
+          items: {$ref: '#/components/schemas/RefinementRound'}
+        curves:
+          type: array
+          description: One per curve, in (pressure, mu) order.
+          items: {$ref: '#/components/schemas/RefinementCurve'}
+
     SweepCreated:
       type: object
       required: [id, jobs, reused, url, estimated_cpu_s, estimate_measured]
@@ -2485,7 +2801,9 @@ components:
       description: |
         With no job queued or running: `failed` if any failed, else `cancelled` if any was
         cancelled, else `done`. Otherwise `running` if any job is running or any job is done,
-        failed or cancelled; else `queued`.
+        failed or cancelled; else `queued`. A sweep with a goal whose refinement is `refining`
+        is `running` whenever it is not `queued`, also between rounds (none of its jobs left,
+        the next round not yet planned).
 
     Counts:
       type: object
@@ -2534,9 +2852,19 @@ components:
         spec:
           description: |
             The submitted body, stored as given (after it passed the checks of `SweepRequest`;
-            numbers keep their JSON form, so a priority sent as `5.0` reads back as `5.0`).
-          allOf:
+            numbers keep their JSON form, so a priority sent as `5.0` reads back as `5.0`). A
+            campaign's is `{"name", "campaign": definition}` (`POST /api/campaigns`: the
+            definition with the resolved `parts`, `seeds` and `fidelity`), with its `goal` as
+            given.
+          anyOf:
             - $ref: '#/components/schemas/SweepRequest'
+            - type: object
+              additionalProperties: false
+              required: [name, campaign]
+              properties:
+                name: {type: string}
+                campaign: {type: object}
+                goal: {$ref: '#/components/schemas/Goal'}
         counts:
           $ref: '#/components/schemas/Counts'
         total:
@@ -2577,6 +2905,10 @@ components:
           description: The mean estimated CPU seconds per job at submission (null for sweeps stored before).
         state:
           $ref: '#/components/schemas/SweepState'
+        refinement:
+          description: Only for a sweep (or campaign) with a `goal`; absent otherwise.
+          allOf:
+            - $ref: '#/components/schemas/RefinementStatus'
 
     SweepList:
       type: object
@@ -3276,6 +3608,18 @@ components:
           type: number
           nullable: true
           minimum: 0
+        refinement:
+          type: object
+          description: Only for a sweep with a `goal`; absent otherwise. The summary's `refinement` less its reason and CPU seconds.
+          required: [round, state, outcome]
+          properties:
+            round:
+              type: integer
+              minimum: 0
+            state:
+              $ref: '#/components/schemas/RefinementState'
+            outcome:
+              $ref: '#/components/schemas/RefinementOutcome'
 
     WorkerId:
       type: string

@@ -96,10 +96,20 @@ void Service::check_goal_budget(const SweepSpec& spec) {
   if (!spec.goal || !spec.goal->budget_cpu_s) return;
   const Store::CostRatio measured = store_.recent_cost_ratio(50);
   const double scale = measured.results >= 3 ? measured.ratio : 1.0;
-  const double estimate = spec.estimated_seconds * scale;
+  // Only what is left to compute: a stored result costs the sweep nothing.
+  std::vector<std::string> identities;
+  for (const NewJob& j : spec.jobs) identities.push_back(j.identity);
+  const std::vector<bool> stored = store_.stored(identities);
+  double estimate = 0;
+  std::size_t to_run = 0;
+  for (std::size_t k = 0; k < spec.jobs.size(); ++k)
+    if (!stored[k]) {
+      estimate += spec.jobs[k].estimated_s * scale;
+      ++to_run;
+    }
   if (estimate > *spec.goal->budget_cpu_s)
-    throw InvalidParameter("goal.budget_cpu_s", "must cover the initial grid: its " + std::to_string(spec.jobs.size()) +
-                                                    " jobs are estimated at " + short_number(estimate) +
+    throw InvalidParameter("goal.budget_cpu_s", "must cover the initial grid: its " + std::to_string(to_run) +
+                                                    " jobs to compute are estimated at " + short_number(estimate) +
                                                     " CPU s, more than the budget of " +
                                                     short_number(*spec.goal->budget_cpu_s));
 }

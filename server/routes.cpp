@@ -351,6 +351,7 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
     send_json(res, s->sweep_jobs(path_id(req), state, limit, offset));
   });
   r.get(R"(/api/sweeps/(\d+)/refinement)", [s](const Request& req, Response& res) {
+    Query(req, {});
     send_json(res, s->refinement(path_id(req)));
   });
   r.get(R"(/api/sweeps/(\d+)/study)", [s](const Request& req, Response& res) {

@@ -3,7 +3,9 @@
 dilatancy-worker processes: submit, wait, results (paged, CSV, aggregate, pandas), events
 (replay after a dropped connection, resync after a restart), bad input with the server's field,
 a --private server with a token, a server SIGKILLed and restarted on the same port and database
-in the middle of wait(), the command line, and `pip install` of the package into a venv.
+in the middle of wait(), an adaptive sweep (goal=, refinement(), wait() until the refinement
+stops, bad goals naming their field), the command line, and `pip install` of the package into a
+venv.
 
     tests/python/test_client.py --server build/bin/dilatancy-server --worker build/bin/dilatancy-worker [unittest args]
 
@@ -366,6 +368,55 @@ class Offline(unittest.TestCase):
             silent.close()
 
 
+    def test_goal_bodies_and_wait_while_refining(self):
+        # submit() and submit_campaign() send goal= as it is, and nothing when it is None.
+        c = Client("http://127.0.0.1:9", timeout=1)
+        sent = []
+        c.post = lambda path, body=None: sent.append((path, body)) or {"id": 1}
+        goal = {"gamma_resolution": 3, "max_rounds": 3, "budget_cpu_s": None}
+        c.submit("adaptive", gamma=[0.01, 1], goal=goal)
+        c.submit("plain", gamma=[0.01, 1])
+        c.submit_campaign(seeds=2, goal=goal, dry_run=True)
+        c.submit_campaign(seeds=2)
+        self.assertEqual(sent[0], ("/api/sweeps", {"name": "adaptive", "gamma": [0.01, 1], "goal": goal}))
+        self.assertNotIn("goal", sent[1][1])
+        self.assertEqual(sent[2], ("/api/campaigns", {"kind": "paper", "seeds": 2, "dry_run": True, "goal": goal}))
+        self.assertNotIn("goal", sent[3][1])
+
+        # wait() returns only once the refinement stopped, even past a terminal state (the
+        # server says "running" between rounds; this is the client's own guard).
+        def summary(state, refinement=None):
+            s = {"id": 7, "name": "adaptive", "state": state, "progress": 1.0, "total": 2,
+                 "counts": {"done": 2}, "eta_s": None}
+            if refinement:
+                s["refinement"] = dict(refinement, reason="...", spent_cpu_s=1.5, budget_cpu_s=None)
+            return s
+
+        answers = [summary("running", {"round": 0, "state": "refining", "outcome": "batch"}),
+                   summary("done", {"round": 1, "state": "refining", "outcome": "batch"}),
+                   summary("done", {"round": 2, "state": "stopped", "outcome": "goal"})]
+        asked = []
+        c._request = lambda method, path, *a, **kw: asked.append(path) or answers[min(len(asked), 3) - 1]
+        out = io.StringIO()
+        done = c.wait(7, timeout=10, poll_s=0.01, file=out)
+        self.assertEqual(len(asked), 3)
+        self.assertEqual(asked[0], "/api/sweeps/7")
+        self.assertEqual(done["refinement"]["state"], "stopped")
+        self.assertIn("refinement round 2 stopped: goal", out.getvalue().splitlines()[-1])
+        # a refinement that never stops: WaitTimeout, naming it
+        answers[2] = answers[1]
+        asked.clear()
+        with self.assertRaises(WaitTimeout) as cm:
+            c.wait(7, timeout=0.3, poll_s=0.01, progress=False)
+        self.assertIn("refining", str(cm.exception))
+        self.assertEqual(cm.exception.sweep["refinement"]["state"], "refining")
+        # a sweep without a goal: done is done
+        answers[:] = [summary("done")] * 3
+        asked.clear()
+        self.assertEqual(c.wait(7, timeout=5, progress=False)["state"], "done")
+        self.assertEqual(len(asked), 1)
+
+
 # ---- against the servers ---------------------------------------------------------------------
 
 class Sweeps(unittest.TestCase):
@@ -533,6 +584,112 @@ class Sweeps(unittest.TestCase):
         self.assertIn(("n", 1.0), calls)
         self.assertEqual(calls[n - 1], ("close",))
         self.assertEqual(len(calls), n, "no bar for a pipe")
+
+
+class Adaptive(unittest.TestCase):
+    """Sweeps with a goal (issue 18; API.md, "Adaptive sweeps"): goal=, refinement(id), wait()."""
+
+    def test_adaptive_sweep(self):
+        c = MAIN.client()
+        start = current_event_id(c)
+        reader = Collector(c, last_event_id=start, timeout=60)
+        goal = {"gamma_resolution": 3, "max_rounds": 3}
+        # One seed: round 1 is sure to add a seed at both points (fewer than 2 seeds decide nothing).
+        s = c.submit("py adaptive", pressure=2e-3, gamma=[0.01, 1.0], mu=[1.0], seeds=[107], preset="draft",
+                     params=TINY, goal=goal)
+        self.assertEqual(s["jobs"], 2)
+        first = c.refinement(s)
+        self.assertEqual((first["sweep_id"], first["round"], first["state"], first["outcome"]),
+                         (s["id"], 0, "refining", "batch"))
+        self.assertEqual(first["goal"], {"delta_phi_error": None, "gamma_resolution": 3, "budget_cpu_s": None,
+                                         "max_seeds": 12, "z": 2, "max_rounds": 3})
+        self.assertEqual([d["kind"] for d in first["rounds"][0]["decisions"]], ["grid"])
+        self.assertEqual(first["rounds"][0]["jobs"], 2)
+
+        out = io.StringIO()
+        done = c.wait(s, timeout=90, poll_s=0.2, file=out)
+        r = c.refinement(s["id"])
+        self.assertEqual(done["state"], "done", done)
+        self.assertEqual(done["refinement"]["state"], "stopped", done)
+        self.assertIn(done["refinement"]["outcome"], ("goal", "cap"), done["refinement"])
+        self.assertEqual(r["state"], "stopped")
+        self.assertEqual(set(r), {"sweep_id", "goal", "round", "state", "outcome", "reason", "spent_cpu_s",
+                                  "budget_cpu_s", "rounds", "curves"})
+        self.assertEqual({k: r[k] for k in done["refinement"]}, done["refinement"])
+        self.assertEqual(done["spec"]["goal"], goal)
+        self.assertEqual([x["round"] for x in r["rounds"]], list(range(r["round"] + 1)))
+        self.assertGreaterEqual(r["round"], 2)  # the grid, a round of seeds, the stop (at the latest round 4)
+        self.assertLessEqual(r["round"], goal["max_rounds"] + 1)
+        seeds_round = r["rounds"][1]
+        self.assertEqual((seeds_round["outcome"], seeds_round["jobs"]), ("batch", 2), seeds_round)
+        self.assertEqual([(d["kind"], d["gamma"], d["seeds"]) for d in seeds_round["decisions"]],
+                         [("seeds", 0.01, [1]), ("seeds", 1.0, [1])])
+        last = r["rounds"][-1]
+        self.assertEqual((last["outcome"], last["jobs"], last["decisions"]), (r["outcome"], 0, []))
+        self.assertEqual(sum(x["jobs"] for x in r["rounds"]), done["total"])
+        self.assertTrue(all(x["outcome"] == "batch" for x in r["rounds"][:-1]))
+        self.assertGreater(r["spent_cpu_s"], 0)
+        self.assertEqual(len(r["curves"]), 1)
+        curve = r["curves"][0]
+        self.assertEqual((curve["pressure"], curve["mu"]), (2e-3, 1.0))
+        self.assertGreaterEqual(curve["points"], 2)
+        if curve["gamma_c_bracket"] is not None:
+            lo, hi = curve["gamma_c_bracket"]
+            self.assertAlmostEqual(curve["gamma_c"], math.sqrt(lo * hi), delta=1e-12)
+        self.assertIn("refinement round %d stopped: %s" % (r["round"], r["outcome"]), out.getvalue().splitlines()[-1])
+        # the sweep events carry the refinement, up to its stop
+        reader.wait_for(lambda e: e.event == "sweep" and e.data.get("id") == s["id"]
+                        and (e.data.get("refinement") or {}).get("state") == "stopped", 20,
+                        "sweep %d's event with its refinement stopped" % s["id"])
+        mine = [e.data for e in reader.snapshot() if e.event == "sweep" and e.data.get("id") == s["id"]]
+        self.assertTrue(all(set(e["refinement"]) == {"round", "state", "outcome"} for e in mine), mine)
+        self.assertEqual(max(e["refinement"]["round"] for e in mine), r["round"])
+        # the command line's status shows it too
+        env = dict(os.environ, PYTHONPATH=CLIENT_DIR, PYTHONDONTWRITEBYTECODE="1")
+        env.pop("DILATANCY_TOKEN", None)
+        p = subprocess.run([sys.executable, "-m", "dilatancy_client", "--url", MAIN.url, "status", str(s["id"])],
+                           capture_output=True, text=True, env=env, cwd=TMP, timeout=60)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        self.assertIn("refinement: round %d, stopped (%s)" % (r["round"], r["outcome"]), p.stdout)
+
+    def test_goal_refusals(self):
+        c = MAIN.client()
+        base = dict(pressure=2e-3, gamma=[0.01, 1.0], mu=[1.0], preset="draft", params=TINY)
+        cases = [
+            (dict(base, goal={"gamma_resolution": 0.5}), "goal.gamma_resolution"),
+            (dict(base, goal={"max_rounds": 3}), "goal"),
+            (dict(base, goal={"gamma_resolution": 3, "bogus": 1}), "goal.bogus"),
+            (dict(base, goal={"delta_phi_error": 1e-3}, seeds=1), "seeds"),
+            (dict(base, goal={"gamma_resolution": 3}, gamma=[0.01]), "gamma"),
+            (dict(base, goal={"gamma_resolution": 3, "budget_cpu_s": 1e-6}), "goal.budget_cpu_s"),
+        ]
+        before = len(c.sweeps())
+        for kw, field in cases:
+            with self.subTest(field=field):
+                with self.assertRaises(DilatancyError) as cm:
+                    c.submit("bad goal", **kw)
+                self.assertEqual((cm.exception.status, cm.exception.field), (400, field), str(cm.exception))
+        self.assertEqual(len(c.sweeps()), before, "a refused goal wrote a sweep")
+        parts = [{"figure": "2", "pressure": [2e-3], "mu": [1.0], "gamma": [0.01, 1.0]}]
+        with self.assertRaises(DilatancyError) as cm:
+            c.submit_campaign(preset="draft", params=TINY, seeds=1, parts=parts,
+                              goal={"delta_phi_error": 1e-3}, dry_run=True)
+        self.assertEqual((cm.exception.status, cm.exception.field), (400, "seeds"))
+        with self.assertRaises(DilatancyError) as cm:
+            c.submit_campaign(preset="draft", params=TINY, seeds=2, parts=parts, goal={"z": 0}, dry_run=True)
+        self.assertEqual((cm.exception.status, cm.exception.field), (400, "goal.z"))
+        dry = c.submit_campaign(preset="draft", params=TINY, seeds=2, parts=parts,
+                                goal={"delta_phi_error": 1e-3, "gamma_resolution": 3}, dry_run=True)
+        self.assertEqual((dry["jobs"], dry["dry_run"]), (4, True))
+        # refinement(): 404 naming the id, for no sweep and for a sweep without a goal
+        q = QUIET.client(token=Private.TOKEN)  # no workers: its jobs only wait
+        plain = q.submit("py no goal", gamma=[0.01], preset="draft", params=TINY)
+        for client, sid in ((q, plain["id"]), (c, 10 ** 6)):
+            with self.assertRaises(DilatancyError) as cm:
+                client.refinement(sid)
+            self.assertEqual((cm.exception.status, cm.exception.field), (404, "id"), str(cm.exception))
+        self.assertNotIn("refinement", q.sweep(plain))
+        q.cancel(plain)
 
 
 class Events(unittest.TestCase):

@@ -25,7 +25,8 @@ EPILOG = """\
 commands:
   submit FILE.json|-   POST the file's sweep (a body with "kind" is a campaign); prints the
                        answer as JSON. --wait then waits for it (exit codes as wait's)
-  status ID            a sweep's state, counts, progress and ETA (--json: the summary)
+  status ID            a sweep's state, counts, progress and ETA, and an adaptive sweep's
+                       refinement (--json: the summary)
   wait ID              waits until the sweep is done, failed or cancelled, with progress on
                        stderr; rides out a server restart (retries until --timeout)
   results              result rows as a table (--json: a JSON array); filters below
@@ -179,6 +180,13 @@ def _status_text(s):
     if s.get("eta_s") is not None and s.get("state") not in TERMINAL_STATES:
         basis = " (%s)" % s["eta_basis"] if s.get("eta_basis") else ""
         lines.append("  eta: %s%s" % (_duration(s["eta_s"]), basis))
+    r = s.get("refinement")
+    if isinstance(r, dict):  # a sweep with a goal
+        spent = "%.4g CPU s spent" % (r.get("spent_cpu_s") or 0)
+        if r.get("budget_cpu_s") is not None:
+            spent += " of %.4g" % r["budget_cpu_s"]
+        lines.append("  refinement: round %s, %s (%s), %s: %s" % (r.get("round"), r.get("state"), r.get("outcome"),
+                                                                spent, r.get("reason", "")))
     return "\n".join(lines)
 
 

@@ -184,6 +184,13 @@ def _query_value(v):
     return str(v)
 
 
+def _refining(s):
+    """Whether a sweep summary says its refinement (a sweep with a goal) goes on: its next
+    round is still to come, whatever its state."""
+    r = s.get("refinement") if isinstance(s, dict) else None
+    return isinstance(r, dict) and r.get("state") == "refining"
+
+
 def _sweep_id(s):
     # wait(c.submit(...)) works: the answer's "id".
     if isinstance(s, dict):
@@ -366,6 +373,16 @@ class Client:
         """GET /api/sweeps/{id}/study: an accuracy-cost study's analysis."""
         return self.get("/api/sweeps/%d/study" % _sweep_id(sweep_id))
 
+    def refinement(self, sweep_id):
+        """GET /api/sweeps/{id}/refinement: an adaptive sweep's (a sweep or campaign with a
+        goal) refinement: {"sweep_id", "goal" (every key, null where unset), "round", "state"
+        ("refining" | "stopped"), "outcome" ("batch" | "goal" | "budget" | "cap" |
+        "cancelled"), "reason", "spent_cpu_s", "budget_cpu_s", "rounds": [{"round", "jobs",
+        "outcome", "reason", "decisions": [...], ...}], "curves": [{"pressure", "mu",
+        "gamma_c", "gamma_c_bracket", "peak_gamma", "delta_phi_max", ...}]}. A sweep without a
+        goal is the server's 404 (field "id")."""
+        return self.get("/api/sweeps/%d/refinement" % _sweep_id(sweep_id))
+
     def results(self, page_size=1000, **filters):
         """GET /api/results, every page: the result rows as a list of dicts (`Results`, with
         `total` and `to_pandas()`).
@@ -422,19 +439,23 @@ class Client:
     # ---- writes --------------------------------------------------------------------------
 
     def submit(self, name, pressure=None, gamma=None, mu=None, seeds=None, preset=None,
-               params=None, priority=None, study=None):
+               params=None, priority=None, study=None, goal=None):
         """POST /api/sweeps: a sweep of pressure x gamma x mu x seeds.
 
         Each axis: a list, a number, log(a, b, n), linear(a, b, n) (or {"log": [a, b, n]}); absent
         means the single value of the preset/params. seeds: a count k (seeds 1..k) or a list.
         preset: "draft", "standard" (the server's default), "paper"; params: engine parameters
-        ({"n": 400, ...}); priority: higher runs first. Arguments left None are not sent.
+        ({"n": 400, ...}); priority: higher runs first. study: an accuracy-cost study's spec.
+        goal: an adaptive sweep's goal ({"gamma_resolution": 1.26, "delta_phi_error": 2e-4,
+        "budget_cpu_s": 20000, "max_seeds": 12, "z": 2, "max_rounds": 20}, at least one of the
+        first two): the server refines the sweep round by round (refinement(id)); wait() waits
+        for the refinement to stop. Arguments left None are not sent.
         Returns {"id", "jobs", "reused", "url", "estimated_cpu_s", "estimate_measured"}.
         """
         body = {"name": name}
         for key, v in (("pressure", _axis(pressure)), ("gamma", _axis(gamma)), ("mu", _axis(mu)),
                        ("seeds", _seeds(seeds)), ("preset", preset), ("params", params),
-                       ("priority", priority), ("study", study)):
+                       ("priority", priority), ("study", study), ("goal", goal)):
             if v is not None:
                 body[key] = v
         return self.post("/api/sweeps", body)
@@ -444,14 +465,15 @@ class Client:
         return self.post("/api/sweeps", spec)
 
     def submit_campaign(self, kind="paper", name=None, preset=None, params=None, seeds=None,
-                        parts=None, gamma=None, priority=None, dry_run=None, **more):
+                        parts=None, gamma=None, priority=None, dry_run=None, goal=None, **more):
         """POST /api/campaigns: "reproduce the paper" as one request.
 
         dry_run=True counts and estimates, writes nothing (the answer has no "id"). parts: a
         list of {"figure", "pressure", "mu", "gamma"} (axes as in submit()); gamma replaces every
-        part's gamma axis. Arguments left None are not sent (the server's defaults: the paper's
-        preset and grid, 3 seeds). Returns {"id", "jobs", "reused", "to_run",
-        "estimated_cpu_s", "estimated_wall_s", ...}.
+        part's gamma axis. goal: refine the campaign round by round, as submit()'s goal.
+        Arguments left None are not sent (the server's defaults: the paper's preset and grid, 3
+        seeds). Returns {"id", "jobs", "reused", "to_run", "estimated_cpu_s",
+        "estimated_wall_s", ...}.
         """
         body = {"kind": kind}
         if parts is not None:
@@ -459,7 +481,7 @@ class Client:
                      if isinstance(p, dict) else p for p in parts]
         for key, v in (("name", name), ("preset", preset), ("params", params), ("seeds", _seeds(seeds)),
                        ("parts", parts), ("gamma", _axis(gamma)), ("priority", priority),
-                       ("dry_run", dry_run)):
+                       ("dry_run", dry_run), ("goal", goal)):
             if v is not None:
                 body[key] = v
         body.update(more)
@@ -482,7 +504,9 @@ class Client:
 
     def wait(self, sweep_id, timeout=None, progress=True, poll_s=1.0, file=None):
         """Polls the sweep until it is done, failed or cancelled; returns its last summary
-        (check its "state").
+        (check its "state"). A sweep with a goal is waited for until its refinement stops
+        (its summary's "refinement": {"state": "stopped", "outcome", "reason", ...}): never
+        while it says "refining", whatever the state between rounds.
 
         timeout: seconds (None: no limit), then WaitTimeout. progress: on `file` (default
         stderr), a tqdm bar when tqdm is installed and `file` is a terminal (or in a notebook),
@@ -533,14 +557,16 @@ class Client:
                 last = s
                 if shown:
                     shown.update(s)
-                if s.get("state") in TERMINAL_STATES:
+                if s.get("state") in TERMINAL_STATES and not _refining(s):
                     return s
                 delay = poll_s
                 if deadline is not None:
                     left = deadline - time.monotonic()
                     if left <= 0:
-                        raise WaitTimeout("sweep %d: not finished within %g s (%s, progress %.0f %%)"
-                                          % (sid, timeout, s.get("state"), 100 * (s.get("progress") or 0)), s)
+                        raise WaitTimeout("sweep %d: not finished within %g s (%s%s, progress %.0f %%)"
+                                          % (sid, timeout, s.get("state"),
+                                             ", refining" if _refining(s) else "",
+                                             100 * (s.get("progress") or 0)), s)
                     delay = min(delay, left)
                 time.sleep(delay)
         finally:
@@ -550,8 +576,9 @@ class Client:
     def events(self, last_event_id=None, timeout=None, reconnect=True, read_timeout=45.0):
         """The server-sent events of GET /api/events, as Event(event, data, id) tuples: "job"
         ({"id", "sweep_id", "state", "progress", ...}) and "sweep" ({"id", "state", "counts",
-        "progress"}) on every change, and "resync" when events were missed (the server no
-        longer held them, or it restarted): the reader should reload what it shows.
+        "progress", "eta_s", and "refinement": {"round", "state", "outcome"} for a sweep with a
+        goal}) on every change, and "resync" when events were missed (the server no longer
+        held them, or it restarted): the reader should reload what it shows.
 
         last_event_id: start after that event (the server replays what came since). On a
         disconnect it reconnects (reconnect=True), sending Last-Event-ID, after the server's
@@ -680,6 +707,10 @@ class _Progress:
         eta = s.get("eta_s")
         if eta is not None and s.get("state") not in TERMINAL_STATES:
             parts.append("eta %s" % _duration(eta))
+        r = s.get("refinement")
+        if isinstance(r, dict):
+            parts.append("refinement round %s %s" % (
+                r.get("round"), "refining" if r.get("state") == "refining" else "stopped: %s" % r.get("outcome")))
         return ", ".join(parts)
 
     def update(self, s):
@@ -689,6 +720,8 @@ class _Progress:
             if self.bar is None:
                 self.bar = self.tqdm(total=total, unit="job", desc="sweep %d" % self.sweep_id,
                                      file=self.file, leave=True)
+            elif getattr(self.bar, "total", total) != total:
+                self.bar.total = total  # an adaptive sweep's rounds add jobs
             n = (s.get("progress") or 0) * total  # running jobs' fractions included
             self.bar.n = int(round(n)) if abs(n - round(n)) < 1e-6 else round(n, 2)
             self.bar.set_postfix_str("%s, %s" % (state, self._describe(s)), refresh=False)
