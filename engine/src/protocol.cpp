@@ -11,6 +11,7 @@
 #include "dilatancy/moduli.hpp"
 #include "dilatancy/neighbor_list.hpp"
 #include "dilatancy/placement.hpp"
+#include "dilatancy/step/team.hpp"
 #include "dilatancy/version.hpp"
 
 namespace dilatancy {
@@ -186,9 +187,10 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const RunControl& control
     if (!prm.growth_friction) grow.contact.mu = 0;
     const EffectSet e = minimal_effects(grow.contact, grow.drive, true, false);
     const long long per = std::max<long long>(1, prm.growth_steps / kGrowthIncrements);
+    const int threads = step_threads(s, grow);  // the steps' team builds the lists too
     for (int k = cur.growth_done + 1; k <= kGrowthIncrements; ++k) {
       set_growth(s, final_d, static_cast<double>(k) / kGrowthIncrements);
-      build_pairs(s);  // radii changed: the list's reach must follow
+      build_pairs(s, threads > 1 ? &team_of(threads) : nullptr);  // radii changed: the list's reach must follow
       ContactObservation obs;  // observed so the overlap bound is checked during growth too
       advance(s, e, grow, per, sums, &obs);
       cur.growth_done = k;
