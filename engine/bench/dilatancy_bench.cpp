@@ -4,6 +4,8 @@
 // by the paper's protocol (shortened: fast growth, one fast shear cycle at γ0,eff = 0.1), then
 // switches the drive to the paper's Ω/2π = 1e-4 at the same γ0,eff, warms up and times a fixed
 // number of steps on one core, `repeats` times. It prints JSON; times are medians.
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -35,6 +37,7 @@ struct Options {
   dilatancy::PairLoop pair_loop = dilatancy::PairLoop::fastest;
   int threads = 1;  // one run's steps on a team (StepSettings::threads)
   std::string lammps_data;  // where to write the first case's prepared packing, if given
+  long long relax_max_steps = 100000;  // the preparation's relaxation cap
 };
 
 namespace cl = dilatancy::command_line;
@@ -92,6 +95,9 @@ std::optional<Options> parse(int argc, char** argv) {
   cl::add_number(app, "--threads", o.threads, {.min = 1, .max = dilatancy::kMaxThreads, .integer = true},
                  "threads for one run's steps, the preparation's too (fewer for a small N: "
                  "\"threads_used\" says)");
+  cl::add_number(app, "--relax-max-steps", o.relax_max_steps, range_of("relax_max_steps"),
+                 "the preparation's relaxation cap: a shorter one times a packing that is dense but not "
+                 "quite at rest, for large N (the relaxation of N = 10^6 is most of its preparation)");
   app.add_option("--lammps-data", o.lammps_data,
                  "the first case's prepared bulk disks as a LAMMPS data file (atom_style sphere, 2D, y "
                  "periodic), for scripts/lammps-compare.sh")
@@ -187,11 +193,13 @@ nlohmann::json run_case(const Options& o, double mu) {
   p.measured_cycles = 1;
   p.growth_steps = 4000;
   p.samples_per_cycle = 4;
-  p.relax_max_steps = 100000;
+  p.relax_max_steps = o.relax_max_steps;
   p.skin = o.skin;
   RunControl control;
   control.threads = o.threads;
+  const auto prep_t0 = std::chrono::steady_clock::now();
   ProtocolResult prep = run_protocol(p, control);
+  const double prep_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - prep_t0).count();
   State s = std::move(prep.final_state);
   StepSettings set = prep.final_settings;
   set.drive.omega = 2 * std::numbers::pi * 1e-4;  // the paper's frequency for the timed steps
@@ -236,6 +244,13 @@ nlohmann::json run_case(const Options& o, double mu) {
   c["pairs_per_particle"] = static_cast<double>(s.pairs.size()) / s.n_bulk;
   c["neighbor_rebuilds"] = rebuilds;
   c["phi"] = area_fraction(s);
+  c["preparation_s"] = prep_s;
+  c["relaxation_steps"] = prep.relaxation.steps;
+  // The process's peak resident memory so far (getrusage, kB on Linux), over the disks.
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  c["peak_rss_mb"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
+  c["peak_rss_bytes_per_disk"] = static_cast<double>(usage.ru_maxrss) * 1024.0 / s.n_bulk;
   c["effects"] = describe(e);
   return c;
 }
