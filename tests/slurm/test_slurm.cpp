@@ -117,6 +117,33 @@ TEST_F(Slurm, ADraftSweepThroughTheLauncherCompletesWithEveryResultOnce) {
   EXPECT_EQ(s["tasks"].size(), 3u) << s.dump();
 }
 
+// A pilot given 2 CPUs (--cpus-per-task 2) runs its worker with --threads 2: one job on both
+// (issue 19). N = 2000 is the smallest bulk that takes two threads (1000 disks a thread).
+TEST_F(Slurm, APilotWithTwoCpusRunsOneJobOnBothThreads) {
+  Server& server = start_server({.workers = 0, .lease_s = 5, .token = kToken});
+  Api& api = server.api();
+  Json params = tiny_params();
+  params["n"] = 2000;
+  const Json answer = submit(api, {{"name", "threads"}, {"preset", "draft"}, {"params", params}});
+  const long long sweep_id = answer["id"];
+  const auto [rc, out] = run_tool({DILATANCY_SLURM_BIN, "submit", "--server", server.url(), "--pilots", "1",
+                                   "--cpus-per-task", "2", "--time-limit", "3", "--token-file", token_file(),
+                                   "--dir", dir_ / "pilots", "--worker-bin", DILATANCY_WORKER_BIN},
+                                  30s);
+  ASSERT_EQ(rc, 0) << out;
+  const Json submitted = Json::parse(out);
+  EXPECT_NE(read_file(submitted.value("script", "")).find("--threads 2"), std::string::npos)
+      << read_file(submitted.value("script", ""));
+  wait_sweep_state(api, sweep_id, "done", 150s);
+  const auto jobs = sweep_jobs(api, sweep_id);
+  ASSERT_EQ(jobs.size(), 1u);
+  const Json full = job(api, jobs[0]["id"]);
+  EXPECT_EQ(full["result"].value("threads", -1), 2) << full["result"].dump().substr(0, 400);
+  EXPECT_TRUE(finite_number(full["result"].value("delta_phi", Json()))) << full["result"].dump().substr(0, 400);
+  EXPECT_EQ(full["provenance"].value("slurm_job", "").rfind(submitted.value("array_job_id", "") + "_", 0), 0u)
+      << full["provenance"].dump();
+}
+
 // Pilots submitted through the API run a sweep; once one is mid-job it gets `scancel HOW...
 // PILOT`. The job must come back to the queue and be finished by another pilot of the array,
 // as its attempt number `attempts` (1: released, uncounted; 2: its lease ran out).
