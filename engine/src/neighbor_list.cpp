@@ -186,6 +186,17 @@ void build_pairs(State& s, StepTeam* team) {
   // predictor loses).
   auto search = [&](std::size_t i0, std::size_t i1, std::vector<std::uint32_t>& first,
                     std::vector<std::uint32_t>& second, std::uint32_t* begin) {
+    // Locals, not the closure's references: the stores of the list's uint32 entries could
+    // otherwise alias them, and every candidate would reload them (8 % slower).
+    const std::uint32_t* const starts = cell_start.data();
+    const std::uint32_t* const items = cell_items.data();
+    const double *const xs_c = cand_x.data(), *const ys_c = cand_y.data(), *const rs_c = cand_r.data();
+    const double box_x = lx, box_y = ly, skin_d = skin;
+    const bool wrap_y = periodic_y;
+    const std::uint32_t bulk = n_bulk, total = static_cast<std::uint32_t>(n);
+    std::uint32_t* f = first.data();
+    std::uint32_t* sec = second.data();
+    std::size_t capacity = first.size();
     std::size_t count = 0;
     for (std::size_t i = i0; i < i1; ++i) {
       begin[i] = static_cast<std::uint32_t>(count);
@@ -196,26 +207,30 @@ void build_pairs(State& s, StepTeam* team) {
       for (int a = 0; a < nys; ++a)
         for (int b = 0; b < nxs; ++b) {
           cells[n_near] = static_cast<std::size_t>(ys[a]) * ax.cells + xs[b];
-          candidates += cell_start[cells[n_near] + 1] - cell_start[cells[n_near]];
+          candidates += starts[cells[n_near] + 1] - starts[cells[n_near]];
           ++n_near;
         }
-      if (count + candidates > first.size()) {
+      if (count + candidates > capacity) {
         first.resize(2 * (count + candidates));
         second.resize(first.size());
+        f = first.data();
+        sec = second.data();
+        capacity = first.size();
       }
-      const double xi = p.x[i], yi = p.y[i], reach_i = p.radius[i] + skin;
+      const double xi = p.x[i], yi = p.y[i], reach_i = p.radius[i] + skin_d;
       const std::uint32_t ii = static_cast<std::uint32_t>(i);
       // Wall–wall pairs are never listed (the walls are rigid): a wall disk pairs with no j > i.
-      const std::uint32_t j_min = ii + 1, j_end = ii < n_bulk ? static_cast<std::uint32_t>(n) : 0;
+      const std::uint32_t j_min = ii + 1, j_end = ii < bulk ? total : 0;
       for (std::size_t c = 0; c < n_near; ++c) {
-        for (std::uint32_t q = cell_start[cells[c]]; q < cell_start[cells[c] + 1]; ++q) {
-          const std::uint32_t j = cell_items[q];
-          const double dx = minimum_image(xi - cand_x[q], lx);
-          const double dy = periodic_y ? minimum_image(yi - cand_y[q], ly) : yi - cand_y[q];
-          const double reach = reach_i + cand_r[q];
+        const std::uint32_t q_end = starts[cells[c] + 1];
+        for (std::uint32_t q = starts[cells[c]]; q < q_end; ++q) {
+          const std::uint32_t j = items[q];
+          const double dx = minimum_image(xi - xs_c[q], box_x);
+          const double dy = wrap_y ? minimum_image(yi - ys_c[q], box_y) : yi - ys_c[q];
+          const double reach = reach_i + rs_c[q];
           const bool pair = (j >= j_min) & (j < j_end) & (dx * dx + dy * dy < reach * reach);
-          first[count] = ii;
-          second[count] = j;
+          f[count] = ii;
+          sec[count] = j;
           count += pair ? 1 : 0;
         }
       }
