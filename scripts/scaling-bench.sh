@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# The cost per particle-step against N and threads (issue 19; README "Threads and the AVX2
+# loop"): dilatancy-bench for every N in NS and T in THREADS, μ = MU, one JSON line a run in
+# OUT/scaling.jsonl, and a table of ns per particle-step (median of REPEATS), the speed-up of
+# each T over one thread, the preparation's seconds and the peak memory per disk.
+#   NS="4000 16000 64000 256000 1000000"  THREADS="1 2"  MU=1  REPEATS=3
+#   STEPS: timed steps a repeat (default: 4e8 particle-steps / N, at least 200)
+#   RELAX: the preparation's relaxation cap for N >= 256000 (default 20000; 2000 at 10^6)
+#   BIN=build/bin  OUT=build/scaling
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bin="${BIN:-build/bin}"
+out="${OUT:-build/scaling}"
+ns="${NS:-4000 16000 64000 256000 1000000}"
+threads="${THREADS:-1 2}"
+mu="${MU:-1}"
+repeats="${REPEATS:-3}"
+mkdir -p "$out"
+: >"$out/scaling.jsonl"
+for n in $ns; do
+  steps="${STEPS:-$(( 400000000 / n > 200 ? 400000000 / n : 200 ))}"
+  relax=()
+  if (( n >= 1000000 )); then relax=(--relax-max-steps "${RELAX:-2000}")
+  elif (( n >= 256000 )); then relax=(--relax-max-steps "${RELAX:-20000}"); fi
+  for t in $threads; do
+    echo "scaling-bench: N = $n, $t thread(s), $steps steps x $repeats" >&2
+    "$bin/dilatancy-bench" --n "$n" --steps "$steps" --warmup 100 --repeats "$repeats" --mu "$mu" \
+      --threads "$t" "${relax[@]}" 2>/dev/null |
+      python3 -c 'import json,sys; d=json.load(sys.stdin); c=d["cases"][0]; c["pair_loop"]=d["pair_loop"]; print(json.dumps(c))' \
+      >>"$out/scaling.jsonl"
+  done
+done
+python3 - "$out/scaling.jsonl" <<'EOF'
+import json, sys
+rows = [json.loads(l) for l in open(sys.argv[1])]
+one = {r["n"]: r["ns_per_particle_step"] for r in rows if r["threads"] == 1}
+print("| N | threads (used) | ns per particle-step | speed-up | rebuilds | preparation s | relaxation steps | peak MB | bytes a disk |")
+print("|---|---|---|---|---|---|---|---|---|")
+for r in rows:
+    base = one.get(r["n"])
+    up = "%.2f×" % (base / r["ns_per_particle_step"]) if base and r["threads"] > 1 else ""
+    print("| %d | %d (%d) | %.1f | %s | %d | %.0f | %d | %.0f | %.0f |" % (
+        r["n"], r["threads"], r["threads_used"], r["ns_per_particle_step"], up, r["neighbor_rebuilds"],
+        r["preparation_s"], r["relaxation_steps"], r["peak_rss_mb"], r["peak_rss_bytes_per_disk"]))
+EOF
