@@ -38,6 +38,8 @@ struct Options {
   int threads = 1;  // one run's steps on a team (StepSettings::threads)
   std::string lammps_data;  // where to write the first case's prepared packing, if given
   long long relax_max_steps = 100000;  // the preparation's relaxation cap
+  double prep_gamma = 0.1;             // the preparation's (and the timed steps') strain amplitude
+  std::vector<int> also_threads;       // the same prepared packing timed again on these
 };
 
 namespace cl = dilatancy::command_line;
@@ -98,6 +100,17 @@ std::optional<Options> parse(int argc, char** argv) {
   cl::add_number(app, "--relax-max-steps", o.relax_max_steps, range_of("relax_max_steps"),
                  "the preparation's relaxation cap: a shorter one times a packing that is dense but not "
                  "quite at rest, for large N (the relaxation of N = 10^6 is most of its preparation)");
+  cl::add_number(app, "--gamma", o.prep_gamma, range_of("gamma"),
+                 "the strain amplitude of the preparation's fast cycle and of the timed steps (a large N "
+                 "with a short relaxation may need a gentler one)");
+  app.add_option("--also-threads", o.also_threads,
+                 "time the same prepared packing again on this many threads (repeat the flag for more): "
+                 "one preparation for several thread counts")
+      ->check(CLI::Range(1, dilatancy::kMaxThreads))
+      ->expected(1)
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->type_name("T");
   app.add_option("--lammps-data", o.lammps_data,
                  "the first case's prepared bulk disks as a LAMMPS data file (atom_style sphere, 2D, y "
                  "periodic), for scripts/lammps-compare.sh")
@@ -182,12 +195,13 @@ void write_lammps_data(const dilatancy::State& s, const std::string& path) {
 }
 
 nlohmann::json run_case(const Options& o, double mu) {
+  nlohmann::json cases = nlohmann::json::array();
   using namespace dilatancy;
   ProtocolParams p;
   p.n = o.n;
   p.mu = mu;
   p.pressure = 2e-3;
-  p.gamma = 0.1;
+  p.gamma = o.prep_gamma;
   p.frequency = 1e-2;  // preparation only: one fast cycle
   p.transient_cycles = 0;
   p.measured_cycles = 1;
@@ -206,53 +220,62 @@ nlohmann::json run_case(const Options& o, double mu) {
   const EffectSet e = prep.shear_effects;
   if (!o.lammps_data.empty() && mu == o.mus.front()) write_lammps_data(s, o.lammps_data);
 
-  StepSums sums;
-  advance(s, e, set, o.warmup, sums);
-  std::vector<double> ns, cpu_ns, sps;
-  long long rebuilds = 0;
-  for (int r = 0; r < o.repeats; ++r) {
-    const long long builds0 = s.pairs.builds;
-    const auto t0 = std::chrono::steady_clock::now();
-    const double cpu0 = thread_cpu_s();
-    advance(s, e, set, o.steps, sums);
-    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double cpu = thread_cpu_s() - cpu0;
-    ns.push_back(sec * 1e9 / (static_cast<double>(o.steps) * s.n_bulk));
-    cpu_ns.push_back(cpu * 1e9 / (static_cast<double>(o.steps) * s.n_bulk));
-    sps.push_back(o.steps / sec);
-    rebuilds = s.pairs.builds - builds0;
+  std::vector<int> thread_counts{o.threads};
+  thread_counts.insert(thread_counts.end(), o.also_threads.begin(), o.also_threads.end());
+  const State prepared = o.also_threads.empty() ? State{} : s;
+  for (std::size_t k = 0; k < thread_counts.size(); ++k) {
+    if (k > 0) s = prepared;  // each thread count times the same packing from the same start
+    set.threads = thread_counts[k];
+    StepSums sums;
+    advance(s, e, set, o.warmup, sums);
+    std::vector<double> ns, cpu_ns, sps;
+    long long rebuilds = 0;
+    for (int r = 0; r < o.repeats; ++r) {
+      const long long builds0 = s.pairs.builds;
+      const auto t0 = std::chrono::steady_clock::now();
+      const double cpu0 = thread_cpu_s();
+      advance(s, e, set, o.steps, sums);
+      const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double cpu = thread_cpu_s() - cpu0;
+      ns.push_back(sec * 1e9 / (static_cast<double>(o.steps) * s.n_bulk));
+      cpu_ns.push_back(cpu * 1e9 / (static_cast<double>(o.steps) * s.n_bulk));
+      sps.push_back(o.steps / sec);
+      rebuilds = s.pairs.builds - builds0;
+    }
+    ContactObservation obs;
+    advance(s, e, set, 1, sums, &obs);
+    nlohmann::json c;
+    c["mu"] = mu;
+    c["n"] = o.n;
+    c["wall_disks_per_row"] = s.walls.disks_per_wall;
+    c["steps"] = o.steps;
+    c["skin"] = o.skin;
+    c["repeats"] = o.repeats;
+    c["threads"] = thread_counts[k];
+    c["threads_used"] = step_threads(s, set);
+    c["ns_per_particle_step"] = median(ns);
+    c["ns_per_particle_step_all"] = ns;
+    // The same on the calling thread's CPU clock: on a shared machine wall time also counts the
+    // time the thread waited for a core; the two agree on a quiet one. With threads, only the
+    // caller's share.
+    c["cpu_ns_per_particle_step"] = median(cpu_ns);
+    c["steps_per_s"] = median(sps);
+    c["contacts_per_particle"] = static_cast<double>(obs.contacts) / s.n_bulk;
+    c["pairs_per_particle"] = static_cast<double>(s.pairs.size()) / s.n_bulk;
+    c["neighbor_rebuilds"] = rebuilds;
+    c["phi"] = area_fraction(s);
+    c["preparation_s"] = prep_s;
+    c["relaxation_steps"] = prep.relaxation.steps;
+    // The process's peak resident memory so far (getrusage, kB on Linux), over the disks.
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    c["peak_rss_mb"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
+    c["peak_rss_bytes_per_disk"] = static_cast<double>(usage.ru_maxrss) * 1024.0 / s.n_bulk;
+    c["effects"] = describe(e);
+    c["gamma"] = o.prep_gamma;
+    cases.push_back(std::move(c));
   }
-  ContactObservation obs;
-  advance(s, e, set, 1, sums, &obs);
-  nlohmann::json c;
-  c["mu"] = mu;
-  c["n"] = o.n;
-  c["wall_disks_per_row"] = s.walls.disks_per_wall;
-  c["steps"] = o.steps;
-  c["skin"] = o.skin;
-  c["repeats"] = o.repeats;
-  c["threads"] = o.threads;
-  c["threads_used"] = step_threads(s, set);
-  c["ns_per_particle_step"] = median(ns);
-  c["ns_per_particle_step_all"] = ns;
-  // The same on the calling thread's CPU clock: on a shared machine wall time also counts the
-  // time the thread waited for a core; the two agree on a quiet one. With threads, only the
-  // caller's share.
-  c["cpu_ns_per_particle_step"] = median(cpu_ns);
-  c["steps_per_s"] = median(sps);
-  c["contacts_per_particle"] = static_cast<double>(obs.contacts) / s.n_bulk;
-  c["pairs_per_particle"] = static_cast<double>(s.pairs.size()) / s.n_bulk;
-  c["neighbor_rebuilds"] = rebuilds;
-  c["phi"] = area_fraction(s);
-  c["preparation_s"] = prep_s;
-  c["relaxation_steps"] = prep.relaxation.steps;
-  // The process's peak resident memory so far (getrusage, kB on Linux), over the disks.
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  c["peak_rss_mb"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
-  c["peak_rss_bytes_per_disk"] = static_cast<double>(usage.ru_maxrss) * 1024.0 / s.n_bulk;
-  c["effects"] = describe(e);
-  return c;
+  return cases;
 }
 
 }  // namespace
@@ -272,13 +295,15 @@ int main(int argc, char** argv) {
   out["engine"] = dilatancy::json::engine_json();
   out["kernel"] = kernel_isa();
   out["pair_loop"] = dilatancy::pair_loop_in_use();
-  out["workload"] = "sheared packing, P=2e-3, gamma_0,eff=0.1, Omega/2pi=1e-4, dt=0.05, " +
+  char gamma_text[32];
+  std::snprintf(gamma_text, sizeof gamma_text, "%g", o.prep_gamma);
+  out["workload"] = "sheared packing, P=2e-3, gamma_0,eff=" + std::string(gamma_text) + ", Omega/2pi=1e-4, dt=0.05, " +
                     (o.threads == 1 ? std::string("one core") : std::to_string(o.threads) + " threads");
   out["cases"] = nlohmann::json::array();
   try {
     for (double mu : o.mus) {
       std::fprintf(stderr, "dilatancy-bench: preparing N = %d, mu = %g ...\n", o.n, mu);
-      out["cases"].push_back(run_case(o, mu));
+      for (nlohmann::json& c : run_case(o, mu)) out["cases"].push_back(std::move(c));
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "dilatancy-bench: %s\n", e.what());
