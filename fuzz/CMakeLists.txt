@@ -6,7 +6,8 @@
 # The sweep parser alone: sweep_spec.cpp needs the engine and the JSON adapter, not SQLite or
 # cpp-httplib (store.hpp only lends it the NewJob struct).
 add_library(dilatancy_fuzz_sweep_spec STATIC ${CMAKE_SOURCE_DIR}/server/sweep_spec.cpp
-            ${CMAKE_SOURCE_DIR}/server/spec_values.cpp ${CMAKE_SOURCE_DIR}/server/study_spec.cpp)
+            ${CMAKE_SOURCE_DIR}/server/spec_values.cpp ${CMAKE_SOURCE_DIR}/server/study_spec.cpp
+            ${CMAKE_SOURCE_DIR}/server/goal_spec.cpp)
 target_include_directories(dilatancy_fuzz_sweep_spec PUBLIC ${CMAKE_SOURCE_DIR}/server)
 target_link_libraries(dilatancy_fuzz_sweep_spec PUBLIC dilatancy_json)
 

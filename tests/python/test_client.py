@@ -661,7 +661,8 @@ class Adaptive(unittest.TestCase):
             (dict(base, goal={"gamma_resolution": 3, "bogus": 1}), "goal.bogus"),
             (dict(base, goal={"delta_phi_error": 1e-3}, seeds=1), "seeds"),
             (dict(base, goal={"gamma_resolution": 3}, gamma=[0.01]), "gamma"),
-            (dict(base, goal={"gamma_resolution": 3, "budget_cpu_s": 1e-6}), "goal.budget_cpu_s"),
+            # a pressure no other test ran: the budget covers only jobs without a stored result
+            (dict(base, pressure=1.23e-3, goal={"gamma_resolution": 3, "budget_cpu_s": 1e-6}), "goal.budget_cpu_s"),
         ]
         before = len(c.sweeps())
         for kw, field in cases:
