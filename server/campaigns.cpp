@@ -18,9 +18,6 @@ namespace dilatancy::service {
 namespace {
 
 // A sweep summary's spec holds {"name", "campaign": definition} for a campaign.
-constexpr int kCalibrationResults = 50;
-constexpr int kMinCalibrationResults = 3;
-
 bool is_campaign(const Json& summary) {
   return summary.contains("spec") && summary["spec"].is_object() && summary["spec"].contains("campaign");
 }

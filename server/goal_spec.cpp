@@ -1,21 +1,15 @@
 #include "goal_spec.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <string>
 
 #include "dilatancy/errors.hpp"
 #include "object_reader.hpp"
+#include "spec_values.hpp"
 
 namespace dilatancy::service {
 
 namespace {
-
-std::string number_text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
 
 double positive(const json::ObjectReader& r, const char* key, double lo, double hi, bool open_lo) {
   const double v = r.number(key);

@@ -4,7 +4,6 @@
 // (Store::add_round): the jobs go through the same queue, reuse and leases as any others.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 #include "api_error.hpp"
 #include "dilatancy/errors.hpp"
@@ -12,6 +11,7 @@
 #include "records_json.hpp"
 #include "refinement.hpp"
 #include "service.hpp"
+#include "spec_values.hpp"
 #include "sweep_spec.hpp"
 
 namespace dilatancy::service {
@@ -23,12 +23,6 @@ namespace {
 constexpr int kRoundsPerCall = 50;
 // The budget assumes a new job costs at most this much more than the dearest one so far.
 constexpr double kCostMargin = 1.2;
-
-std::string short_number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
 
 // The sweep body a refined point's jobs are made from: the spec's preset and params (a
 // campaign's are under "campaign"), one pressure, μ and γ, and the seeds. parse_sweep makes the
@@ -92,10 +86,14 @@ RefinementRoundRecord Service::initial_round(const SweepSpec& spec, double now) 
   return round;
 }
 
+double Service::estimate_scale() {
+  const Store::CostRatio measured = store_.recent_cost_ratio(kCalibrationResults);
+  return measured.results >= kMinCalibrationResults ? measured.ratio : 1.0;
+}
+
 void Service::check_goal_budget(const SweepSpec& spec) {
   if (!spec.goal || !spec.goal->budget_cpu_s) return;
-  const Store::CostRatio measured = store_.recent_cost_ratio(50);
-  const double scale = measured.results >= 3 ? measured.ratio : 1.0;
+  const double scale = estimate_scale();
   // Only what is left to compute: a stored result costs the sweep nothing.
   std::vector<std::string> identities;
   for (const NewJob& j : spec.jobs) identities.push_back(j.identity);
@@ -109,9 +107,9 @@ void Service::check_goal_budget(const SweepSpec& spec) {
     }
   if (estimate > *spec.goal->budget_cpu_s)
     throw InvalidParameter("goal.budget_cpu_s", "must cover the initial grid: its " + std::to_string(to_run) +
-                                                    " jobs to compute are estimated at " + short_number(estimate) +
+                                                    " jobs to compute are estimated at " + number_text(estimate, 4) +
                                                     " CPU s, more than the budget of " +
-                                                    short_number(*spec.goal->budget_cpu_s));
+                                                    number_text(*spec.goal->budget_cpu_s, 4));
 }
 
 void Service::refine(Id sweep) {
@@ -143,8 +141,7 @@ void Service::refine(Id sweep) {
       if (f.computed > 0) {
         in.cost_per_job_s = kCostMargin * f.largest_job_cpu_s;
       } else {
-        const Store::CostRatio measured = store_.recent_cost_ratio(50);
-        in.cost_per_job_s = f.mean_estimated_s * (measured.results >= 3 ? measured.ratio : 1.0);
+        in.cost_per_job_s = f.mean_estimated_s * estimate_scale();
       }
       plan = plan_refinement(in);
     }

@@ -38,6 +38,11 @@ struct PilotDefaults {
 // what it has left: the estimate is for the reference machine, and nodes differ.
 inline constexpr double kPilotSafetyFactor = 1.5;
 inline constexpr double kPilotMarginS = 10;
+// The cost model is calibrated on one machine: once this server has computed this many
+// results (of its last kCalibrationResults), estimates are scaled by their CPU time over estimate.
+inline constexpr int kCalibrationResults = 50;
+inline constexpr int kMinCalibrationResults = 3;
+
 // A worker that checkpoints (claim "checkpoints": true) hands a job on before its time ends,
 // so it may take one that does not fit; not with less than this left.
 inline constexpr double kCheckpointingMinS = 2;
@@ -123,6 +128,7 @@ class Service {
   // shows, and the rounds to plan once jobs of these sweeps ended (errors logged, not thrown).
   static RefinementRoundRecord initial_round(const SweepSpec& spec, double now);
   void check_goal_budget(const SweepSpec& spec);
+  double estimate_scale();  // the calibration above, 1 until there are enough results
   std::optional<RefinementStatus> refinement_status(Id sweep, const std::string& spec_json);
   void refine_after(const std::vector<Id>& sweeps);
 

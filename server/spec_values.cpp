@@ -93,4 +93,10 @@ std::vector<double> axis_values(const Json& v, const char* key, const std::strin
   return out;
 }
 
+std::string number_text(double v, int significant) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*g", significant, v);
+  return buf;
+}
+
 }  // namespace dilatancy::service

@@ -12,6 +12,9 @@ std::string type_name(const nlohmann::json& v);
 double number_at(const nlohmann::json& v, const std::string& field);
 long long integer_at(const nlohmann::json& v, const std::string& field, long long lo, long long hi);
 
+// v as %g with `significant` digits: the numbers in error messages and reasons ("1e+06", "0.0316").
+std::string number_text(double v, int significant = 6);
+
 // A parameter value checked against the engine's range for `key`, the error naming `field`.
 void check_param(const char* key, double v, const std::string& field);
 

@@ -46,7 +46,10 @@ double synthetic_delta_phi(double gamma, long long seed) {
 // Claims and stores every queued job through the store alone: no service, so no planning.
 int run_queue_without_planning(Store& store) {
   int n = 0;
-  while (const auto claim = store.claim({"w", "host"}, 30, 1e9)) {
+  ClaimRequest worker;
+  worker.worker_id = "w";
+  worker.host = "host";
+  while (const auto claim = store.claim(worker, 30, 1e9)) {
     const auto params = nlohmann::json::parse(claim->params_json);
     ResultRow row;
     row.pressure = params["pressure"];
