@@ -18,6 +18,7 @@ add_library(dilatancy_engine
   src/pair_loop_avx512.cpp
   src/pair_loop_avx2.cpp
   src/step_team.cpp
+  src/sweep.cpp
 )
 target_include_directories(dilatancy_engine PUBLIC include)
 # The AVX2 pair loop's `omp simd` loops vectorise only if gcc may evaluate both arms of their

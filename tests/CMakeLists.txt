@@ -18,6 +18,7 @@ set(ENGINE_TESTS
   test_contact_laws
   test_threads
   test_pair_loop_avx2
+  test_sweep
 )
 foreach(t ${ENGINE_TESTS})
   add_executable(${t} ${t}.cpp)

@@ -83,7 +83,7 @@ Sums portable_sums(Prepared p) {
   return Sums{p.state.particles.force, p.state.pairs.history};
 }
 
-// The AVX2 loop and the portable remainder, as PairForces::fast and fast_split run them.
+// The AVX2 loop and the portable remainder, as PairForces::fast and the sweeps (step/sweep.hpp) run them.
 // direct_below > 0: the split form, its spills added after the loop as the team adds them.
 template <class C, bool HasWalls>
 Sums avx2_sums(Prepared p, std::uint32_t direct_below = 0) {

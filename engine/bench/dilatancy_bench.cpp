@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command_line.hpp"
+#include "dilatancy/checkpoint.hpp"
 #include "dilatancy/engine.hpp"
 #include "engine_json.hpp"
 #include "flag_values.hpp"
@@ -40,6 +41,7 @@ struct Options {
   long long relax_max_steps = 100000;  // the preparation's relaxation cap
   double prep_gamma = 0.1;             // the preparation's (and the timed steps') strain amplitude
   std::vector<int> also_threads;       // the same prepared packing timed again on these
+  std::string packing;                 // the prepared packing's checkpoint: read, else written
 };
 
 namespace cl = dilatancy::command_line;
@@ -111,6 +113,12 @@ std::optional<Options> parse(int argc, char** argv) {
       ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
       ->type_name("T");
+  app.add_option("--packing", o.packing,
+                 "keep the preparation: resume from this checkpoint where it exists (made with the same "
+                 "--n, --mu, --gamma, --relax-max-steps and --skin, else refused), else prepare and write it "
+                 "there at the start of the fast cycle; one --mu only. For repeated timings at large N")
+      ->check(cl::file_name())
+      ->type_name("FILE");
   app.add_option("--lammps-data", o.lammps_data,
                  "the first case's prepared bulk disks as a LAMMPS data file (atom_style sphere, 2D, y "
                  "periodic), for scripts/lammps-compare.sh")
@@ -137,6 +145,9 @@ std::optional<Options> parse(int argc, char** argv) {
     o.mus.clear();
     for (const std::string& mu : mus) o.mus.push_back(*cl::parse_finite_number(mu));
   }
+  if (!o.packing.empty() && o.mus.size() != 1)
+    throw cl::UsageError("--packing: needs exactly one --mu (a packing is prepared for one friction), got " +
+                         std::to_string(o.mus.size()));
   o.pair_loop = pair_loop == "portable" ? dilatancy::PairLoop::portable
                 : pair_loop == "avx2"   ? dilatancy::PairLoop::avx2
                                         : dilatancy::PairLoop::fastest;
@@ -211,6 +222,23 @@ nlohmann::json run_case(const Options& o, double mu) {
   p.skin = o.skin;
   RunControl control;
   control.threads = o.threads;
+  // --packing: the preparation up to the fast cycle is read back, or written at its start.
+  std::optional<ProtocolCheckpoint> kept;
+  if (!o.packing.empty()) {
+    if (std::FILE* f = std::fopen(o.packing.c_str(), "rb")) {
+      std::fclose(f);
+      kept = read_checkpoint_file(o.packing);
+      check_resumable(*kept, p);
+      control.resume = &*kept;
+    } else {
+      control.checkpoint_due = [] { return true; };
+      control.checkpoint = [&o](const ProtocolCheckpoint& ck) {
+        if (ck.cursor.phase == ProtocolCursor::Phase::shear && ck.cursor.shear_steps_done == 0)
+          write_file_atomically(o.packing, encode_checkpoint(ck));
+        return true;
+      };
+    }
+  }
   const auto prep_t0 = std::chrono::steady_clock::now();
   ProtocolResult prep = run_protocol(p, control);
   const double prep_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - prep_t0).count();
@@ -264,7 +292,8 @@ nlohmann::json run_case(const Options& o, double mu) {
     c["pairs_per_particle"] = static_cast<double>(s.pairs.size()) / s.n_bulk;
     c["neighbor_rebuilds"] = rebuilds;
     c["phi"] = area_fraction(s);
-    c["preparation_s"] = prep_s;
+    c["preparation_s"] = prep_s;  // with --packing read back: the fast cycle only
+    c["packing_read"] = kept.has_value();
     c["relaxation_steps"] = prep.relaxation.steps;
     // The process's peak resident memory so far (getrusage, kB on Linux), over the disks.
     rusage usage{};

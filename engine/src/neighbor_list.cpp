@@ -120,10 +120,14 @@ void build_pairs(State& s, StepTeam* team) {
     std::size_t next = 0;
     for (std::uint32_t item : cell_items)
       if (item < nb) old_index[next++] = item;  // bulk in cell order; walls stay last
+    // One scratch array passed along (each array's old storage is the next one's scratch): a
+    // fresh array per field made the first touch of every page a fault at large N.
+    std::vector<double> moved(n);
     for (auto* v : {&p.x, &p.y, &p.vx, &p.vy, &p.spin, &p.ux, &p.uy, &p.radius, &p.inv_mass,
                     &p.inv_inertia}) {
-      std::vector<double> moved(n);
-      for (std::size_t i = 0; i < n; ++i) moved[i] = (*v)[old_index[i]];
+      const double* from = v->data();
+      double* to = moved.data();
+      for (std::size_t i = 0; i < n; ++i) to[i] = from[old_index[i]];
       v->swap(moved);
     }
     if (p.tag.size() == n) {  // the disks' identities follow them (state.hpp)
@@ -163,11 +167,13 @@ void build_pairs(State& s, StepTeam* team) {
     return k;
   };
   // Positions are in [0, L) (bulk wrapped above, walls as placed), so |Δ| < L and the minimum
-  // image is two selects: no call to nearbyint, whose call spilled the loop's registers.
+  // image is one shift by ±L or none: no call to nearbyint, whose call spilled the loop's
+  // registers. The shifts as products of the tests, not selects, which gcc made branches
+  // (mispredicted wherever candidates straddle the seam). The same values: d − L, d + L or d,
+  // give or take an exact zero.
   auto minimum_image = [](double d, double length) {
     const double half = 0.5 * length;
-    d = d > half ? d - length : d;
-    return d < -half ? d + length : d;
+    return d - length * static_cast<double>(d > half) + length * static_cast<double>(d < -half);
   };
 
   // The candidates' fields in cell order, so each cell's candidates are read in one stream.
@@ -193,13 +199,14 @@ void build_pairs(State& s, StepTeam* team) {
     const double *const xs_c = cand_x.data(), *const ys_c = cand_y.data(), *const rs_c = cand_r.data();
     const double box_x = lx, box_y = ly, skin_d = skin;
     const bool wrap_y = periodic_y;
-    const std::uint32_t bulk = n_bulk, total = static_cast<std::uint32_t>(n);
+    const std::uint32_t bulk = n_bulk;
     std::uint32_t* f = first.data();
     std::uint32_t* sec = second.data();
     std::size_t capacity = first.size();
     std::size_t count = 0;
     for (std::size_t i = i0; i < i1; ++i) {
       begin[i] = static_cast<std::uint32_t>(count);
+      if (i >= bulk) continue;  // wall–wall pairs are never listed: a wall disk pairs with no j > i
       const int cx = static_cast<int>(cell_of[i] % ax.cells), cy = static_cast<int>(cell_of[i] / ax.cells);
       int xs[3], ys[3];
       const int nxs = neighbours(ax, cx, xs), nys = neighbours(ay, cy, ys);
@@ -219,16 +226,22 @@ void build_pairs(State& s, StepTeam* team) {
       }
       const double xi = p.x[i], yi = p.y[i], reach_i = p.radius[i] + skin_d;
       const std::uint32_t ii = static_cast<std::uint32_t>(i);
-      // Wall–wall pairs are never listed (the walls are rigid): a wall disk pairs with no j > i.
-      const std::uint32_t j_min = ii + 1, j_end = ii < bulk ? total : 0;
+      const std::uint32_t j_min = ii + 1;
       for (std::size_t c = 0; c < n_near; ++c) {
         const std::uint32_t q_end = starts[cells[c] + 1];
-        for (std::uint32_t q = starts[cells[c]]; q < q_end; ++q) {
+        std::uint32_t q = starts[cells[c]];
+        // A cell's items are in ascending order (the counting sort is stable, and the spatial
+        // sort numbers a cell's bulk disks in that order), so the candidates below j_min, which
+        // could never pair, are a prefix: skipped, and a cell of them all (a cell before the
+        // disk's own, in cell order) costs one test.
+        if (q == q_end || items[q_end - 1] < j_min) continue;
+        while (items[q] < j_min) ++q;
+        for (; q < q_end; ++q) {
           const std::uint32_t j = items[q];
           const double dx = minimum_image(xi - xs_c[q], box_x);
           const double dy = wrap_y ? minimum_image(yi - ys_c[q], box_y) : yi - ys_c[q];
           const double reach = reach_i + rs_c[q];
-          const bool pair = (j >= j_min) & (j < j_end) & (dx * dx + dy * dy < reach * reach);
+          const bool pair = dx * dx + dy * dy < reach * reach;
           f[count] = ii;
           sec[count] = j;
           count += pair ? 1 : 0;
@@ -241,12 +254,14 @@ void build_pairs(State& s, StepTeam* team) {
   // The stored spring is a scalar along t_ij; swapping i and j flips both the relative
   // displacement and t, so it carries over whichever disk was listed first.
   auto carry_history = [&](std::size_t k0, std::size_t k1) {
+    const std::uint32_t* const old_begin = old.begin.data();
+    const std::uint32_t* const old_second = old.second.data();
+    const double* const old_history = old.history.data();
     for (std::size_t k = k0; k < k1; ++k) {
       const std::uint32_t a = std::min(old_index[out.first[k]], old_index[out.second[k]]);
       const std::uint32_t b = std::max(old_index[out.first[k]], old_index[out.second[k]]);
       double h = 0;
-      for (std::uint32_t o = old.begin[a]; o < old.begin[a + 1]; ++o)
-        if (old.second[o] == b) h = old.history[o];
+      for (std::uint32_t o = old_begin[a]; o < old_begin[a + 1]; ++o) h = old_second[o] == b ? old_history[o] : h;
       out.history[k] = h;
     }
   };

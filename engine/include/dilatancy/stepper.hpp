@@ -39,6 +39,7 @@
 #include "dilatancy/step/hot_rows.hpp"
 #include "dilatancy/step/integrator.hpp"
 #include "dilatancy/step/pair_loop.hpp"
+#include "dilatancy/step/sweep.hpp"
 #include "dilatancy/step/team.hpp"
 #include "dilatancy/step/wall_motion.hpp"
 
@@ -49,6 +50,7 @@ struct Stepper {
   using Pairs = PairForces<Contact, HasWalls>;
   using Bulk = BulkIntegrator<Contact, BodyForce>;
   using Wall = WallMotion<Pressure, Oscillation>;
+  using Sweeps = Sweep<Pairs, Bulk>;
 
   static void run(State& s, const StepSettings& set, long long steps, StepSums& sums,
                   ContactObservation* observe) {
@@ -76,11 +78,12 @@ struct Stepper {
       if (observe && last) {
         *observe = ContactObservation{};
         Pairs::observed(s, set, observe);
+        moved2 = Bulk::template step<true>(s, set, 0, s.n_bulk);
       } else {
-        Pairs::fast(s, set, vector_loop);
+        // The pair loop and the integration in one sweep (step/sweep.hpp).
+        moved2 = last ? Sweeps::template serial<true>(s, set, vector_loop)
+                      : Sweeps::template serial<false>(s, set, vector_loop);
       }
-      moved2 = last ? Bulk::template step<true>(s, set, 0, s.n_bulk)
-                    : Bulk::template step<false>(s, set, 0, s.n_bulk);
       if constexpr (HasWalls) moved2 = std::max(moved2, Wall::step(s, set, sums, last));
       s.time += set.dt;
       ++s.step;
@@ -93,7 +96,8 @@ struct Stepper {
   // list is ordered by first disk). Its pairs are the pairs whose first disk it owns; it adds
   // to its own disks directly and spills a push on a later member's disk (SpillList). After a
   // barrier each member adds the spills aimed at its disks, in member and pair order, then
-  // integrates its disks. Every sum runs in an order fixed by the list and the team's size,
+  // integrates them. Its other disks it integrates during its pair loop, as the serial
+  // sweep does (step/sweep.hpp): MemberRuns says which. Every sum runs in an order fixed by the list and the team's size,
   // so a run is bit-for-bit the same for the same thread count; against one thread the second
   // halves of spilled-to disks are summed in another order (round-off: README, "Threads").
   // The rebuild's pair search runs on the team too (the same list); the walls and the
@@ -110,27 +114,35 @@ struct Stepper {
     std::vector<std::uint32_t> lo(static_cast<std::size_t>(members) + 1);
     std::vector<SpillList> spills(static_cast<std::size_t>(members));
     std::vector<double> moved(static_cast<std::size_t>(members));
-    if (!s.pairs.begin.empty()) partition(s, lo);
+    std::vector<MemberRuns> runs;
+    std::vector<std::uint8_t> late_mark;
+    if (!s.pairs.begin.empty()) {
+      partition(s, lo);
+      split_member_runs(s, lo, runs, late_mark);
+    }
     bool keep_forces = false;
     auto job = [&](int m) {
       const std::uint32_t first_disk = lo[m], end_disk = lo[m + 1];
       const std::uint32_t owned_end = m + 1 < members ? end_disk : static_cast<std::uint32_t>(s.n_total());
       SpillList& spill = spills[m];
       spill.clear();
-      Pairs::fast_split(s, set, s.pairs.begin[first_disk], s.pairs.begin[end_disk], owned_end,
-                        spill, vector_loop);
+      const std::size_t from = s.pairs.begin[first_disk], to = s.pairs.begin[end_disk];
+      moved[m] = keep_forces
+                     ? Sweeps::template member<true>(s, set, from, to, owned_end, spill, vector_loop, runs[m].early)
+                     : Sweeps::template member<false>(s, set, from, to, owned_end, spill, vector_loop, runs[m].early);
       team.sync();
       ForceRow* force = s.particles.force.data();
-      for (int from = 0; from < m; ++from)
-        for (const SpilledForce& e : spills[from])
+      for (int earlier = 0; earlier < m; ++earlier)
+        for (const SpilledForce& e : spills[earlier])
           if (e.disk >= first_disk && e.disk < owned_end) {
             ForceRow& f = force[e.disk];
             f.fx_second += e.force.fx;
             f.fy_second += e.force.fy;
             f.ft_second += e.force.ft;
           }
-      moved[m] = keep_forces ? Bulk::template step<true>(s, set, first_disk, end_disk)
-                             : Bulk::template step<false>(s, set, first_disk, end_disk);
+      for (const DiskRun& r : runs[m].late)
+        moved[m] = std::max(moved[m], keep_forces ? Bulk::template step<true>(s, set, r.begin, r.end)
+                                                  : Bulk::template step<false>(s, set, r.begin, r.end));
     };
     for (long long n = 0; n < steps; ++n) {
       if (moved2 > limit2) {
@@ -138,6 +150,7 @@ struct Stepper {
         build_pairs(s, &team);
         refresh_hot(s, 0, s.n_total());
         partition(s, lo);
+        split_member_runs(s, lo, runs, late_mark);
       }
       const bool last = n == steps - 1;
       if (observe && last) {

@@ -153,17 +153,6 @@ struct PairForces {
     portable<false>(q, done);
   }
 
-  // Pairs [from, to) only, for a member of a team: second disks at or past direct_below go to
-  // `spill`. vector_loop: the split hand-vectorised loop, or nullptr.
-  static void fast_split(State& s, const StepSettings& set, std::size_t from, std::size_t to,
-                         std::uint32_t direct_below, SpillList& spill, VectorPairLoop vector_loop) {
-    PairLoopArgs q = args(s, set, from, to);
-    q.direct_below = direct_below;
-    q.spill = &spill;
-    const std::size_t done = vector_loop ? vector_loop(q) : 0;
-    portable<true>(q, done);
-  }
-
   static PairLoopArgs args(State& s, const StepSettings& set, std::size_t from, std::size_t to) {
     PairList& pl = s.pairs;
     return PairLoopArgs{set.contact,            set.dt,
