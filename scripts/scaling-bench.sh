@@ -5,7 +5,13 @@
 # each T over one thread, the preparation's seconds and the peak memory per disk.
 #   NS="4000 16000 64000 256000 1000000"  THREADS="1 2"  MU=1  REPEATS=3
 #   STEPS: timed steps a repeat (default: 4e8 particle-steps / N, at least 200)
-#   RELAX: the preparation's relaxation cap for N >= 256000 (default 20000; 2000 at 10^6)
+#   RELAX: the preparation's relaxation cap for N >= 256000 (default 20000)
+#   PACKINGS: a folder to keep each N >= 256000 preparation in (dilatancy-bench --packing), so a
+#     second run skips it (the 10^6 one takes ~15 min on two threads)
+#   GAMMA: the preparation's strain amplitude for N >= 256000 (default 0.01: under 0.1 a
+#     20000-step relaxation left 256000 unstable)
+#   WARMUP: steps before the timed ones (default 100; a kept large packing rings for a while
+#     after the fast cycle: 20000 lets it settle)
 #   BIN=build/bin  OUT=build/scaling
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,11 +26,16 @@ mkdir -p "$out"
 for n in $ns; do
   steps="${STEPS:-$(( 400000000 / n > 200 ? 400000000 / n : 200 ))}"
   relax=()
-  if (( n >= 1000000 )); then relax=(--relax-max-steps "${RELAX:-2000}")
-  elif (( n >= 256000 )); then relax=(--relax-max-steps "${RELAX:-20000}"); fi
+  if (( n >= 256000 )); then
+    relax=(--relax-max-steps "${RELAX:-20000}" --gamma "${GAMMA:-0.01}")
+    if [[ -n "${PACKINGS:-}" ]]; then
+      mkdir -p "$PACKINGS"
+      relax+=(--packing "$PACKINGS/n$n-mu$mu-relax${RELAX:-20000}-gamma${GAMMA:-0.01}.ckpt")
+    fi
+  fi
   for t in $threads; do
     echo "scaling-bench: N = $n, $t thread(s), $steps steps x $repeats" >&2
-    "$bin/dilatancy-bench" --n "$n" --steps "$steps" --warmup 100 --repeats "$repeats" --mu "$mu" \
+    "$bin/dilatancy-bench" --n "$n" --steps "$steps" --warmup "${WARMUP:-100}" --repeats "$repeats" --mu "$mu" \
       --threads "$t" "${relax[@]}" 2>/dev/null |
       python3 -c 'import json,sys; d=json.load(sys.stdin); c=d["cases"][0]; c["pair_loop"]=d["pair_loop"]; print(json.dumps(c))' \
       >>"$out/scaling.jsonl"

@@ -71,7 +71,7 @@ std::optional<Options> parse(int argc, char** argv) {
       cl::add_number(app, "--steps", given.steps, {.min = 1, .max = 1e12, .integer = true}, "timed steps per repeat");
   const CLI::Option* warmup =
       cl::add_number(app, "--warmup", given.warmup, {.min = 0, .max = 1e12, .integer = true},
-                     "steps before the timed ones");
+                     "steps before the timed ones, once (on --threads) before all thread counts");
   const CLI::Option* repeats =
       cl::add_number(app, "--repeats", given.repeats, {.min = 1, .max = 1000, .integer = true},
                      "timed runs of --steps; the figures are their medians");
@@ -227,8 +227,12 @@ nlohmann::json run_case(const Options& o, double mu) {
   if (!o.packing.empty()) {
     if (std::FILE* f = std::fopen(o.packing.c_str(), "rb")) {
       std::fclose(f);
-      kept = read_checkpoint_file(o.packing);
-      check_resumable(*kept, p);
+      try {
+        kept = read_checkpoint_file(o.packing);
+        check_resumable(*kept, p);
+      } catch (const CheckpointError& e) {
+        throw std::runtime_error("--packing " + o.packing + ": " + e.what());
+      }
       control.resume = &*kept;
     } else {
       control.checkpoint_due = [] { return true; };
@@ -250,12 +254,15 @@ nlohmann::json run_case(const Options& o, double mu) {
 
   std::vector<int> thread_counts{o.threads};
   thread_counts.insert(thread_counts.end(), o.also_threads.begin(), o.also_threads.end());
+  // The warm-up once, on --threads: the drive's switch to the slow frequency leaves the
+  // packing ringing for a while (rebuilds come often), longer the larger the box.
+  StepSums sums;
+  set.threads = o.threads;
+  advance(s, e, set, o.warmup, sums);
   const State prepared = o.also_threads.empty() ? State{} : s;
   for (std::size_t k = 0; k < thread_counts.size(); ++k) {
     if (k > 0) s = prepared;  // each thread count times the same packing from the same start
     set.threads = thread_counts[k];
-    StepSums sums;
-    advance(s, e, set, o.warmup, sums);
     std::vector<double> ns, cpu_ns, sps;
     long long rebuilds = 0;
     for (int r = 0; r < o.repeats; ++r) {

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <utility>
 
 namespace dilatancy {
@@ -43,6 +45,20 @@ struct Axis {
 };
 
 double wrap(double v, double length) { return v - length * std::floor(v / length); }
+
+// body(i0, i1) over [0, n) cut into the team's members' shares, or all on this thread. For the
+// build's passes that move data (at N = 10⁶ each streams tens of MB: one core does not
+// saturate the memory).
+template <class Body>
+void split_range(StepTeam* team, std::size_t n, Body&& body) {
+  const int members = team ? team->size() : 1;
+  if (members == 1) {
+    body(std::size_t{0}, n);
+    return;
+  }
+  auto job = [&](int m) { body(n * m / members, n * (m + 1) / members); };
+  team->run(job);
+}
 
 }  // namespace
 
@@ -123,24 +139,32 @@ void build_pairs(State& s, StepTeam* team) {
     // One scratch array passed along (each array's old storage is the next one's scratch): a
     // fresh array per field made the first touch of every page a fault at large N.
     std::vector<double> moved(n);
+    const std::uint32_t* const order = old_index.data();
     for (auto* v : {&p.x, &p.y, &p.vx, &p.vy, &p.spin, &p.ux, &p.uy, &p.radius, &p.inv_mass,
                     &p.inv_inertia}) {
       const double* from = v->data();
       double* to = moved.data();
-      for (std::size_t i = 0; i < n; ++i) to[i] = from[old_index[i]];
+      split_range(team, n, [&](std::size_t i0, std::size_t i1) {
+        for (std::size_t i = i0; i < i1; ++i) to[i] = from[order[i]];
+      });
       v->swap(moved);
     }
-    if (p.tag.size() == n) {  // the disks' identities follow them (state.hpp)
-      std::vector<std::uint32_t> moved(n);
-      for (std::size_t i = 0; i < n; ++i) moved[i] = p.tag[old_index[i]];
-      p.tag.swap(moved);
-    }
+    auto permuted = [&](const std::vector<std::uint32_t>& v) {
+      std::vector<std::uint32_t> to(n);
+      split_range(team, n, [&](std::size_t i0, std::size_t i1) {
+        for (std::size_t i = i0; i < i1; ++i) to[i] = v[order[i]];
+      });
+      return to;
+    };
+    if (p.tag.size() == n) p.tag = permuted(p.tag);  // the disks' identities follow them (state.hpp)
+    cell_of = permuted(cell_of);
     std::vector<std::uint32_t> new_index(n);
-    for (std::size_t i = 0; i < n; ++i) new_index[old_index[i]] = static_cast<std::uint32_t>(i);
-    std::vector<std::uint32_t> moved_cell(n);
-    for (std::size_t i = 0; i < n; ++i) moved_cell[i] = cell_of[old_index[i]];
-    cell_of.swap(moved_cell);
-    for (auto& item : cell_items) item = new_index[item];
+    split_range(team, n, [&](std::size_t i0, std::size_t i1) {  // a permutation: disjoint writes
+      for (std::size_t i = i0; i < i1; ++i) new_index[order[i]] = static_cast<std::uint32_t>(i);
+    });
+    split_range(team, n, [&](std::size_t i0, std::size_t i1) {
+      for (std::size_t q = i0; q < i1; ++q) cell_items[q] = new_index[cell_items[q]];
+    });
   }
 
   PairList old = std::move(s.pairs);
@@ -178,12 +202,14 @@ void build_pairs(State& s, StepTeam* team) {
 
   // The candidates' fields in cell order, so each cell's candidates are read in one stream.
   std::vector<double> cand_x(n), cand_y(n), cand_r(n);
-  for (std::size_t q = 0; q < n; ++q) {
-    const std::uint32_t j = cell_items[q];
-    cand_x[q] = p.x[j];
-    cand_y[q] = p.y[j];
-    cand_r[q] = p.radius[j];
-  }
+  split_range(team, n, [&](std::size_t q0, std::size_t q1) {
+    for (std::size_t q = q0; q < q1; ++q) {
+      const std::uint32_t j = cell_items[q];
+      cand_x[q] = p.x[j];
+      cand_y[q] = p.y[j];
+      cand_r[q] = p.radius[j];
+    }
+  });
   const bool periodic_y = s.box.periodic_y;
   const std::uint32_t n_bulk = static_cast<std::uint32_t>(nb);
   // The pairs of disks [i0, i1) appended to (first, second) from `count` on; begin[i] = the
@@ -260,9 +286,15 @@ void build_pairs(State& s, StepTeam* team) {
     for (std::size_t k = k0; k < k1; ++k) {
       const std::uint32_t a = std::min(old_index[out.first[k]], old_index[out.second[k]]);
       const std::uint32_t b = std::max(old_index[out.first[k]], old_index[out.second[k]]);
-      double h = 0;
-      for (std::uint32_t o = old_begin[a]; o < old_begin[a + 1]; ++o) h = old_second[o] == b ? old_history[o] : h;
-      out.history[k] = h;
+      // The match's bits or'ed in under a mask (at most one pair matches): gcc made the
+      // select a branch, mispredicted at random.
+      std::uint64_t h = 0;
+      for (std::uint32_t o = old_begin[a]; o < old_begin[a + 1]; ++o) {
+        std::uint64_t bits;
+        std::memcpy(&bits, &old_history[o], sizeof bits);
+        h |= bits & (std::uint64_t{0} - static_cast<std::uint64_t>(old_second[o] == b));
+      }
+      std::memcpy(&out.history[k], &h, sizeof h);
     }
   };
 
@@ -300,8 +332,12 @@ void build_pairs(State& s, StepTeam* team) {
     team->run(job);
   }
   out.begin[n] = static_cast<std::uint32_t>(out.first.size());
-  p.x_at_build = p.x;
-  p.y_at_build = p.y;
+  p.x_at_build.resize(n);
+  p.y_at_build.resize(n);
+  split_range(team, n, [&](std::size_t i0, std::size_t i1) {
+    std::copy(p.x.begin() + i0, p.x.begin() + i1, p.x_at_build.begin() + i0);
+    std::copy(p.y.begin() + i0, p.y.begin() + i1, p.y_at_build.begin() + i0);
+  });
 }
 
 }  // namespace dilatancy

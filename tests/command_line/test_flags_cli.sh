@@ -122,6 +122,24 @@ case "$program" in
     refused "--quick: given more than once" "$b" --quick --quick
     refused "--pair-loop: must be fastest, avx2 or portable, got 'avx'" "$b" --pair-loop avx
     refused "--threads: must be an integer in [1, 1024], got '-2'" "$b" --threads -2
+    refused "--packing: needs exactly one --mu (a packing is prepared for one friction), got 2" "$b" --packing kept.ckpt
+    # --packing: prepared and written the first time, read back the second (the same disks:
+    # the same pairs a disk), refused for another N, naming what differs.
+    kept="$tmp/kept.ckpt"
+    small=(--n 400 --steps 50 --warmup 10 --repeats 1 --mu 1 --relax-max-steps 1000)
+    "$b" "${small[@]}" --packing "$kept" >"$tmp/first.json" 2>"$tmp/stderr" || fail "bench --packing (write): $(cat "$tmp/stderr")"
+    [ -s "$kept" ] || fail "bench --packing wrote no $kept"
+    "$b" "${small[@]}" --packing "$kept" >"$tmp/second.json" 2>"$tmp/stderr" || fail "bench --packing (read): $(cat "$tmp/stderr")"
+    python3 - "$tmp/first.json" "$tmp/second.json" <<'PY' || fail "bench --packing: the packing read back is not the one written"
+import json, sys
+a, b = (json.load(open(f))["cases"][0] for f in sys.argv[1:])
+assert a["packing_read"] is False and b["packing_read"] is True, (a["packing_read"], b["packing_read"])
+assert a["pairs_per_particle"] == b["pairs_per_particle"] and a["phi"] == b["phi"], (a, b)
+PY
+    "$b" --n 800 --steps 50 --warmup 10 --repeats 1 --mu 1 --relax-max-steps 1000 --packing "$kept" >/dev/null 2>"$tmp/stderr"
+    rc=$?
+    [ "$rc" = 1 ] && grep -qF -- "--packing $kept: made with other parameters: n = 400" "$tmp/stderr" || fail "bench --packing of another N: rc $rc, $(cat "$tmp/stderr")"
+    echo "bench --packing: written, read back, another N refused: $(tail -c 200 "$tmp/stderr")"
     refused "--jobs: must be a multiple of 10, got 15" "$bin_dir/dilatancy-service-bench" --jobs 15
     refused "--seconds: must be a number of seconds in (0, 86400], got '0'" "$bin_dir/dilatancy-load-bench" --seconds 0
     refused "--streams: given more than once" "$bin_dir/dilatancy-load-bench" --streams 1 --streams 2
