@@ -96,8 +96,9 @@ struct Stepper {
   // list is ordered by first disk). Its pairs are the pairs whose first disk it owns; it adds
   // to its own disks directly and spills a push on a later member's disk (SpillList). After a
   // barrier each member adds the spills aimed at its disks, in member and pair order, then
-  // integrates them. Its other disks it integrates during its pair loop, as the serial
-  // sweep does (step/sweep.hpp): MemberRuns says which. Every sum runs in an order fixed by the list and the team's size,
+  // integrates those disks; the rest of its disks (no earlier member's pair touches them) it
+  // integrates during its pair loop, as the serial sweep does (step/sweep.hpp; MemberRuns
+  // says which are which). Every sum runs in an order fixed by the list and the team's size,
   // so a run is bit-for-bit the same for the same thread count; against one thread the second
   // halves of spilled-to disks are summed in another order (round-off: README, "Threads").
   // The rebuild's pair search runs on the team too (the same list); the walls and the
