@@ -6,9 +6,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <string>
 
 #include "dilatancy/neighbor_list.hpp"
 #include "dilatancy/protocol.hpp"
+#include "dilatancy/scene.hpp"
 #include "dilatancy/stepper.hpp"
 #include "scenes.hpp"
 
@@ -79,6 +81,21 @@ TEST(Threads, TeamStepsEqualOneThreadToRoundOff) {
 
 // The rebuild's pair search on a team (neighbor_list.hpp): the serial build's list, bit for
 // bit — pairs, their order, each disk's first pair, the carried springs and the reordering.
+// Every array the build writes, compared with the serial build's.
+void expect_same_build(const State& team, const State& serial, const std::string& what) {
+  EXPECT_EQ(team.pairs.first, serial.pairs.first) << what;
+  EXPECT_EQ(team.pairs.second, serial.pairs.second) << what;
+  EXPECT_EQ(team.pairs.begin, serial.pairs.begin) << what;
+  EXPECT_TRUE(same_bits(team.pairs.history, serial.pairs.history)) << what;
+  EXPECT_EQ(team.particles.tag, serial.particles.tag) << what;
+  const auto& a = team.particles;
+  const auto& b = serial.particles;
+  for (auto field : {&Particles::x, &Particles::y, &Particles::vx, &Particles::vy, &Particles::spin,
+                     &Particles::ux, &Particles::uy, &Particles::radius, &Particles::inv_mass,
+                     &Particles::inv_inertia, &Particles::x_at_build, &Particles::y_at_build})
+    EXPECT_TRUE(same_bits(a.*field, b.*field)) << what;
+}
+
 TEST(Threads, TeamBuildIsTheSerialBuild) {
   for (double mu : {1.0, 0.0}) {
     State base = run_steps(sheared(mu), 1, 200);  // springs to carry, disks out of cell order
@@ -87,17 +104,33 @@ TEST(Threads, TeamBuildIsTheSerialBuild) {
       build_pairs(serial);
       build_pairs(team, &team_of(members));
       ASSERT_GT(serial.pairs.size(), 1000u);
-      EXPECT_EQ(team.pairs.first, serial.pairs.first) << members << " members, mu " << mu;
-      EXPECT_EQ(team.pairs.second, serial.pairs.second) << members << " members, mu " << mu;
-      EXPECT_EQ(team.pairs.begin, serial.pairs.begin) << members << " members, mu " << mu;
-      EXPECT_TRUE(same_bits(team.pairs.history, serial.pairs.history)) << members << " members, mu " << mu;
-      EXPECT_EQ(team.particles.tag, serial.particles.tag);
-      EXPECT_TRUE(same_bits(team.particles.x, serial.particles.x));
+      expect_same_build(team, serial, std::to_string(members) + " members, mu " + std::to_string(mu));
       if (mu > 0) {
         const auto carried = std::count_if(team.pairs.history.begin(), team.pairs.history.end(),
                                            [](double h) { return h != 0; });
         EXPECT_GT(carried, 100) << "the springs must have been carried";
       }
+    }
+  }
+  // A periodic box (no walls, y wrapped too), sorted and in the scene's order, its disks
+  // moved past the box's edges so the build wraps them.
+  for (bool sorted : {true, false}) {
+    SceneSetup scene = prepare_scene(testing::periodic_packing(2400, 0.86, 0.0, 0.5, 5));
+    scene.state.pairs.sort_spatially = sorted;
+    StepSums sums;
+    advance(scene.state, scene.effects, scene.settings, 300, sums);
+    auto& p = scene.state.particles;
+    for (std::size_t i = 0; i < scene.state.n_bulk; i += 7) {
+      p.x[i] += scene.state.box.lx;
+      p.y[i] -= scene.state.box.ly;
+    }
+    for (int members : {2, 3}) {
+      State serial = scene.state, team = scene.state;
+      build_pairs(serial);
+      build_pairs(team, &team_of(members));
+      ASSERT_GT(serial.pairs.size(), 1000u);
+      expect_same_build(team, serial, std::string("periodic, ") + (sorted ? "sorted, " : "unsorted, ") +
+                                          std::to_string(members) + " members");
     }
   }
 }

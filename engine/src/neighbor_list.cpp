@@ -46,20 +46,6 @@ struct Axis {
 
 double wrap(double v, double length) { return v - length * std::floor(v / length); }
 
-// body(i0, i1) over [0, n) cut into the team's members' shares, or all on this thread. For the
-// build's passes that move data (at N = 10⁶ each streams tens of MB: one core does not
-// saturate the memory).
-template <class Body>
-void split_range(StepTeam* team, std::size_t n, Body&& body) {
-  const int members = team ? team->size() : 1;
-  if (members == 1) {
-    body(std::size_t{0}, n);
-    return;
-  }
-  auto job = [&](int m) { body(n * m / members, n * (m + 1) / members); };
-  team->run(job);
-}
-
 }  // namespace
 
 bool needs_rebuild(const State& s) {
@@ -88,17 +74,46 @@ void build_pairs(State& s, StepTeam* team) {
   const double lx = s.box.lx, ly = s.box.ly;
   const double skin = s.pairs.skin;
 
-  for (std::size_t i = 0; i < nb; ++i) {
-    p.x[i] = wrap(p.x[i], lx);
-    if (s.box.periodic_y) p.y[i] = wrap(p.y[i], ly);
-  }
+  const int members = team ? team->size() : 1;
+  // The passes below run on the team, each member over its share of the disks (split_range's
+  // cuts), and give the serial build's values: the reductions are minima and maxima, and the
+  // counting sort keeps the serial order (within a cell, member m's disks after those of the
+  // members before it, each member's in index order: index order).
+  auto sync = [&] {
+    if (team) team->sync();
+  };
+  auto share = [&](int m, std::size_t count) {
+    const std::size_t size = static_cast<std::size_t>(members), k = static_cast<std::size_t>(m);
+    return std::pair<std::size_t, std::size_t>{count * k / size, count * (k + 1) / size};
+  };
+  struct Extent {
+    double r_max = 0, y_lo = 0, y_hi = 0;
+  };
+  std::vector<Extent> extents(static_cast<std::size_t>(members));
+  split_range(team, n, [&](int m, std::size_t i0, std::size_t i1) {
+    for (std::size_t i = i0; i < std::min(i1, nb); ++i) {
+      p.x[i] = wrap(p.x[i], lx);
+      if (s.box.periodic_y) p.y[i] = wrap(p.y[i], ly);
+    }
+    Extent e;
+    if (i1 > i0) e.y_lo = e.y_hi = p.y[i0];
+    for (std::size_t i = i0; i < i1; ++i) {
+      e.r_max = std::max(e.r_max, p.radius[i]);
+      e.y_lo = std::min(e.y_lo, p.y[i]);
+      e.y_hi = std::max(e.y_hi, p.y[i]);
+    }
+    extents[static_cast<std::size_t>(m)] = e;
+  });
   double r_max = 0, y_lo = 0, y_hi = ly;
   if (n > 0 && !s.box.periodic_y) y_lo = y_hi = p.y[0];
-  for (std::size_t i = 0; i < n; ++i) {
-    r_max = std::max(r_max, p.radius[i]);
+  for (int m = 0; m < members; ++m) {
+    const auto [i0, i1] = share(m, n);
+    if (i1 == i0) continue;
+    const Extent& e = extents[static_cast<std::size_t>(m)];
+    r_max = std::max(r_max, e.r_max);
     if (!s.box.periodic_y) {
-      y_lo = std::min(y_lo, p.y[i]);
-      y_hi = std::max(y_hi, p.y[i]);
+      y_lo = std::min(y_lo, e.y_lo);
+      y_hi = std::max(y_hi, e.y_hi);
     }
   }
   const double cutoff = 2 * r_max + skin;
@@ -114,28 +129,65 @@ void build_pairs(State& s, StepTeam* team) {
     ay.coarsen(static_cast<int>(ay.cells * shrink));
   }
 
-  // Counting sort of particles into cells.
+  // Counting sort of particles into cells, stable. counts[m][c]: member m's disks in cell c,
+  // then where the first of them goes.
   const std::size_t n_cells = static_cast<std::size_t>(ax.cells) * ay.cells;
-  std::vector<std::uint32_t> cell_of(n), cell_start(n_cells + 1, 0), cell_items(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const int cx = ax.cell_of(wrap(p.x[i], lx));
-    const int cy = ay.cell_of(s.box.periodic_y ? wrap(p.y[i], ly) : p.y[i]);
-    cell_of[i] = static_cast<std::uint32_t>(cy * ax.cells + cx);
-    ++cell_start[cell_of[i] + 1];
-  }
-  for (std::size_t c = 0; c < n_cells; ++c) cell_start[c + 1] += cell_start[c];
-  {
-    std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) cell_items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
-  }
-
+  std::vector<std::uint32_t> cell_of(n), cell_start(n_cells + 1), cell_items(n);
+  std::vector<std::vector<std::uint32_t>> counts(static_cast<std::size_t>(members));
+  std::vector<std::uint32_t> cells_total(static_cast<std::size_t>(members)), bulk_seen(cells_total);
   // old_index[i]: the index particle i had before this build (identity unless sorting).
   std::vector<std::uint32_t> old_index(n);
-  for (std::size_t i = 0; i < n; ++i) old_index[i] = static_cast<std::uint32_t>(i);
-  if (s.pairs.sort_spatially) {
+  const bool sorting = s.pairs.sort_spatially;
+  auto sort_job = [&](int m) {
+    const std::size_t mm = static_cast<std::size_t>(m);
+    std::vector<std::uint32_t>& count = counts[mm];
+    count.assign(n_cells, 0);
+    const auto [i0, i1] = share(m, n);
+    for (std::size_t i = i0; i < i1; ++i) {
+      const int cx = ax.cell_of(wrap(p.x[i], lx));
+      const int cy = ay.cell_of(s.box.periodic_y ? wrap(p.y[i], ly) : p.y[i]);
+      cell_of[i] = static_cast<std::uint32_t>(cy * ax.cells + cx);
+      ++count[cell_of[i]];
+    }
+    sync();
+    const auto [c0, c1] = share(m, n_cells);
+    std::uint32_t total = 0;
+    for (std::size_t c = c0; c < c1; ++c)
+      for (int k = 0; k < members; ++k) total += counts[static_cast<std::size_t>(k)][c];
+    cells_total[mm] = total;
+    sync();
+    std::uint32_t at = 0;
+    for (std::size_t k = 0; k < mm; ++k) at += cells_total[k];
+    for (std::size_t c = c0; c < c1; ++c) {
+      cell_start[c] = at;
+      for (int k = 0; k < members; ++k) {
+        std::uint32_t& slot = counts[static_cast<std::size_t>(k)][c];
+        const std::uint32_t here = slot;
+        slot = at;
+        at += here;
+      }
+    }
+    if (m == members - 1) cell_start[n_cells] = static_cast<std::uint32_t>(n);
+    sync();
+    for (std::size_t i = i0; i < i1; ++i) cell_items[count[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = i0; i < i1; ++i) old_index[i] = static_cast<std::uint32_t>(i);
+    if (!sorting) return;
+    sync();
+    // The bulk in cell order (walls stay last): member m's share of cell_items goes after the
+    // bulk disks of the shares before it.
+    std::uint32_t bulk = 0;
+    for (std::size_t q = i0; q < i1; ++q) bulk += cell_items[q] < nb ? 1 : 0;
+    bulk_seen[mm] = bulk;
+    sync();
     std::size_t next = 0;
-    for (std::uint32_t item : cell_items)
-      if (item < nb) old_index[next++] = item;  // bulk in cell order; walls stay last
+    for (std::size_t k = 0; k < mm; ++k) next += bulk_seen[k];
+    for (std::size_t q = i0; q < i1; ++q)
+      if (cell_items[q] < nb) old_index[next++] = cell_items[q];
+  };
+  if (team) team->run(sort_job);
+  else sort_job(0);
+
+  if (sorting) {
     // One scratch array passed along (each array's old storage is the next one's scratch): a
     // fresh array per field made the first touch of every page a fault at large N.
     std::vector<double> moved(n);
@@ -144,14 +196,14 @@ void build_pairs(State& s, StepTeam* team) {
                     &p.inv_inertia}) {
       const double* from = v->data();
       double* to = moved.data();
-      split_range(team, n, [&](std::size_t i0, std::size_t i1) {
+      split_range(team, n, [&](int, std::size_t i0, std::size_t i1) {
         for (std::size_t i = i0; i < i1; ++i) to[i] = from[order[i]];
       });
       v->swap(moved);
     }
     auto permuted = [&](const std::vector<std::uint32_t>& v) {
       std::vector<std::uint32_t> to(n);
-      split_range(team, n, [&](std::size_t i0, std::size_t i1) {
+      split_range(team, n, [&](int, std::size_t i0, std::size_t i1) {
         for (std::size_t i = i0; i < i1; ++i) to[i] = v[order[i]];
       });
       return to;
@@ -159,10 +211,10 @@ void build_pairs(State& s, StepTeam* team) {
     if (p.tag.size() == n) p.tag = permuted(p.tag);  // the disks' identities follow them (state.hpp)
     cell_of = permuted(cell_of);
     std::vector<std::uint32_t> new_index(n);
-    split_range(team, n, [&](std::size_t i0, std::size_t i1) {  // a permutation: disjoint writes
+    split_range(team, n, [&](int, std::size_t i0, std::size_t i1) {  // a permutation: disjoint writes
       for (std::size_t i = i0; i < i1; ++i) new_index[order[i]] = static_cast<std::uint32_t>(i);
     });
-    split_range(team, n, [&](std::size_t i0, std::size_t i1) {
+    split_range(team, n, [&](int, std::size_t i0, std::size_t i1) {
       for (std::size_t q = i0; q < i1; ++q) cell_items[q] = new_index[cell_items[q]];
     });
   }
@@ -202,7 +254,7 @@ void build_pairs(State& s, StepTeam* team) {
 
   // The candidates' fields in cell order, so each cell's candidates are read in one stream.
   std::vector<double> cand_x(n), cand_y(n), cand_r(n);
-  split_range(team, n, [&](std::size_t q0, std::size_t q1) {
+  split_range(team, n, [&](int, std::size_t q0, std::size_t q1) {
     for (std::size_t q = q0; q < q1; ++q) {
       const std::uint32_t j = cell_items[q];
       cand_x[q] = p.x[j];
@@ -298,7 +350,6 @@ void build_pairs(State& s, StepTeam* team) {
     }
   };
 
-  const int members = team ? team->size() : 1;
   if (members == 1) {
     out.first.resize(std::max<std::size_t>(old.first.size() + n, 64));
     out.second.resize(out.first.size());
@@ -334,7 +385,7 @@ void build_pairs(State& s, StepTeam* team) {
   out.begin[n] = static_cast<std::uint32_t>(out.first.size());
   p.x_at_build.resize(n);
   p.y_at_build.resize(n);
-  split_range(team, n, [&](std::size_t i0, std::size_t i1) {
+  split_range(team, n, [&](int, std::size_t i0, std::size_t i1) {
     std::copy(p.x.begin() + i0, p.x.begin() + i1, p.x_at_build.begin() + i0);
     std::copy(p.y.begin() + i0, p.y.begin() + i1, p.y_at_build.begin() + i0);
   });

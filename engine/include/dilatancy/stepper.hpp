@@ -101,7 +101,7 @@ struct Stepper {
   // says which are which). Every sum runs in an order fixed by the list and the team's size,
   // so a run is bit-for-bit the same for the same thread count; against one thread the second
   // halves of spilled-to disks are summed in another order (round-off: README, "Threads").
-  // The rebuild's pair search runs on the team too (the same list); the walls and the
+  // The rebuild runs on the team too (the same list; neighbor_list.cpp); the walls and the
   // observed step stay on the calling thread.
   static void run_team(State& s, const StepSettings& set, long long steps, StepSums& sums,
                        ContactObservation* observe, StepTeam& team) {
@@ -147,9 +147,11 @@ struct Stepper {
     };
     for (long long n = 0; n < steps; ++n) {
       if (moved2 > limit2) {
-        sync_bulk_from_hot<Contact::spin>(s);
+        split_range(&team, s.n_bulk, [&](int, std::size_t i0, std::size_t i1) {
+          sync_bulk_from_hot<Contact::spin>(s, i0, i1);
+        });
         build_pairs(s, &team);
-        refresh_hot(s, 0, s.n_total());
+        split_range(&team, s.n_total(), [&](int, std::size_t i0, std::size_t i1) { refresh_hot(s, i0, i1); });
         partition(s, lo);
         split_member_runs(s, lo, runs, late_mark);
       }

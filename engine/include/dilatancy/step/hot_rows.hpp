@@ -18,16 +18,21 @@ inline void refresh_hot(State& s, std::size_t from, std::size_t to) {
 }
 
 template <bool Spin>
-void sync_bulk_from_hot(State& s) {
+void sync_bulk_from_hot(State& s, std::size_t from, std::size_t to) {
   auto& p = s.particles;
   const HotRow* __restrict hot = p.hot.data();
-  for (std::size_t i = 0; i < s.n_bulk; ++i) {
+  for (std::size_t i = from; i < to; ++i) {
     p.x[i] = hot[i].x;
     p.y[i] = hot[i].y;
     p.ux[i] = hot[i].ux;
     p.uy[i] = hot[i].uy;
     if constexpr (Spin) p.spin[i] = hot[i].spin;
   }
+}
+
+template <bool Spin>
+void sync_bulk_from_hot(State& s) {
+  sync_bulk_from_hot<Spin>(s, 0, s.n_bulk);
 }
 
 }  // namespace dilatancy

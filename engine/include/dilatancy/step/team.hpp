@@ -4,6 +4,7 @@
 // and size (team_of), so a run pays for its threads once, not per step or per chunk.
 #include <atomic>
 #include <barrier>
+#include <cstddef>
 #include <thread>
 #include <vector>
 
@@ -41,6 +42,25 @@ class StepTeam {
   std::barrier<> start_, inner_, end_;
   std::vector<std::thread> threads_;
 };
+
+// body(m, i0, i1) over [0, n) cut into the team's members' equal shares (member m gets
+// [n m / T, n (m + 1) / T)), or body(0, 0, n) on this thread when there is no team. For the
+// passes that stream whole arrays (at N = 10⁶ each moves tens of MB: one core does not
+// saturate the memory) and must be the same whatever the team: each member writes only its
+// own share.
+template <class Body>
+void split_range(StepTeam* team, std::size_t n, Body&& body) {
+  const int members = team ? team->size() : 1;
+  if (members == 1) {
+    body(0, std::size_t{0}, n);
+    return;
+  }
+  auto job = [&](int m) {
+    const std::size_t size = static_cast<std::size_t>(members), k = static_cast<std::size_t>(m);
+    body(m, n * k / size, n * (k + 1) / size);
+  };
+  team->run(job);
+}
 
 // The calling thread's team of `size` members (created on first use, kept for the thread's
 // life; a call with another size replaces it).
