@@ -114,6 +114,14 @@ void check_runs(const State& s, const std::vector<std::uint32_t>& lo, const std:
       for (std::uint32_t d = r.begin; d < r.end; ++d) ++covered[d];
     for (const auto* list : {&runs[m].early, &runs[m].late})
       for (const DiskRun& r : *list) EXPECT_TRUE(r.begin >= lo[m] && r.end <= lo[m + 1]) << what << ": member " << m;
+    // A chunk marked as spilling none lists no second disk past the member's own.
+    const std::uint32_t from = s.pairs.begin[lo[m]], to = s.pairs.begin[lo[m + 1]];
+    const std::uint32_t own_end = m + 2 < lo.size() ? lo[m + 1] : static_cast<std::uint32_t>(s.n_total());
+    ASSERT_EQ(runs[m].spilling_chunks.size(), (to - from + kSweepChunk - 1) / kSweepChunk) << what;
+    std::size_t wrong_chunks = 0;
+    for (std::uint32_t k = from; k < to; ++k)
+      wrong_chunks += s.pairs.second[k] >= own_end && !runs[m].spilling_chunks[(k - from) / kSweepChunk];
+    EXPECT_EQ(wrong_chunks, 0u) << what << ": member " << m << ", pairs to spill in a chunk marked as spilling none";
   }
   std::size_t wrong = 0;
   for (std::size_t d = 0; d < s.n_bulk; ++d) wrong += covered[d] != 1;
@@ -134,7 +142,8 @@ void check_runs(const State& s, const std::vector<std::uint32_t>& lo, const std:
 template <class C, bool HasWalls>
 void check_team(const Prepared& p, int members, bool expect_early, const char* what) {
   using P = Parts<C, HasWalls>;
-  const VectorPairLoop loop = vector_pair_loop(C::Normal::id, C::Tangential::id, HasWalls, true);
+  const VectorPairLoop loop = vector_pair_loop(C::Normal::id, C::Tangential::id, HasWalls, true),
+                       direct_loop = vector_pair_loop(C::Normal::id, C::Tangential::id, HasWalls);
   std::vector<std::uint32_t> lo(static_cast<std::size_t>(members) + 1);
   P::Step::partition(p.state, lo);
   std::vector<MemberRuns> runs;
@@ -178,7 +187,7 @@ void check_team(const Prepared& p, int members, bool expect_early, const char* w
     for (int m = 0; m < members; ++m)
       got = std::max(got, P::Sweeps::template member<false>(swept, p.settings, swept.pairs.begin[lo[m]],
                                                             swept.pairs.begin[lo[m + 1]], owned_end(swept, m),
-                                                            spills_b[m], loop, runs[m].early));
+                                                            spills_b[m], direct_loop, loop, runs[m]));
     for (int m = 0; m < members; ++m) {
       add_spills(swept, spills_b, m);
       for (const DiskRun& r : runs[m].late)

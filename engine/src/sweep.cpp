@@ -17,6 +17,11 @@ void split_member_runs(const State& s, const std::vector<std::uint32_t>& lo,
   runs.resize(members);
   for (std::size_t m = 0; m < members; ++m) {
     MemberRuns& r = runs[m];
+    const std::uint32_t from = begin[lo[m]], to = begin[lo[m + 1]];
+    r.spilling_chunks.assign((to - from + kSweepChunk - 1) / kSweepChunk, 0);
+    if (m + 1 < members)
+      for (std::uint32_t k = from; k < to; ++k)
+        if (second[k] >= lo[m + 1]) r.spilling_chunks[(k - from) / kSweepChunk] = 1;
     r.early.clear();
     r.late.clear();
     std::uint32_t d = lo[m];

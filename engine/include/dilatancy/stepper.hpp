@@ -107,8 +107,8 @@ struct Stepper {
                        ContactObservation* observe, StepTeam& team) {
     const int members = team.size();
     refresh_hot(s, 0, s.n_total());
-    const VectorPairLoop vector_loop =
-        vector_pair_loop(Contact::Normal::id, Contact::Tangential::id, HasWalls, true);
+    const VectorPairLoop direct_loop = vector_pair_loop(Contact::Normal::id, Contact::Tangential::id, HasWalls),
+                         split_loop = vector_pair_loop(Contact::Normal::id, Contact::Tangential::id, HasWalls, true);
     const double limit2 = 0.25 * s.pairs.skin * s.pairs.skin;
     double moved2 = needs_rebuild(s) ? 2 * limit2 + 1 : 0.0;
     clear_forces(s);
@@ -128,9 +128,10 @@ struct Stepper {
       SpillList& spill = spills[m];
       spill.clear();
       const std::size_t from = s.pairs.begin[first_disk], to = s.pairs.begin[end_disk];
-      moved[m] = keep_forces
-                     ? Sweeps::template member<true>(s, set, from, to, owned_end, spill, vector_loop, runs[m].early)
-                     : Sweeps::template member<false>(s, set, from, to, owned_end, spill, vector_loop, runs[m].early);
+      moved[m] = keep_forces ? Sweeps::template member<true>(s, set, from, to, owned_end, spill, direct_loop,
+                                                             split_loop, runs[m])
+                             : Sweeps::template member<false>(s, set, from, to, owned_end, spill, direct_loop,
+                                                              split_loop, runs[m]);
       team.sync();
       ForceRow* force = s.particles.force.data();
       for (int earlier = 0; earlier < m; ++earlier)

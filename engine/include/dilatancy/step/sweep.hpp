@@ -36,6 +36,19 @@ struct DiskRun {
   std::uint32_t begin, end;
 };
 
+// Each team member's disks [lo[m], lo[m+1]) split into early runs (Sweep::member), those no
+// pair of an earlier member lists second, and late runs, the rest, integrated after the spills
+// are added. A gap shorter than kMinEarlyRun between late disks is made late too (deferring a
+// disk is always correct, and each run costs a call). spilling_chunks[c]: whether the member's
+// chunk c of pairs (from its first pair on, kSweepChunk each) lists a second disk past the
+// member's own (lo[m + 1]; the last member owns the wall disks too, and spills none). Made
+// after each rebuild and partition (split_member_runs).
+inline constexpr std::uint32_t kMinEarlyRun = 32;
+struct MemberRuns {
+  std::vector<DiskRun> early, late;
+  std::vector<std::uint8_t> spilling_chunks;
+};
+
 template <class Pairs, class Bulk>
 struct Sweep {
   // The whole step's forces and the bulk's integration on one thread; returns the largest
@@ -62,15 +75,17 @@ struct Sweep {
   }
 
   // A team member's pairs [from, to) (those of its disks), pushes on disks at or past
-  // direct_below spilled (PairLoopArgs::spill), and the integration of `early`: its disks
+  // direct_below spilled (PairLoopArgs::spill), and the integration of runs.early: its disks
   // that no earlier member's pair touches, so complete when its own loop has passed them. The
-  // rest of its disks wait for the spills (Stepper::run_team). Returns the largest squared
-  // displacement of the disks it integrated.
+  // rest of its disks wait for the spills (Stepper::run_team). A chunk with no pair to spill
+  // (runs.spilling_chunks: most) goes through the loop without the spill test, which adds
+  // the same values. Returns the largest squared displacement of the disks it integrated.
   template <bool KeepForces>
   static double member(State& s, const StepSettings& set, std::size_t from, std::size_t to,
-                       std::uint32_t direct_below, SpillList& spill, VectorPairLoop vector_loop,
-                       const std::vector<DiskRun>& early) {
+                       std::uint32_t direct_below, SpillList& spill, VectorPairLoop direct_loop,
+                       VectorPairLoop split_loop, const MemberRuns& runs) {
     const std::uint32_t* first = s.pairs.first.data();
+    const std::vector<DiskRun>& early = runs.early;
     auto run = early.begin();
     std::uint32_t integrated = 0;
     double moved2 = 0;
@@ -85,12 +100,17 @@ struct Sweep {
         if (ready < run->end) break;  // the run goes on past what is ready
       }
     };
-    for (std::size_t k0 = from; k0 < to; k0 += kSweepChunk) {
+    std::size_t chunk = 0;
+    for (std::size_t k0 = from; k0 < to; k0 += kSweepChunk, ++chunk) {
       const std::size_t k1 = std::min(k0 + kSweepChunk, to);
       PairLoopArgs q = Pairs::args(s, set, k0, k1);
-      q.direct_below = direct_below;
-      q.spill = &spill;
-      Pairs::template portable<true>(q, vector_loop ? vector_loop(q) : 0);
+      if (runs.spilling_chunks[chunk]) {
+        q.direct_below = direct_below;
+        q.spill = &spill;
+        Pairs::template portable<true>(q, split_loop ? split_loop(q) : 0);
+      } else {
+        Pairs::template portable<false>(q, direct_loop ? direct_loop(q) : 0);
+      }
       if (k1 < to) integrate_below(first[k1]);
     }
     integrate_below(UINT32_MAX);
@@ -98,14 +118,6 @@ struct Sweep {
   }
 };
 
-// Each team member's disks [lo[m], lo[m+1]) split into early runs (Sweep::member), those no
-// pair of an earlier member lists second, and late runs, the rest, integrated after the spills
-// are added. A gap shorter than kMinEarlyRun between late disks is made late too (deferring a
-// disk is always correct, and each run costs a call). After each rebuild and partition.
-inline constexpr std::uint32_t kMinEarlyRun = 32;
-struct MemberRuns {
-  std::vector<DiskRun> early, late;
-};
 void split_member_runs(const State& s, const std::vector<std::uint32_t>& lo,
                        std::vector<MemberRuns>& runs, std::vector<std::uint8_t>& late_mark);
 
