@@ -16,19 +16,15 @@
 #include <dilatancy/protocol.hpp>
 #include <dilatancy/stepper.hpp>
 
+#include "prepared_step.hpp"
 #include "scenes.hpp"
 
 namespace dilatancy {
 namespace {
 
-using Frictional = Contact<NormalLinearDashpot, TangentialCundallStrack>;
-using Frictionless = Contact<NormalLinearDashpot, TangentialNone>;
-
-// A list and its rows, ready for the pair loop as the stepper leaves them at a step's start.
-struct Prepared {
-  State state;
-  StepSettings settings;
-};
+using testing::Frictional;
+using testing::Frictionless;
+using Prepared = testing::PreparedStep;
 
 // The protocol's sheared walled packing (as PairLoops.FastLoopMatchesAPlainReferenceLoop in
 // test_conservation.cpp makes it), sorted in cell order, with a fresh list.

@@ -12,18 +12,15 @@
 #include "dilatancy/placement.hpp"
 #include "dilatancy/protocol.hpp"
 #include "dilatancy/stepper.hpp"
+#include "prepared_step.hpp"
 #include "scenes.hpp"
 
 namespace dilatancy {
 namespace {
 
-using Frictional = Contact<NormalLinearDashpot, TangentialCundallStrack>;
-using Frictionless = Contact<NormalLinearDashpot, TangentialNone>;
-
-struct Prepared {
-  State state;
-  StepSettings settings;
-};
+using testing::Frictional;
+using testing::Frictionless;
+using Prepared = testing::PreparedStep;
 
 // The protocol's sheared walled packing, N = 3200, sorted in cell order: ~8000 pairs, several
 // chunks, and springs, velocities and spins that are not zero.

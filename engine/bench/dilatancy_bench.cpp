@@ -107,7 +107,8 @@ std::optional<Options> parse(int argc, char** argv) {
                  "with a short relaxation may need a gentler one)");
   app.add_option("--also-threads", o.also_threads,
                  "time the same prepared packing again on this many threads (repeat the flag for more): "
-                 "one preparation for several thread counts")
+                 "one preparation for several thread counts, timed in turn repeat by repeat "
+                 "(ratio_to_first: each repeat against the --threads one of its round)")
       ->check(CLI::Range(1, dilatancy::kMaxThreads))
       ->expected(1)
       ->allow_extra_args(false)
@@ -259,46 +260,62 @@ nlohmann::json run_case(const Options& o, double mu) {
   StepSums sums;
   set.threads = o.threads;
   advance(s, e, set, o.warmup, sums);
-  const State prepared = o.also_threads.empty() ? State{} : s;
-  for (std::size_t k = 0; k < thread_counts.size(); ++k) {
-    if (k > 0) s = prepared;  // each thread count times the same packing from the same start
-    set.threads = thread_counts[k];
-    std::vector<double> ns, cpu_ns, sps;
-    long long rebuilds = 0;
-    for (int r = 0; r < o.repeats; ++r) {
-      const long long builds0 = s.pairs.builds;
+  // The thread counts timed in turn, repeat by repeat, each on its own copy of the packing
+  // (its own path from the same start): a slow spell of a shared machine then falls on
+  // neighbouring repeats of every count, and each repeat's ratio to the first count's compares
+  // runs a few seconds apart.
+  const std::size_t counts = thread_counts.size();
+  std::vector<State> states(counts);
+  for (std::size_t k = 1; k < counts; ++k) states[k] = s;
+  states[0] = std::move(s);
+  std::vector<std::vector<double>> ns(counts), cpu_ns(counts), sps(counts);
+  std::vector<long long> rebuilds(counts, 0);
+  for (int r = 0; r < o.repeats; ++r)
+    for (std::size_t k = 0; k < counts; ++k) {
+      State& run = states[k];
+      set.threads = thread_counts[k];
+      const long long builds0 = run.pairs.builds;
       const auto t0 = std::chrono::steady_clock::now();
       const double cpu0 = thread_cpu_s();
-      advance(s, e, set, o.steps, sums);
+      advance(run, e, set, o.steps, sums);
       const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const double cpu = thread_cpu_s() - cpu0;
-      ns.push_back(sec * 1e9 / (static_cast<double>(o.steps) * s.n_bulk));
-      cpu_ns.push_back(cpu * 1e9 / (static_cast<double>(o.steps) * s.n_bulk));
-      sps.push_back(o.steps / sec);
-      rebuilds = s.pairs.builds - builds0;
+      ns[k].push_back(sec * 1e9 / (static_cast<double>(o.steps) * run.n_bulk));
+      cpu_ns[k].push_back(cpu * 1e9 / (static_cast<double>(o.steps) * run.n_bulk));
+      sps[k].push_back(o.steps / sec);
+      rebuilds[k] = run.pairs.builds - builds0;
     }
+  for (std::size_t k = 0; k < counts; ++k) {
+    State& timed = states[k];
+    set.threads = thread_counts[k];
+    std::vector<double> ratio;
+    for (int r = 0; r < o.repeats; ++r) ratio.push_back(ns[k][r] / ns[0][r]);
     ContactObservation obs;
-    advance(s, e, set, 1, sums, &obs);
+    advance(timed, e, set, 1, sums, &obs);
     nlohmann::json c;
     c["mu"] = mu;
     c["n"] = o.n;
-    c["wall_disks_per_row"] = s.walls.disks_per_wall;
+    c["wall_disks_per_row"] = timed.walls.disks_per_wall;
     c["steps"] = o.steps;
     c["skin"] = o.skin;
     c["repeats"] = o.repeats;
     c["threads"] = thread_counts[k];
-    c["threads_used"] = step_threads(s, set);
-    c["ns_per_particle_step"] = median(ns);
-    c["ns_per_particle_step_all"] = ns;
+    c["threads_used"] = step_threads(timed, set);
+    c["ns_per_particle_step"] = median(ns[k]);
+    c["ns_per_particle_step_all"] = ns[k];
+    // Each repeat's time over the first thread count's in the same round (timed in turn): for
+    // --threads 2 --also-threads 1, the one-thread case's is the speed-up of two threads.
+    c["ratio_to_first_all"] = ratio;
+    c["ratio_to_first"] = median(ratio);
     // The same on the calling thread's CPU clock: on a shared machine wall time also counts the
     // time the thread waited for a core; the two agree on a quiet one. With threads, only the
     // caller's share.
-    c["cpu_ns_per_particle_step"] = median(cpu_ns);
-    c["steps_per_s"] = median(sps);
-    c["contacts_per_particle"] = static_cast<double>(obs.contacts) / s.n_bulk;
-    c["pairs_per_particle"] = static_cast<double>(s.pairs.size()) / s.n_bulk;
-    c["neighbor_rebuilds"] = rebuilds;
-    c["phi"] = area_fraction(s);
+    c["cpu_ns_per_particle_step"] = median(cpu_ns[k]);
+    c["steps_per_s"] = median(sps[k]);
+    c["contacts_per_particle"] = static_cast<double>(obs.contacts) / timed.n_bulk;
+    c["pairs_per_particle"] = static_cast<double>(timed.pairs.size()) / timed.n_bulk;
+    c["neighbor_rebuilds"] = rebuilds[k];
+    c["phi"] = area_fraction(timed);
     c["preparation_s"] = prep_s;  // with --packing read back: the fast cycle only
     c["packing_read"] = kept.has_value();
     c["relaxation_steps"] = prep.relaxation.steps;
@@ -306,7 +323,7 @@ nlohmann::json run_case(const Options& o, double mu) {
     rusage usage{};
     getrusage(RUSAGE_SELF, &usage);
     c["peak_rss_mb"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
-    c["peak_rss_bytes_per_disk"] = static_cast<double>(usage.ru_maxrss) * 1024.0 / s.n_bulk;
+    c["peak_rss_bytes_per_disk"] = static_cast<double>(usage.ru_maxrss) * 1024.0 / timed.n_bulk;
     c["effects"] = describe(e);
     c["gamma"] = o.prep_gamma;
     cases.push_back(std::move(c));

@@ -136,6 +136,22 @@ a, b = (json.load(open(f))["cases"][0] for f in sys.argv[1:])
 assert a["packing_read"] is False and b["packing_read"] is True, (a["packing_read"], b["packing_read"])
 assert a["pairs_per_particle"] == b["pairs_per_particle"] and a["phi"] == b["phi"], (a, b)
 PY
+    # --also-threads: the counts timed in turn, each repeat's ratio to the first count's in its
+    # round; each count from the same start (at N = 400 both run one thread: the same path).
+    "$b" --n 400 --steps 50 --warmup 10 --repeats 3 --mu 1 --relax-max-steps 1000 --packing "$kept" \
+      --threads 2 --also-threads 1 >"$tmp/turns.json" 2>"$tmp/stderr" || fail "bench --also-threads: $(cat "$tmp/stderr")"
+    python3 - "$tmp/turns.json" <<'PY' || fail "bench --also-threads: the ratios are not each round's"
+import json, math, sys
+first, second = json.load(open(sys.argv[1]))["cases"]
+assert (first["threads"], second["threads"]) == (2, 1), (first["threads"], second["threads"])
+assert len(first["ns_per_particle_step_all"]) == len(second["ns_per_particle_step_all"]) == 3
+assert first["ratio_to_first_all"] == [1.0, 1.0, 1.0], first["ratio_to_first_all"]
+for a, b, r in zip(first["ns_per_particle_step_all"], second["ns_per_particle_step_all"], second["ratio_to_first_all"]):
+    assert math.isclose(r, b / a, rel_tol=1e-12), (a, b, r)
+assert math.isclose(second["ratio_to_first"], sorted(second["ratio_to_first_all"])[1], rel_tol=1e-12)
+assert first["pairs_per_particle"] == second["pairs_per_particle"] and first["phi"] == second["phi"], (first, second)
+PY
+    echo "bench --also-threads: ratios $(python3 -c "import json; c=json.load(open('$tmp/turns.json'))['cases'][1]; print(c['ratio_to_first_all'])")"
     "$b" --n 800 --steps 50 --warmup 10 --repeats 1 --mu 1 --relax-max-steps 1000 --packing "$kept" >/dev/null 2>"$tmp/stderr"
     rc=$?
     [ "$rc" = 1 ] && grep -qF -- "--packing $kept: made with other parameters: n = 400" "$tmp/stderr" || fail "bench --packing of another N: rc $rc, $(cat "$tmp/stderr")"
