@@ -115,9 +115,19 @@ void check_runs(const State& s, const std::vector<std::uint32_t>& lo, const std:
     const std::uint32_t from = s.pairs.begin[lo[m]], to = s.pairs.begin[lo[m + 1]];
     const std::uint32_t own_end = m + 2 < lo.size() ? lo[m + 1] : static_cast<std::uint32_t>(s.n_total());
     ASSERT_EQ(runs[m].spilling_chunks.size(), (to - from + kSweepChunk - 1) / kSweepChunk) << what;
+    const DiskRun walls = runs[m].direct_walls;
+    if (walls.end > walls.begin) {
+      EXPECT_TRUE(m + 2 < lo.size() && walls.begin >= s.n_bulk && walls.end <= s.n_total()) << what;
+      std::size_t others = 0;  // pairs of other members that list one of m's own wall disks
+      for (std::size_t o = 0; o + 1 < lo.size(); ++o)
+        for (std::uint32_t k = s.pairs.begin[lo[o]]; o != m && k < s.pairs.begin[lo[o + 1]]; ++k)
+          others += s.pairs.second[k] >= walls.begin && s.pairs.second[k] < walls.end;
+      EXPECT_EQ(others, 0u) << what << ": member " << m << "'s wall disks touched by another member";
+    }
+    auto spills = [&](std::uint32_t j) { return j >= own_end && (j < walls.begin || j >= walls.end); };
     std::size_t wrong_chunks = 0;
     for (std::uint32_t k = from; k < to; ++k)
-      wrong_chunks += s.pairs.second[k] >= own_end && !runs[m].spilling_chunks[(k - from) / kSweepChunk];
+      wrong_chunks += spills(s.pairs.second[k]) && !runs[m].spilling_chunks[(k - from) / kSweepChunk];
     EXPECT_EQ(wrong_chunks, 0u) << what << ": member " << m << ", pairs to spill in a chunk marked as spilling none";
   }
   std::size_t wrong = 0;
@@ -147,6 +157,10 @@ void check_team(const Prepared& p, int members, bool expect_early, const char* w
   std::vector<std::uint8_t> marks;
   split_member_runs(p.state, lo, runs, marks);
   check_runs(p.state, lo, runs, what);
+  if constexpr (HasWalls) {  // member 0's pairs hold the bottom rows: it adds to the bottom wall itself
+    EXPECT_GE(runs[0].direct_walls.end - runs[0].direct_walls.begin,
+              static_cast<std::uint32_t>(p.state.walls.disks_per_wall) / 2) << what;
+  }
   std::size_t early_disks = 0;
   for (const MemberRuns& r : runs)
     for (const DiskRun& e : r.early) early_disks += e.end - e.begin;

@@ -43,8 +43,11 @@ struct PairLoopArgs {
   double* history;
   ForceRow* force;
   std::size_t n_pairs;
-  // The split loops (Split = true) add to second disks below this index and spill the rest.
+  // The split loops (Split = true) add to second disks below this index, and to the wall
+  // disks in [direct_walls_begin, direct_walls_end) (those no other member touches), and spill
+  // the rest.
   std::uint32_t direct_below = 0;
+  std::uint32_t direct_walls_begin = 0, direct_walls_end = 0;
   SpillList* spill = nullptr;
 };
 
@@ -75,7 +78,8 @@ struct PairForces {
   // vector to the first disk's "first" half, its third-law image to the second disk's
   // "second" half (ForceRow). A flat loop: a loop per first disk would mispredict its exit at
   // nearly every disk (0 to 5 pairs each, at random).
-  // Split: second disks at or past q.direct_below are spilled to q.spill instead.
+  // Split: second disks at or past q.direct_below, but for the member's own wall disks, are
+  // spilled to q.spill instead.
   template <bool Split>
   [[gnu::always_inline]] static inline void add_block(const PairForce* block,
                                                       const std::uint32_t* first,
@@ -89,7 +93,8 @@ struct PairForces {
       __builtin_memcpy(&f, &block[l], sizeof f);
       __builtin_memcpy(&on_first, &force[first[l]].fx_first, sizeof on_first);
       if constexpr (Split) {
-        if (second[l] >= q.direct_below) [[unlikely]] {
+        if (second[l] >= q.direct_below &&
+            (second[l] < q.direct_walls_begin || second[l] >= q.direct_walls_end)) [[unlikely]] {
           on_first += f;
           __builtin_memcpy(&force[first[l]].fx_first, &on_first, sizeof on_first);
           const Vec4 g = f * to_second;

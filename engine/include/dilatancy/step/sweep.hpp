@@ -39,13 +39,17 @@ struct DiskRun {
 // Each team member's disks [lo[m], lo[m+1]) split into early runs (Sweep::member), those no
 // pair of an earlier member lists second, and late runs, the rest, integrated after the spills
 // are added. A gap shorter than kMinEarlyRun between late disks is made late too (deferring a
-// disk is always correct, and each run costs a call). spilling_chunks[c]: whether the member's
-// chunk c of pairs (from its first pair on, kSweepChunk each) lists a second disk past the
-// member's own (lo[m + 1]; the last member owns the wall disks too, and spills none). Made
-// after each rebuild and partition (split_member_runs).
+// disk is always correct, and each run costs a call). direct_walls: the wall disks the member
+// adds to itself, a run of them no other member's pair touches (member 0's bottom wall, as a
+// rule; the last member owns all wall disks anyway): the wall disks' pushes are a tenth of a
+// member's pushes at N = 4000, and each spill costs several additions. spilling_chunks[c]:
+// whether the member's chunk c of pairs (from its first pair on, kSweepChunk each) lists a
+// second disk past the member's own (lo[m + 1], but for direct_walls; the last member spills
+// none). Made after each rebuild and partition (split_member_runs).
 inline constexpr std::uint32_t kMinEarlyRun = 32;
 struct MemberRuns {
   std::vector<DiskRun> early, late;
+  DiskRun direct_walls{0, 0};
   std::vector<std::uint8_t> spilling_chunks;
 };
 
@@ -106,6 +110,8 @@ struct Sweep {
       PairLoopArgs q = Pairs::args(s, set, k0, k1);
       if (runs.spilling_chunks[chunk]) {
         q.direct_below = direct_below;
+        q.direct_walls_begin = runs.direct_walls.begin;
+        q.direct_walls_end = runs.direct_walls.end;
         q.spill = &spill;
         Pairs::template portable<true>(q, split_loop ? split_loop(q) : 0);
       } else {
