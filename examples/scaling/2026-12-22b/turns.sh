@@ -10,7 +10,7 @@ b=/work/main/build/bin/dilatancy-bench
 big() { echo "--n $1 --steps $2 --warmup 20000 --mu 1 --threads 2 --also-threads 1 --gamma 0.01 --relax-max-steps 20000 --packing $3"; }
 $b --n 4000 --steps 20000 --warmup 2000 --repeats 5 --mu 1 --threads 2 --also-threads 1 2>/dev/null | fmt
 $b --n 64000 --steps 6250 --warmup 2000 --repeats 5 --mu 1 --threads 2 --also-threads 1 2>/dev/null | fmt
-for k in 1 2; do
+for k in ${ROUNDS:-1 2}; do
   $b $(big 256000 1562 /work/packs/n256000.ckpt) --repeats 5 2>/dev/null | fmt
   $b $(big 1000000 500 /work/packs/n1e6.ckpt) --repeats 3 2>/dev/null | fmt
 done
