@@ -75,19 +75,16 @@ void build_pairs(State& s, StepTeam* team) {
   const double skin = s.pairs.skin;
 
   const int members = team ? team->size() : 1;
-  // The passes below run on the team, each member over its share of the disks (split_range's
-  // cuts), and give the serial build's values: the reductions are minima and maxima, and the
-  // counting sort keeps the serial order (within a cell, member m's disks after those of the
-  // members before it, each member's in index order: index order).
+  // The passes below run on the team, each member over its share of the disks (share_of), and
+  // give the serial build's values: the reductions are minima and maxima, and the counting
+  // sort keeps the serial order (within a cell, member m's disks after those of the members
+  // before it, each member's in index order: index order).
   auto sync = [&] {
     if (team) team->sync();
   };
-  auto share = [&](int m, std::size_t count) {
-    const std::size_t size = static_cast<std::size_t>(members), k = static_cast<std::size_t>(m);
-    return std::pair<std::size_t, std::size_t>{count * k / size, count * (k + 1) / size};
-  };
+  // An empty share's extent leaves the combined one as it is.
   struct Extent {
-    double r_max = 0, y_lo = 0, y_hi = 0;
+    double r_max = 0, y_lo = HUGE_VAL, y_hi = -HUGE_VAL;
   };
   std::vector<Extent> extents(static_cast<std::size_t>(members));
   split_range(team, n, [&](int m, std::size_t i0, std::size_t i1) {
@@ -96,7 +93,6 @@ void build_pairs(State& s, StepTeam* team) {
       if (s.box.periodic_y) p.y[i] = wrap(p.y[i], ly);
     }
     Extent e;
-    if (i1 > i0) e.y_lo = e.y_hi = p.y[i0];
     for (std::size_t i = i0; i < i1; ++i) {
       e.r_max = std::max(e.r_max, p.radius[i]);
       e.y_lo = std::min(e.y_lo, p.y[i]);
@@ -106,10 +102,7 @@ void build_pairs(State& s, StepTeam* team) {
   });
   double r_max = 0, y_lo = 0, y_hi = ly;
   if (n > 0 && !s.box.periodic_y) y_lo = y_hi = p.y[0];
-  for (int m = 0; m < members; ++m) {
-    const auto [i0, i1] = share(m, n);
-    if (i1 == i0) continue;
-    const Extent& e = extents[static_cast<std::size_t>(m)];
+  for (const Extent& e : extents) {
     r_max = std::max(r_max, e.r_max);
     if (!s.box.periodic_y) {
       y_lo = std::min(y_lo, e.y_lo);
@@ -142,7 +135,7 @@ void build_pairs(State& s, StepTeam* team) {
     const std::size_t mm = static_cast<std::size_t>(m);
     std::vector<std::uint32_t>& count = counts[mm];
     count.assign(n_cells, 0);
-    const auto [i0, i1] = share(m, n);
+    const auto [i0, i1] = share_of(members, m, n);
     for (std::size_t i = i0; i < i1; ++i) {
       const int cx = ax.cell_of(wrap(p.x[i], lx));
       const int cy = ay.cell_of(s.box.periodic_y ? wrap(p.y[i], ly) : p.y[i]);
@@ -150,7 +143,7 @@ void build_pairs(State& s, StepTeam* team) {
       ++count[cell_of[i]];
     }
     sync();
-    const auto [c0, c1] = share(m, n_cells);
+    const auto [c0, c1] = share_of(members, m, n_cells);
     std::uint32_t total = 0;
     for (std::size_t c = c0; c < c1; ++c)
       for (int k = 0; k < members; ++k) total += counts[static_cast<std::size_t>(k)][c];
@@ -362,7 +355,7 @@ void build_pairs(State& s, StepTeam* team) {
     std::vector<std::vector<std::uint32_t>> firsts(members), seconds(members);
     std::vector<std::size_t> offset(static_cast<std::size_t>(members) + 1, 0);
     auto job = [&](int m) {
-      const std::size_t i0 = n * m / members, i1 = n * (m + 1) / members;
+      const auto [i0, i1] = share_of(members, m, n);
       firsts[m].resize(std::max<std::size_t>((old.first.size() + n) / members, 64));
       seconds[m].resize(firsts[m].size());
       search(i0, i1, firsts[m], seconds[m], out.begin.data());

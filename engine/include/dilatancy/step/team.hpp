@@ -43,8 +43,17 @@ class StepTeam {
   std::vector<std::thread> threads_;
 };
 
-// body(m, i0, i1) over [0, n) cut into the team's members' equal shares (member m gets
-// [n m / T, n (m + 1) / T)), or body(0, 0, n) on this thread when there is no team. For the
+// Member m's equal share of [0, count) among `members`: [count m / T, count (m + 1) / T).
+struct Share {
+  std::size_t begin, end;
+};
+inline Share share_of(int members, int m, std::size_t count) {
+  const std::size_t size = static_cast<std::size_t>(members), k = static_cast<std::size_t>(m);
+  return {count * k / size, count * (k + 1) / size};
+}
+
+// body(m, i0, i1) over [0, n) cut into the team's members' equal shares (share_of), or
+// body(0, 0, n) on this thread when there is no team. For the
 // passes that stream whole arrays (at N = 10⁶ each moves tens of MB: one core does not
 // saturate the memory) and must be the same whatever the team: each member writes only its
 // own share.
@@ -56,8 +65,8 @@ void split_range(StepTeam* team, std::size_t n, Body&& body) {
     return;
   }
   auto job = [&](int m) {
-    const std::size_t size = static_cast<std::size_t>(members), k = static_cast<std::size_t>(m);
-    body(m, n * k / size, n * (k + 1) / size);
+    const Share part = share_of(members, m, n);
+    body(m, part.begin, part.end);
   };
   team->run(job);
 }
