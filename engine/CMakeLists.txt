@@ -19,6 +19,7 @@ add_library(dilatancy_engine
   src/pair_loop_avx2.cpp
   src/step_team.cpp
   src/sweep.cpp
+  src/test_hooks.cpp
 )
 target_include_directories(dilatancy_engine PUBLIC include)
 # The AVX2 pair loop's `omp simd` loops vectorise only if gcc may evaluate both arms of their

@@ -19,6 +19,7 @@ set(ENGINE_TESTS
   test_threads
   test_pair_loop_avx2
   test_sweep
+  test_test_hooks
 )
 foreach(t ${ENGINE_TESTS})
   add_executable(${t} ${t}.cpp)

@@ -165,7 +165,7 @@ JobOutcome failure_of(std::exception_ptr error) {
 
 void run_engine(std::shared_ptr<Shared> sh, ProtocolParams params, std::string host,
                 std::shared_ptr<const ProtocolCheckpoint> resume, double checkpoint_every_s, bool checkpoints,
-                int threads) {
+                int threads, TestHooks test_hooks) {
   JobOutcome out;
   const double started_at = unix_now();
   const auto t0 = std::chrono::steady_clock::now();
@@ -190,6 +190,7 @@ void run_engine(std::shared_ptr<Shared> sh, ProtocolParams params, std::string h
     };
     control.resume = resume.get();
     control.threads = threads;
+    control.test = test_hooks;  // tests only: DILATANCY_TEST_* (test_hooks.hpp)
     if (checkpoints) {
       control.checkpoint_due = [sh, checkpoint_every_s] {
         if (sh->final_requested.load()) return true;
@@ -246,7 +247,10 @@ void send_heartbeats(std::shared_ptr<Shared> sh, ClaimedJob job, Connection conn
   std::unique_lock lock(sh->m);
   const auto over = [&] { return sh->heartbeats_over || sh->engine_done; };
   int failures = 0;  // in a row
-  while (!sh->cv.wait_for(lock, interval, over)) {
+  // A resumed attempt (or one whose checkpoint was refused) says so at once, not a heartbeat
+  // interval later: a short remainder may end before the first interval does.
+  bool now = !sh->progress.resumed_from.is_null() || !sh->progress.resume_refused.empty();
+  while (std::exchange(now, false) || !sh->cv.wait_for(lock, interval, over)) {
     const nlohmann::json progress = progress_json(sh->progress);
     lock.unlock();
     const Reply r = client.post_job(job, "heartbeat", {{"progress", progress}});
@@ -346,7 +350,7 @@ JobOutcome run_job(const ClaimedJob& job, const Connection& connection, const st
   {
     const StopSignalsBlocked blocked;  // the signals stay with this thread
     engine = std::thread(run_engine, sh, params, host, resume, settings.checkpoint_every_s, checkpoints,
-                         settings.threads);
+                         settings.threads, settings.test_hooks);
     heartbeats = std::thread(send_heartbeats, sh, job, connection, log);
     if (checkpoints) uploads = std::thread(send_checkpoints, sh, job, connection, log);
   }

@@ -8,6 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dilatancy/test_hooks.hpp"
+
 #include "log.hpp"
 #include "server_client.hpp"
 
@@ -38,6 +40,7 @@ struct RunSettings {
   int threads = 1;  // the engine's threads for the job (RunControl::threads)
   // Checkpoint and stop there (a pilot's time running out): the outcome is handed_off.
   std::optional<std::chrono::steady_clock::time_point> hand_off_at;
+  TestHooks test_hooks;  // tests only (dilatancy/test_hooks.hpp)
 };
 
 // Parses and validates the job's params (dilatancy::json::protocol_params_from_json and

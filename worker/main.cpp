@@ -12,6 +12,7 @@
 
 #include "backoff.hpp"
 #include "delivery.hpp"
+#include "dilatancy/errors.hpp"
 #include "dilatancy/version.hpp"
 #include "host_name.hpp"
 #include "job_runner.hpp"
@@ -136,6 +137,7 @@ class Worker {
     RunSettings settings;
     settings.checkpoint_every_s = opt_.checkpoint_every_s;
     settings.threads = opt_.threads;
+    settings.test_hooks = opt_.test_hooks;
     if (opt_.time_budget_s > 0 && opt_.checkpoint_every_s > 0) {
       // Time to reach a safe point, write, upload and release: a twentieth, 1 s to 30 s.
       const double margin = std::clamp(0.05 * opt_.time_budget_s, 1.0, 30.0);
@@ -206,6 +208,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   opt.slurm_job = w::slurm_job_from_environment();
+  try {
+    opt.test_hooks = dilatancy::test_hooks_from_environment();  // tests only: DILATANCY_TEST_*
+  } catch (const dilatancy::InvalidParameter& e) {
+    std::fprintf(stderr, "dilatancy-worker: %s\n", e.what());
+    return 2;
+  }
   if (opt.help) {
     std::fputs(opt.help_text.c_str(), stdout);
     return 0;

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <string>
 
+#include "dilatancy/test_hooks.hpp"
 #include "usage_error.hpp"
 
 namespace dilatancy::worker {
@@ -30,6 +31,7 @@ struct Options {
   // machine runs cores/T such workers (dilatancy-server --worker-threads).
   int threads = 1;
   std::string slurm_job;  // from the Slurm environment ("12345_7"); empty outside Slurm
+  dilatancy::TestHooks test_hooks;  // tests only: DILATANCY_TEST_* (dilatancy/test_hooks.hpp)
   // When one is set, nothing else was checked. --help: print help_text.
   bool help = false, version = false;
   std::string help_text;

@@ -177,6 +177,7 @@ RunOutput run_protocol(const dilatancy::ProtocolParams& params, cli::DumpFiles* 
   control.resume = ckp.resume ? &*ckp.resume : nullptr;
   control.observer = dump_files;  // --dump-every: a trajectory's frames
   control.threads = threads;
+  control.test = dilatancy::test_hooks_from_environment();  // tests only: DILATANCY_TEST_*
   using Clock = std::chrono::steady_clock;
   Clock::time_point last = Clock::now();
   std::string written;  // where the last checkpoint written stands
@@ -254,6 +255,7 @@ int run_batch(const cli::Options& opt) {
   const std::string host = host_name();
   nlohmann::json results = nlohmann::json::array(), failures = nlohmann::json::array();
   catch_first_interrupt();
+  const dilatancy::TestHooks test_hooks = dilatancy::test_hooks_from_environment();  // tests only
   for (std::size_t i = 0; i < batch.jobs.size(); ++i) {
     const dj::BatchJob& job = batch.jobs[i];
     progress.note("job " + std::to_string(job.job_id) + " (" + std::to_string(i + 1) + " of " +
@@ -266,6 +268,7 @@ int run_batch(const cli::Options& opt) {
         return g_interrupted == 0;
       };
       control.threads = opt.threads;
+      control.test = test_hooks;
       const dilatancy::ProtocolResult r = dilatancy::run_protocol(job.params, control);
       results.push_back(dj::batch_result_json(job, r, host, started_at, unix_now()));
     } catch (const dilatancy::Cancelled&) {

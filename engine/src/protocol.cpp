@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <thread>
 #include <limits>
 #include <numbers>
 
@@ -12,6 +15,7 @@
 #include "dilatancy/neighbor_list.hpp"
 #include "dilatancy/placement.hpp"
 #include "dilatancy/step/team.hpp"
+#include "dilatancy/test_hooks.hpp"
 #include "dilatancy/version.hpp"
 
 namespace dilatancy {
@@ -37,6 +41,38 @@ void clear_springs(State& s) { std::fill(s.pairs.history.begin(), s.pairs.histor
 
 void call_progress(const ProgressFn& progress, const ProtocolProgress& p) {
   if (progress && !progress(p)) throw Cancelled();
+}
+
+bool file_exists(const std::string& path) {
+  std::error_code ec;
+  return std::filesystem::exists(path, ec);
+}
+
+// The test-only hold (test_hooks.hpp), at a safe point after its checkpoint (if any): waits
+// until the release file exists, or a stop: the progress callback says stop (Cancelled), or a
+// checkpoint is due (a signal, a final checkpoint: the safe point goes on to write it).
+void hold_for_test(const RunControl& control, const ProtocolCheckpoint& ck, bool checkpoint_written) {
+  const TestHooks& t = control.test;
+  std::fprintf(stderr, "test hold: held at %s (fraction %.4f)%s; %s\n", ck.where().c_str(),
+               ck.cursor.progress_fraction, checkpoint_written ? " after a checkpoint" : "",
+               t.hold_release_file.empty() ? "until stopped"
+                                           : ("until " + t.hold_release_file + " exists").c_str());
+  std::fflush(stderr);
+  ProtocolProgress still;
+  still.phase = phase_name(ck.cursor.phase);
+  still.fraction = ck.cursor.progress_fraction;
+  still.phi = area_fraction(ck.state);
+  still.cycles_total = ck.params.transient_cycles + ck.params.measured_cycles;
+  still.cycle = ck.cursor.shear_samples_done / static_cast<double>(ck.params.samples_per_cycle);
+  still.phi_cycles = ck.cursor.phi_cycles;
+  for (;;) {
+    if (!t.hold_release_file.empty() && file_exists(t.hold_release_file)) break;
+    call_progress(control.progress, still);
+    if (control.checkpoint_due && control.checkpoint_due()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::fprintf(stderr, "test hold: released\n");
+  std::fflush(stderr);
 }
 
 }  // namespace
@@ -111,18 +147,21 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const ProgressFn& progres
 
 // The run's whole state lives in one ProtocolCheckpoint, so that any safe point can hand it out
 // as it is; a resumed run starts from a copy and skips what its cursor says is done.
-ProtocolResult run_protocol(const ProtocolParams& prm, const RunControl& control) {
+ProtocolResult run_protocol(const ProtocolParams& params, const RunControl& control) {
   const auto t_start = std::chrono::steady_clock::now();
-  validate(prm);
+  validate(params);
+  // The step counts the run uses: the parameters' own but under the test-only shortening
+  // (test_hooks.hpp), which the checkpoint and the result do not record as parameters.
+  const ProtocolParams prm = shortened_for_test(params, control.test.shorten);
   const ProgressFn& progress = control.progress;
   ProtocolCheckpoint ck;
   if (control.resume) {
-    check_resumable(*control.resume, prm);
+    check_resumable(*control.resume, params);
     ck = *control.resume;
   } else {
-    ck.params = prm;
-    ck.result.params = prm;
-    ck.state = make_protocol_state(prm);
+    ck.params = params;
+    ck.result.params = params;
+    ck.state = make_protocol_state(params);  // placement only: no step count
     ck.result.l0 = ck.state.box.lx;
     ck.result.wall_disks = ck.state.walls.disks_per_wall;
     ck.cursor.relax_phi_prev = std::numeric_limits<double>::quiet_NaN();
@@ -141,10 +180,20 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const RunControl& control
   State& s = ck.state;
   ProtocolResult& res = ck.result;
   ProtocolCursor& cur = ck.cursor;
-  const auto safe_point = [&] {
-    if (!control.checkpoint_due || !control.checkpoint || !control.checkpoint_due()) return;
+  const auto write_checkpoint = [&] {
     ck.wall_time_s = elapsed();
     if (!control.checkpoint(ck)) throw Cancelled();
+  };
+  bool hold_ahead = control.test.hold_at > 0;
+  const auto safe_point = [&] {
+    if (hold_ahead && cur.progress_fraction >= control.test.hold_at) {
+      hold_ahead = false;
+      const bool checkpoints = control.checkpoint_due && control.checkpoint;
+      if (checkpoints) write_checkpoint();
+      hold_for_test(control, ck, checkpoints);
+    }
+    if (!control.checkpoint_due || !control.checkpoint || !control.checkpoint_due()) return;
+    write_checkpoint();
   };
   std::vector<double> final_d(s.n_bulk);  // read during growth only, before any reordering
   for (std::size_t i = 0; i < s.n_bulk; ++i)
@@ -161,6 +210,8 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const RunControl& control
                                           "], got " + std::to_string(control.threads));
   set.threads = control.threads;
   StepSums sums;
+  RelaxationCriterion crit;
+  crit.window_steps = std::max<long long>(10, crit.window_steps / std::max(1, control.test.shorten));
 
   const double omega = 2 * std::numbers::pi * prm.frequency;
   const double steps_per_cycle = 2 * std::numbers::pi / (omega * prm.dt);
@@ -170,9 +221,11 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const RunControl& control
   pg.cycles_total = cycles_total;
   pg.phi_cycles = cur.phi_cycles;
   // Steps done over steps expected: the relaxation is expected to take at least 20 windows
-  // (its real length is known only at its end); the fraction reported never decreases.
-  const double relax_expected =
-      std::max<double>(20.0 * RelaxationCriterion{}.window_steps, static_cast<double>(prm.relax_min_steps));
+  // (its real length is known only at its end), but never more than relax_max_steps; the
+  // fraction reported never decreases.
+  const double relax_expected = std::min<double>(
+      static_cast<double>(prm.relax_max_steps),
+      std::max<double>(20.0 * crit.window_steps, static_cast<double>(prm.relax_min_steps)));
   auto progress_fraction = [&](double done_steps) {
     const double relax = std::max<double>(relax_expected, res.relaxation.steps);
     const double total = 1.25 * prm.growth_steps + relax + shear_steps;
@@ -218,7 +271,6 @@ ProtocolResult run_protocol(const ProtocolParams& prm, const RunControl& control
   //    P̂ alone, the paper's notation φ0(P̂)). Frictionless steps keep no tangential springs, so
   //    the shear then starts with none.
   if (cur.phase == ProtocolCursor::Phase::relaxation) {
-    const RelaxationCriterion crit;
     StepSettings relax = set;
     if (!prm.relax_friction) relax.contact.mu = 0;
     const EffectSet e = minimal_effects(relax.contact, relax.drive, true, true);

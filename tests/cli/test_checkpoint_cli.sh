@@ -45,10 +45,11 @@ same_result() {  # same_result A B WHAT
   echo "$3: identical to the uninterrupted run ($(wc -c <"$1") bytes, wall_time_s aside)"
 }
 
-# Waits until FILE exists (at most 60 s).
-wait_for() {
-  for _ in $(seq 1200); do [ -s "$1" ] && return 0; sleep 0.05; done
-  fail "no $1 after 60 s"
+# Waits until FILE has a line matching PATTERN (a bounded poll: at most 240 s, generous for a
+# loaded machine; the verdict does not depend on how long it takes).
+wait_for_line() {
+  for _ in $(seq 4800); do grep -q -- "$1" "$2" 2>/dev/null && return 0; sleep 0.05; done
+  fail "no line '$1' in $2 after 240 s: $(tail -3 "$2")"
 }
 
 # A valid checkpoint of a tiny run: written at its first safe point after 1 ms, and rewritten
@@ -131,14 +132,18 @@ EOF
   checkpoint_resume)
     "$bin" --quiet "${run_args[@]}" --output "$tmp/full.json" || fail "uninterrupted run exit $?"
 
-    # Killed outright after its first checkpoint (a node lost): resumed from the file.
-    "$bin" --quiet "${run_args[@]}" --checkpoint "$tmp/ck" --checkpoint-every 0.2 --output "$tmp/killed.json" &
+    # Killed outright after a checkpoint (a node lost): resumed from the file. The run is held
+    # at half its length after writing a checkpoint there (the test hook, test_hooks.hpp), so
+    # the kill comes while it runs however fast the engine is.
+    DILATANCY_TEST_HOLD_AT=0.5 "$bin" --quiet "${run_args[@]}" --checkpoint "$tmp/ck" --checkpoint-every 0.2 \
+      --output "$tmp/killed.json" 2>"$tmp/killed.err" &
     pid=$!; pids+=("$pid")
-    wait_for "$tmp/ck"
+    wait_for_line "test hold: held at .* after a checkpoint" "$tmp/killed.err"
+    [ -s "$tmp/ck" ] || fail "held after a checkpoint, but no $tmp/ck"
     kill -KILL "$pid"
     wait "$pid"
     rc=$?
-    [ "$rc" = 137 ] || fail "the killed run exited $rc (it finished before the kill: make it longer)"
+    [ "$rc" = 137 ] || fail "the killed run exited $rc, expected 137: $(tail -3 "$tmp/killed.err")"
     [ ! -e "$tmp/killed.json" ] || fail "the killed run wrote its output"
     "$bin" "${run_args[@]}" --resume "$tmp/ck" --checkpoint "$tmp/ck" --output "$tmp/resumed.json" 2>"$tmp/stderr" \
       || fail "resume exited $?: $(cat "$tmp/stderr")"
@@ -147,9 +152,11 @@ EOF
     same_result "$tmp/full.json" "$tmp/resumed.json" "killed and resumed"
 
     # SIGTERM (Slurm's time limit): a checkpoint at the next safe point, exit 130, the reason.
-    "$bin" "${run_args[@]}" --checkpoint "$tmp/ck2" --checkpoint-every 1000 --output "$tmp/term.json" 2>"$tmp/term.err" &
+    # Sent while the run is held (as above), so it cannot have ended first.
+    DILATANCY_TEST_HOLD_AT=0.5 "$bin" "${run_args[@]}" --checkpoint "$tmp/ck2" --checkpoint-every 1000 \
+      --output "$tmp/term.json" 2>"$tmp/term.err" &
     pid=$!; pids+=("$pid")
-    sleep 1
+    wait_for_line "test hold: held at " "$tmp/term.err"
     kill -TERM "$pid"
     wait "$pid"
     rc=$?

@@ -91,7 +91,8 @@ std::string tail(const std::string& text, std::size_t lines) {
 
 // ---- processes ----------------------------------------------------------------------------
 
-Child::Child(std::string name, const std::vector<std::string>& argv, std::string log_path)
+Child::Child(std::string name, const std::vector<std::string>& argv, std::string log_path,
+             const std::vector<std::string>& extra_env)
     : name_(std::move(name)), log_path_(std::move(log_path)) {
   if (argv.empty()) throw std::invalid_argument("Child: empty argv");
   // Everything the child needs is prepared before fork: after it, only async-signal-safe calls.
@@ -99,8 +100,16 @@ Child::Child(std::string name, const std::vector<std::string>& argv, std::string
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   std::vector<char*> env;
+  const auto replaced = [&](const char* e) {
+    for (const auto& x : extra_env) {
+      const std::size_t eq = x.find('=');
+      if (eq != std::string::npos && std::strncmp(e, x.c_str(), eq + 1) == 0) return true;
+    }
+    return false;
+  };
   for (char** e = environ; *e; ++e)
-    if (std::strncmp(*e, "DILATANCY_TOKEN=", 16) != 0) env.push_back(*e);
+    if (std::strncmp(*e, "DILATANCY_TOKEN=", 16) != 0 && !replaced(*e)) env.push_back(*e);
+  for (const auto& x : extra_env) env.push_back(const_cast<char*>(x.c_str()));
   env.push_back(nullptr);
   const int log_fd = ::open(log_path_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (log_fd < 0) throw std::runtime_error("cannot open " + log_path_ + ": " + std::strerror(errno));
@@ -421,7 +430,7 @@ Server& ServiceTest::start_server(const ServerOptions& o, const std::string& db)
   if (!o.host.empty()) argv.insert(argv.end(), {"--host", o.host});
   argv.insert(argv.end(), o.extra.begin(), o.extra.end());
   auto child = std::make_unique<Child>("server-" + std::to_string(k), argv,
-                                       dir_ / ("server-" + std::to_string(k) + ".log"));
+                                       dir_ / ("server-" + std::to_string(k) + ".log"), o.env);
   servers_.push_back(std::make_unique<Server>(std::move(child), port_file));
   Server& s = *servers_.back();
   s.wait_ready(20s, o.token);
@@ -439,10 +448,10 @@ Child& ServiceTest::spawn_server_raw(const std::vector<std::string>& args, const
 }
 
 Child& ServiceTest::start_worker(const Server& server, const std::string& id,
-                                 const std::vector<std::string>& extra) {
+                                 const std::vector<std::string>& extra, const std::vector<std::string>& env) {
   std::vector<std::string> argv{worker_bin(), "--server", server.url(), "--id", id, "--poll-s", "0.2"};
   argv.insert(argv.end(), extra.begin(), extra.end());
-  children_.push_back(std::make_unique<Child>("worker-" + id, argv, dir_ / ("worker-" + id + ".log")));
+  children_.push_back(std::make_unique<Child>("worker-" + id, argv, dir_ / ("worker-" + id + ".log"), env));
   return *children_.back();
 }
 

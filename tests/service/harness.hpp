@@ -60,11 +60,13 @@ std::string tail(const std::string& text, std::size_t lines);
 // ---- processes ----------------------------------------------------------------------------
 
 // One child started with fork/execv; stdout and stderr go to `log_path`, stdin is /dev/null.
-// DILATANCY_TOKEN is removed from its environment. It gets PDEATHSIG SIGKILL, so a test
-// process that dies (a ctest timeout) takes it along.
+// DILATANCY_TOKEN is removed from its environment; `env` ("NAME=VALUE") is added to it,
+// replacing a variable of the same name. It gets PDEATHSIG SIGKILL, so a test process that
+// dies (a ctest timeout) takes it along.
 class Child {
  public:
-  Child(std::string name, const std::vector<std::string>& argv, std::string log_path);
+  Child(std::string name, const std::vector<std::string>& argv, std::string log_path,
+        const std::vector<std::string>& env = {});
   ~Child();  // SIGKILL and reap
   Child(const Child&) = delete;
   Child& operator=(const Child&) = delete;
@@ -159,6 +161,7 @@ struct ServerOptions {
   std::string host = {};             // --host when not empty
   std::vector<std::string> extra = {};  // more flags
   int port = 0;                      // --port; 0 lets the server pick a free one
+  std::vector<std::string> env = {};    // "NAME=VALUE" for the server and so its local workers
 };
 
 // A running dilatancy-server. The port is known once ready() returned.
@@ -194,8 +197,9 @@ class ServiceTest : public ::testing::Test {
   // Starts the server without waiting for it (for the refusal tests).
   Child& spawn_server_raw(const std::vector<std::string>& args, const std::string& tag);
   // A standalone worker: dilatancy-worker --server URL --id NAME --poll-s 0.2 [extra...]
+  // `env`: "NAME=VALUE" added to its environment (the test hooks, dilatancy/test_hooks.hpp).
   Child& start_worker(const Server& server, const std::string& id,
-                      const std::vector<std::string>& extra = {});
+                      const std::vector<std::string>& extra = {}, const std::vector<std::string>& env = {});
 
   TempDir dir_;
   std::vector<std::unique_ptr<Server>> servers_;

@@ -16,12 +16,21 @@
 namespace svc {
 namespace {
 
-// 400 disks, 5 cycles of 80000 steps: slow enough (a few seconds a job on one core) that a
-// resumed attempt reports its progress before it ends; at 40000 steps a cycle the AVX2 pair
-// loop made the resumed part end within the first progress report.
+// 400 disks, 5 cycles of 80000 steps (a few seconds a job on one core). How long it takes
+// decides nothing: the tests hold a worker's run where they need it (the test hooks,
+// dilatancy/test_hooks.hpp) rather than count on it being slow.
 Json job_params() {
   return {{"n", 400}, {"frequency", 2.5e-4}, {"transient_cycles", 2}, {"measured_cycles", 3},
           {"samples_per_cycle", 10}, {"growth_steps", 1000}};
+}
+
+// The position a worker's log says its run is held at ("test hold: held at <position> (...").
+std::string held_position(const std::string& log) {
+  const std::string key = "test hold: held at ";
+  const std::size_t at = log.find(key);
+  if (at == std::string::npos) return "";
+  const std::size_t end = log.find(" (fraction", at);
+  return end == std::string::npos ? "" : log.substr(at + key.size(), end - at - key.size());
 }
 
 void write_file(const std::string& path, const std::string& text) {
@@ -93,26 +102,32 @@ TEST_F(Checkpoints, WorkerKilledAtSixtyPercentResumesFromItsCheckpoint) {
   const long long job_id = sweep_jobs(api, sweep_id).at(0)["id"];
   const std::string path = "/api/jobs/" + std::to_string(job_id);
 
-  Child& first = start_worker(server, "w-first", {"--checkpoint-every-s", "0.3"});
+  // Held at 60 % of its run after a checkpoint there, until killed: the kill comes while it
+  // runs however fast the engine is.
+  Child& first = start_worker(server, "w-first", {"--checkpoint-every-s", "0.3"}, {"DILATANCY_TEST_HOLD_AT=0.6"});
   Json seen;
+  std::string held;
   ASSERT_TRUE(wait_until([&] {
     seen = api.get_ok(path);
+    held = held_position(first.log());
     const Json& p = seen["progress"];
-    return seen["state"] == "running" && p.is_object() && finite_number(p.value("cycle", Json())) &&
-           p["cycle"].get<double>() >= 0.6 * p.value("cycles_total", 100) && seen["checkpoint"].is_object();
-  }, 120s, 20ms)) << "never at 60 % with a checkpoint; last: " << seen.dump().substr(0, 1500);
+    return seen["state"] == "running" && !held.empty() && seen["checkpoint"].is_object() &&
+           seen["checkpoint"].value("position", "") == held && p.is_object() &&
+           finite_number(p.value("fraction", Json())) && p["fraction"].get<double>() >= 0.6;
+  }, 120s, 20ms)) << "never held with the hold's checkpoint uploaded; last: " << seen.dump().substr(0, 1500)
+                  << "\nworker log:\n" << first.log();
   first.signal(SIGKILL);
   ASSERT_TRUE(first.wait(5s)) << "the worker did not die";
   const Json at_kill = api.get_ok(path);
-  ASSERT_EQ(at_kill.value("state", ""), "running") << "it finished before the kill: make job_params slower";
+  ASSERT_EQ(at_kill.value("state", ""), "running") << at_kill.dump().substr(0, 1000);
   const Json ck = at_kill["checkpoint"];
   ASSERT_TRUE(ck.is_object()) << at_kill.dump().substr(0, 1000);
   EXPECT_EQ(ck.value("phase", ""), "shear") << ck.dump();
   EXPECT_EQ(ck.value("worker_id", ""), "w-first");
   EXPECT_GT(ck.value("bytes", 0), 10000) << ck.dump();
   EXPECT_EQ(ck.value("url", ""), "/api/worker/jobs/" + std::to_string(job_id) + "/checkpoint");
-  std::printf("[info] killed at cycle %.2f of %d; the checkpoint: %s\n", seen["progress"]["cycle"].get<double>(),
-              seen["progress"].value("cycles_total", 0), ck.value("position", "").c_str());
+  std::printf("[info] killed while held at %s (fraction %.3f); the checkpoint: %s\n", held.c_str(),
+              seen["progress"].value("fraction", 0.0), ck.value("position", "").c_str());
 
   // The lease runs out; the next worker claims the job with the checkpoint and goes on from it.
   Child& second = start_worker(server, "w-second", {"--checkpoint-every-s", "0.3"});
@@ -273,8 +288,13 @@ TEST_F(Checkpoints, APilotOutOfTimeHandsItsJobOnAndTheResultIsTheUninterruptedOn
   long long last_step = 0;
   int pilots = 0;
   for (; pilots < 12 && api.get_ok(path).value("state", "") != "done"; ++pilots) {
+    // The first pilot holds at a third of the run until its budget ends (the hand-off's final
+    // checkpoint ends a hold), so that at least one hand-off happens however fast the engine.
+    std::vector<std::string> env;
+    if (pilots == 0) env.push_back("DILATANCY_TEST_HOLD_AT=0.3");
     Child& pilot = start_worker(server, "pilot-" + std::to_string(pilots),
-                                {"--time-budget-s", std::to_string(budget), "--exit-when-idle", "--checkpoint-every-s", "100"});
+                                {"--time-budget-s", std::to_string(budget), "--exit-when-idle", "--checkpoint-every-s", "100"},
+                                env);
     const auto status = pilot.wait(60s);
     ASSERT_TRUE(status) << "the pilot did not exit: " << pilot.log();
     EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << describe_status(*status) << pilot.log();

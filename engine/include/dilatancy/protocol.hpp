@@ -12,6 +12,7 @@
 #include "dilatancy/params.hpp"
 #include "dilatancy/simulation.hpp"
 #include "dilatancy/state.hpp"
+#include "dilatancy/test_hooks.hpp"
 
 namespace dilatancy {
 
@@ -20,7 +21,8 @@ struct ProtocolProgress {
   double cycle = 0;      // shear cycles done (fractional)
   int cycles_total = 0;  // transient + measured
   // Of the whole run, by steps, never decreasing. The relaxation's length is known only at its
-  // end: it is counted as 20 criterion windows (or relax_min_steps, if more) until it runs longer.
+  // end: it is counted as 20 criterion windows (or relax_min_steps, if more; relax_max_steps at
+  // most) until it runs longer.
   double fraction = 0;
   double phi = 0;
   std::vector<double> phi_cycles;  // φ at the end of each cycle so far
@@ -85,6 +87,9 @@ struct RunControl {
   // [1, kMaxThreads]. Not a parameter of the physics: the same bits for the same count, other
   // counts within round-off of each other at every step (README, "Threads").
   int threads = 1;
+  // Test-only: a hold at a progress fraction, a shortened protocol (test_hooks.hpp). Callers
+  // that honour the environment's DILATANCY_TEST_* set it from test_hooks_from_environment().
+  TestHooks test;
 };
 inline constexpr int kMaxThreads = 1024;
 ProtocolResult run_protocol(const ProtocolParams& params, const RunControl& control);

@@ -1,0 +1,67 @@
+#include "dilatancy/test_hooks.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
+#include "dilatancy/errors.hpp"
+#include "dilatancy/params.hpp"
+
+namespace dilatancy {
+
+namespace {
+
+const char* variable(const char* name) {
+  const char* v = std::getenv(name);
+  return v && *v ? v : nullptr;
+}
+
+double number_of(const char* name, const char* text) {
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(text, &end);
+  if (end == text || *end != '\0' || errno == ERANGE || !std::isfinite(v))
+    throw InvalidParameter(name, std::string("must be a number, got '") + text + "'");
+  return v;
+}
+
+}  // namespace
+
+TestHooks test_hooks_from_environment() {
+  TestHooks hooks;
+  if (const char* at = variable("DILATANCY_TEST_HOLD_AT")) {
+    hooks.hold_at = number_of("DILATANCY_TEST_HOLD_AT", at);
+    if (!(hooks.hold_at > 0 && hooks.hold_at < 1))
+      throw InvalidParameter("DILATANCY_TEST_HOLD_AT",
+                             std::string("must be a progress fraction in (0, 1), got '") + at + "'");
+  }
+  if (const char* file = variable("DILATANCY_TEST_HOLD_RELEASE")) {
+    if (hooks.hold_at == 0)
+      throw InvalidParameter("DILATANCY_TEST_HOLD_RELEASE", "needs DILATANCY_TEST_HOLD_AT");
+    hooks.hold_release_file = file;
+  }
+  if (const char* k = variable("DILATANCY_TEST_SHORTEN")) {
+    const double v = number_of("DILATANCY_TEST_SHORTEN", k);
+    if (v != std::floor(v) || v < 1 || v > 1000)
+      throw InvalidParameter("DILATANCY_TEST_SHORTEN", std::string("must be an integer in [1, 1000], got '") + k + "'");
+    hooks.shorten = static_cast<int>(v);
+  }
+  return hooks;
+}
+
+ProtocolParams shortened_for_test(const ProtocolParams& params, int shorten) {
+  ProtocolParams p = params;
+  if (shorten <= 1) return p;
+  const auto fewer = [shorten](long long steps) { return steps > 0 ? std::max<long long>(1, steps / shorten) : 0; };
+  p.growth_steps = fewer(p.growth_steps);
+  p.relax_max_steps = fewer(p.relax_max_steps);
+  p.relax_min_steps = fewer(p.relax_min_steps);
+  // A cycle keeps at least 20 steps and one step a sample (validate's own floors).
+  const double min_steps_per_cycle = std::max(20, p.samples_per_cycle);
+  p.frequency = std::min(p.frequency * shorten, 1.0 / (p.dt * min_steps_per_cycle));
+  return p;
+}
+
+}  // namespace dilatancy
