@@ -123,7 +123,7 @@ if(NODE_EXECUTABLE)
            COMMAND ${NODE_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/web/test_refinement.mjs
                    --bin ${CMAKE_BINARY_DIR}/bin --web ${CMAKE_SOURCE_DIR}/web
                    --artifacts ${CMAKE_BINARY_DIR}/web-artifacts)
-  set_tests_properties(web.logic web.page web.report web.events web.refinement PROPERTIES LABELS web TIMEOUT 300)
+  set_tests_properties(web.logic web.page web.report web.events web.refinement PROPERTIES LABELS web TIMEOUT 600)
   # Their waits are on real jobs with one-second heartbeats: not beside the other suites' load.
   set_tests_properties(web.page web.report web.refinement PROPERTIES RUN_SERIAL TRUE)
 else()

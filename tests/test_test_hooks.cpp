@@ -129,7 +129,7 @@ TEST(TestHooks, HoldEndsByADueCheckpointOrAStop) {
   }
 }
 
-// Shortened K times: about K times fewer steps, the same number of samples and cycles, and the
+// Shortened K times: about K times fewer steps (the growth kept), the same number of samples and cycles, and the
 // result still names the parameters as given.
 TEST(TestHooks, ShortenDividesEveryStepCountAndKeepsTheParameters) {
   ProtocolParams p = quick_protocol();
@@ -147,7 +147,7 @@ TEST(TestHooks, ShortenDividesEveryStepCountAndKeepsTheParameters) {
   EXPECT_EQ(short_run.params.growth_steps, p.growth_steps);
 
   const ProtocolParams s = shortened_for_test(p, 10);
-  EXPECT_EQ(s.growth_steps, 200);
+  EXPECT_EQ(s.growth_steps, p.growth_steps) << "the growth is kept";
   EXPECT_EQ(s.relax_min_steps, 2000);
   EXPECT_DOUBLE_EQ(s.frequency, 0.01);
   // A cycle keeps at least its samples' steps: the frequency stops where it would lose them.

@@ -220,14 +220,17 @@ ProtocolResult run_protocol(const ProtocolParams& params, const RunControl& cont
   ProtocolProgress pg;
   pg.cycles_total = cycles_total;
   pg.phi_cycles = cur.phi_cycles;
-  // Steps done over steps expected: the relaxation is expected to take at least 20 windows
-  // (its real length is known only at its end), but never more than relax_max_steps; the
-  // fraction reported never decreases.
+  // Steps done over steps expected: until it ends, the relaxation is expected to take at least
+  // 20 windows, but never more than relax_max_steps; the fraction reported never decreases, and
+  // reaches 1 at the run's end.
   const double relax_expected = std::min<double>(
       static_cast<double>(prm.relax_max_steps),
       std::max<double>(20.0 * crit.window_steps, static_cast<double>(prm.relax_min_steps)));
   auto progress_fraction = [&](double done_steps) {
-    const double relax = std::max<double>(relax_expected, res.relaxation.steps);
+    // Once the shear has started the relaxation's length is known (the fraction may jump up).
+    const double relax = cur.phase == ProtocolCursor::Phase::shear
+                             ? static_cast<double>(res.relaxation.steps)
+                             : std::max<double>(relax_expected, res.relaxation.steps);
     const double total = 1.25 * prm.growth_steps + relax + shear_steps;
     cur.progress_fraction = std::max(cur.progress_fraction, std::min(1.0, done_steps / total));
     return cur.progress_fraction;

@@ -55,7 +55,8 @@ ProtocolParams shortened_for_test(const ProtocolParams& params, int shorten) {
   ProtocolParams p = params;
   if (shorten <= 1) return p;
   const auto fewer = [shorten](long long steps) { return steps > 0 ? std::max<long long>(1, steps / shorten) : 0; };
-  p.growth_steps = fewer(p.growth_steps);
+  // The growth is kept: its rate sets the overlaps it makes, and ten times faster it blows up
+  // a 400-disk packing (unstable at step 93); it is a small share of a run anyway.
   p.relax_max_steps = fewer(p.relax_max_steps);
   p.relax_min_steps = fewer(p.relax_min_steps);
   // A cycle keeps at least 20 steps and one step a sample (validate's own floors).

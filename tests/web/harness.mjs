@@ -87,8 +87,9 @@ let serverExited = null;
 export const serverRunning = () => server !== null;
 
 // Starts dilatancy-server on a free loopback port with `workers` local workers; its output goes
-// to `logFile`. Returns nothing: waitForServer gives the port.
-export function startServer(tmp, { logFile = path.join(ARTIFACTS, 'server.log'), workers = 2, leaseS = 3 } = {}) {
+// to `logFile`. `env`: variables added to its environment and so its local workers' (the test
+// hooks, engine/include/dilatancy/test_hooks.hpp). Returns nothing: waitForServer gives the port.
+export function startServer(tmp, { logFile = path.join(ARTIFACTS, 'server.log'), workers = 2, leaseS = 3, env = {} } = {}) {
   const exe = path.join(BIN, 'dilatancy-server');
   check(fs.existsSync(exe), `no ${exe}: build first, or pass --bin DIR`);
   const out = fs.openSync(logFile, 'w');
@@ -97,7 +98,7 @@ export function startServer(tmp, { logFile = path.join(ARTIFACTS, 'server.log'),
     '--port-file', path.join(tmp, 'port'), '--workers', String(workers), '--web', WEB,
     // Workers heartbeat every lease/3 s: 1 s, so a running job's progress shows within seconds.
     '--lease-s', String(leaseS),
-  ], { stdio: ['ignore', out, out] });
+  ], { stdio: ['ignore', out, out], env: { ...process.env, ...env } });
   serverExited = new Promise((resolve) => server.on('exit', (code, signal) => resolve({ code, signal })));
   server.on('exit', () => {
     server = null;

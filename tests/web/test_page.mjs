@@ -20,11 +20,13 @@ import {
   launch, openPage, shot, main,
 } from './harness.mjs';
 
-const TOTAL_TIMEOUT_MS = 240000;
+const TOTAL_TIMEOUT_MS = 420000;
 
 // ---- the test -----------------------------------------------------------------------------
-// Long enough (a few tenths of a second a job) that the live bar shows values between 0 and 1:
-// at frequency 0.01 the AVX2 pair loop made the whole sweep end within one event batch.
+// Short jobs. The live views are checked while the workers hold their runs half-way (the test
+// hook DILATANCY_TEST_HOLD_AT: every run waits there until RELEASE exists), so what the page
+// shows mid-run is seen however fast the engine is.
+const HOLD_AT = 0.5;
 const TINY = {
   n: '64', frequency: '0.003', transient_cycles: '1', measured_cycles: '2', samples_per_cycle: '10', growth_steps: '1000',
 };
@@ -33,9 +35,12 @@ async function run() {
   fs.mkdirSync(ARTIFACTS, { recursive: true });
   for (const f of fs.readdirSync(ARTIFACTS)) if (f.endsWith('.png')) fs.rmSync(path.join(ARTIFACTS, f));
   const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'dilatancy-web-'));
+  const release = path.join(tmp, 'release');
+  const holdRuns = () => fs.rmSync(release, { force: true });
+  const releaseRuns = () => fs.writeFileSync(release, 'go');
   let browser = null;
   try {
-    startServer(tmp);
+    startServer(tmp, { env: { DILATANCY_TEST_HOLD_AT: String(HOLD_AT), DILATANCY_TEST_HOLD_RELEASE: release } });
     const port = await waitForServer(tmp);
     const base = `http://127.0.0.1:${port}`;
     log(`server at ${base}`);
@@ -137,7 +142,10 @@ async function run() {
     log(`submitted sweep #${sweepId}`);
     const row = `.sweep[data-sweep-id="${sweepId}"]`;
     await page.waitForSelector(row, { timeout: 10000 });
-    await page.waitForSelector(`${row} .badge.state-done`, { timeout: 90000 });
+    // Held half-way, the sweep cannot end before the bar has shown where it is.
+    await page.waitForFunction(() => window.__progress.some((v) => v > 0 && v < 1), null, { timeout: 60000, polling: 100 });
+    releaseRuns();
+    await page.waitForSelector(`${row} .badge.state-done`, { timeout: 120000 });
     const progress = await page.evaluate(() => window.__progress);
     log(`progress bar values: ${progress.map((v) => v.toFixed(3)).join(' → ')}`);
     check(progress.some((v) => v > 0 && v < 1), `the bar never showed a value between 0 and 1: ${progress}`);
@@ -279,9 +287,11 @@ async function run() {
     await shot(page, 'snapshot.png', { locator: '#snapshot' });
 
     // -- a running sweep in the list, and a running job: φ per cycle grows live --
+    holdRuns();  // the live job waits half-way, in its shear (cycle > 1), until released
     const live = await api('POST', '/api/sweeps', {
       name: 'live', preset: 'draft', gamma: [0.05], mu: [0.5],
-      params: { n: 1024, frequency: 5e-4, transient_cycles: 3, measured_cycles: 5, samples_per_cycle: 10, growth_steps: 1000 },
+      // relax_max_steps bounds the relaxation, so half-way by steps is in the shear (cycle ~3.7).
+      params: { n: 1024, frequency: 5e-4, transient_cycles: 3, measured_cycles: 5, samples_per_cycle: 10, growth_steps: 1000, relax_max_steps: 20000 },
     });
     check(live.status === 201, `live sweep: ${live.text}`);
     await page.goto(`${base}/#/`);
@@ -289,7 +299,7 @@ async function run() {
     await page.waitForFunction((sel) => {
       const v = Number(document.querySelector(`${sel} .progress`)?.getAttribute('aria-valuenow'));
       return document.querySelector(`${sel} .badge.state-running`) && v > 0 && v < 1;
-    }, liveRow, { timeout: 30000, polling: 100 });
+    }, liveRow, { timeout: 60000, polling: 100 });
     await shot(page, 'sweeps-running.png', { fullPage: false });
     const liveJob = (await api('GET', `/api/sweeps/${live.json.id}/jobs`)).json.jobs[0].id;
     await page.goto(`${base}/#/jobs/${liveJob}`);
@@ -309,11 +319,13 @@ async function run() {
     });
     await page.waitForFunction(() => window.__cycles.some((n) => n >= 1), null, { timeout: 60000, polling: 200 });
     await shot(page, 'job-running.png', { fullPage: false });
-    await page.waitForSelector('#job-title .badge.state-done', { timeout: 90000 });
+    releaseRuns();
+    await page.waitForSelector('#job-title .badge.state-done', { timeout: 120000 });
     await page.waitForFunction(() => Number(document.getElementById('plot-phi-cycles').dataset.points) === 8, null, { timeout: 15000 });
     const cycles = await page.evaluate(() => window.__cycles);
     log(`running job #${liveJob}: cycles shown while running ${cycles.join(' → ')}; 8 when done`);
-    check(cycles.filter((n) => n >= 1).length >= 2, `φ per cycle did not grow while the job ran: ${cycles}`);
+    // Shown while it ran (held mid-shear: some cycles, not all), then all 8 in the same view.
+    check(cycles.some((n) => n >= 1 && n < 8), `φ per cycle showed no cycle while the job ran: ${cycles}`);
 
     // -- cancel from the sweeps list --
     const slow = await api('POST', '/api/sweeps', { name: 'to cancel', preset: 'paper', gamma: [0.01], mu: [0.2], priority: -5 });

@@ -22,7 +22,7 @@ struct ProtocolProgress {
   int cycles_total = 0;  // transient + measured
   // Of the whole run, by steps, never decreasing. The relaxation's length is known only at its
   // end: it is counted as 20 criterion windows (or relax_min_steps, if more; relax_max_steps at
-  // most) until it runs longer.
+  // most) until it runs longer or ends.
   double fraction = 0;
   double phi = 0;
   std::vector<double> phi_cycles;  // φ at the end of each cycle so far

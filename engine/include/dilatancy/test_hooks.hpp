@@ -9,12 +9,12 @@
 //                                  knows a checkpoint of that point exists;
 //   DILATANCY_TEST_HOLD_RELEASE=P  the hold ends when the file P exists (without it only a stop
 //                                  ends it: a signal, a cancel, a final checkpoint);
-//   DILATANCY_TEST_SHORTEN=K       every step count of the protocol divided by K (growth,
-//                                  settling, relaxation windows and limits, steps per cycle:
-//                                  the frequency times K), K an integer in [1, 1000]: a run K
-//                                  times shorter, to show that no verdict depends on the
-//                                  engine's speed. It changes the physics; results made with
-//                                  it are for that check only.
+//   DILATANCY_TEST_SHORTEN=K       the relaxation's windows and limits and the steps per cycle
+//                                  (the frequency times K) divided by K, K an integer in
+//                                  [1, 1000]: a run about K times shorter (the growth, a small
+//                                  share, is kept: faster it is unstable), to show that no
+//                                  verdict depends on the engine's speed. It changes the
+//                                  physics; results made with it are for that check only.
 //
 // dilatancy-run and dilatancy-worker read them (test_hooks_from_environment) into RunControl.
 // A held run says so once on stderr: "test hold: held at <where> (fraction F) ...".
