@@ -48,7 +48,8 @@ same_result() {  # same_result A B WHAT
 # Waits until FILE has a line matching PATTERN (a bounded poll: at most 240 s, generous for a
 # loaded machine; the verdict does not depend on how long it takes).
 wait_for_line() {
-  for _ in $(seq 4800); do grep -q -- "$1" "$2" 2>/dev/null && return 0; sleep 0.05; done
+  local end=$((SECONDS + 240))
+  while ((SECONDS < end)); do grep -q -- "$1" "$2" 2>/dev/null && return 0; sleep 0.05; done
   fail "no line '$1' in $2 after 240 s: $(tail -3 "$2")"
 }
 

@@ -38,11 +38,14 @@ export const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
 // ---- loopback HTTP to the server (node's http: no global fetch needed) --------------------
 // Resolves {status, text, json, headers, bytes} (bytes: the body as received, a Buffer).
+// A connection per request (agent: false): node 20's global agent keeps sockets alive, and one
+// reused just as the server closes it after its 2 s idle limit fails with "socket hang up" — a
+// race of the test's client with the clock, not a failure of the server.
 export function request(port, method, urlPath, body) {
   return new Promise((resolve, reject) => {
     const data = body === undefined ? null : Buffer.from(JSON.stringify(body));
     const req = http.request({
-      host: '127.0.0.1', port, method, path: urlPath, timeout: 10000,
+      host: '127.0.0.1', port, method, path: urlPath, timeout: 10000, agent: false,
       headers: data ? { 'Content-Type': 'application/json', 'Content-Length': data.length } : {},
     }, (res) => {
       const chunks = [];

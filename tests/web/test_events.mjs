@@ -73,18 +73,20 @@ function startProxy(target) {
   })));
 }
 
-// The job and sweep events a reader naming `lastId` gets at once (the replay), read for `ms`.
-function replayAfter(port, lastId, ms = 800) {
+// The job and sweep events a reader naming `lastId` gets at once (the replay): read until the
+// stream has been quiet for `quietMs` after its first event (the replay is written in one go;
+// nothing else happens meanwhile), at most `maxMs` — not for a fixed time a loaded machine
+// could cut short.
+function replayAfter(port, lastId, quietMs = 1000, maxMs = 15000) {
   return new Promise((resolve) => {
     const sock = net.connect(port, '127.0.0.1', () => {
       sock.write(`GET /api/events HTTP/1.1\r\nHost: 127.0.0.1\r\nLast-Event-ID: ${lastId}\r\n\r\n`);
     });
     let text = '';
-    sock.on('data', (d) => {
-      text += d.toString('utf8');
-    });
-    sock.on('error', () => {});
-    setTimeout(() => {
+    let quiet = null;
+    const finish = () => {
+      clearTimeout(quiet);
+      clearTimeout(bound);
       sock.destroy();
       const ids = [];
       let resync = false;
@@ -95,7 +97,16 @@ function replayAfter(port, lastId, ms = 800) {
         if (id && ev && (ev[1] === 'job' || ev[1] === 'sweep')) ids.push(id[1]);
       }
       resolve({ ids, resync });
-    }, ms);
+    };
+    const bound = setTimeout(finish, maxMs);
+    sock.on('data', (d) => {
+      text += d.toString('utf8');
+      if (/^id: /m.test(text)) {
+        clearTimeout(quiet);
+        quiet = setTimeout(finish, quietMs);
+      }
+    });
+    sock.on('error', () => {});
   });
 }
 

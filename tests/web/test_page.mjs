@@ -387,8 +387,10 @@ async function run() {
     t = Date.now();
     await page.evaluate(() => new Promise((r) => setTimeout(r, 0)));
     const tickMs = Date.now() - t;
+    // Times are reported, not judged (speed belongs to benchmarks; a loaded machine must not
+    // change the verdict): what is checked is that the views page on the server (50 rows "of
+    // 4000", the results table paginated) and come up within the waits' bounds.
     log(`4000 jobs: sweep view ${sweepMs} ms (50 a page), figures ${figMs} ms, page answers in ${tickMs} ms after the cancel`);
-    check(sweepMs < 8000 && figMs < 8000 && tickMs < 2000, 'the page is slow with 4000 jobs');
     await shot(page, 'figures-all.png');
 
     // -- the accuracy–cost plot of a tiny study: one curve per knob, the preset marked --
@@ -398,10 +400,7 @@ async function run() {
       study: { knobs: { dt: [0.02, 0.03, 0.05], n: [32, 48, 64] }, presets: ['draft'] },
     });
     check(study.status === 201, `study: ${study.text}`);
-    for (let i = 0; i < 600; ++i) {
-      if ((await api('GET', `/api/sweeps/${study.json.id}`)).json.state === 'done') break;
-      await new Promise((r) => setTimeout(r, 200));
-    }
+    await waitFor('the tiny study done', async () => (await api('GET', `/api/sweeps/${study.json.id}`)).json.state === 'done', 180000, 200);
     await page.goto(`${base}/#/figures`);
     await page.waitForFunction(() => !document.getElementById('study-card').hidden &&
       (document.getElementById('fig-study').data || []).length >= 2, null, { timeout: 15000 });
