@@ -2067,6 +2067,10 @@ components:
           minimum: 0
           maximum: 10000000000
           description: fewest steps the relaxation under pressure takes before it may stop
+        phi_ini_region:
+          type: integer
+          enum: [0, 1, 2]
+          description: 'what phi_ini counts: 0 = eq. (10), bulk and N_w wall disks over L0 Ly; 1 = bulk disks over L0 Ly; 2 = bulk disks over the strip they reach, L0 (Ly - d0) (issue 29)'
       example:
         n: 2000
         pressure: 0.002
@@ -2167,6 +2171,10 @@ components:
           minimum: 0
           maximum: 10000000000
           description: 'fewest steps of the relaxation under pressure (engine default 0)'
+        phi_ini_region:
+          type: integer
+          enum: [0, 1, 2]
+          description: 'what phi_ini counts (engine default 0: eq. (10) with the wall term)'
       example:
         n: 400
 
@@ -3315,7 +3323,8 @@ components:
             params: {n: 500, pressure: 0.002, gamma: 0.0001, frequency: 0.0001, mu: 0.5, dt: 0.05,
                      transient_cycles: 10, measured_cycles: 10, phi_ini: 0.82, skin: 0.15,
                      samples_per_cycle: 100, growth_steps: 20000, relax_max_steps: 2000000,
-                     max_overlap: 0.25, growth_friction: 0, relax_friction: 1, relax_min_steps: 0}
+                     max_overlap: 0.25, growth_friction: 0, relax_friction: 1, relax_min_steps: 0,
+                     phi_ini_region: 0}
             engine_version: 0.1.0
             seeds: [1, 2, 3]
           - pressure: 0.002
@@ -3331,12 +3340,13 @@ components:
             params: {n: 500, pressure: 0.002, gamma: 0.1, frequency: 0.0001, mu: 0.5, dt: 0.05,
                      transient_cycles: 10, measured_cycles: 10, phi_ini: 0.82, skin: 0.15,
                      samples_per_cycle: 100, growth_steps: 20000, relax_max_steps: 2000000,
-                     max_overlap: 0.25, growth_friction: 0, relax_friction: 1, relax_min_steps: 0}
+                     max_overlap: 0.25, growth_friction: 0, relax_friction: 1, relax_min_steps: 0,
+                     phi_ini_region: 0}
             engine_version: 0.1.0
             seeds: [1]
         grouped_by: [pressure, mu, gamma, n, frequency, dt, transient_cycles, measured_cycles,
                      phi_ini, skin, samples_per_cycle, growth_steps, relax_max_steps, max_overlap,
-                     growth_friction, relax_friction, relax_min_steps, engine_version]
+                     growth_friction, relax_friction, relax_min_steps, phi_ini_region, engine_version]
         total: 2
 
     Snapshot:

@@ -64,6 +64,11 @@ constexpr double kMinPressureSpan = 10.0;
 constexpr double kScalingSlope = 0.5;
 constexpr double kFlatSlope = 0.25;
 
+// Claim 9: "finite value for γ0,eff > 10^-4" read on the paper's grid (a point a decade): the onset
+// of dilatancy γ_c at μ = 1 must lie within this factor above 1e-4 (γ_c <= 1e-3: δφ significantly
+// negative from the first decade above 1e-4 on).
+constexpr double kOnsetTolerance = 10.0;
+
 // Said once in the output, because every claim's test relies on it.
 constexpr const char* kMethod =
     "Results are grouped into points (P̂, μ, γ0,eff), values equal to 9 significant digits being "
@@ -974,6 +979,68 @@ Claim claim_critical_strains(const std::vector<CriticalStrain>& strains) {
   return c;
 }
 
+// Claim 8. Sec. 4: "compaction can be observed only for small μ at an intermediate strain
+// amplitude"; Sec. 3: at P̂ = 2.0×10^-3 compaction "disappears for μ > 0.1", and at μ = 1 δφ depends
+// on P̂ "only a little" (Fig. 4). Together: at μ = 1 no compaction at any P̂.
+Claim claim_no_compaction_at_high_friction(const Table& t) {
+  Claim c = make_claim(
+      8,
+      "At μ = 1 there is no compaction at any P̂: δφ is nowhere significantly positive (Sec. 4: compaction "
+      "only for small μ; Sec. 3: none for μ > 0.1 at P̂ = 2e-3, and at μ = 1 P̂ matters only a little).",
+      "For each P̂ with a μ = 1 curve: every point not significantly positive (δφ - z*se <= 0, one-sided, "
+      "between-seed se), so in particular its δφ_max. Needed: each point with at least min_seeds seeds.");
+  for (const Curve* curve : curves_at_mu(t, kFrictionalMu)) {
+    const double pressure = curve->front()->pressure;
+    const std::string where = at_curve(pressure, kFrictionalMu);
+    std::vector<Check> points;
+    for (const Point* p : *curve)
+      points.push_back(significance(estimate_of(*p, t.min_seeds), Expect::not_positive, t.z,
+                                    {{p, "μ = 1: must not be compaction"}}));
+    c.checks.push_back(nested(Combine::every, where, points, where + ": no points"));
+  }
+  c.verdict = combine(Combine::every, c.checks, "no μ = 1 results");
+  return c;
+}
+
+// Claim 9. Sec. 3 (Fig. 4): at μ = 1 δφ "takes finite value for γ0,eff > 10^-4"; with claim 8 (no
+// compaction at μ = 1) those finite values are dilatancy, so its onset γ_c lies near 1e-4 at every
+// P̂ (claim 7 tests only that γ_c does not scale with P̂; this tests where it is).
+Claim claim_dilatancy_onset_near_the_papers(const std::vector<CriticalStrain>& strains) {
+  Claim c = make_claim(
+      9,
+      "At μ = 1 dilatancy sets in near γ0,eff = 1e-4 at every P̂: δφ is significantly negative from the first "
+      "decade above 1e-4 on (Sec. 3, Fig. 4, read with claim 8).",
+      "Per P̂ at μ = 1: γ_c as in claim 7 (the smallest grid γ0,eff from which on δφ is significantly negative at "
+      "it and at every larger γ0,eff, up to the curve's largest) must be defined and at most 1e-3 (a decade above "
+      "the paper's 1e-4: its grid's spacing); its distance from 1e-4 in decades is reported. Undecided where a "
+      "point on the way has fewer than min_seeds seeds.");
+  const double limit = kOnsetGamma * kOnsetTolerance;
+  Json onsets = Json::array();
+  for (const CriticalStrain& s : strains) {
+    if (!same(s.mu, kFrictionalMu)) continue;
+    const std::string where = at_curve(s.pressure, kFrictionalMu);
+    if (!std::isfinite(s.gamma_c)) {
+      const bool undecided_point = s.gamma_c_note.rfind("undecided", 0) == 0;
+      c.checks.push_back({undecided_point ? Truth::unknown : Truth::fails,
+                          where + ": γ_c undefined (" + s.gamma_c_note + ")", -kInf, {}});
+      onsets.push_back({{"pressure", s.pressure}, {"gamma_c", nullptr}, {"decades_from_paper", nullptr}});
+      continue;
+    }
+    const double decades = std::log10(s.gamma_c / kOnsetGamma);
+    const bool near = s.gamma_c <= limit * (1 + 1e-8);
+    std::vector<Role> evidence{{s.gamma_c_point, "γ_c at " + where + ": δφ significantly negative from here on"}};
+    if (s.gamma_c_below) evidence.push_back({s.gamma_c_below, "γ_c at " + where + ": grid point below"});
+    c.checks.push_back({near ? Truth::holds : Truth::fails,
+                        where + ": γ_c = " + fmt(s.gamma_c) + ", " + fmt(decades) + " decades from the paper's 1e-4" +
+                            (near ? " (<= 1e-3)" : " (> 1e-3)"),
+                        std::log10(limit / s.gamma_c), std::move(evidence)});
+    onsets.push_back({{"pressure", s.pressure}, {"gamma_c", s.gamma_c}, {"decades_from_paper", decades}});
+  }
+  c.extra["onsets"] = onsets;
+  c.verdict = combine(Combine::every, c.checks, "no μ = 1 results");
+  return c;
+}
+
 // ---- JSON -------------------------------------------------------------------------------------
 
 Json num(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
@@ -1083,7 +1150,8 @@ Json analyse_claims(const std::vector<ClaimResult>& results, const ClaimOptions&
   for (const Claim& c :
        {claim_onset(table), claim_dilatancy_at_large_strain(table), claim_dilatancy_grows_with_mu(table),
         claim_compaction_at_small_mu(table), claim_compaction_maximum(table), claim_little_pressure_dependence(table),
-        claim_critical_strains(strains)})
+        claim_critical_strains(strains), claim_no_compaction_at_high_friction(table),
+        claim_dilatancy_onset_near_the_papers(strains)})
     claims.push_back(claim_json(c));
 
   return {{"z", options.z},          {"min_seeds", options.min_seeds},   {"method", kMethod}, {"points", points},

@@ -31,7 +31,7 @@ struct ClaimOptions {
 };
 
 // Groups the results by (pressure, mu, gamma) (values equal to 9 significant digits are one
-// group; the same seed twice in a group is one sample), evaluates the seven claims and returns
+// group; the same seed twice in a group is one sample), evaluates the nine claims and returns
 // the analysis as JSON:
 //   {"z", "min_seeds", "method",
 //    "points": [{"pressure", "mu", "gamma", "seeds", "delta_phi", "delta_phi_se", "delta_phi_sd",
@@ -42,12 +42,13 @@ struct ClaimOptions {
 //    "critical_strains": [{"pressure", "mu", "gamma_c", "gamma_c_bracket", "gamma_c_note",
 //                          "gamma_s", "gamma_s_bracket", "gamma_s_note",
 //                          "storage_modulus_plateau"}],          one per (P̂, μ)
-//    "claims": [{"id", "statement", "verdict", "test", "reason",  ids 1..7
+//    "claims": [{"id", "statement", "verdict", "test", "reason",  ids 1..9
 //                "checks": [{"verdict", "text"}],                  what was tested, one line each
 //                "evidence": [{"pressure", "mu", "gamma", "delta_phi", "delta_phi_se", "seeds",
 //                              "storage_modulus", "storage_modulus_se", "job_ids", "role"}],
 //                claim 5: "parts": [{"part": "a".."d", "statement", "verdict", "reason", "checks"}],
-//                claim 7, when computed: "slopes": {"gamma_s", "gamma_c", "pressures"}}]}
+//                claim 7, when computed: "slopes": {"gamma_s", "gamma_c", "pressures"},
+//                claim 9: "onsets": [{"pressure", "gamma_c", "decades_from_paper"}]}]}
 // Numbers are numbers; NaN and undefined values are null. verdict: "holds", "fails" or
 // "not enough data". Throws std::invalid_argument unless z is finite and positive and
 // min_seeds >= 2 (a between-seed standard error needs two seeds).

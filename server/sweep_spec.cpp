@@ -54,8 +54,17 @@ std::string canonical_params(const ProtocolParams& p) { return json::to_json(p).
 
 double estimated_seconds(const ProtocolParams& p) { return estimate_cost(p).seconds; }
 
+// Parameters added after results were stored under the same engine version: left out of the
+// identity while at their default, so those results keep being found and reused (an older
+// database, an archive brought back) — they ran with that default.
+constexpr const char* kLaterParams[] = {"phi_ini_region"};
+
 std::string job_identity(const ProtocolParams& p) {
-  return "engine " + build_info().version + " " + canonical_params(p);
+  Json params = json::to_json(p);
+  const Json defaults = json::to_json(ProtocolParams{});
+  for (const char* key : kLaterParams)
+    if (params[key] == defaults[key]) params.erase(key);
+  return "engine " + build_info().version + " " + params.dump();
 }
 
 SweepNotes parse_notes(const Json& body) {

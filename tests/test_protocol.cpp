@@ -2,6 +2,8 @@
 // and the μ = 0 specialisation against the general frictional path.
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include <cmath>
 
 #include "scenes.hpp"
@@ -153,6 +155,47 @@ TEST(Protocol, FrictionalGrowthAtZeroMuIsTheDefaultRun) {
   p.mu = 1.0;
   const double frictionless_growth = [&] { ProtocolParams q = p; q.growth_friction = 0; return run_protocol(q).phi0; }();
   EXPECT_NE(run_protocol(p).phi0, frictionless_growth);
+}
+
+// What φ_ini counts (issue 29): the box made for it, against the densities computed by hand from
+// the bulk's area A_b = (N/4)(π/4)(1 + 0.81 + 0.64 + 0.49), N_w and L_y. Eq. (10)'s reading
+// (the default) counts N_w wall disks; the bulk-only one makes the box smaller; the reachable
+// strip's one gives the same bulk density φ_ini between the walls' inner edges at every N.
+TEST(Protocol, PhiIniRegionSetsTheBoxForEachReading) {
+  for (int n : {500, 4000}) {
+    ProtocolParams p;
+    p.n = n;
+    const double a_bulk = (n / 4) * std::numbers::pi / 4 * (1 + 0.81 + 0.64 + 0.49);
+    const int n_w = protocol_wall_disks(n, p.phi_ini);
+    const double a_wall = n_w * std::numbers::pi / 4;
+    double height[3];
+    for (int region = 0; region <= 2; ++region) {
+      p.phi_ini_region = region;
+      const State s = make_protocol_state(p);
+      height[region] = s.box.ly;
+      EXPECT_EQ(s.box.lx, n_w) << "L0 = N_w d0 whatever the reading";
+      const double counted = region == 0 ? (a_bulk + a_wall) / (n_w * s.box.ly)
+                             : region == 1 ? a_bulk / (n_w * s.box.ly)
+                                           : a_bulk / (n_w * (s.box.ly - 1.0));
+      EXPECT_NEAR(counted, 0.82, 1e-12) << "n = " << n << ", region " << region;
+    }
+    // The bulk alone over the same fraction needs less height; over the reachable strip d0 more.
+    EXPECT_LT(height[1], height[0]);
+    EXPECT_NEAR(height[2] - height[1], 1.0, 1e-12);
+    // Reachable-strip density of eq. (10)'s box: the wall term nearly matches the excluded strip.
+    const double reachable_eq10 = a_bulk / (n_w * (height[0] - 1.0));
+    std::printf("n = %d: N_w = %d, L_y = %.4f (eq. 10), %.4f (bulk), %.4f (reachable); eq. (10)'s box holds the bulk at "
+                "%.4f of the strip it reaches, the bulk-only box at %.4f\n",
+                n, n_w, height[0], height[1], height[2], reachable_eq10, a_bulk / (n_w * (height[1] - 1.0)));
+  }
+  ProtocolParams p;
+  p.phi_ini_region = 3;
+  try {
+    validate(p);
+    ADD_FAILURE() << "phi_ini_region = 3 was accepted";
+  } catch (const InvalidParameter& e) {
+    EXPECT_EQ(e.field(), "phi_ini_region");
+  }
 }
 
 TEST(Protocol, RelaxationTakesAtLeastItsMinimumSteps) {

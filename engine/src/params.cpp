@@ -18,7 +18,7 @@ namespace {
   [](const ProtocolParams& p) { return static_cast<double>(p.name); },        \
       [](ProtocolParams& p, double v) { p.name = static_cast<decltype(p.name)>(v); }
 
-const std::array<ParamSpec, 18> kSpecs{{
+const std::array<ParamSpec, 19> kSpecs{{
     {"n", "number of bulk disks, a multiple of 4", 4, 1000000, false, true, DILATANCY_FIELD(n)},
     {"pressure", "confining pressure P/kn (paper: 2e-5 to 2e-3)", 1e-7, 0.1, false, false,
      DILATANCY_FIELD(pressure)},
@@ -55,6 +55,10 @@ const std::array<ParamSpec, 18> kSpecs{{
      false, true, DILATANCY_FIELD(relax_friction)},
     {"relax_min_steps", "fewest steps the relaxation under pressure takes before it may stop", 0, 1e10,
      false, true, DILATANCY_FIELD(relax_min_steps)},
+    {"phi_ini_region",
+     "what phi_ini counts: 0 = eq. (10), bulk and N_w wall disks over L0 Ly; 1 = bulk disks over L0 Ly; "
+     "2 = bulk disks over the strip they reach, L0 (Ly - d0)",
+     0, 2, false, true, DILATANCY_FIELD(phi_ini_region)},
 }};
 
 #undef DILATANCY_FIELD

@@ -85,6 +85,15 @@ int protocol_wall_disks(int n, double phi_ini) {
   return std::max(4, static_cast<int>(std::lround(std::sqrt(area / phi_ini))));
 }
 
+double protocol_box_height(double bulk_area, int n_wall, double phi_ini, int region) {
+  const double d0 = 1.0, l0 = n_wall * d0;
+  switch (region) {
+    case 1: return bulk_area / (phi_ini * l0);
+    case 2: return bulk_area / (phi_ini * l0) + d0;  // the walls' inner edges are d0/2 inside
+    default: return (bulk_area + n_wall * std::numbers::pi * d0 * d0 / 4.0) / (phi_ini * l0);  // eq. (10)
+  }
+}
+
 State make_protocol_state(const ProtocolParams& prm) {
   validate(prm);
   State s;
@@ -99,7 +108,7 @@ State make_protocol_state(const ProtocolParams& prm) {
   const double d0 = 1.0;
   const int n_wall = protocol_wall_disks(prm.n, prm.phi_ini);
   const double l0 = n_wall * d0;
-  const double ly = (area + n_wall * std::numbers::pi * d0 * d0 / 4.0) / (prm.phi_ini * l0);
+  const double ly = protocol_box_height(area, n_wall, prm.phi_ini, prm.phi_ini_region);
 
   s.box.lx = l0;
   s.box.ly = ly;

@@ -36,6 +36,7 @@ struct Model {
   double dilatancy_per_mu = 0.04;
   double dilatancy_pressure_exponent = 0;
   double dilatancy_onset = 3e-3;
+  double frictional_onset = 1e-4;  // the onset at μ = 1 (Fig. 4: finite above 1e-4; claim 9)
   double onset_pressure_exponent = 0;
   // Compaction: a bump in log γ0,eff peaking at γ0,eff = 1e-3 (zero below 1e-4), of height
   // `compaction` for μ <= 0.01 (times compaction_low_pressure_factor below P̂ = 2e-3), decaying
@@ -62,7 +63,8 @@ struct Model {
       if (mu <= 0.01 && pressure < 2e-3) height *= compaction_low_pressure_factor;
       const double decades_from_peak = std::log10(gamma) + 3;
       const double bump = std::exp2(-decades_from_peak * decades_from_peak);
-      const double onset = dilatancy_onset * std::pow(relative_pressure, onset_pressure_exponent);
+      const double onset =
+          (mu == 1.0 ? frictional_onset : dilatancy_onset) * std::pow(relative_pressure, onset_pressure_exponent);
       const double rise = std::clamp(std::log(gamma / onset) / std::log(1 / onset), 0.0, 1.0);
       const double depth =
           (dilatancy + dilatancy_per_mu * mu) * std::pow(relative_pressure, dilatancy_pressure_exponent);
@@ -151,13 +153,13 @@ using Verdicts = std::vector<std::string>;
 
 TEST(Claims, ThePapersPictureHoldsEveryClaim) {
   const Json a = analyse_claims(make_table(Model{}));
-  EXPECT_EQ(verdicts(a), Verdicts(7, H)) << dump_reasons(a);
+  EXPECT_EQ(verdicts(a), Verdicts(9, H)) << dump_reasons(a);
   EXPECT_EQ(a.at("z"), 2.0);
   EXPECT_EQ(a.at("min_seeds"), 3);
   for (const char* key : {"statement", "test", "reason", "evidence", "checks"})
     for (const Json& c : a.at("claims")) EXPECT_TRUE(c.contains(key)) << key;
-  ASSERT_EQ(a.at("claims").size(), 7u);
-  for (int id = 1; id <= 7; ++id) EXPECT_EQ(a.at("claims")[id - 1].at("id"), id);
+  ASSERT_EQ(a.at("claims").size(), 9u);
+  for (int id = 1; id <= 9; ++id) EXPECT_EQ(a.at("claims")[id - 1].at("id"), id);
   for (const Json& p : claim(a, 5).at("parts")) EXPECT_EQ(p.at("verdict"), H) << p.dump();
 }
 
@@ -266,7 +268,7 @@ TEST(Claims, NaNResultsAreIgnored) {
   rows.push_back({9004, 2e-3, kNaN, 1.0, 96, 0.5, 1e-5, 0.84, 0.5});
   const Json a = analyse_claims(rows);
   EXPECT_EQ(a.at("points").size(), before);
-  EXPECT_EQ(verdicts(a), Verdicts(7, H)) << dump_reasons(a);
+  EXPECT_EQ(verdicts(a), Verdicts(9, H)) << dump_reasons(a);
   const Json* p = find_point(a, 2e-3, 1.0, 1e-2);
   ASSERT_TRUE(p);
   EXPECT_EQ(p->at("seeds"), 3);                  // δφ from the three good seeds only
@@ -293,7 +295,7 @@ TEST(Claims, OneSeedPerPointDecidesNothing) {
   Grid grid;
   grid.seeds = 1;
   const Json a = analyse_claims(make_table(Model{}, grid));
-  EXPECT_EQ(verdicts(a), Verdicts(7, N)) << dump_reasons(a);
+  EXPECT_EQ(verdicts(a), Verdicts(9, N)) << dump_reasons(a);
   for (const Json& c : a.at("claims")) EXPECT_FALSE(c.at("reason").get<std::string>().empty());
 }
 
@@ -301,9 +303,9 @@ TEST(Claims, MinSeedsIsTheThreshold) {
   Grid grid;
   grid.seeds = 2;
   const std::vector<ClaimResult> rows = make_table(Model{}, grid);
-  EXPECT_EQ(verdicts(analyse_claims(rows)), Verdicts(7, N));
+  EXPECT_EQ(verdicts(analyse_claims(rows)), Verdicts(9, N));
   const Json a = analyse_claims(rows, ClaimOptions{2.0, 2});
-  EXPECT_EQ(verdicts(a), Verdicts(7, H)) << dump_reasons(a);
+  EXPECT_EQ(verdicts(a), Verdicts(9, H)) << dump_reasons(a);
   EXPECT_EQ(a.at("min_seeds"), 2);
 }
 
@@ -312,7 +314,7 @@ TEST(Claims, NoResultsIsNotEnoughData) {
   EXPECT_TRUE(a.at("points").empty());
   EXPECT_TRUE(a.at("delta_phi_max").empty());
   EXPECT_TRUE(a.at("critical_strains").empty());
-  EXPECT_EQ(verdicts(a), Verdicts(7, N)) << dump_reasons(a);
+  EXPECT_EQ(verdicts(a), Verdicts(9, N)) << dump_reasons(a);
 }
 
 TEST(Claims, MissingSmallStrainsLeaveClaim1Undecided) {
@@ -378,7 +380,8 @@ TEST(Claims, Claim1FailsWhenSmallStrainsMoveTheDensity) {
   m.below_onset = 0.003;  // at μ = 1, γ0,eff < 1e-4: 26 se away from zero
   const Json a = analyse_claims(make_table(m));
   // 5c fails too: δφ_max at μ = 0.4 ... 1, P̂ = 2e-3 is now this compaction.
-  EXPECT_EQ(verdicts(a), (Verdicts{F, H, H, H, F, H, H})) << dump_reasons(a);
+  // 8 fails too: that compaction is at μ = 1.
+  EXPECT_EQ(verdicts(a), (Verdicts{F, H, H, H, F, H, H, F, H})) << dump_reasons(a);
   EXPECT_EQ(part(a, "c").at("verdict"), F);
   EXPECT_NE(claim(a, 1).at("reason").get<std::string>().find("significantly nonzero"), std::string::npos);
 }
@@ -456,7 +459,7 @@ TEST(Claims, Claim4FailsWithoutCompaction) {
   m.compaction = 0;
   const Json a = analyse_claims(make_table(m));
   // 5a still holds (δφ_max = 0 at both pressures), 5b fails (nothing to differ), 5d fails.
-  EXPECT_EQ(verdicts(a), (Verdicts{H, H, H, F, F, H, H})) << dump_reasons(a);
+  EXPECT_EQ(verdicts(a), (Verdicts{H, H, H, F, F, H, H, H, H})) << dump_reasons(a);
   EXPECT_EQ(part(a, "a").at("verdict"), H);
   EXPECT_EQ(part(a, "b").at("verdict"), F);
   EXPECT_EQ(part(a, "d").at("verdict"), F);
@@ -533,9 +536,10 @@ TEST(Claims, Claim7FindsTheCriticalStrains) {
   const Json a = analyse_claims(make_table(Model{}));
   for (const Json& s : a.at("critical_strains")) {
     if (s.at("mu") != 1.0) continue;
-    // δφ at μ = 1 is significantly negative from γ0,eff = 1e-2 on, at every pressure.
-    EXPECT_EQ(s.at("gamma_c"), 1e-2) << s.dump();
-    EXPECT_EQ(s.at("gamma_c_bracket"), Json({1e-3, 1e-2})) << s.dump();
+    // δφ at μ = 1 is significantly negative from γ0,eff = 3e-4 on (the onset at 1e-4), at every
+    // pressure.
+    EXPECT_EQ(s.at("gamma_c"), 3e-4) << s.dump();
+    EXPECT_EQ(s.at("gamma_c_bracket"), Json({3e-5, 3e-4})) << s.dump();
     // The plateau: the mean G′ of γ0,eff = 1e-6 and 1e-5; at 2e-5 (γ_S = 1e-5) the second is
     // already soft, 1/2.
     const double plateau = s.at("pressure") == 2e-5 ? (1 / 1.01 + 0.5) / 2 : 1.0;
@@ -581,10 +585,74 @@ TEST(Claims, Claim7FailsWhenSofteningIgnoresPressure) {
 
 TEST(Claims, Claim7FailsWhenTheDilatancyOnsetScalesWithPressure) {
   Model m;
+  m.frictional_onset = 3e-3;
   m.onset_pressure_exponent = 1;  // γ_c = 1e-2, 1e-3, 3e-4 at P̂ = 2e-3, 2e-4, 2e-5
   const Json a = analyse_claims(make_table(m));
   EXPECT_EQ(verdict(a, 7), F) << claim(a, 7).at("reason");
   EXPECT_GT(claim(a, 7).at("slopes").at("gamma_c").get<double>(), 0.25);
+}
+
+TEST(Claims, Claim8FailsWhenHighFrictionCompactsAtOnePressure) {
+  Model m;
+  // At μ = 1, P̂ = 2e-4, γ0,eff = 1e-2: δφ lifted by 0.03 above the dilatancy there (about 0.02).
+  m.extra = [](double pressure, double mu, double gamma) {
+    return mu == 1.0 && pressure == 2e-4 && gamma == 1e-2 ? 0.03 : 0.0;
+  };
+  const Json a = analyse_claims(make_table(m));
+  EXPECT_EQ(verdict(a, 8), F) << claim(a, 8).at("reason");
+  EXPECT_NE(claim(a, 8).at("reason").get<std::string>().find("P̂ = 0.0002"), std::string::npos)
+      << claim(a, 8).at("reason");
+  // Not at the other pressures' curves.
+  for (const Json& check : claim(a, 8).at("checks")) {
+    if (check.at("text").get<std::string>().find("P̂ = 0.0002") == std::string::npos) {
+      EXPECT_EQ(check.at("verdict"), H) << check.dump();
+    }
+  }
+}
+
+TEST(Claims, Claim8HoldsForCompactionWithinTheNoise) {
+  const Model base;
+  Model m;
+  // δφ at μ = 1, γ0,eff = 1e-2 set to +1e-4 at every pressure: 0.87 se, not significant.
+  m.extra = [base](double pressure, double mu, double gamma) {
+    return mu == 1.0 && gamma == 1e-2 ? 1e-4 - base.delta_phi(pressure, mu, gamma) : 0.0;
+  };
+  const Json a = analyse_claims(make_table(m));
+  EXPECT_EQ(verdict(a, 8), H) << claim(a, 8).at("reason");
+  m.extra = [base](double pressure, double mu, double gamma) {
+    return mu == 1.0 && gamma == 1e-2 ? 3e-4 - base.delta_phi(pressure, mu, gamma) : 0.0;
+  };
+  EXPECT_EQ(verdict(analyse_claims(make_table(m)), 8), F) << "2.6 se is significant";
+}
+
+TEST(Claims, Claim9ReportsTheOnsetAtEveryPressure) {
+  const Json a = analyse_claims(make_table(Model{}));
+  const Json& onsets = claim(a, 9).at("onsets");
+  ASSERT_EQ(onsets.size(), 3u) << onsets.dump();
+  for (const Json& o : onsets) {
+    EXPECT_EQ(o.at("gamma_c"), 3e-4) << o.dump();
+    EXPECT_NEAR(o.at("decades_from_paper").get<double>(), std::log10(3.0), 1e-12) << o.dump();
+  }
+}
+
+TEST(Claims, Claim9FailsWhenDilatancySetsInDecadesLate) {
+  Model m;
+  m.frictional_onset = 3e-2;  // δφ significantly negative from 0.1 on: γ_c = 0.1, 3 decades late
+  const Json a = analyse_claims(make_table(m));
+  EXPECT_EQ(verdict(a, 9), F) << claim(a, 9).at("reason");
+  for (const Json& o : claim(a, 9).at("onsets")) EXPECT_NEAR(o.at("decades_from_paper").get<double>(), 3.0, 1e-9);
+  EXPECT_EQ(verdict(a, 7), H) << "late at every pressure alike: claim 7's slope cannot see it";
+}
+
+TEST(Claims, Claim9FailsWhenDilatancyNeverSetsInAndIsUndecidedOnThinPoints) {
+  Model m;
+  m.dilatancy = 0;
+  m.dilatancy_per_mu = 0;
+  EXPECT_EQ(verdict(analyse_claims(make_table(m)), 9), F);
+  Grid g;
+  g.seeds = 2;
+  EXPECT_EQ(verdict(analyse_claims(make_table(Model{}), ClaimOptions{2.0, 3}), 9), H);
+  EXPECT_EQ(verdict(analyse_claims(make_table(Model{}, g), ClaimOptions{2.0, 3}), 9), N);
 }
 
 // ---- Options -----------------------------------------------------------------------------------

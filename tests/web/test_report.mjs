@@ -214,7 +214,7 @@ async function run() {
       id: Number(r.dataset.claimId), verdict: r.querySelector('.claim-verdict .verdict')?.textContent,
       statement: r.querySelector('.claim-statement').textContent, test: r.querySelector('.claim-test').textContent,
     })));
-    check(claims.length === 7, `the claims table has ${claims.length} rows`);
+    check(claims.length === 9, `the claims table has ${claims.length} rows`);
     claims.forEach((c, i) => {
       const want = report.claims.find((x) => x.id === c.id);
       check(c.id === i + 1 && VERDICTS.includes(c.verdict) && want && c.verdict === want.verdict && c.statement === want.statement && c.test === want.test,
@@ -260,6 +260,8 @@ async function run() {
     check(wantC.length ? traceC && wantC.every((r, i) => relClose(traceC.x[i], r.pressure) && relClose(traceC.y[i], r.gamma_c)) : !traceC, `γ_c against P̂: ${JSON.stringify(traceC)} for ${JSON.stringify(wantC)}`);
     check(wantS.length ? traceS && wantS.every((r, i) => relClose(traceS.x[i], r.pressure) && relClose(traceS.y[i], r.gamma_s)) : !traceS, `γ_S against P̂: ${JSON.stringify(traceS)} for ${JSON.stringify(wantS)}`);
     if (!fc.traces.length) check(fc.annotations.some((a) => /not defined/.test(a)), `the empty γ_c/γ_S plot says nothing: ${fc.annotations}`);
+    const paperLine = fc.traces.find((t) => t.name.startsWith('the paper'));
+    check(!fc.traces.length || (paperLine && paperLine.y.every((v) => v === 1e-4)), `no line at the paper's onset 1e-4: ${JSON.stringify(paperLine)}`);
     const critCaption = await page.textContent('#rc-critical');
     for (const r of strains) {
       if (!(r.gamma_c > 0) && r.gamma_c_note) check(critCaption.includes(r.gamma_c_note), `the γ_c note "${r.gamma_c_note}" is not in the caption`);
@@ -313,7 +315,7 @@ async function run() {
     check(scripts.length === 1 && !/<link\b[^>]*stylesheet/i.test(html) && !/\ssrc="(?!data:)/.test(html), `the HTML needs outside resources: ${scripts.join(' ')}`);
     const svgs = (html.match(/<svg\b[^>]*class="main-svg"/g) || []).length;
     check(svgs >= 5 && /<style>[\s\S]*\.report-figures/.test(html) && /<img[^>]+src="data:image\/png;base64,/.test(html), `the HTML has ${svgs} plotly SVGs, its CSS or the snapshot missing`);
-    check((html.match(/class="claim-row /g) || []).length === 7, 'the HTML\'s claims table does not have 7 rows');
+    check((html.match(/class="claim-row /g) || []).length === 9, 'the HTML\'s claims table does not have 9 rows');
     log(`downloads: JSON = the report (${reportRes.bytes.length} bytes); HTML ${html.length} chars, ${svgs} inline SVGs, the report embedded${embedded[1] ? ' (escaped)' : ' verbatim'}`);
     // The HTML on its own, no JavaScript: the figures are there and sized.
     const bare = await browser.newContext({ javaScriptEnabled: false, viewport: { width: 1200, height: 900 } });

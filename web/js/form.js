@@ -30,6 +30,7 @@ const PARAM_HINTS = {
   growth_friction: '1: μ acts while the disks grow; 0: frictionless growth',
   relax_friction: '1: μ acts in the relaxation under P; 0: frictionless (φ0 depends on P̂ alone)',
   relax_min_steps: 'fewest steps of the relaxation under P',
+  phi_ini_region: 'what φ_ini counts: 0 eq. (10), bulk + wall disks; 1 bulk disks; 2 bulk over the strip they reach',
 };
 const AXIS_KEYS = new Set(['pressure', 'gamma', 'mu', 'seed']);
 

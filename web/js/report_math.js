@@ -207,6 +207,12 @@ export function fig3Curves(report, { logX = true } = {}) {
 // Each series: x = P̂, y = the strain, minus/plus = the bracket around it on the grid (γ_c's
 // bracket is [the previous grid γ0,eff, γ_c]; γ_S's the two grid points around it). notes: the
 // server's reason where a strain is undefined, per pressure.
+// What φ_ini counts (the engine's phi_ini_region).
+const PHI_INI_REGIONS = ['eq. (10): bulk + wall disks over L0 L_y', 'bulk disks over L0 L_y', 'bulk disks over the strip they reach'];
+
+// Fig. 4: at μ = 1, δφ "takes finite value for γ0,eff > 10^-4" (claims 1 and 9).
+export const PAPER_ONSET_GAMMA = 1e-4;
+
 export function criticalStrainSeries(report, mu = PAPER_FIG4_MU) {
   const rows = (Array.isArray(report?.critical_strains) ? report.critical_strains : [])
     .filter((r) => isNum(r.mu) && same(r.mu, mu) && isNum(r.pressure) && r.pressure > 0)
@@ -230,7 +236,13 @@ export function criticalStrainSeries(report, mu = PAPER_FIG4_MU) {
     if (!(isNum(r.gamma_s) && r.gamma_s > 0) && r.gamma_s_note) notes.push({ pressure: r.pressure, which: 'γ_S', note: r.gamma_s_note });
   }
   const claim7 = (report?.claims || []).find((c) => c.id === 7);
-  return { mu, rows, gammaC: series('gamma_c', 'gamma_c_bracket'), gammaS: series('gamma_s', 'gamma_s_bracket'), notes, slopes: claim7?.slopes ?? null };
+  const claim9 = (report?.claims || []).find((c) => c.id === 9);
+  return {
+    mu, rows, gammaC: series('gamma_c', 'gamma_c_bracket'), gammaS: series('gamma_s', 'gamma_s_bracket'), notes,
+    slopes: claim7?.slopes ?? null,
+    // Claim 9: where γ_c stands against the paper's onset of dilatancy at μ = 1, 1e-4 (Fig. 4).
+    paperOnset: PAPER_ONSET_GAMMA, onsets: Array.isArray(claim9?.onsets) ? claim9.onsets : [],
+  };
 }
 
 // Every value of an axis ("pressure", "mu", "gamma") in the campaign's definition, else in its
@@ -303,7 +315,7 @@ export function fidelityRows(report) {
     ['Δt', fmt(f.dt)],
     ['cycles', cycles],
     ['seeds', fmt(f.seeds)],
-    ['φ_ini', fmt(f.phi_ini)],
+    ['φ_ini', fmt(f.phi_ini) + (isNum(f.phi_ini_region) ? ` (${PHI_INI_REGIONS[f.phi_ini_region] ?? f.phi_ini_region})` : '')],
     ['friction while growing', f.growth_friction === undefined ? '—' : friction(f.growth_friction)],
     ['friction while relaxing under P', f.relax_friction === undefined ? '—' : friction(f.relax_friction)],
     ['relaxation, at least', f.relax_min_steps === undefined ? '—' : `${fmt(f.relax_min_steps)} steps`],

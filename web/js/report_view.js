@@ -163,6 +163,14 @@ function drawFigures(report) {
   });
   if (cs.gammaC.x.length) tc.push(series(cs.gammaC, 'γ_c (dilatancy sets in)', 'circle', '#2166ac'));
   if (cs.gammaS.x.length) tc.push(series(cs.gammaS, 'γ_S (G′ softens)', 'square-open', '#b2182b'));
+  const pressures = gridValues(report, 'pressure').filter((v) => v > 0);
+  if (tc.length && pressures.length) {
+    tc.push({
+      type: 'scatter', mode: 'lines', name: 'the paper: dilatancy from 1e-4 (claim 9)',
+      x: [Math.min(...pressures), Math.max(...pressures)], y: [cs.paperOnset, cs.paperOnset],
+      line: { color: '#2166ac', dash: 'dash', width: 1 }, hoverinfo: 'skip',
+    });
+  }
   plot($('rf-critical'), tc, {
     xaxis: logAxis({ title: { text: 'P̂' }, type: 'log', exponentformat: 'power' }, gridValues(report, 'pressure')),
     yaxis: tc.length ? { title: { text: 'γ0,eff' }, type: 'log', exponentformat: 'power' } : logAxis({ title: { text: 'γ0,eff' }, type: 'log', exponentformat: 'power' }, gammas),
@@ -172,9 +180,12 @@ function drawFigures(report) {
   $('rf-critical').dataset.traces = String(tc.length);
   const slopes = cs.slopes
     ? ` Slopes d log γ / d log P̂: γ_S ${num(cs.slopes.gamma_s, 3)}, γ_c ${num(cs.slopes.gamma_c, 3)} (claim 7).` : '';
+  const onsets = cs.onsets.filter((o) => isNum(o.decades_from_paper));
+  const late = onsets.length
+    ? ` γ_c against the paper's 1e-4 (claim 9): ${onsets.map((o) => `${num(o.decades_from_paper, 2)} decades at P̂ = ${num(o.pressure)}`).join(', ')}.` : '';
   const notes = cs.notes.length ? ` Not defined: ${cs.notes.map((n) => `${n.which} at P̂ = ${num(n.pressure)} (${n.note})`).join('; ')}.` : '';
   $('rc-critical').textContent = `γ_c: the smallest γ0,eff beyond which δφ stays negative beyond its error; γ_S: where G′ falls below half its plateau (the companion paper's softening point), at μ = ${num(cs.mu)}. ` +
-    `Bars: the grid points that bracket each.${slopes}${notes}`;
+    `Bars: the grid points that bracket each.${slopes}${late}${notes}`;
 
   // Every (P̂, μ)'s strains, as a table.
   const rows = (report.critical_strains || []).slice().sort((a, b) => a.pressure - b.pressure || a.mu - b.mu);

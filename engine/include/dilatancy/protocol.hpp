@@ -97,6 +97,11 @@ ProtocolResult run_protocol(const ProtocolParams& params, const RunControl& cont
 // N_w, the disks of each wall row: L0 = N_w d0, chosen so the box is about square at φ_ini.
 int protocol_wall_disks(int n, double phi_ini);
 
+// L_y for the bulk disks' area, N_w and φ_ini read as ProtocolParams::phi_ini_region says
+// (0: eq. (10), the area of the bulk and N_w wall disks over L0 L_y; 1: the bulk over L0 L_y;
+// 2: the bulk over L0 (L_y − d0), the strip between the walls' inner edges).
+double protocol_box_height(double bulk_area, int n_wall, double phi_ini, int region);
+
 // The state after placement (before growth): sizes, box, walls. Exposed for tests.
 State make_protocol_state(const ProtocolParams& params);
 
