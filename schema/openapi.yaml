@@ -2071,6 +2071,14 @@ components:
           type: integer
           enum: [0, 1, 2]
           description: 'what phi_ini counts: 0 = eq. (10), bulk and N_w wall disks over L0 Ly; 1 = bulk disks over L0 Ly; 2 = bulk disks over the strip they reach, L0 (Ly - d0) (issue 29)'
+        damping_velocity:
+          type: integer
+          enum: [0, 1]
+          description: 'the velocity the dashpots see: 0 = v + (dt/2) a, at the time of the positions; 1 = the stored v (plain symplectic Euler) (issue 29)'
+        slip_rule:
+          type: integer
+          enum: [0, 1]
+          description: 'a sliding contact: 0 = the spring reset to the Coulomb limit (Luding 2008); 1 = the force capped, the spring kept (eq. (9) literally) (issue 29)'
       example:
         n: 2000
         pressure: 0.002
@@ -2175,6 +2183,14 @@ components:
           type: integer
           enum: [0, 1, 2]
           description: 'what phi_ini counts (engine default 0: eq. (10) with the wall term)'
+        damping_velocity:
+          type: integer
+          enum: [0, 1]
+          description: 'the velocity the dashpots see (engine default 0: v + (dt/2) a)'
+        slip_rule:
+          type: integer
+          enum: [0, 1]
+          description: 'a sliding contact (engine default 0: the spring reset to the Coulomb limit)'
       example:
         n: 400
 
@@ -3324,7 +3340,7 @@ components:
                      transient_cycles: 10, measured_cycles: 10, phi_ini: 0.82, skin: 0.15,
                      samples_per_cycle: 100, growth_steps: 20000, relax_max_steps: 2000000,
                      max_overlap: 0.25, growth_friction: 0, relax_friction: 1, relax_min_steps: 0,
-                     phi_ini_region: 0}
+                     phi_ini_region: 0, damping_velocity: 0, slip_rule: 0}
             engine_version: 0.1.0
             seeds: [1, 2, 3]
           - pressure: 0.002
@@ -3341,12 +3357,13 @@ components:
                      transient_cycles: 10, measured_cycles: 10, phi_ini: 0.82, skin: 0.15,
                      samples_per_cycle: 100, growth_steps: 20000, relax_max_steps: 2000000,
                      max_overlap: 0.25, growth_friction: 0, relax_friction: 1, relax_min_steps: 0,
-                     phi_ini_region: 0}
+                     phi_ini_region: 0, damping_velocity: 0, slip_rule: 0}
             engine_version: 0.1.0
             seeds: [1]
         grouped_by: [pressure, mu, gamma, n, frequency, dt, transient_cycles, measured_cycles,
                      phi_ini, skin, samples_per_cycle, growth_steps, relax_max_steps, max_overlap,
-                     growth_friction, relax_friction, relax_min_steps, phi_ini_region, engine_version]
+                     growth_friction, relax_friction, relax_min_steps, phi_ini_region, damping_velocity,
+                     slip_rule, engine_version]
         total: 2
 
     Snapshot:

@@ -159,7 +159,7 @@ Json Service::campaign_report(Id id, const std::string& phi0) {
   const Json& f = definition["fidelity"];
   Json fidelity = {{"preset", definition["preset"]}, {"seeds", definition["seeds"]}};
   for (const char* key : {"n", "frequency", "dt", "transient_cycles", "measured_cycles", "phi_ini", "phi_ini_region",
-                          "growth_friction", "relax_friction", "relax_min_steps"})
+                          "growth_friction", "relax_friction", "relax_min_steps", "damping_velocity", "slip_rule"})
     fidelity[key] = f.contains(key) ? f[key] : Json(nullptr);
   const Store::SweepCost cost = store_.sweep_cost(id);
 

@@ -28,9 +28,11 @@ struct Collision {
 double closing_velocity(const State& s) { return s.particles.vx[0] - s.particles.vx[1]; }
 
 // Runs until the pair has touched and separated again; e = −v_after/v_before.
-Collision collide(double diameter, double dt, double phase) {
+// extrapolate: the dashpots see u = v + (Δt/2) a (the default) or the stored v (stepper.hpp).
+Collision collide(double diameter, double dt, double phase, bool extrapolate = true) {
   const double gap = 0.1 + phase * 2 * kSpeed * dt;
   SceneSetup s = prepare_scene(testing::head_on_pair(diameter, dt, gap, kSpeed));
+  s.settings.extrapolate_velocity = extrapolate;
   const double v_before = closing_velocity(s.state);
   long long in_contact = 0;
   bool touched = false;
@@ -64,12 +66,12 @@ struct PhaseStats {
   double worst_duration_error = 0;  // max |t_c − π/ω|
 };
 
-PhaseStats over_phases(double diameter, double dt) {
+PhaseStats over_phases(double diameter, double dt, bool extrapolate = true) {
   const Analytic a = analytic(diameter);
   PhaseStats st;
   double sum = 0;
   for (int k = 0; k < kPhases; ++k) {
-    const Collision c = collide(diameter, dt, (k + 0.37) / kPhases);
+    const Collision c = collide(diameter, dt, (k + 0.37) / kPhases, extrapolate);
     sum += c.restitution;
     st.worst_error = std::max(st.worst_error, std::fabs(c.restitution / a.restitution - 1));
     st.worst_duration_error = std::max(st.worst_duration_error, std::fabs(c.duration - a.duration));
@@ -118,6 +120,25 @@ TEST_P(RestitutionTest, WithinTenPercentAtThePaperStep) {
   // Worst phase: one step of the contact's attractive end, Δt ξn / m_eff, bounds the spread.
   const double m_eff = d * d / 2;
   EXPECT_LT(st.worst_error, 0.05 / m_eff + 0.05);
+}
+
+// The plain symplectic Euler step (the dashpots see the stored v; ProtocolParams::
+// damping_velocity = 1, the paper's "symplectic Euler method" read literally) converges to the
+// same closed form, but at the paper's Δt its dissipation is first order in Δt: its restitution
+// is far further off than the default's.
+TEST_P(RestitutionTest, PlainSymplecticEulerConvergesButIsFarOffAtThePaperStep) {
+  const double d = GetParam();
+  const PhaseStats small = over_phases(d, 0.001, false), mid = over_phases(d, 0.01, false);
+  const PhaseStats plain = over_phases(d, 0.05, false), extrapolated = over_phases(d, 0.05, true);
+  std::printf("d = %.1f: stored v: mean error dt = 0.05 %+.2f %%, 0.01 %+.2f %%, 0.001 %+.3f %%; "
+              "u = v + (dt/2) a at 0.05: %+.2f %%\n",
+              d, 100 * plain.mean_error, 100 * mid.mean_error, 100 * small.mean_error, 100 * extrapolated.mean_error);
+  // First order: the error shrinks with the step, to a few per cent at 0.001 for the stiffly
+  // damped 0.8 pair (Δt ξn / m_eff = 0.003 a step).
+  EXPECT_LT(std::fabs(small.mean_error), std::fabs(mid.mean_error));
+  EXPECT_LT(std::fabs(mid.mean_error), std::fabs(plain.mean_error));
+  EXPECT_LT(std::fabs(small.mean_error), 0.03);
+  EXPECT_GT(std::fabs(plain.mean_error), 3 * std::fabs(extrapolated.mean_error));
 }
 
 INSTANTIATE_TEST_SUITE_P(Pairs, RestitutionTest, ::testing::Values(1.0, 0.8));

@@ -107,11 +107,16 @@ TEST(PairLoops, ObservedAndFastLoopsGiveTheSameStep) {
 // cell order as the protocol runs it, with and without friction: every disk's force and torque
 // after one step must agree to round-off.
 TEST(PairLoops, FastLoopMatchesAPlainReferenceLoop) {
+  struct Case {
+    double mu;
+    int slip_rule;  // 1: eq. (9)'s capped force (TangentialCoulombCapped)
+  };
   for (PairLoop loop : {PairLoop::fastest, PairLoop::avx2, PairLoop::portable})
-  for (double mu : {1.0, 0.0}) {
+  for (const auto [mu, slip_rule] : {Case{1.0, 0}, Case{0.0, 0}, Case{1.0, 1}}) {
     ProtocolParams pp;
     pp.n = 400;
     pp.mu = mu;
+    pp.slip_rule = slip_rule;
     pp.gamma = 0.1;
     pp.frequency = 1e-2;
     pp.transient_cycles = 0;
@@ -154,11 +159,12 @@ TEST(PairLoops, FastLoopMatchesAPlainReferenceLoop) {
       worst_torque =
           std::max(worst_torque, std::fabs(Frictional::torque(p.radius[i], f.ft_sum()) - (-p.radius[i] * ft[i])));
     }
-    std::printf("%s loop, mu %g: %zu contacts, %zu pairs, largest |f_n| %.3e, worst "
+    std::printf("%s loop, mu %g, %s: %zu contacts, %zu pairs, largest |f_n| %.3e, worst "
                 "difference: force %.2e, torque %.2e\n",
-                loop_name.c_str(), mu, contacts.size(), s.pairs.size(), scale, worst_force, worst_torque);
-    EXPECT_LT(worst_force, 1e-12 * scale) << loop_name << ", mu = " << mu;
-    EXPECT_LT(worst_torque, 1e-12 * scale) << loop_name << ", mu = " << mu;
+                loop_name.c_str(), mu, describe(r.shear_effects).c_str(), contacts.size(), s.pairs.size(), scale,
+                worst_force, worst_torque);
+    EXPECT_LT(worst_force, 1e-12 * scale) << loop_name << ", mu = " << mu << ", slip_rule " << slip_rule;
+    EXPECT_LT(worst_torque, 1e-12 * scale) << loop_name << ", mu = " << mu << ", slip_rule " << slip_rule;
   }
 }
 

@@ -105,6 +105,46 @@ TEST(TangentialCundallStrack, SlidesAtTheLimitWithTheSpringReset) {
   }
 }
 
+// Eq. (9) literally (TangentialCoulombCapped): sliding caps the force and keeps the spring. At
+// f_n = 1, μ = 0.5, kt = 1/2, ξt = 1, a contact slipping at c_t = +0.1 sticks while
+// |−kt ξ − ξt c_t| < μ f_n, i.e. until ξ = 0.8 (160 steps of c_t Δt = 0.005), and slides on to
+// ξ = 2 after 400 steps. Reversed (c_t = −0.1): the reset law sticks at once (its spring sits at
+// the limit); the capped law keeps the old force — now along the new slip — while
+// −kt ξ + ξt |c_t| <= −μ f_n, i.e. until ξ has unwound to 1.2: 160 steps more.
+TEST(TangentialCoulombCapped, KeepsTheSpringWhileSlidingAndSlidesOnAfterAReversal) {
+  const ContactParams c = paper_contact(0.5);
+  const double fn = 1.0, dt = 0.05, ct = 0.1;
+  double capped = 0, reset = 0;
+  for (int k = 0; k < 400; ++k) {
+    const auto a = TangentialCoulombCapped::force(c, capped, ct, fn, dt);
+    const auto b = TangentialCundallStrack::force(c, reset, ct, fn, dt);
+    capped = a.spring;
+    reset = b.spring;
+    if (k >= 161) {  // both slide at the limit once the spring has built up
+      ASSERT_TRUE(a.sliding && b.sliding) << "step " << k;
+      EXPECT_DOUBLE_EQ(a.force, -c.mu * fn);
+      EXPECT_DOUBLE_EQ(b.force, -c.mu * fn);
+    }
+  }
+  EXPECT_NEAR(capped, 400 * ct * dt, 1e-12) << "the spring is the whole tangential displacement";
+  EXPECT_NEAR(-c.kt * reset - c.xi_t * ct, -c.mu * fn, 1e-15) << "the reset spring sits at the limit";
+  // Reversed: the reset law sticks at the first step.
+  EXPECT_FALSE(TangentialCundallStrack::force(c, reset, -ct, fn, dt).sliding);
+  int sliding_on = 0;
+  for (int k = 0; k < 1000; ++k) {
+    const auto a = TangentialCoulombCapped::force(c, capped, -ct, fn, dt);
+    capped = a.spring;
+    if (!a.sliding) break;
+    EXPECT_DOUBLE_EQ(a.force, -c.mu * fn) << "still the old direction: along the new slip";
+    ++sliding_on;
+  }
+  EXPECT_NEAR(sliding_on, 160, 1);
+  EXPECT_FALSE(TangentialCoulombCapped::force(c, 0.0, 0.01, fn, dt).sliding);
+  EXPECT_DOUBLE_EQ(TangentialCoulombCapped::force(c, 0.01, 0.02, fn, dt).force,
+                   TangentialCundallStrack::force(c, 0.01, 0.02, fn, dt).force)
+      << "below the limit the two laws are one";
+}
+
 TEST(TangentialLaws, NeededOnlyWithFriction) {
   EXPECT_TRUE(TangentialCundallStrack::needed(paper_contact(0.1)));
   EXPECT_FALSE(TangentialCundallStrack::needed(paper_contact(0.0)));
@@ -178,9 +218,9 @@ TEST(LawList, DrivesMinimalEffectsAndDescribe) {
   EXPECT_EQ(minimal_effects(c, drive, false, false).tangential, TangentialLaw::none);
 
   std::string names;
-  for (TangentialLaw id : {TangentialLaw::none, TangentialLaw::cundall_strack})
+  for (TangentialLaw id : {TangentialLaw::none, TangentialLaw::cundall_strack, TangentialLaw::coulomb_capped})
     names += with_law(TangentialLaws{}, id, []<class Law>() { return std::string(Law::name) + ";"; });
-  EXPECT_EQ(names, "frictionless;cundall_strack;");
+  EXPECT_EQ(names, "frictionless;cundall_strack;coulomb_capped;");
   EXPECT_EQ(with_law(NormalLaws{}, NormalLaw::linear_dashpot, []<class Law>() { return std::string(Law::name); }),
             "linear_dashpot");
 }

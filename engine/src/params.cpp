@@ -18,7 +18,7 @@ namespace {
   [](const ProtocolParams& p) { return static_cast<double>(p.name); },        \
       [](ProtocolParams& p, double v) { p.name = static_cast<decltype(p.name)>(v); }
 
-const std::array<ParamSpec, 19> kSpecs{{
+const std::array<ParamSpec, 21> kSpecs{{
     {"n", "number of bulk disks, a multiple of 4", 4, 1000000, false, true, DILATANCY_FIELD(n)},
     {"pressure", "confining pressure P/kn (paper: 2e-5 to 2e-3)", 1e-7, 0.1, false, false,
      DILATANCY_FIELD(pressure)},
@@ -59,6 +59,14 @@ const std::array<ParamSpec, 19> kSpecs{{
      "what phi_ini counts: 0 = eq. (10), bulk and N_w wall disks over L0 Ly; 1 = bulk disks over L0 Ly; "
      "2 = bulk disks over the strip they reach, L0 (Ly - d0)",
      0, 2, false, true, DILATANCY_FIELD(phi_ini_region)},
+    {"damping_velocity",
+     "the velocity the dashpots see: 0 = v + (dt/2) a, at the time of the positions; 1 = the stored v "
+     "(plain symplectic Euler)",
+     0, 1, false, true, DILATANCY_FIELD(damping_velocity)},
+    {"slip_rule",
+     "a sliding contact's spring: 0 = reset to the Coulomb limit (Luding 2008); 1 = kept, the force capped "
+     "(eq. (9) literally)",
+     0, 1, false, true, DILATANCY_FIELD(slip_rule)},
 }};
 
 #undef DILATANCY_FIELD

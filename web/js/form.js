@@ -31,6 +31,8 @@ const PARAM_HINTS = {
   relax_friction: '1: μ acts in the relaxation under P; 0: frictionless (φ0 depends on P̂ alone)',
   relax_min_steps: 'fewest steps of the relaxation under P',
   phi_ini_region: 'what φ_ini counts: 0 eq. (10), bulk + wall disks; 1 bulk disks; 2 bulk over the strip they reach',
+  damping_velocity: 'the velocity the dashpots see: 0 v + (Δt/2) a; 1 the stored v (plain symplectic Euler)',
+  slip_rule: 'a sliding contact: 0 spring reset to the Coulomb limit; 1 force capped, spring kept (eq. (9) literally)',
 };
 const AXIS_KEYS = new Set(['pressure', 'gamma', 'mu', 'seed']);
 

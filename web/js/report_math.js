@@ -319,6 +319,8 @@ export function fidelityRows(report) {
     ['friction while growing', f.growth_friction === undefined ? '—' : friction(f.growth_friction)],
     ['friction while relaxing under P', f.relax_friction === undefined ? '—' : friction(f.relax_friction)],
     ['relaxation, at least', f.relax_min_steps === undefined ? '—' : `${fmt(f.relax_min_steps)} steps`],
+    ['dashpots see', f.damping_velocity === undefined ? '—' : f.damping_velocity === 1 ? 'the stored v (plain symplectic Euler)' : 'v + (Δt/2) a'],
+    ['a sliding contact', f.slip_rule === undefined ? '—' : f.slip_rule === 1 ? 'force capped, spring kept (eq. (9) literally)' : 'spring reset to the Coulomb limit'],
   ];
 }
 

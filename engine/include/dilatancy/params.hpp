@@ -35,6 +35,13 @@ struct ProtocolParams {
   // bulk disks alone over L0 L_y; 2 = the bulk disks over the strip they can reach between the
   // walls' inner edges, L0 (L_y − d0) (the same bulk density at every N).
   int phi_ini_region = 0;
+  // The velocity the dashpots see (StepSettings::extrapolate_velocity): 0 = u = v + (Δt/2) a at
+  // the time of the positions; 1 = the stored v, the plain symplectic Euler step.
+  int damping_velocity = 0;
+  // The tangential force on sliding (eq. (9)): 0 = the spring reset to the Coulomb limit
+  // (TangentialCundallStrack, Luding 2008); 1 = the force capped, the spring kept
+  // (TangentialCoulombCapped, eq. (9) literally).
+  int slip_rule = 0;
 };
 
 struct ParamSpec {

@@ -34,6 +34,11 @@ struct StepSettings {
   // other counts differ by round-off in the order of some force sums, a chaotic packing then
   // taking another path as a new seed would. Fewer are used for a small bulk.
   int threads = 1;
+  // The velocity the dashpots and the tangential spring's growth see (stepper.hpp): true, u =
+  // v + (Δt/2) a, the velocity at the time of the positions (the default); false, the stored v
+  // of the symplectic Euler step, as the paper's "symplectic Euler method" reads literally
+  // (ProtocolParams::damping_velocity, issue 29).
+  bool extrapolate_velocity = true;
 };
 
 // Runs `steps` steps. Wall readings of every step are added to `sums`; when `observe` is given

@@ -5,6 +5,6 @@
 namespace dilatancy {
 
 enum class NormalLaw { linear_dashpot };
-enum class TangentialLaw { none, cundall_strack };
+enum class TangentialLaw { none, cundall_strack, coulomb_capped };
 
 }  // namespace dilatancy

@@ -13,6 +13,7 @@
 
 #include "dilatancy/laws/law_ids.hpp"
 #include "dilatancy/laws/normal_linear_dashpot.hpp"
+#include "dilatancy/laws/tangential_coulomb_capped.hpp"
 #include "dilatancy/laws/tangential_cundall_strack.hpp"
 #include "dilatancy/laws/tangential_none.hpp"
 
@@ -22,7 +23,7 @@ template <class... Laws>
 struct LawList {};
 
 using NormalLaws = LawList<NormalLinearDashpot>;
-using TangentialLaws = LawList<TangentialNone, TangentialCundallStrack>;
+using TangentialLaws = LawList<TangentialNone, TangentialCundallStrack, TangentialCoulombCapped>;
 
 // Calls fn.template operator()<Law>() for the law of the list whose id is `id`, and returns
 // what it returns. Once per run, not per contact: this is how a run's choice becomes a compiled

@@ -22,7 +22,7 @@ struct BulkIntegrator {
   DILATANCY_HOT_CLONES static double step(State& s, const StepSettings& set, std::size_t from,
                                           std::size_t to) {
     auto& p = s.particles;
-    const double dt = set.dt, half = 0.5 * dt;
+    const double dt = set.dt, half = set.extrapolate_velocity ? 0.5 * dt : 0.0;  // u = v without it
     const double ax = BodyForce::ax(set.drive), ay = BodyForce::ay(set.drive);
     double* __restrict vx = p.vx.data();
     double* __restrict vy = p.vy.data();
