@@ -92,6 +92,9 @@ def table(args):
             "n": p["n"], "frequency": p["frequency"], "transient_cycles": p["transient_cycles"],
             "measured_cycles": p["measured_cycles"], "growth_friction": p.get("growth_friction"),
             "relax_friction": p.get("relax_friction"), "relax_min_steps": p.get("relax_min_steps"),
+            # The readings of issue 29 (absent from an older engine's params: their defaults).
+            "phi_ini": p.get("phi_ini"), "phi_ini_region": p.get("phi_ini_region", 0),
+            "damping_velocity": p.get("damping_velocity", 0), "slip_rule": p.get("slip_rule", 0),
             "job_id": full["id"], "cpu_time_s": full["provenance"].get("cpu_time_s"),
         })
     rows.sort(key=lambda r: (r["pressure"], r["mu"], r["gamma"], r["seed"]))

@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """The preparation readings against the paper's claims (issue 14; README "Reproducing the paper").
 
-  readings_table.py [--claims 2,3,4,5] NAME=REPORT.json ...   (reports of campaigns on the same
-                                                             grid, one reading each)
+  readings_table.py [--claims 2,3,4,5] [--common] NAME=REPORT.json ...   (reports of campaigns
+                                          on the same grid, one reading each; --common: only the
+                                          points every report has)
 
 Prints, as Markdown: per reading, phi0 and delta_phi (mean ± between-seed SE) at each point, the
 verdict of every claim, and the effect of the other readings of eq. (10)'s wall term (0 or 2 N_w
@@ -24,15 +25,20 @@ def main():
     readings = []
     args = sys.argv[1:]
     wanted = None
-    if len(args) >= 2 and args[0] == "--claims":
-        wanted = {int(c) for c in args[1].split(",")}
-        args = args[2:]
+    common = False
+    while args and args[0] in ("--claims", "--common"):
+        if args[0] == "--common":
+            common, args = True, args[1:]
+        else:
+            wanted = {int(c) for c in args[1].split(",")}
+            args = args[2:]
     for arg in args:
         name, path = arg.split("=", 1)
         readings.append((name, json.load(open(path))))
     if not readings:
         sys.exit(__doc__)
-    keys = sorted({(p["pressure"], p["mu"], p["gamma"]) for _, r in readings for p in r["points"]})
+    key_sets = [{(p["pressure"], p["mu"], p["gamma"]) for p in r["points"]} for _, r in readings]
+    keys = sorted(set.intersection(*key_sets) if common else set.union(*key_sets))
     print("| P̂ | μ | γ0,eff | " + " | ".join("δφ (%s)" % n for n, _ in readings) + " |")
     print("|---|---|---|" + "---|" * len(readings))
     for k in keys:
@@ -41,6 +47,19 @@ def main():
             p = next((p for p in r["points"] if (p["pressure"], p["mu"], p["gamma"]) == k), None)
             cells.append(fmt(p and p["delta_phi"], p and p["delta_phi_se"]))
         print("| %g | %g | %g | %s |" % (k + (" | ".join(cells),)))
+    print()
+    # φ0 per curve (mean over its points, each a mean over seeds): where the prepared packing
+    # stands, the quantity the readings move.
+    curves = sorted({(k[0], k[1]) for k in keys})
+    print("| P̂ | μ | " + " | ".join("φ0 (%s)" % n for n, _ in readings) + " |")
+    print("|---|---|" + "---|" * len(readings))
+    for pressure, mu in curves:
+        cells = []
+        for _, r in readings:
+            v = [p["phi0"] for p in r["points"] if (p["pressure"], p["mu"]) == (pressure, mu) and p["phi0"] is not None
+                 and (p["pressure"], p["mu"], p["gamma"]) in keys]
+            cells.append("%.4f" % (sum(v) / len(v)) if v else "–")
+        print("| %g | %g | %s |" % (pressure, mu, " | ".join(cells)))
     print()
     shown = lambda r: [c for c in r["claims"] if wanted is None or c["id"] in wanted]
     print("| reading | φ0 range | " + " | ".join("claim %d" % c["id"] for c in shown(readings[0][1])) + " |")

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <numbers>
 #include <cstdlib>
 #include <string>
 
 #include "dilatancy/errors.hpp"
 #include "dilatancy/params.hpp"
+#include "dilatancy/protocol.hpp"
 
 namespace dilatancy {
 
@@ -59,9 +61,14 @@ ProtocolParams shortened_for_test(const ProtocolParams& params, int shorten) {
   // a 400-disk packing (unstable at step 93); it is a small share of a run anyway.
   p.relax_max_steps = fewer(p.relax_max_steps);
   p.relax_min_steps = fewer(p.relax_min_steps);
-  // A cycle keeps at least 20 steps and one step a sample (validate's own floors).
+  // A cycle keeps at least 20 steps and one step a sample (validate's own floors), and the walls
+  // move at most a quarter of the skin a step (validate refuses half: a large γ0,eff driven
+  // faster heats the packing until the energy check stops it). Never slower than asked.
   const double min_steps_per_cycle = std::max(20, p.samples_per_cycle);
-  p.frequency = std::min(p.frequency * shorten, 1.0 / (p.dt * min_steps_per_cycle));
+  double fastest = 1.0 / (p.dt * min_steps_per_cycle);
+  const double amplitude = p.gamma * protocol_wall_disks(p.n, p.phi_ini) / 2;
+  if (amplitude > 0) fastest = std::min(fastest, 0.25 * p.skin / (amplitude * 2 * std::numbers::pi * p.dt));
+  p.frequency = std::max(p.frequency, std::min(p.frequency * shorten, fastest));
   return p;
 }
 

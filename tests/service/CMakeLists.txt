@@ -34,7 +34,13 @@ foreach(t ${SERVICE_TESTS})
   target_link_libraries(${t} PRIVATE dilatancy_service_harness GTest::gtest_main)
   add_dependencies(${t} dilatancy-server dilatancy-worker)
   set_target_properties(${t} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS service)
+  # The load test bounds latencies in wall time (a reader under 500 streams and 200 slow
+  # clients): it runs alone, not beside other tests that take the cores.
+  set(serial)
+  if(t STREQUAL "test_load")
+    set(serial RUN_SERIAL TRUE)
+  endif()
+  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS service ${serial})
 endforeach()
 
 # The migration tests build old databases with the sqlite3 C API from schema/migrations/.

@@ -89,6 +89,11 @@ std::string tail(const std::string& text, std::size_t lines) {
   return text.substr(pos == 0 ? 0 : pos + 1);
 }
 
+void create_file(const std::string& path) {
+  std::ofstream out(path, std::ios::app);
+  if (!out) throw std::runtime_error("cannot create " + path);
+}
+
 // ---- processes ----------------------------------------------------------------------------
 
 Child::Child(std::string name, const std::vector<std::string>& argv, std::string log_path,
@@ -273,6 +278,30 @@ int free_port() {
   if (can_bind(0, &p) && p > 0) return p;
   throw std::runtime_error(std::string("free_port: no free port on 127.0.0.1: ") + std::strerror(errno));
 }
+
+// ---- the test hooks -----------------------------------------------------------------------
+
+std::vector<std::string> hold_env(double fraction, const std::string& release_file) {
+  std::ostringstream at;
+  at << "DILATANCY_TEST_HOLD_AT=" << fraction;
+  std::vector<std::string> env{at.str()};
+  if (!release_file.empty()) env.push_back("DILATANCY_TEST_HOLD_RELEASE=" + release_file);
+  return env;
+}
+
+namespace {
+
+std::size_t occurrences(const std::string& text, const std::string& needle) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + needle.size())) ++n;
+  return n;
+}
+
+}  // namespace
+
+// The lines the engine writes (engine/src/protocol.cpp, hold_for_test).
+std::size_t holds_in(const std::string& log) { return occurrences(log, "test hold: held at "); }
+std::size_t releases_in(const std::string& log) { return occurrences(log, "test hold: released"); }
 
 // ---- HTTP ---------------------------------------------------------------------------------
 

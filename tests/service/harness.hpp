@@ -56,6 +56,8 @@ class TempDir {
 
 std::string read_file(const std::string& path);         // "" when unreadable
 std::string tail(const std::string& text, std::size_t lines);
+// Creates `path` (empty, or keeps it as it is); throws when it cannot. A hold's release file.
+void create_file(const std::string& path);
 
 // ---- processes ----------------------------------------------------------------------------
 
@@ -111,6 +113,22 @@ std::vector<pid_t> children_of(pid_t parent, const std::string& needle = "");
 // running beside it) can take it while that server is down; else whatever bind(:0) gives.
 // Throws when none is found.
 int free_port();
+
+// ---- the test hooks (dilatancy/test_hooks.hpp) ----------------------------------------------
+// A test that needs a job still running at some moment holds its run there instead of
+// counting on the run being slow: then no verdict depends on the engine's speed.
+
+// "NAME=VALUE" for a worker's environment (start_worker's env, or ServerOptions::env for the
+// local workers): each run holds at its first safe point at `fraction` of its progress or
+// beyond (writing a checkpoint there first when the worker checkpoints), until `release_file`
+// exists; with no release file only a stop ends the hold (a kill, SIGTERM, a cancel).
+std::vector<std::string> hold_env(double fraction, const std::string& release_file = "");
+// In a log of workers (a standalone worker's, or a server's, where its local workers write):
+// how many runs reached their hold ("test hold: held at ..."), and how many of them were let
+// go on by the release file ("test hold: released"). A run is held now while the first count
+// is ahead of the second.
+std::size_t holds_in(const std::string& log);
+std::size_t releases_in(const std::string& log);
 
 // ---- HTTP ---------------------------------------------------------------------------------
 

@@ -4,7 +4,9 @@
 // refused naming the field.
 #include <signal.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <set>
 #include <string>
@@ -136,9 +138,21 @@ TEST_F(Adaptive, RefinesUntilItsGoalThroughServerAndWorkers) {
 TEST_F(Adaptive, StopsAtItsBudget) {
   Server& server = start_server({.workers = 2, .lease_s = 10});
   Api& api = server.api();
+  // The budget: 60 jobs' worth, at least 4 CPU s. The first batch (15 jobs) runs whatever it
+  // costs, so a fixed budget would be overrun on a machine a few times slower than the
+  // development box. One job like the sweep's measures the cost (another μ: not a point of
+  // the sweep, whose results it would otherwise lend).
+  const long long probe = submit(api, {{"name", "cost"}, {"preset", "draft"}, {"params", tiny_params()},
+                                       {"pressure", {2e-3}}, {"mu", {0.5}}, {"gamma", {0.1}}})
+                              .at("id")
+                              .get<long long>();
+  wait_sweep_state(api, probe, "done", 120s);
+  const double job_cpu_s = job(api, sweep_jobs(api, probe).at(0).at("id").get<long long>())["provenance"].at("cpu_time_s");
+  const double budget = std::max(4.0, 60 * job_cpu_s);
+  std::printf("[info] a job costs %.3f CPU s; the budget is %.2f CPU s\n", job_cpu_s, budget);
   // An error it cannot reach within the budget: δφ scatters by ~1e-3 between seeds, so 1e-6
   // asks for ~10⁶ seeds a point, and every round doubles them.
-  const Json goal = {{"delta_phi_error", 1e-6}, {"max_seeds", 1000}, {"budget_cpu_s", 4}};
+  const Json goal = {{"delta_phi_error", 1e-6}, {"max_seeds", 1000}, {"budget_cpu_s", budget}};
   const long long id = submit(api, adaptive_body(goal)).at("id").get<long long>();
   const Json r = wait_stopped(api, id, 180s);
   SCOPED_TRACE(r.dump().substr(0, 4000));
@@ -152,8 +166,8 @@ TEST_F(Adaptive, StopsAtItsBudget) {
     const Json& p = detail.at("provenance");
     if (p.at("computed_by_job") == j.at("id")) spent += p.at("cpu_time_s").get<double>();
   }
-  EXPECT_GT(spent, 2.0);  // it did spend most of it
-  EXPECT_LE(spent, 4.0);
+  EXPECT_GT(spent, budget / 2);  // it did spend most of it
+  EXPECT_LE(spent, budget);
   EXPECT_NEAR(r.at("spent_cpu_s").get<double>(), spent, 1e-6);
 }
 
@@ -165,11 +179,30 @@ TEST_F(Adaptive, ServerKilledMidRefinementResumesWithoutDuplicates) {
   Api& api1 = first.api();
   const Json goal = {{"gamma_resolution", 1.2}, {"max_rounds", 8}};
   const long long id = submit(api1, adaptive_body(goal)).at("id").get<long long>();
-  Child& worker = start_worker(first, "w1");
-  ASSERT_TRUE(wait_until([&] { return refinement(api1, id).at("round").get<int>() >= 2; }, 120s, 100ms))
-      << refinement(api1, id).dump().substr(0, 2000);
+  // The worker's runs hold half-way while `release` is absent, and the test lets them go on
+  // one at a time until round 2 is planned: the kill then comes with a job of that round held,
+  // so mid-refinement (a round is planned only once none of its sweep's jobs is left), however
+  // fast the engine is. No checkpoints: the hold would write one; this test is not about them.
+  const std::string release = dir_ / "release";
+  Child& worker = start_worker(first, "w1", {"--checkpoint-every-s", "0"}, hold_env(0.5, release));
+  Json at_kill;
+  ASSERT_TRUE(wait_until([&] {
+    const std::string log = worker.log();
+    if (holds_in(log) == releases_in(log)) return false;  // no run held right now
+    at_kill = refinement(api1, id);
+    if (at_kill.at("round").get<int>() >= 2) return true;
+    // This run goes on (and, if the next one comes quickly, that one too), the next holds.
+    const std::size_t released = releases_in(log) + 1;
+    create_file(release);
+    wait_until([&] { return releases_in(worker.log()) >= released; }, 60s, 5ms);
+    std::filesystem::remove(release);
+    return false;
+  }, 300s, 20ms)) << "round 2 was not planned; " << refinement(api1, id).dump().substr(0, 2000)
+                  << "\nworker log:\n" << tail(worker.log(), 20);
+  ASSERT_EQ(at_kill.value("state", ""), "refining") << at_kill.dump().substr(0, 2000);
   first.proc().signal(SIGKILL);
   first.proc().kill_and_reap();
+  create_file(release);  // from here on the worker's runs go on unheld
 
   Server& second = start_server(options);
   Api& api2 = second.api();

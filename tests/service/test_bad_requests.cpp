@@ -178,7 +178,9 @@ TEST_F(BadRequests, RefusedAndNothingWritten) {
 // one is at fault; the server keeps answering; and nothing changes — no sweep, no result, the
 // claimed job still running at attempt 1 with no result, the queued one still queued.
 TEST_F(BadRequests, EveryDoorRefusesMalformedAndExtremeInput) {
-  Server& server = start_server({.workers = 0});
+  // The fake claim below must outlive the whole table (about a hundred requests, some of
+  // 65 MiB, each checked with four reads) on a slow or sanitizer build too: a long lease.
+  Server& server = start_server({.workers = 0, .lease_s = 600});
   Api& api = server.api();
   const std::string version = api.get_ok("/api/health")["engine"].at("version");
   const long long sweep_id = submit(api, {{"name", "two"}, {"preset", "draft"}, {"params", tiny_params()},

@@ -16,16 +16,20 @@ TEST_F(Cancel, CancelStopsTheRunningJobAndTheWorkerMovesOn) {
                                    {"params", slow_params()}});
   const long long sweep_id = answer["id"];
   ASSERT_EQ(answer.value("jobs", -1), 3);
-  start_worker(server, "w");
+  // The worker's runs hold at 30 % until `release` exists: the cancel comes while the first
+  // job runs and the other two wait, however fast the engine is. Only the cancel ends that
+  // hold; the file is made once it did, for the new work after it.
+  const std::string release = dir_ / "release";
+  Child& worker = start_worker(server, "w", {}, hold_env(0.3, release));
 
   Json running;
   ASSERT_TRUE(wait_until([&] {
     const auto jobs = sweep_jobs(api, sweep_id, "running");
-    if (jobs.empty()) return false;
+    if (jobs.empty() || holds_in(worker.log()) != 1) return false;
     running = jobs[0];
     const Json& p = running["progress"];
-    return p.is_object() && finite_number(p.value("fraction", Json())) && p["fraction"].get<double>() > 0;
-  }, 30s)) << sweep(api, sweep_id).dump();
+    return p.is_object() && finite_number(p.value("fraction", Json())) && p["fraction"].get<double>() >= 0.3;
+  }, 120s)) << sweep(api, sweep_id).dump() << "\nworker log:\n" << tail(worker.log(), 20);
   const long long running_id = running["id"];
   EXPECT_LT(running["progress"]["fraction"].get<double>(), 0.9) << "cancelled too late to tell";
 
@@ -45,10 +49,15 @@ TEST_F(Cancel, CancelStopsTheRunningJobAndTheWorkerMovesOn) {
   r = api.post("/api/sweeps/" + std::to_string(sweep_id) + "/retry", Json::object());
   EXPECT_EQ(r.status, 409) << r.describe();
 
-  // The worker drops the cancelled job at its next heartbeat and takes new work.
+  // The worker drops the cancelled job at its next heartbeat (its held run ends there) and
+  // takes new work.
+  const std::string stopped_line = "job " + std::to_string(running_id) + " stopped by the server (cancelled)";
+  ASSERT_TRUE(wait_until([&] { return worker.log().find(stopped_line) != std::string::npos; }, 60s))
+      << "the worker was not told to stop the cancelled job; log:\n" << tail(worker.log(), 20);
+  create_file(release);
   const Json next = submit(api, {{"name", "after-cancel"}, {"preset", "draft"}, {"params", tiny_params()}});
   const long long next_id = next["id"];
-  wait_sweep_state(api, next_id, "done", 30s);
+  wait_sweep_state(api, next_id, "done", 60s);
   const double took = seconds_since(t0);
   std::printf("[info] new work done %.2f s after the cancel\n", took);
   const auto jobs = sweep_jobs(api, next_id);

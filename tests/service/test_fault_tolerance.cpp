@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <map>
 #include <set>
 #include <string>
@@ -23,14 +24,18 @@ std::string ids(const std::vector<pid_t>& pids) {
   return s;
 }
 
-// The running jobs of a sweep whose worker has reported progress (fraction > 0).
-std::vector<Json> running_with_progress(Api& api, long long sweep_id) {
+// Whether a job's reported progress has come to `fraction` (a held run reports the fraction
+// it is held at).
+bool progress_at_least(const Json& job, double fraction) {
+  const Json& p = job.contains("progress") ? job["progress"] : Json();
+  return p.is_object() && finite_number(p.value("fraction", Json())) && p["fraction"].get<double>() >= fraction;
+}
+
+// The running jobs of a sweep whose worker has reported progress of at least `fraction`.
+std::vector<Json> running_at_least(Api& api, long long sweep_id, double fraction) {
   std::vector<Json> out;
-  for (const auto& j : sweep_jobs(api, sweep_id, "running")) {
-    const Json& p = j.contains("progress") ? j["progress"] : Json();
-    if (p.is_object() && finite_number(p.value("fraction", Json())) && p["fraction"].get<double>() > 0)
-      out.push_back(j);
-  }
+  for (const auto& j : sweep_jobs(api, sweep_id, "running"))
+    if (progress_at_least(j, fraction)) out.push_back(j);
   return out;
 }
 
@@ -67,22 +72,23 @@ TEST_F(FaultTolerance, WorkerKilledMidJobIsRetried) {
   const long long sweep_id = answer["id"];
   const long long job_id = sweep_jobs(api, sweep_id).at(0)["id"];
 
-  Child& first = start_worker(server, "w-first");
+  // Held half-way until it is killed: the kill comes mid-job however fast the engine is. No
+  // checkpoints (the hold would write one), so the retry starts from zero, as after a crash
+  // before any checkpoint.
+  Child& first = start_worker(server, "w-first", {"--checkpoint-every-s", "0"}, hold_env(0.5));
   Json seen;
   ASSERT_TRUE(wait_until([&] {
     seen = job(api, job_id);
-    const Json& p = seen["progress"];
-    return seen["state"] == "running" && p.is_object() && finite_number(p.value("fraction", Json())) &&
-           p["fraction"].get<double>() > 0;
-  }, 30s, 50ms)) << "no progress reported; last: " << seen.dump().substr(0, 1000);
+    return holds_in(first.log()) == 1 && seen["state"] == "running" && progress_at_least(seen, 0.5);
+  }, 120s, 50ms)) << "never held half-way with its progress reported; last: " << seen.dump().substr(0, 1000)
+                  << "\nworker log:\n" << tail(first.log(), 20);
   EXPECT_EQ(seen.value("worker_id", ""), "w-first");
-  ASSERT_EQ(seen.value("state", ""), "running") << "the job finished before it could be killed; make slow_params slower";
   EXPECT_LT(seen["progress"]["fraction"].get<double>(), 1.0);
   first.signal(SIGKILL);
   ASSERT_TRUE(first.wait(5s)) << "the worker did not die";
 
   start_worker(server, "w-second");
-  const Json done = wait_sweep_state(api, sweep_id, "done", 90s);
+  const Json done = wait_sweep_state(api, sweep_id, "done", 120s);
   EXPECT_EQ(done["counts"].value("done", -1), 1) << done.dump();
   const Json j = job(api, job_id);
   EXPECT_EQ(j.value("attempts", -1), 2) << j.dump().substr(0, 1000);
@@ -122,10 +128,13 @@ TEST_F(FaultTolerance, UnstableRunFailsAtOnceWithItsReason) {
 
 // Test 3: a local worker (a child of the server) SIGKILLed: the server starts a new one.
 TEST_F(FaultTolerance, LocalWorkerKilledIsRestarted) {
-  Server& server = start_server({.workers = 2, .lease_s = 2});
+  // Every run holds half-way until `release` exists: the victim is killed in the middle of its
+  // job, which is then still to be run again, however fast the engine is.
+  const std::string release = dir_ / "release";
+  Server& server = start_server({.workers = 2, .lease_s = 2, .env = hold_env(0.5, release)});
   Api& api = server.api();
   std::vector<pid_t> before;
-  ASSERT_TRUE(wait_until([&] { return (before = server.worker_pids()).size() == 2; }, 10s))
+  ASSERT_TRUE(wait_until([&] { return (before = server.worker_pids()).size() == 2; }, 60s))
       << "local workers: " << ids(server.worker_pids());
 
   const Json answer = submit(api, {{"name", "kill-local"}, {"mu", {0.1, 0.5, 1.0}}, {"preset", "draft"},
@@ -133,10 +142,10 @@ TEST_F(FaultTolerance, LocalWorkerKilledIsRestarted) {
   const long long sweep_id = answer["id"];
   ASSERT_EQ(answer.value("jobs", -1), 3);
 
-  // A worker in the middle of a job: find its pid by its --id.
+  // A worker held in the middle of a job (its heartbeat says half-way): find its pid by its --id.
   std::vector<Json> running;
-  ASSERT_TRUE(wait_until([&] { return !(running = running_with_progress(api, sweep_id)).empty(); }, 30s))
-      << sweep(api, sweep_id).dump();
+  ASSERT_TRUE(wait_until([&] { return !(running = running_at_least(api, sweep_id, 0.5)).empty(); }, 120s))
+      << sweep(api, sweep_id).dump() << "\nserver log:\n" << tail(server.proc().log(), 20);
   const std::string victim_id = running[0].value("worker_id", "");
   const long long victim_job = running[0]["id"];
   pid_t victim = -1;
@@ -152,10 +161,12 @@ TEST_F(FaultTolerance, LocalWorkerKilledIsRestarted) {
   ASSERT_TRUE(wait_until([&] {
     after = server.worker_pids();
     return after.size() == 2 && std::find(after.begin(), after.end(), victim) == after.end();
-  }, 15s)) << "before " << ids(before) << ", killed " << victim << ", now " << ids(after);
+  }, 60s)) << "before " << ids(before) << ", killed " << victim << ", now " << ids(after);
   EXPECT_TRUE(server.proc().running());
 
-  const Json done = wait_sweep_state(api, sweep_id, "done", 90s);
+  // Restarted: now every held run may go on, the killed job's next attempt included.
+  create_file(release);
+  const Json done = wait_sweep_state(api, sweep_id, "done", 120s);
   EXPECT_EQ(done["counts"].value("done", -1), 3) << done.dump();
   EXPECT_EQ(done["counts"].value("failed", -1), 0) << done.dump();
   EXPECT_GE(job(api, victim_job).value("attempts", -1), 2) << "the killed job ran again";
@@ -165,7 +176,13 @@ TEST_F(FaultTolerance, LocalWorkerKilledIsRestarted) {
 
 // Test 4: the server SIGKILLed mid-sweep and restarted on the same database.
 TEST_F(FaultTolerance, ServerKilledMidSweepKeepsResults) {
-  Server& first = start_server({.workers = 2, .lease_s = 2});
+  // The first server's workers hold every run half-way while `release` is absent. Once both
+  // first runs are held, the file lets them go on and is removed again as soon as they did, so
+  // the later runs hold: two results are in and the sweep is still mid-way when the server is
+  // killed, however fast the engine is (only a worker running two whole jobs in the few
+  // milliseconds before the removal could change that).
+  const std::string release = dir_ / "release";
+  Server& first = start_server({.workers = 2, .lease_s = 2, .env = hold_env(0.5, release)});
   Api& api1 = first.api();
   const Json answer = submit(api1, {{"name", "kill-server"}, {"mu", {0.0, 0.1, 0.2, 0.5, 1.0, 2.0}},
                                     {"preset", "draft"}, {"params", medium_params()}});
@@ -173,14 +190,21 @@ TEST_F(FaultTolerance, ServerKilledMidSweepKeepsResults) {
   const std::size_t jobs = answer["jobs"];
   ASSERT_EQ(jobs, 6u);
 
+  ASSERT_TRUE(wait_until([&] { return holds_in(first.proc().log()) >= 2; }, 120s))
+      << "the two local workers did not both hold a run; " << sweep(api1, sweep_id).dump()
+      << "\nserver log:\n" << tail(first.proc().log(), 20);
+  create_file(release);
+  ASSERT_TRUE(wait_until([&] { return releases_in(first.proc().log()) >= 2; }, 60s, 5ms))
+      << "the held runs were not released; server log:\n" << tail(first.proc().log(), 20);
+  std::filesystem::remove(release);
   Json s;
   ASSERT_TRUE(wait_until([&] {
     s = sweep(api1, sweep_id);
     return s["counts"].value("done", 0) >= 2;
-  }, 60s, 100ms)) << s.dump();
+  }, 120s, 100ms)) << s.dump();
   const auto before = results(api1, "sweep=" + std::to_string(sweep_id));
   const std::vector<pid_t> local = first.worker_pids();
-  ASSERT_NE(sweep(api1, sweep_id).value("state", ""), "done") << "the sweep finished before the kill; make its jobs slower";
+  ASSERT_NE(sweep(api1, sweep_id).value("state", ""), "done") << "the sweep finished before the kill";
   EXPECT_FALSE(local.empty());
   ASSERT_GE(before.size(), 2u);
 
@@ -216,9 +240,10 @@ TEST_F(FaultTolerance, ServerKilledMidSweepKeepsResults) {
 // Test 5: the server SIGKILLed while a standalone worker runs a job; the worker finishes it,
 // cannot deliver, keeps the result and retries (backing off up to --max-backoff-s, forever)
 // until the server comes back on the same address and database; the kept result is the one
-// stored. The lease outlasts the outage by far (the job takes ~4 s, ~25 s on a machine four
-// times oversubscribed; the lease is 120 s), so this is the late-result path and not an
-// expired lease: when the server returns, the job is still `running` under the first claim.
+// stored. The run is held half-way until the server is dead, so its result is computed while
+// the server is away however fast the engine is. The lease outlasts the outage by far (120 s;
+// the run's second half takes seconds), so this is the late-result path and not an expired
+// lease: when the server returns, the job is still `running` under the first claim.
 //
 // Variant not covered here: a lease shorter than the outage (say --lease-s 2). Then the
 // restarted server's lease check requeues the job (attempts stays 1, worker_id cleared, error
@@ -239,16 +264,20 @@ TEST_F(FaultTolerance, RemoteWorkerKeepsItsResultUntilTheServerReturns) {
   const std::string id = std::to_string(job_id);
 
   const std::string worker_id = "w-remote";
-  Child& worker = start_worker(first, worker_id, {"--max-backoff-s", "0.5"});
-  // Claimed is enough: with this lease the first heartbeat (lease/3) would come after the
-  // job ends, so there is no progress to wait for. But `running` alone is not: the server
-  // commits the claim before its answer reaches the worker, and a kill in between leaves the
-  // worker without the job. Its log line "claimed job N" says it has it.
+  // No checkpoints: the hold would write one, and this test is about the result alone.
+  const std::string release = dir_ / "release";
+  Child& worker = start_worker(first, worker_id, {"--max-backoff-s", "0.5", "--checkpoint-every-s", "0"},
+                               hold_env(0.5, release));
+  // Held is enough, no progress to wait for (with this lease the first heartbeat, lease/3,
+  // comes 40 s on). `running` alone is not: the server commits the claim before its answer
+  // reaches the worker, and a kill in between leaves the worker without the job. Its log
+  // lines "claimed job N" and the hold's say it has it and runs it.
   const std::string claimed_line = "claimed job " + id + " (attempt 1)";
-  ASSERT_TRUE(wait_until([&] { return worker.log().find(claimed_line) != std::string::npos || !worker.running(); },
-                         30s, 20ms))
-      << "the worker did not claim the job; job: " << job(api1, job_id).dump().substr(0, 1000)
-      << "\nworker log:\n" << tail(worker.log(), 20);
+  ASSERT_TRUE(wait_until([&] {
+    const std::string log = worker.log();
+    return (log.find(claimed_line) != std::string::npos && holds_in(log) == 1) || !worker.running();
+  }, 120s, 20ms)) << "the worker did not claim the job and hold its run; job: " << job(api1, job_id).dump().substr(0, 1000)
+                  << "\nworker log:\n" << tail(worker.log(), 20);
   ASSERT_TRUE(worker.running()) << describe_status(*worker.status()) << "; log:\n" << tail(worker.log(), 20);
   const Json seen = job(api1, job_id);
   EXPECT_EQ(seen.value("state", ""), "running") << seen.dump().substr(0, 1000);
@@ -258,10 +287,11 @@ TEST_F(FaultTolerance, RemoteWorkerKeepsItsResultUntilTheServerReturns) {
   first.proc().signal(SIGKILL);
   ASSERT_TRUE(first.proc().wait(5s)) << "the server did not die";
   const double killed_at = unix_now();
+  create_file(release);
 
   // The worker runs the job to its end, and its first delivery fails: the server is gone.
   // (Its stderr is its log: "done job N in T s", then "result of job N failed (...); retry
-  // in ...".) Bounded well past the job's ~4 s, which two busy cores can double.
+  // in ...".) Bounded well past the run's second half.
   const std::string done_line = "done job " + id + " in ";
   const std::string failed_line = "result of job " + id + " failed (";
   const auto t0 = Clock::now();
@@ -269,7 +299,7 @@ TEST_F(FaultTolerance, RemoteWorkerKeepsItsResultUntilTheServerReturns) {
     const std::string log = worker.log();
     return (log.find(done_line) != std::string::npos && log.find(failed_line) != std::string::npos) ||
            !worker.running();
-  }, 60s)) << "the worker did not finish the job within 60 s of the server's death; log:\n"
+  }, 120s)) << "the worker did not finish the job within 120 s of the server's death; log:\n"
            << tail(worker.log(), 20);
   ASSERT_TRUE(worker.running()) << "the worker exited when the server vanished: "
                                 << describe_status(*worker.status()) << "; log:\n" << tail(worker.log(), 20);
@@ -286,8 +316,8 @@ TEST_F(FaultTolerance, RemoteWorkerKeepsItsResultUntilTheServerReturns) {
 
   Json j;
   const auto t1 = Clock::now();
-  ASSERT_TRUE(wait_until([&] { return (j = job(api2, job_id))["state"] == "done"; }, 30s, 100ms))
-      << "the kept result was not delivered within 30 s of the restart; job: " << j.dump().substr(0, 1000)
+  ASSERT_TRUE(wait_until([&] { return (j = job(api2, job_id))["state"] == "done"; }, 60s, 100ms))
+      << "the kept result was not delivered within 60 s of the restart; job: " << j.dump().substr(0, 1000)
       << "\nworker log:\n" << tail(worker.log(), 20);
   std::printf("[info] result delivered %.2f s after the server was back\n", seconds_since(t1));
   EXPECT_EQ(j.value("attempts", -1), 1) << "the job ran again instead of keeping the result: " << j.dump().substr(0, 1000);
@@ -304,7 +334,7 @@ TEST_F(FaultTolerance, RemoteWorkerKeepsItsResultUntilTheServerReturns) {
   EXPECT_LT(finished_at, restarted_at) << j["provenance"].dump();
   // The server commits the result before its answer reaches the worker, which logs then.
   const std::string delivered_line = "result of job " + id + " delivered after ";
-  EXPECT_TRUE(wait_until([&] { return worker.log().find(delivered_line) != std::string::npos; }, 10s))
+  EXPECT_TRUE(wait_until([&] { return worker.log().find(delivered_line) != std::string::npos; }, 60s))
       << "no backed-off retry delivered it; log:\n" << tail(worker.log(), 20);
 
   const Json s = sweep(api2, sweep_id);
@@ -316,7 +346,7 @@ TEST_F(FaultTolerance, RemoteWorkerKeepsItsResultUntilTheServerReturns) {
 
   // And it is back at work: it takes the next job from the restarted server.
   const long long next_id = submit(api2, {{"name", "after-return"}, {"preset", "draft"}, {"params", tiny_params()}})["id"];
-  wait_sweep_state(api2, next_id, "done", 30s);
+  wait_sweep_state(api2, next_id, "done", 60s);
   const auto next = sweep_jobs(api2, next_id);
   ASSERT_EQ(next.size(), 1u);
   EXPECT_EQ(next[0].value("worker_id", ""), worker_id);
@@ -325,18 +355,22 @@ TEST_F(FaultTolerance, RemoteWorkerKeepsItsResultUntilTheServerReturns) {
 
 // Test 6: SIGTERM while jobs run: exit 0, workers gone, running jobs released (not failed).
 TEST_F(FaultTolerance, GracefulStopReleasesRunningJobs) {
-  Server& first = start_server({.workers = 2, .lease_s = 30});
+  // The first server's workers hold their runs half-way until stopped: both jobs run at once
+  // when the SIGTERM comes, however fast the engine is (the workers claim up to a poll apart).
+  Server& first = start_server({.workers = 2, .lease_s = 30, .env = hold_env(0.5)});
   Api& api1 = first.api();
   const Json answer = submit(api1, {{"name", "sigterm"}, {"mu", {0.1, 1.0}}, {"preset", "draft"},
                                     {"params", slow_params()}});
   const long long sweep_id = answer["id"];
   ASSERT_EQ(answer.value("jobs", -1), 2);
 
-  // Both claimed. (No progress to wait for: with a 30 s lease the first heartbeat comes after
-  // 10 s, later than these jobs would end.)
+  // Both claimed and held. (No progress to wait for: with a 30 s lease the first heartbeat
+  // comes after 10 s. The hold lines, in the server's log with its workers', say both runs
+  // are under way.)
   std::vector<Json> running;
-  ASSERT_TRUE(wait_until([&] { return (running = sweep_jobs(api1, sweep_id, "running")).size() == 2; }, 30s, 20ms))
-      << sweep(api1, sweep_id).dump();
+  ASSERT_TRUE(wait_until([&] {
+    return holds_in(first.proc().log()) == 2 && (running = sweep_jobs(api1, sweep_id, "running")).size() == 2;
+  }, 120s, 20ms)) << sweep(api1, sweep_id).dump() << "\nserver log:\n" << tail(first.proc().log(), 20);
   const std::vector<pid_t> local = first.worker_pids();
   EXPECT_EQ(local.size(), 2u);
 
@@ -368,7 +402,7 @@ TEST_F(FaultTolerance, GracefulStopReleasesRunningJobs) {
 
   start_worker(second, "after-1");
   start_worker(second, "after-2");
-  const Json done = wait_sweep_state(api2, sweep_id, "done", 90s);
+  const Json done = wait_sweep_state(api2, sweep_id, "done", 120s);
   EXPECT_EQ(done["counts"].value("done", -1), 2) << done.dump();
   expect_one_row_per_job(api2, sweep_id, 2);
 }

@@ -479,26 +479,44 @@ TEST_F(FiguresData, SnapshotOfADoneJob) {
 TEST_F(FiguresData, PhiPerCycleGrowsLive) {
   Server& server = start_server({.workers = 0, .lease_s = 1.5});  // heartbeats every 0.5 s
   Api& api = server.api();
-  // About 3.5 s on one core of the development box: ~0.3 s before shearing, then 6 cycles of
-  // ~0.5 s each, so the 0.5 s heartbeats see the list grow cycle by cycle.
+  // 6 cycles (2 transient, 4 measured). The run holds at 60 % of its progress, a few cycles in,
+  // until `release` exists: its heartbeats show the list part-way however fast the engine is,
+  // and it grows to all 6 after the release.
   const Json params = {{"n", 400}, {"frequency", 3e-4}, {"transient_cycles", 2}, {"measured_cycles", 4},
                        {"samples_per_cycle", 10}, {"growth_steps", 1000}};
   const long long id = submit(api, {{"name", "live"}, {"preset", "draft"}, {"params", params}})["id"];
   const long long job_id = sweep_jobs(api, id)[0]["id"];
-  start_worker(server, "live");
+  const std::string release = dir_ / "release";
+  Child& worker = start_worker(server, "live", {}, hold_env(0.6, release));
 
   std::vector<Json> seen;  // each distinct progress.phi_cycles seen while running, in order
   Json last;
-  const bool finished = wait_until([&] {
+  const auto record = [&] {
     last = job(api, job_id);
-    const std::string state = last.value("state", "");
-    if (state == "running" && last["progress"].is_object() && last["progress"].contains("phi_cycles")) {
+    if (last.value("state", "") == "running" && last["progress"].is_object() && last["progress"].contains("phi_cycles")) {
       const Json& pc = last["progress"]["phi_cycles"];
       if (pc.is_array() && !pc.empty() && (seen.empty() || seen.back() != pc)) seen.push_back(pc);
     }
+    return last.value("state", "");
+  };
+  // Held, and a heartbeat from the hold seen (it reports the hold's fraction).
+  ASSERT_TRUE(wait_until([&] {
+    const std::string state = record();
+    const Json& p = last["progress"];
+    return state == "running" && holds_in(worker.log()) == 1 && p.is_object() &&
+           finite_number(p.value("fraction", Json())) && p["fraction"].get<double>() >= 0.6;
+  }, 120s, 50ms)) << "the run was not seen held: " << last.dump().substr(0, 1000) << "\nworker log:\n"
+                  << tail(worker.log(), 20);
+  const Json held = last["progress"].value("phi_cycles", Json());
+  ASSERT_TRUE(held.is_array() && !held.empty()) << "no φ per cycle while held: " << last.dump().substr(0, 1000);
+  EXPECT_LT(held.size(), 6u) << "held part-way, not at the end: " << held.dump();
+
+  create_file(release);
+  const bool finished = wait_until([&] {
+    const std::string state = record();
     return state != "queued" && state != "running";
-  }, 60s, 50ms);
-  ASSERT_TRUE(finished) << "job not done in 60 s: " << last.dump().substr(0, 1000);
+  }, 120s, 50ms);
+  ASSERT_TRUE(finished) << "job not done in 120 s: " << last.dump().substr(0, 1000);
   ASSERT_EQ(last.value("state", ""), "done") << last.dump().substr(0, 1000);
 
   std::string lengths;
@@ -506,8 +524,8 @@ TEST_F(FiguresData, PhiPerCycleGrowsLive) {
     lengths += ' ';
     lengths += std::to_string(list.size());
   }
-  std::printf("[ info     ] progress.phi_cycles lengths seen while running:%s\n", lengths.c_str());
-  ASSERT_GE(seen.size(), 2u) << "progress.phi_cycles should have been seen non-empty and then longer";
+  std::printf("[ info     ] progress.phi_cycles lengths seen while running:%s (held at %zu)\n", lengths.c_str(),
+              held.size());
   for (std::size_t k = 1; k < seen.size(); ++k)
     EXPECT_GT(seen[k].size(), seen[k - 1].size()) << "the list grows: " << seen[k - 1].dump() << " then " << seen[k].dump();
 
@@ -523,6 +541,7 @@ TEST_F(FiguresData, PhiPerCycleGrowsLive) {
       ASSERT_TRUE(finite_number(v)) << k << ": " << result[k].dump();
       all.push_back(v.get<double>());
     }
+  EXPECT_LT(held.size(), all.size()) << "the list grew after the hold: " << held.dump();
   for (const Json& list : seen) {
     ASSERT_LE(list.size(), all.size()) << list.dump();
     for (std::size_t i = 0; i < list.size(); ++i) {

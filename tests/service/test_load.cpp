@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <functional>
 #include <optional>
 #include <thread>
 
@@ -25,8 +26,13 @@ using dilatancy::load::percentile;
 using dilatancy::load::SlowCrowd;
 using dilatancy::load::StreamCrowd;
 
-// Everything one GET /api/events sends within `for_ms` (the head included).
-std::string read_events(int port, const std::string& extra_headers, int for_ms) {
+// Everything one GET `target` (an event stream) sends (the head included) until `enough`
+// says what came so far is what the test waits for, and then for `then_ms` more: the window
+// in which what must not follow it would show. Bounded by `max_ms` (a stream that never sends
+// what is waited for fails the test's checks then, whatever the machine's speed).
+std::string read_events(int port, const std::string& target, const std::string& extra_headers,
+                        const std::function<bool(const std::string&)>& enough, int then_ms = 300,
+                        int max_ms = 30000) {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in a{};
   a.sin_family = AF_INET;
@@ -36,14 +42,19 @@ std::string read_events(int port, const std::string& extra_headers, int for_ms) 
     ::close(fd);
     return "";
   }
-  const std::string req = "GET /api/events HTTP/1.1\r\nHost: 127.0.0.1\r\n" + extra_headers + "\r\n";
+  const std::string req = "GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\n" + extra_headers + "\r\n";
   (void)::send(fd, req.data(), req.size(), MSG_NOSIGNAL);
   std::string in;
   char buf[4096];
-  const auto until = Clock::now() + std::chrono::milliseconds(for_ms);
+  auto until = Clock::now() + std::chrono::milliseconds(max_ms);
+  bool waited_for = false;
   while (Clock::now() < until) {
+    if (!waited_for && enough(in)) {
+      waited_for = true;
+      until = std::min(until, Clock::now() + std::chrono::milliseconds(then_ms));
+    }
     pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, 50) <= 0) continue;
+    if (::poll(&p, 1, 20) <= 0) continue;
     const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
     if (n <= 0) break;
     in.append(buf, static_cast<std::size_t>(n));
@@ -51,6 +62,13 @@ std::string read_events(int port, const std::string& extra_headers, int for_ms) 
   ::close(fd);
   return in;
 }
+
+std::string read_events(int port, const std::string& extra_headers,
+                        const std::function<bool(const std::string&)>& enough, int then_ms = 300) {
+  return read_events(port, "/api/events", extra_headers, enough, then_ms);
+}
+
+bool has_resync(const std::string& text) { return text.find("event: resync") != std::string::npos; }
 
 // The ids of the "event: job|sweep" messages in an SSE text, in order.
 std::vector<std::string> event_ids(const std::string& text) {
@@ -178,13 +196,23 @@ TEST_F(LoadTest, ReconnectingWithLastEventIdReplaysTheMissedEventsAndAStaleIdAsk
   Server& server = start_server({.workers = 0, .extra = {"--event-ring", "16"}});
   // A reader watching while a fake worker moves one job through its states.
   const std::string version = server.api().get_ok("/api/health")["engine"].at("version");
+  // The watcher says when it is subscribed (its hello came: the stream's cursor is set before
+  // it) and reads until the last change below went by: the third heartbeat's job event
+  // (fraction 0.75) and the sweep event published after it.
   std::string watched;
-  std::thread watcher([&] { watched = read_events(server.port(), "", 4000); });
+  std::atomic<bool> subscribed{false};
+  std::thread watcher([&] {
+    watched = read_events(server.port(), "", [&](const std::string& text) {
+      if (text.find(": dilatancy events") != std::string::npos) subscribed = true;
+      const std::size_t last = text.find("\"fraction\":0.75");
+      return last != std::string::npos && text.find("event: sweep", last) != std::string::npos;
+    });
+  });
   struct Join {
     std::thread& t;
     ~Join() { if (t.joinable()) t.join(); }
   } join{watcher};
-  std::this_thread::sleep_for(300ms);
+  ASSERT_TRUE(wait_until([&] { return subscribed.load(); }, 60s)) << "the watcher's stream did not open";
   Json spec = {{"name", "replay"}, {"preset", "draft"}, {"gamma", {0.01}}, {"mu", {0.5}}, {"params", tiny_params()}};
   submit(server.api(), spec);
   const Json claim =
@@ -197,43 +225,28 @@ TEST_F(LoadTest, ReconnectingWithLastEventIdReplaysTheMissedEventsAndAStaleIdAsk
   const auto ids = event_ids(watched);
   ASSERT_GE(ids.size(), 4u) << watched;
 
-  // Back after the second event: everything after it, in order, and nothing before.
-  const std::string again = read_events(server.port(), "Last-Event-ID: " + ids[1] + "\r\n", 1000);
+  // Back after the second event: everything after it, in order, and nothing before. Read
+  // until that many came (or a resync, which fails the check), then a while longer for more.
+  const auto replayed = [&](const std::string& text) { return event_ids(text).size() >= ids.size() - 2 || has_resync(text); };
+  const std::string again = read_events(server.port(), "Last-Event-ID: " + ids[1] + "\r\n", replayed);
   const auto replay = event_ids(again);
   ASSERT_EQ(replay.size(), ids.size() - 2) << again;
   EXPECT_TRUE(std::equal(replay.begin(), replay.end(), ids.begin() + 2));
   // The same through the query, for clients that cannot set headers.
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(static_cast<uint16_t>(server.port()));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-  const std::string req = "GET /api/events?last_event_id=" + ids[1] + " HTTP/1.1\r\nHost: x\r\n\r\n";
-  (void)::send(fd, req.data(), req.size(), MSG_NOSIGNAL);
-  std::string q;
-  char buf[4096];
-  for (auto until = Clock::now() + 1s; Clock::now() < until;) {
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, 50) > 0) {
-      const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
-      if (n <= 0) break;
-      q.append(buf, static_cast<std::size_t>(n));
-    }
-  }
-  ::close(fd);
+  const std::string q = read_events(server.port(), "/api/events?last_event_id=" + ids[1], "", replayed);
   EXPECT_EQ(event_ids(q), replay);
 
-  // Twenty more events push the first ones out of the ring (16): that id gets a resync.
+  // Twenty more events push the first ones out of the ring (16): that id gets a resync, and
+  // nothing follows it in the half second after.
   for (int k = 0; k < 20; ++k)
     server.api().post_ok(base + "/heartbeat",
                          {{"worker_id", "w"}, {"attempt", claim["job"]["attempt"]}, {"progress", {{"fraction", 0.9}}}});
-  const std::string stale = read_events(server.port(), "Last-Event-ID: " + ids[0] + "\r\n", 800);
-  EXPECT_NE(stale.find("event: resync"), std::string::npos) << stale;
+  const std::string stale = read_events(server.port(), "Last-Event-ID: " + ids[0] + "\r\n", has_resync, 500);
+  EXPECT_TRUE(has_resync(stale)) << stale;
   EXPECT_TRUE(event_ids(stale).empty()) << "a resync is not followed by a partial replay";
   // An id from another server run (a restart) too.
-  const std::string other_run = read_events(server.port(), "Last-Event-ID: 12ab-3\r\n", 500);
-  EXPECT_NE(other_run.find("event: resync"), std::string::npos) << other_run;
+  const std::string other_run = read_events(server.port(), "Last-Event-ID: 12ab-3\r\n", has_resync);
+  EXPECT_TRUE(has_resync(other_run)) << other_run;
 }
 
 TEST_F(LoadTest, ARequestHeadOver64KiBIsRefusedWith431) {

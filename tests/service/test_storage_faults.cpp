@@ -159,17 +159,23 @@ TEST_F(StorageFaults, FullDiskAnswers503HoldsResultsAndRecovers) {
   ASSERT_EQ(first.value("jobs", -1), 1) << first.dump();
   const long long sweep_id = first["id"];
   const long long job_id = sweep_jobs(api, sweep_id).at(0)["id"];
-  Child& worker = start_worker(server, "w-full", {"--max-backoff-s", "1"});
-  ASSERT_TRUE(wait_until([&] { return job(api, job_id).value("state", "") == "running"; }, 30s, 20ms))
-      << job(api, job_id).dump().substr(0, 1000);
+  // The run holds half-way until `release` exists (on the test's own disk, not the full one):
+  // the disk fills while the job runs, and its result comes once the refused requests were
+  // checked, however fast the engine is. No checkpoints: the hold would write one, a write to
+  // the disk that this test fills.
+  const std::string release = dir_ / "release";
+  Child& worker = start_worker(server, "w-full", {"--max-backoff-s", "1", "--checkpoint-every-s", "0"},
+                               hold_env(0.5, release));
+  ASSERT_TRUE(wait_until([&] { return job(api, job_id).value("state", "") == "running" && holds_in(worker.log()) == 1; },
+                         120s, 20ms))
+      << job(api, job_id).dump().substr(0, 1000) << "\nworker log:\n" << tail(worker.log(), 20);
 
   // Full: the filler takes every block that is left.
   const auto full_since = Clock::now();
   const std::size_t filled = fill_until_full(filler, 64u << 20);
   ASSERT_GT(filled, 0u);
   const Json running = job(api, job_id);
-  ASSERT_EQ(running.value("state", ""), "running")
-      << "the job finished before the disk was full; make its parameters slower: " << running.dump().substr(0, 500);
+  ASSERT_EQ(running.value("state", ""), "running") << running.dump().substr(0, 500);
   const Json sweeps_before = stable_view(api.get_ok("/api/sweeps"));
 
   // A write: 503, naming the storage, with Retry-After, and nothing of it stored.
@@ -197,6 +203,7 @@ TEST_F(StorageFaults, FullDiskAnswers503HoldsResultsAndRecovers) {
   EXPECT_EQ(api.get("/api/presets").status, 200);
 
   // The job finishes; its result is refused (503) and held: retried, not dropped.
+  create_file(release);
   ASSERT_TRUE(wait_until([&] { return count(worker.log(), "result of job " + std::to_string(job_id) + " failed (HTTP 503") >= 2; },
                          90s, 100ms))
       << "the worker's result was not refused twice with 503; worker log:\n" << tail(worker.log(), 20);
@@ -225,8 +232,10 @@ TEST_F(StorageFaults, FullDiskAnswers503HoldsResultsAndRecovers) {
   const Json j = job(api, job_id);
   EXPECT_EQ(j.value("attempts", -1), 1) << "the job ran again: " << j.dump().substr(0, 1000);
   EXPECT_EQ(j.value("worker_id", ""), "w-full");
-  EXPECT_NE(worker.log().find("result of job " + std::to_string(job_id) + " delivered after"), std::string::npos)
-      << tail(worker.log(), 20);
+  // The server commits the result before its answer reaches the worker, which logs then.
+  EXPECT_TRUE(wait_until([&] {
+    return worker.log().find("result of job " + std::to_string(job_id) + " delivered after") != std::string::npos;
+  }, 60s)) << tail(worker.log(), 20);
   EXPECT_EQ(api.get_ok("/api/results").value("total", -1), 1);
   const Json second = submit(api, {{"name", "after-full"}, {"preset", "draft"}, {"params", tiny_params()}});
   // The refused sweep left nothing behind, not even a used id.

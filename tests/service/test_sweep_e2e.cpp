@@ -296,8 +296,8 @@ TEST_F(SweepE2E, EventsStreamReportsChanges) {
           });
     connected = true;
   });
-  wait_until([&] { return connected.load(); }, 10s);
-  std::this_thread::sleep_for(200ms);  // the subscription is in place
+  // Connected is subscribed: the stream's cursor is set before its headers are sent.
+  wait_until([&] { return connected.load(); }, 60s);
   const long long id = submit(api, {{"name", "events"}, {"preset", "draft"}, {"params", tiny_params()}})["id"];
   watched = id;
   wait_sweep_state(api, id, "done", 60s);

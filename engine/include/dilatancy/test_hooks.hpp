@@ -10,9 +10,10 @@
 //   DILATANCY_TEST_HOLD_RELEASE=P  the hold ends when the file P exists (without it only a stop
 //                                  ends it: a signal, a cancel, a final checkpoint);
 //   DILATANCY_TEST_SHORTEN=K       the relaxation's windows and limits and the steps per cycle
-//                                  (the frequency times K) divided by K, K an integer in
-//                                  [1, 1000]: a run about K times shorter (the growth, a small
-//                                  share, is kept: faster it is unstable), to show that no
+//                                  (the frequency times K, within the walls' speed limit)
+//                                  divided by K, K an integer in [1, 1000]: a run about K times
+//                                  shorter (the growth, a small share, is kept: faster it is
+//                                  unstable; a large γ0,eff's cycle less), to show that no
 //                                  verdict depends on the engine's speed. It changes the
 //                                  physics; results made with it are for that check only.
 //
