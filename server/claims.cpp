@@ -417,6 +417,31 @@ std::vector<const Curve*> curves_at_mu(const Table& t, double mu) {
   return out;
 }
 
+// What "zero" and "finite" are measured against on a curve (claim 1): kZeroFraction of its largest
+// |δφ| over the points with enough seeds. The paper reads its plots: a change that small is no
+// change on them, however significant against seeds that agree that well.
+double curve_resolution(const Curve& curve, const Table& t) {
+  double scale = 0;
+  for (const Point* p : curve)
+    if (const Estimate e = estimate_of(*p, t.min_seeds); e.known) scale = std::max(scale, std::abs(e.value));
+  return kZeroFraction * scale;
+}
+
+// Compaction (claims 4, 5c, 5d, 8), as claim 1 reads "finite": δφ significantly positive AND
+// above the curve's resolution. want_compaction: the check holds when there is compaction;
+// else when there is none (not significantly positive, or below the resolution).
+Check compaction(const Estimate& e, bool want_compaction, double resolution, double z, std::vector<Role> evidence) {
+  Check c = significance(e, want_compaction ? Expect::positive : Expect::not_positive, z, std::move(evidence));
+  const bool significant = want_compaction ? c.truth == Truth::holds : c.truth == Truth::fails;
+  if (e.known && significant && e.value <= resolution) {
+    c.truth = want_compaction ? Truth::fails : Truth::holds;
+    c.text += ", but below the resolution (" + fmt(100 * kZeroFraction) + " % of the curve's largest |δφ| = " +
+              fmt(resolution) + "): no compaction";
+    c.slack = 0;
+  }
+  return c;
+}
+
 // Claim 1. Sec. 3: "From Fig. 4, δφ is zero for γ0,eff < 10^-4, while it takes finite value for
 // γ0,eff > 10^-4."
 Claim claim_onset(const Table& t) {
@@ -429,10 +454,7 @@ Claim claim_onset(const Table& t) {
       "Between-seed se, z as given; points with fewer than min_seeds seeds are undecided.");
   for (const Curve* curve : curves_at_mu(t, kFrictionalMu)) {
     const double pressure = curve->front()->pressure;
-    double scale = 0;  // the curve's largest |δφ|: what "zero" and "finite" are measured against
-    for (const Point* p : *curve)
-      if (const Estimate e = estimate_of(*p, t.min_seeds); e.known) scale = std::max(scale, std::abs(e.value));
-    const double resolution = kZeroFraction * scale;
+    const double resolution = curve_resolution(*curve, t);
     const std::string small = " (" + fmt(100 * kZeroFraction) + " % of the curve's largest |δφ| = " + fmt(resolution) + ")";
     std::vector<Check> below, above;
     for (const Point* p : *curve) {
@@ -547,16 +569,18 @@ Claim claim_compaction_at_small_mu(const Table& t) {
       "Compaction (δφ > 0) appears at an intermediate strain amplitude for small friction coefficients, μ <= 0.01 "
       "(Secs. 3-4, Fig. 2).",
       "For every (P̂, μ) curve with μ <= 0.01: some point with γ0,eff strictly between the curve's smallest and "
-      "largest γ0,eff with δφ significantly positive (δφ - z*se > 0, one-sided, between-seed se). Needed: at "
-      "least one such intermediate point per curve; points with fewer than min_seeds seeds are undecided.");
+      "largest γ0,eff with δφ significantly positive (δφ - z*se > 0, one-sided, between-seed se) and above 1 % of "
+      "the curve's largest |δφ| (claim 1's resolution). Needed: at least one such intermediate point per curve; "
+      "points with fewer than min_seeds seeds are undecided.");
   for (const auto& [key, curve] : t.delta_phi_curves) {
     if (key.second > kSmallMu) continue;
+    const double resolution = curve_resolution(curve, t);
     std::vector<Check> interior;
     for (const Point* p : curve)
       if (p->gamma > curve.front()->gamma && p->gamma < curve.back()->gamma)
         interior.push_back(
-            significance(estimate_of(*p, t.min_seeds), Expect::positive, t.z,
-                         {{p, "intermediate γ0,eff at μ <= 0.01: some must be significantly positive"}}));
+            compaction(estimate_of(*p, t.min_seeds), true, resolution, t.z,
+                       {{p, "intermediate γ0,eff at μ <= 0.01: some must be significantly positive"}}));
     const std::string where = at_curve(key.first, key.second);
     c.checks.push_back(nested(Combine::some, where + ", intermediate γ0,eff", interior,
                               where + ": fewer than three γ0,eff, no intermediate one"));
@@ -656,8 +680,9 @@ Claim claim_compaction_maximum(const Table& t) {
       "(se = sqrt(se1^2 + se2^2)) or <= 30 % of |their mean|; "
       "(b) some μ > 0.01 (the paper's 'μ ≥ 0.01' minus the μ = 0.01 of (a)) where δφ_max at P̂ = 2e-3 and at "
       "2e-4 differ by more than both z*se and 30 % of |their mean|; "
-      "(c) at P̂ = 2e-3 every μ > 0.1: δφ_max not significantly positive (δφ_max - z*se <= 0); "
-      "(d) at P̂ = 2e-4, μ = 0.4: δφ_max significantly positive (δφ_max - z*se > 0). "
+      "(c) at P̂ = 2e-3 every μ > 0.1: no compaction, δφ_max not significantly positive (δφ_max - z*se <= 0) or "
+      "below 1 % of the curve's largest |δφ| (claim 1's resolution); "
+      "(d) at P̂ = 2e-4, μ = 0.4: compaction, δφ_max significantly positive (δφ_max - z*se > 0) and above that 1 %. "
       "Holds if all four hold, fails if one fails, else not enough data.");
 
   // (a) Pairs of pressures for each small μ.
@@ -688,11 +713,12 @@ Claim claim_compaction_maximum(const Table& t) {
   // (c) Every μ > 0.1 at the high pressure; (d) μ = 0.4 at the low pressure.
   for (const auto& [key, curve] : t.delta_phi_curves) {
     const auto [pressure, mu] = key;
+    const double resolution = curve_resolution(curve, t);
     if (same(pressure, kHighPressure) && mu > kCompactionGoneMu)
       part_c.push_back(
-          significance(max_estimate(t, pressure, mu), Expect::not_positive, t.z, max_role(t, pressure, mu)));
+          compaction(max_estimate(t, pressure, mu), false, resolution, t.z, max_role(t, pressure, mu)));
     if (same(pressure, kLowPressure) && same(mu, kCompactionSurvivesMu))
-      part_d.push_back(significance(max_estimate(t, pressure, mu), Expect::positive, t.z, max_role(t, pressure, mu)));
+      part_d.push_back(compaction(max_estimate(t, pressure, mu), true, resolution, t.z, max_role(t, pressure, mu)));
   }
 
   struct Part {
@@ -987,15 +1013,17 @@ Claim claim_no_compaction_at_high_friction(const Table& t) {
       8,
       "At μ = 1 there is no compaction at any P̂: δφ is nowhere significantly positive (Sec. 4: compaction "
       "only for small μ; Sec. 3: none for μ > 0.1 at P̂ = 2e-3, and at μ = 1 P̂ matters only a little).",
-      "For each P̂ with a μ = 1 curve: every point not significantly positive (δφ - z*se <= 0, one-sided, "
-      "between-seed se), so in particular its δφ_max. Needed: each point with at least min_seeds seeds.");
+      "For each P̂ with a μ = 1 curve: no point compaction — not significantly positive (δφ - z*se <= 0, "
+      "one-sided, between-seed se) or below 1 % of the curve's largest |δφ| (claim 1's resolution) — so in "
+      "particular not its δφ_max. Needed: each point with at least min_seeds seeds.");
   for (const Curve* curve : curves_at_mu(t, kFrictionalMu)) {
     const double pressure = curve->front()->pressure;
     const std::string where = at_curve(pressure, kFrictionalMu);
+    const double resolution = curve_resolution(*curve, t);
     std::vector<Check> points;
     for (const Point* p : *curve)
-      points.push_back(significance(estimate_of(*p, t.min_seeds), Expect::not_positive, t.z,
-                                    {{p, "μ = 1: must not be compaction"}}));
+      points.push_back(compaction(estimate_of(*p, t.min_seeds), false, resolution, t.z,
+                                  {{p, "μ = 1: must not be compaction"}}));
     c.checks.push_back(nested(Combine::every, where, points, where + ": no points"));
   }
   c.verdict = combine(Combine::every, c.checks, "no μ = 1 results");

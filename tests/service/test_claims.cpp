@@ -619,10 +619,35 @@ TEST(Claims, Claim8HoldsForCompactionWithinTheNoise) {
   };
   const Json a = analyse_claims(make_table(m));
   EXPECT_EQ(verdict(a, 8), H) << claim(a, 8).at("reason");
+  // +3e-4: 2.6 se, significant, but below 1 % of the curve's largest |δφ| (0.05 at γ0,eff = 1):
+  // no compaction on the paper's scale (claim 1's resolution).
   m.extra = [base](double pressure, double mu, double gamma) {
     return mu == 1.0 && gamma == 1e-2 ? 3e-4 - base.delta_phi(pressure, mu, gamma) : 0.0;
   };
-  EXPECT_EQ(verdict(analyse_claims(make_table(m)), 8), F) << "2.6 se is significant";
+  const Json tiny = analyse_claims(make_table(m));
+  EXPECT_EQ(verdict(tiny, 8), H) << claim(tiny, 8).at("reason");
+  EXPECT_NE(claim(tiny, 8).at("reason").get<std::string>().find("below the resolution"), std::string::npos)
+      << claim(tiny, 8).at("reason");
+  m.extra = [base](double pressure, double mu, double gamma) {
+    return mu == 1.0 && gamma == 1e-2 ? 1e-3 - base.delta_phi(pressure, mu, gamma) : 0.0;
+  };
+  EXPECT_EQ(verdict(analyse_claims(make_table(m)), 8), F) << "8.7 se and above the resolution";
+}
+
+TEST(Claims, Claim5cAnd5dReadCompactionAtTheResolution) {
+  const Model base;
+  Model m;
+  // μ = 0.4 at P̂ = 2e-4: δφ_max pinned to +4e-4 at γ0,eff = 1e-3 (3.5 se: significant) with every
+  // other point negative and −0.06 at γ0,eff = 1, so that 1 % of the curve's largest |δφ| is 6e-4.
+  m.extra = [base](double pressure, double mu, double gamma) {
+    if (!(mu == 0.4 && pressure == 2e-4)) return 0.0;
+    const double want = gamma == 1e-3 ? 4e-4 : gamma == 1 ? -0.06 : std::min(base.delta_phi(pressure, mu, gamma), -1e-3);
+    return want - base.delta_phi(pressure, mu, gamma);
+  };
+  const Json a = analyse_claims(make_table(m));
+  EXPECT_EQ(part(a, "d").at("verdict"), F) << part(a, "d").dump();
+  EXPECT_NE(part(a, "d").at("reason").get<std::string>().find("below the resolution"), std::string::npos)
+      << part(a, "d").dump();
 }
 
 TEST(Claims, Claim9ReportsTheOnsetAtEveryPressure) {
