@@ -73,6 +73,14 @@ for k in $(seq 1 "$workers"); do
   pids+=($!)
 done
 while [[ "${WAIT:-1}" != 0 ]]; do
+  # Whether a worker is alive, asked before the summary is read: a last worker that delivers
+  # the last result and exits (--exit-when-idle) between the two is then in that summary
+  # (done), not taken for every worker gone with jobs left.
+  alive=1
+  if [[ $workers -gt 0 ]]; then
+    alive=0
+    for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+  fi
   summary=$(curl -sS "$url/api/campaigns/$id")
   line=$(python3 -c 'import json,sys
 s = json.load(sys.stdin); c = s["counts"]
@@ -81,11 +89,7 @@ print(s["state"], "%5.1f%%" % (100 * s["progress"]), " ".join("%s %d" % kv for k
   echo "$(date -u +%H:%M:%S) campaign $id: $line"
   state=${line%% *}
   [[ "$state" == done || "$state" == failed || "$state" == cancelled ]] && break
-  if [[ $workers -gt 0 ]]; then
-    alive=0
-    for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
-    [[ $alive == 1 ]] || { echo "campaign.sh: every worker exited with jobs left (see $out/worker-*.log)" >&2; break; }
-  fi
+  [[ $alive == 1 ]] || { echo "campaign.sh: every worker exited with jobs left (see $out/worker-*.log)" >&2; break; }
   sleep "$poll"
 done
 

@@ -10,6 +10,17 @@ One sweep of short jobs runs twice, each time on a fresh database:
        - a worker busy with a job is SIGSTOPped until its lease ran out and another worker took
          the job over, then SIGCONTinued (S times).
 
+The faults are due at fractions of the jobs done, so the chaos run's workers are gated: every
+run holds once past half its job (at the engine's first safe point there; the test hooks
+DILATANCY_TEST_HOLD_AT and _RELEASE, engine/include/dilatancy/test_hooks.hpp; a release file
+per worker) until this script lets it on, one run per worker at a time, between two looks at
+the sweep. However fast the engine, the sweep then moves by a few jobs between looks, every
+fault comes due while jobs are left, and a worker stopped or killed is mid-job as often as not.
+While the server is down every gate is open (no job can be done then, and the runs that end
+retry their deliveries); once the last fault is over they all stay open. A hold only waits: it
+changes no bit of a result (the comparison with the clean run, which has no gates, shows that
+too).
+
 At the end of the chaos run it checks, and exits 1 on any violation:
   - the sweep is done, every job done, nothing failed, queued, running or cancelled;
   - every job has exactly one result: /api/results?sweep= has one row per job (no job id and no
@@ -350,6 +361,7 @@ class Service:
         self.all_workers = []  # every worker process, in order
         self.worker_ids = {}  # Proc -> --id
         self.generation = 0
+        self.gates = None  # the chaos run's Gates: its workers' runs hold past half their job
 
     @property
     def url(self):
@@ -386,10 +398,16 @@ class Service:
     def start_worker(self, slot):
         self.generation += 1
         wid = f"{self.tag}-w{slot}-{self.generation}"
+        # No checkpoints (in either run): a gated run would write one at every gate (a hold
+        # checkpoints first) and a killed job would go on from it; without gates a job of a
+        # fraction of a second never reaches the default period (300 s) either.
         argv = [self.args.worker_bin, "--server", self.url, "--id", wid, "--poll-s", "0.2",
-                "--max-backoff-s", str(self.args.max_backoff_s)]
+                "--max-backoff-s", str(self.args.max_backoff_s), "--checkpoint-every-s", "0"]
         os.makedirs(os.path.join(self.folder, "workers"), exist_ok=True)
-        p = Proc(self.registry, wid, argv, os.path.join(self.folder, "workers", wid + ".log"))
+        env = {k: v for k, v in os.environ.items() if k not in HOLD_VARIABLES}
+        if self.gates is not None:
+            env.update(self.gates.env(wid))
+        p = Proc(self.registry, wid, argv, os.path.join(self.folder, "workers", wid + ".log"), env=env)
         self.workers[slot] = p
         self.all_workers.append(p)
         self.worker_ids[p] = wid
@@ -409,6 +427,80 @@ class Service:
                 self.server.kill()
                 status = "timeout"
         return status
+
+
+HOLD_AT = 0.5  # a gated run waits at its first safe point past half its job
+HOLD_VARIABLES = ("DILATANCY_TEST_HOLD_AT", "DILATANCY_TEST_HOLD_RELEASE")
+
+
+class Gates:
+    """The chaos run's gates: a release file per worker (DILATANCY_TEST_HOLD_RELEASE), which lets
+    that worker's runs on past HOLD_AT while it exists. Open for good (every file there, and
+    made before a new worker starts) or shut (each opened only by pulse())."""
+
+    def __init__(self, folder):
+        self.dir = os.path.join(folder, "gates")
+        os.makedirs(self.dir, exist_ok=True)
+        self.all_open = False
+        self.let_on = 0  # runs let on by pulses
+        self.openings = 0  # times every gate was opened (a server down, the schedule over)
+
+    def path(self, wid):
+        return os.path.join(self.dir, wid)
+
+    def env(self, wid):
+        if self.all_open:
+            self.set(wid, True)
+        return {"DILATANCY_TEST_HOLD_AT": str(HOLD_AT), "DILATANCY_TEST_HOLD_RELEASE": self.path(wid)}
+
+    def set(self, wid, open_):
+        if open_:
+            with open(self.path(wid), "w"):
+                pass
+        else:
+            try:
+                os.unlink(self.path(wid))
+            except FileNotFoundError:
+                pass
+
+    def open_all(self, svc):
+        if not self.all_open:
+            self.openings += 1
+        self.all_open = True
+        for wid in svc.worker_ids.values():
+            self.set(wid, True)
+
+    def shut_all(self, svc):
+        self.all_open = False
+        for wid in svc.worker_ids.values():
+            self.set(wid, False)
+
+    def pulse(self, svc, workers):
+        """Lets the run each of `workers` holds at its gate go on, and shuts the gate again as
+        soon as its log says so (within milliseconds: before that worker could end the job,
+        deliver it, claim another and bring that one past half). The runs let on."""
+        waiting = {}
+        for p in workers:
+            held, passed = gate_state(p)
+            if held:
+                waiting[p] = passed
+                self.set(svc.worker_ids[p], True)
+        let_on = 0
+        end = time.monotonic() + 5.0  # the engine looks for the file every 10 ms
+        while waiting:
+            for p, before in list(waiting.items()):
+                held, passed = gate_state(p) if p.alive() else (False, before)
+                if passed > before or not held:
+                    self.set(svc.worker_ids[p], False)
+                    let_on += passed > before
+                    del waiting[p]
+            if waiting and time.monotonic() > end:
+                for p in waiting:  # still held: the next pulse tries again
+                    self.set(svc.worker_ids[p], False)
+                break
+            time.sleep(0.002)
+        self.let_on += let_on
+        return let_on
 
 
 def sweep_body(args, name):
@@ -485,12 +577,23 @@ RE_FAILED = re.compile(r"job (\d+) failed: ")
 RE_RELEASED = re.compile(r"released job (\d+)")
 RE_DROPPED = re.compile(r"(result|failure) of job (\d+) refused and dropped")
 RE_RETRIED = re.compile(r"(result|failure) of job (\d+) delivered after (\d+) tries")
+# The engine's own lines of a gated run (test_hooks.hpp): held at the gate, let on.
+RE_HOLD = re.compile(r"^test hold: held at ")
+RE_UNHOLD = re.compile(r"^test hold: released")
 
 
 def parse_worker_log(text):
-    """[(kind, job, extra)] in order: ('claim', J, A), ('done', J), ('stopped', J, reason), ..."""
+    """[(kind, job, extra)] in order: ('claim', J, A), ('done', J), ('stopped', J, reason), ...;
+    a gated run's ('hold', None, None) and ('unhold', None, None) (they name no job: they belong
+    to the claim before them)."""
     events = []
     for line in text.splitlines():
+        if RE_HOLD.search(line):
+            events.append(("hold", None, None))
+            continue
+        if RE_UNHOLD.search(line):
+            events.append(("unhold", None, None))
+            continue
         m = RE_CLAIM.search(line)
         if m:
             events.append(("claim", int(m.group(1)), int(m.group(2))))
@@ -519,6 +622,21 @@ def parse_worker_log(text):
         if m:
             events.append(("retried", int(m.group(2)), int(m.group(3))))
     return events
+
+
+def gate_state(proc):
+    """(held, passed) by the worker's log: whether its current run waits at its gate now, and
+    how many of its runs went on past their gate so far."""
+    held, passed = False, 0
+    for kind, _, _ in parse_worker_log(proc.log_text()):
+        if kind == "hold":
+            held = True
+        elif kind == "unhold":
+            held = False
+            passed += 1
+        elif kind in ("claim", "done", "stopped", "failed", "released"):
+            held = False  # a run told to stop while held ends without a release line
+    return held, passed
 
 
 def busy_with(proc):
@@ -574,6 +692,7 @@ class Chaos:
         self.rng_restart = random.Random(f"{args.seed}:restart-delays")
         self.rng_stop = random.Random(f"{args.seed}:stopped-workers")
         self.svc = Service(args, folder, registry, "chaos")
+        self.gates = self.svc.gates = Gates(folder)
         self.violations = violations
         self.registry = registry
         self.worker_kills = 0
@@ -581,6 +700,7 @@ class Chaos:
         self.server_kills = 0
         self.stops = []  # dicts: worker, job, attempt, stopped_at, resumed_at, taken_over
         self.stop = None  # the stop in progress
+        self.voided_stops = []  # stops whose job an earlier attempt's late result finished
         self.server_down_since = None
         self.server_restart_at = None
         self.server_starting_since = None
@@ -657,11 +777,26 @@ class Chaos:
         log(f"SIGKILL server #{self.server_kills} ({self.done}/{self.total} done); restart in {down:.2f} s")
         self.server_down_since = now
         self.server_restart_at = now + down
+        # No job can be done while the server is down, and no new one claimed: let the held
+        # runs end (their results wait for the server), until the restart shuts the gates.
+        if not self.schedule_over():
+            self.gates.open_all(self.svc)
+
+    def holds_now(self, p, job, attempt):
+        """Whether the server has `job` running under worker `p`'s claim `attempt` (not done
+        already: after a server restart, the result of an earlier attempt whose lease ran out
+        while the server was down may still be on its way)."""
+        status, raw = self.svc.api.get(f"/api/jobs/{job}", timeout=3.0)
+        if status != 200:
+            return False
+        j = json.loads(raw)
+        return j.get("state") == "running" and j.get("worker_id") == p.name and j.get("attempts") == attempt
 
     def start_stop(self, now):
-        # A worker in the middle of a job (its log says so), not the one the next kill may pick.
+        # A worker in the middle of a job (its log says so, and the server), not the one the
+        # next kill may pick.
         busy = [(slot, p, busy_with(p)) for slot, p in sorted(self.live_workers().items())]
-        busy = [b for b in busy if b[2]]
+        busy = [b for b in busy if b[2] and self.holds_now(b[1], *b[2])]
         if len(self.live_workers()) < 2 or not busy:
             return False
         slot, p, (job, attempt) = busy[int(self.rng_stop.random() * len(busy))]
@@ -687,6 +822,19 @@ class Chaos:
                 if j.get("attempts", 0) > st["attempt"] and j.get("worker_id") != st["worker"]:
                     st["taken_over"] = {"after_s": round(held, 2), "state": j.get("state"),
                                         "attempts": j.get("attempts"), "worker_id": j.get("worker_id")}
+                elif j.get("state") == "done" and j.get("attempts", 0) == st["attempt"]:
+                    # Done with no attempt after the stopped one: an earlier attempt's result
+                    # came late (its server was down) and nobody will take the job over. Not the
+                    # fault meant: the worker goes on, and another stop takes its place.
+                    st["proc"].signal(signal.SIGCONT)
+                    st["proc"].stopped = False
+                    st["resumed_at"] = now
+                    self.stops.remove(st)
+                    self.voided_stops.append(st)
+                    log(f"SIGCONT worker {st['worker']}: its job {st['job']} was done meanwhile by an earlier "
+                        "attempt's late result; another stop follows")
+                    self.stop = None
+                    return
         limit = self.args.lease_s * 3 + 20
         if st["taken_over"] is not None or held > limit:
             if st["taken_over"] is None:
@@ -697,6 +845,17 @@ class Chaos:
             st["resumed_at"] = now
             log(f"SIGCONT {describe_stop(st)}")
             self.stop = None
+
+    def schedule_over(self):
+        return (self.server_kills >= self.args.server_kills and len(self.stops) >= self.args.stops
+                and self.stop is None)
+
+    def may_let_on(self, now):
+        """Whether held runs may go on now: not while a worker is SIGSTOPped and its job's lease
+        has not run out yet (only then can another worker take that job, and until then the
+        sweep must not move on without it)."""
+        st = self.stop
+        return st is None or now - st["stopped_at"] >= self.args.lease_s + 0.5
 
     # -- the loop --
 
@@ -726,6 +885,8 @@ class Chaos:
 
             # The server: down, starting or up.
             if self.server_restart_at is not None and now >= self.server_restart_at:
+                if not self.schedule_over():
+                    self.gates.shut_all(svc)  # before the server can answer a claim
                 svc.start_server()
                 self.server_restart_at = None
                 self.server_starting_since = now
@@ -752,9 +913,14 @@ class Chaos:
             if self.stop is not None:
                 self.tick_stop(now)
 
-            # Progress, and the faults tied to it.
+            # Progress, and the faults tied to it. The gates let each held run on after a look
+            # at the sweep that found no fault due, so the sweep moves by at most about one job
+            # per worker from one look to the next.
+            if self.schedule_over() and not self.gates.all_open:
+                self.gates.open_all(svc)
+                log("fault schedule over: every gate open")
             if self.server_ready_now and now >= next_poll:
-                next_poll = now + 0.25
+                next_poll = now + 0.1
                 status, raw = svc.api.get(f"/api/sweeps/{self.sweep_id}", timeout=3.0)
                 if status == 200:
                     s = json.loads(raw)
@@ -768,9 +934,13 @@ class Chaos:
                         self.kill_the_server(now)
                         self.server_ready_now = False
                         continue
-                    if (self.stop is None and len(self.stops) < args.stops
-                            and frac >= self.stop_at[len(self.stops)]):
-                        self.start_stop(now)
+                    stop_due = (self.stop is None and len(self.stops) < args.stops
+                                and frac >= self.stop_at[len(self.stops)])
+                    if stop_due:
+                        stop_due = not self.start_stop(now)  # tried again next look when no worker fits
+                    if (state != "done" and not stop_due and not self.gates.all_open
+                            and self.may_let_on(now)):
+                        self.gates.pulse(svc, [p for p in self.live_workers().values()])
                     if state == "done":
                         if (self.server_kills >= args.server_kills and len(self.stops) >= args.stops
                                 and self.stop is None):
@@ -1138,7 +1308,12 @@ def main(argv):
                 f"longest down {chaos.max_server_down:.2f} s",
                 f"  stops               {len(chaos.stops)} SIGSTOP past the {args.lease_s:g} s lease, "
                 f"{stops_ok} taken over by another worker, then SIGCONT"
+                + (f" ({len(chaos.voided_stops)} more voided: the job done meanwhile by an earlier attempt)"
+                   if chaos.voided_stops else "")
                 + "".join(f"\n                        {describe_stop(s)}" for s in chaos.stops),
+                f"  gates               the chaos run's runs held at {HOLD_AT:g} of their job: {chaos.gates.let_on} let on "
+                f"one at a time while faults were due; every gate opened {chaos.gates.openings} times "
+                f"(server down, schedule over)",
                 f"  attempts            {acc['attempts']} for {total} jobs ({acc['jobs_retried']} jobs ran more than once, "
                 f"most attempts of one job {acc['max_attempts_of_a_job']}, --max-attempts {args.max_attempts})",
                 f"  claims logged       {acc['claims_logged']} by the workers; {acc['claims_unseen']} counted by the server "

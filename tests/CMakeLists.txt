@@ -137,7 +137,9 @@ if(TARGET dilatancy-server AND TARGET dilatancy-worker)
   add_test(NAME python.client
            COMMAND python3 ${CMAKE_SOURCE_DIR}/tests/python/test_client.py
                    --server $<TARGET_FILE:dilatancy-server> --worker $<TARGET_FILE:dilatancy-worker>)
-  set_tests_properties(python.client PROPERTIES LABELS service TIMEOUT 180)
+  # Its waits are bounded one by one (they add up to several minutes, plus the pip install):
+  # ctest's limit comes after them, so a slow run still ends with unittest's report.
+  set_tests_properties(python.client PROPERTIES LABELS service TIMEOUT 600)
 endif()
 
 # Dumps that standard tools read (issue 16; engine/include/dilatancy/dump.hpp): the writers'

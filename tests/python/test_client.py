@@ -60,7 +60,8 @@ def deadline_loop(seconds, what, step=0.1):
     raise AssertionError("timed out after %g s waiting for %s" % (seconds, what))
 
 
-def spawn(name, argv):
+def spawn(name, argv, env=None):
+    """Starts argv with its output in TMP/NAME.log; `env`: variables added to this process's."""
     # PDEATHSIG fires when the thread that forked ends: start processes from the main thread.
     assert threading.current_thread() is threading.main_thread(), "spawn() from the main thread only"
     log_path = os.path.join(TMP, "%s.log" % name)
@@ -68,7 +69,7 @@ def spawn(name, argv):
     out = open(log_path, "ab")
     # setpriv --pdeathsig KILL: the process dies with this one, even if this one is SIGKILLed.
     prefix = [SETPRIV, "--pdeathsig", "KILL", "--"] if SETPRIV else []
-    env = dict(os.environ)
+    env = dict(os.environ, **(env or {}))
     env.pop("DILATANCY_TOKEN", None)
     p = subprocess.Popen(prefix + argv, stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env)
     out.close()
@@ -530,7 +531,7 @@ class Sweeps(unittest.TestCase):
         for phi0 in (None, "unsheared"):
             report = c.campaign_report(camp["id"], phi0=phi0)
             self.assertEqual(report["campaign"]["id"], camp["id"])
-            self.assertEqual(len(report["claims"]), 7)
+            self.assertEqual(len(report["claims"]), 9)  # claims 1-9 (server/claims.cpp)
         with self.assertRaises(DilatancyError) as cm:
             c.campaign_report(camp["id"], phi0="sideways")
         self.assertEqual(cm.exception.field, "phi0")
@@ -770,10 +771,15 @@ class Private(unittest.TestCase):
 class Restart(unittest.TestCase):
     def test_server_killed_and_restarted_mid_wait(self):
         # No local workers: an outside dilatancy-worker keeps running through the restart and
-        # delivers its result to the new server (retrying while it is down).
+        # delivers its result to the new server (retrying while it is down). Its first run holds
+        # half-way (the test hooks, engine/include/dilatancy/test_hooks.hpp) until the release
+        # file exists, which comes only once the server is down: the sweep is mid-way at the
+        # kill, and a result is in flight while the server is away, however fast the engine is.
+        release = os.path.join(TMP, "restart-release")
         srv = Server("restart", port=free_port(), workers=0).start()
         worker = spawn("restart-worker", [BINS["worker"], "--server", srv.url, "--id", "outside",
-                                          "--poll-s", "0.2", "--max-backoff-s", "1", "--quiet"])
+                                          "--poll-s", "0.2", "--max-backoff-s", "1", "--quiet"],
+                       env={"DILATANCY_TEST_HOLD_AT": "0.5", "DILATANCY_TEST_HOLD_RELEASE": release})
         c = srv.client(timeout=5)
         start = current_event_id(c)
         s = c.submit("py restart", gamma=linear(0.01, 0.08, 8), mu=[0.5], seeds=[105], preset="draft", params=TINY)
@@ -790,12 +796,26 @@ class Restart(unittest.TestCase):
 
         t = threading.Thread(target=waiter, daemon=True)
         t.start()
-        for _ in deadline_loop(30, "a first job of sweep %d done" % s["id"], 0.05):
-            if c.sweep(s["id"])["counts"]["done"] >= 1:
-                break
+        worker_log = os.path.join(TMP, "restart-worker.log")
+        for _ in deadline_loop(30, "the outside worker's first run held half-way (%s)" % worker_log, 0.05):
+            with open(worker_log, errors="replace") as f:
+                if "test hold: held at" in f.read():
+                    break
+        # The claim of the held job is an event of the first server.
         reader.wait_for(lambda e: e.event == "job", 20, "a job event from the first server")
+        self.assertEqual(c.sweep(s["id"])["counts"]["done"], 0)
         srv.kill()  # SIGKILL: no goodbye to anyone
-        time.sleep(1.5)
+        for _ in deadline_loop(20, "wait() to say the server does not answer", 0.05):
+            if "no answer from" in out.getvalue():
+                break
+        self.assertTrue(t.is_alive(), "wait() returned while the server was down: %r" % result)
+        # The held run goes on and ends while the server is down: its result waits for the new one.
+        with open(release, "w"):
+            pass
+        for _ in deadline_loop(30, "the held run to go on (%s)" % worker_log, 0.05):
+            with open(worker_log, errors="replace") as f:
+                if "test hold: released" in f.read():
+                    break
         self.assertTrue(t.is_alive(), "wait() returned while the server was down: %r" % result)
         srv.start()  # same port, same database
         t.join(55)

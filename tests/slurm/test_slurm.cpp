@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <string>
@@ -57,6 +58,20 @@ class Slurm : public ServiceTest {
     const auto [rc, out] = run_tool({DILATANCY_SLURM_BIN, "status", array}, 30s);
     if (rc != 0) throw std::runtime_error("dilatancy-slurm status: " + out);
     return Json::parse(out);
+  }
+
+  // The log of a pilot started through the API (the server's pilots write DB_DIR/slurm/,
+  // sbatch --output=pilot-%A_%a.log), by its Slurm id ARRAY_TASK.
+  std::string pilot_log(const std::string& slurm_job) { return read_file(dir_ / ("slurm/pilot-" + slurm_job + ".log")); }
+
+  // The tail of every pilot's log, for failure messages.
+  std::string pilot_logs() {
+    std::string out;
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(dir_ / "slurm", ec))
+      if (e.path().extension() == ".log")
+        out += "--- " + e.path().filename().string() + ":\n" + tail(read_file(e.path()), 15) + "\n";
+    return out.empty() ? "(no pilot logs)" : out;
   }
 
   void stop_a_pilot_mid_job(const std::vector<std::string>& how, int attempts);
@@ -147,8 +162,17 @@ TEST_F(Slurm, APilotWithTwoCpusRunsOneJobOnBothThreads) {
 // Pilots submitted through the API run a sweep; once one is mid-job it gets `scancel HOW...
 // PILOT`. The job must come back to the queue and be finished by another pilot of the array,
 // as its attempt number `attempts` (1: released, uncounted; 2: its lease ran out).
+//
+// "Mid-job" is a state, not a guess at how long a job takes: the server's environment (which
+// sbatch passes on to the pilots, --export=ALL being its default) holds every pilot's run once
+// past half its job (the test hooks, dilatancy/test_hooks.hpp) until the test creates the
+// release file, so the victim is still running at the scancel however fast the engine is. The
+// file comes once the victim's job is back in the queue (or already with another pilot), so
+// that the other pilots, held too, finish the sweep.
 void Slurm::stop_a_pilot_mid_job(const std::vector<std::string>& how, int attempts) {
-  Server& server = start_server({.workers = 0, .lease_s = 3, .token = kToken});
+  const std::string release = dir_ / "release";
+  Server& server = start_server({.workers = 0, .lease_s = 3, .token = kToken,
+                                 .env = hold_env(0.5, release)});
   Api& api = server.api();
   const Json answer = submit(api, {{"name", "scancel"}, {"mu", {0.2, 0.4, 0.6, 0.8}}, {"preset", "draft"},
                                    {"params", slow_params()}});
@@ -159,18 +183,22 @@ void Slurm::stop_a_pilot_mid_job(const std::vector<std::string>& how, int attemp
   const std::string array = r.json.value("array_job_id", "");
   ASSERT_FALSE(array.empty()) << r.describe();
 
+  // The victim: a job whose pilot says it is held and whose heartbeat brought the held
+  // fraction (at least 0.5) to the server.
   Json victim;
   ASSERT_TRUE(wait_until([&] {
     for (const Json& j : sweep_jobs(api, sweep_id, "running")) {
       const Json& p = j["progress"];
       if (j["slurm_job"].is_string() && p.is_object() && finite_number(p.value("fraction", Json())) &&
-          p["fraction"].get<double>() > 0.05) {
+          p["fraction"].get<double>() >= 0.5 &&
+          holds_in(pilot_log(j["slurm_job"])) > 0) {
         victim = j;
         return true;
       }
     }
     return false;
-  }, 90s, 100ms)) << sweep(api, sweep_id).dump();
+  }, 90s, 100ms)) << "no pilot held mid-job (did sbatch pass the server's environment on?): "
+                   << sweep(api, sweep_id).dump() << "\n" << pilot_logs();
   const std::string pilot = victim["slurm_job"];
   const long long victim_id = victim["id"];
   EXPECT_LT(victim["progress"]["fraction"].get<double>(), 0.9) << "cancelled too late to tell";
@@ -180,7 +208,17 @@ void Slurm::stop_a_pilot_mid_job(const std::vector<std::string>& how, int attemp
   const auto [rc, out] = run_tool(argv, 30s);
   ASSERT_EQ(rc, 0) << out;
 
-  wait_sweep_state(api, sweep_id, "done", 180s);
+  // Back in the queue: released by the stopped pilot, or its lease (3 s) ran out; or already
+  // claimed by another pilot. Only then may the held runs go on.
+  Json back;
+  ASSERT_TRUE(wait_until([&] {
+    back = job(api, victim_id);
+    const std::string state = back.value("state", "");
+    return state == "queued" || (state == "running" && back.value("slurm_job", "") != pilot);
+  }, 60s, 100ms)) << "the stopped pilot's job never came back: " << back.dump().substr(0, 600) << "\n" << pilot_logs();
+  create_file(release);
+
+  wait_sweep_state(api, sweep_id, "done", 120s);
   const Json j = job(api, victim_id);
   EXPECT_EQ(j.value("state", ""), "done") << j.dump().substr(0, 600);
   EXPECT_NE(j.value("slurm_job", ""), pilot) << "the stopped pilot still finished it";
@@ -221,7 +259,10 @@ TEST_F(Slurm, APilotKilledOutrightCostsOnlyItsJobsLease) {
 // the same, and before its budget ends checkpoints it and releases it (the attempt uncounted),
 // for the next pilot to go on from.
 TEST_F(Slurm, APilotHandsOnAJobItCannotFinishBeforeItsTimeLimit) {
-  Server& server = start_server({.workers = 0, .token = kToken});
+  // The pilot's run (the server's environment reaches it through sbatch) holds at 5 % of the
+  // job until its budget's final checkpoint ends the hold: it cannot finish within its 40 s
+  // however fast the engine is (the paper preset is a few minutes here).
+  Server& server = start_server({.workers = 0, .token = kToken, .env = hold_env(0.05)});
   Api& api = server.api();
   // The paper preset: an estimate of many minutes, against a pilot of one (40 s of budget).
   const Json answer = submit(api, {{"name", "too-long"}, {"preset", "paper"}});
@@ -229,10 +270,11 @@ TEST_F(Slurm, APilotHandsOnAJobItCannotFinishBeforeItsTimeLimit) {
   const Json r = api.post_ok("/api/slurm/pilots", {{"pilots", 1}, {"time_limit", "1"}}, 201);
   const std::string array = r.value("array_job_id", "");
   Json s;
+  // A minute of time limit, the checkpoint and Slurm's start and end: well within 150 s.
   ASSERT_TRUE(wait_until([&] {
     s = status(array);
     return s["counts"].value("COMPLETED", 0) == 1;
-  }, 60s, 500ms)) << s.dump();
+  }, 150s, 500ms)) << s.dump() << "\n" << pilot_logs();
   const Json j = sweep_jobs(api, sweep_id).at(0);
   EXPECT_EQ(j.value("state", ""), "queued") << j.dump();
   EXPECT_EQ(j.value("attempts", -1), 0) << j.dump();
