@@ -64,9 +64,9 @@ constexpr double kMinPressureSpan = 10.0;
 constexpr double kScalingSlope = 0.5;
 constexpr double kFlatSlope = 0.25;
 
-// Claim 9: "finite value for γ0,eff > 10^-4" read on the paper's grid (a point a decade): the onset
-// of dilatancy γ_c at μ = 1 must lie within this factor above 1e-4 (γ_c <= 1e-3: δφ significantly
-// negative from the first decade above 1e-4 on).
+// Claim 9: "zero for γ0,eff < 10^-4 ... finite value for γ0,eff > 10^-4" read on the paper's grid (a
+// point a decade): the onset of dilatancy γ_c at μ = 1 must lie within this factor of 1e-4
+// (1e-5 <= γ_c <= 1e-3: δφ significantly negative from the first decade above 1e-4 on).
 constexpr double kOnsetTolerance = 10.0;
 
 // Said once in the output, because every claim's test relies on it.
@@ -1033,35 +1033,49 @@ Claim claim_no_compaction_at_high_friction(const Table& t) {
 // Claim 9. Sec. 3 (Fig. 4): at μ = 1 δφ "takes finite value for γ0,eff > 10^-4"; with claim 8 (no
 // compaction at μ = 1) those finite values are dilatancy, so its onset γ_c lies near 1e-4 at every
 // P̂ (claim 7 tests only that γ_c does not scale with P̂; this tests where it is).
-Claim claim_dilatancy_onset_near_the_papers(const std::vector<CriticalStrain>& strains) {
+Claim claim_dilatancy_onset_near_the_papers(const Table& t, const std::vector<CriticalStrain>& strains) {
   Claim c = make_claim(
       9,
       "At μ = 1 dilatancy sets in near γ0,eff = 1e-4 at every P̂: δφ is significantly negative from the first "
       "decade above 1e-4 on (Sec. 3, Fig. 4, read with claim 8).",
       "Per P̂ at μ = 1: γ_c as in claim 7 (the smallest grid γ0,eff from which on δφ is significantly negative at "
-      "it and at every larger γ0,eff, up to the curve's largest) must be defined and at most 1e-3 (a decade above "
-      "the paper's 1e-4: its grid's spacing); its distance from 1e-4 in decades is reported. Undecided where a "
-      "point on the way has fewer than min_seeds seeds.");
-  const double limit = kOnsetGamma * kOnsetTolerance;
+      "it and at every larger γ0,eff, up to the curve's largest) must be defined and within a decade of the "
+      "paper's 1e-4, 1e-5 <= γ_c <= 1e-3 (its grid's spacing); its distance from 1e-4 in decades is reported. "
+      "Undecided where a point on the way has fewer than min_seeds seeds, where the curve has no onset and does "
+      "not reach 1e-3, or where γ_c > 1e-3 but the grid point below it is under 1e-3.");
+  const double upper = kOnsetGamma * kOnsetTolerance, lower = kOnsetGamma / kOnsetTolerance;
+  const double margin = 1 + 1e-8;  // 9-digit group keys: a decade may come out a hair off
   Json onsets = Json::array();
   for (const CriticalStrain& s : strains) {
-    if (!same(s.mu, kFrictionalMu)) continue;
+    if (!same(s.mu, kFrictionalMu) || s.gamma_c_note == "no δφ") continue;  // a G′-only curve
     const std::string where = at_curve(s.pressure, kFrictionalMu);
     if (!std::isfinite(s.gamma_c)) {
-      const bool undecided_point = s.gamma_c_note.rfind("undecided", 0) == 0;
-      c.checks.push_back({undecided_point ? Truth::unknown : Truth::fails,
-                          where + ": γ_c undefined (" + s.gamma_c_note + ")", -kInf, {}});
+      // Not negative at the largest γ0,eff: no onset on this grid — against the paper only if the
+      // grid reaches past 1e-3, where it says δφ is finite.
+      const Point* largest = nullptr;
+      if (const auto found = t.delta_phi_curves.find({s.pressure, s.mu}); found != t.delta_phi_curves.end())
+        largest = found->second.back();
+      const bool decided = s.gamma_c_note.rfind("undecided", 0) != 0 && largest && largest->gamma >= upper / margin;
+      c.checks.push_back({decided ? Truth::fails : Truth::unknown,
+                          where + ": γ_c undefined (" + s.gamma_c_note + ")" +
+                              (decided ? "" : ", and the grid does not reach 1e-3 decided"),
+                          -kInf, {}});
       onsets.push_back({{"pressure", s.pressure}, {"gamma_c", nullptr}, {"decades_from_paper", nullptr}});
       continue;
     }
     const double decades = std::log10(s.gamma_c / kOnsetGamma);
-    const bool near = s.gamma_c <= limit * (1 + 1e-8);
+    const bool near = s.gamma_c <= upper * margin && s.gamma_c >= lower / margin;
+    // γ_c is a grid point: the onset lies in (the point below, γ_c]. Past 1e-3 with the point below
+    // it short of 1e-3, the grid cannot tell.
+    const bool bracket_straddles = s.gamma_c > upper * margin && std::isfinite(s.gamma_c_lo) && s.gamma_c_lo < upper / margin;
     std::vector<Role> evidence{{s.gamma_c_point, "γ_c at " + where + ": δφ significantly negative from here on"}};
     if (s.gamma_c_below) evidence.push_back({s.gamma_c_below, "γ_c at " + where + ": grid point below"});
-    c.checks.push_back({near ? Truth::holds : Truth::fails,
+    c.checks.push_back({near ? Truth::holds : (bracket_straddles ? Truth::unknown : Truth::fails),
                         where + ": γ_c = " + fmt(s.gamma_c) + ", " + fmt(decades) + " decades from the paper's 1e-4" +
-                            (near ? " (<= 1e-3)" : " (> 1e-3)"),
-                        std::log10(limit / s.gamma_c), std::move(evidence)});
+                            (near ? " (within a decade)"
+                                  : bracket_straddles ? " (its bracket reaches below 1e-3: the grid cannot tell)"
+                                                      : " (beyond a decade)"),
+                        std::min(std::log10(upper / s.gamma_c), std::log10(s.gamma_c / lower)), std::move(evidence)});
     onsets.push_back({{"pressure", s.pressure}, {"gamma_c", s.gamma_c}, {"decades_from_paper", decades}});
   }
   c.extra["onsets"] = onsets;
@@ -1179,7 +1193,7 @@ Json analyse_claims(const std::vector<ClaimResult>& results, const ClaimOptions&
        {claim_onset(table), claim_dilatancy_at_large_strain(table), claim_dilatancy_grows_with_mu(table),
         claim_compaction_at_small_mu(table), claim_compaction_maximum(table), claim_little_pressure_dependence(table),
         claim_critical_strains(strains), claim_no_compaction_at_high_friction(table),
-        claim_dilatancy_onset_near_the_papers(strains)})
+        claim_dilatancy_onset_near_the_papers(table, strains)})
     claims.push_back(claim_json(c));
 
   return {{"z", options.z},          {"min_seeds", options.min_seeds},   {"method", kMethod}, {"points", points},

@@ -84,7 +84,9 @@ Json progress_of(const Json& p) {
 // A job's parameters as stored (an object text); an empty object for text that is none.
 Json params_object(const std::string& text) {
   Json params = Json::parse(text, nullptr, /*allow_exceptions=*/false);
-  return params.is_object() ? params : Json::object();
+  if (!params.is_object()) return Json::object();
+  fill_later_params(params);  // an older job's: the readings added since, at their defaults
+  return params;
 }
 
 std::string csv_number(const Json& v) {

@@ -67,6 +67,13 @@ std::string job_identity(const ProtocolParams& p) {
   return "engine " + build_info().version + " " + params.dump();
 }
 
+void fill_later_params(Json& params) {
+  static const Json defaults = json::to_json(ProtocolParams{});
+  if (!params.is_object()) return;
+  for (const char* key : kLaterParams)
+    if (!params.contains(key)) params[key] = defaults[key];
+}
+
 SweepNotes parse_notes(const Json& body) {
   SweepNotes notes;
   if (body.contains("description")) {

@@ -52,6 +52,9 @@ std::vector<long long> seed_values(const nlohmann::json& body);
 // A job's identity: the engine version and its canonical parameters (every ParamSpec key),
 // so a default that changes between versions never reuses a stale result.
 std::string job_identity(const ProtocolParams& p);
+// A stored job's parameters made whole: the parameters added after it was stored, absent from
+// its text, at the default it ran with (so it groups and prints with the jobs made since).
+void fill_later_params(nlohmann::json& params);
 std::string canonical_params(const ProtocolParams& p);
 // A job's estimated seconds on one core (dilatancy::estimate_cost): the one place the service
 // asks the cost model, when a job is created (or, for older rows, when the server starts).

@@ -129,6 +129,31 @@ TEST(TestHooks, HoldEndsByADueCheckpointOrAStop) {
   }
 }
 
+// A periodic checkpoint that comes due while held is written, and the hold goes on (only the
+// release file, or a checkpoint whose writer says stop, ends it): a worker that checkpoints every
+// 0.3 s stays held until the test kills it.
+TEST(TestHooks, APeriodicCheckpointWhileHeldDoesNotEndTheHold) {
+  const ProtocolParams p = quick_protocol();
+  const auto release = fresh_path("release-periodic");
+  RunControl c;
+  c.test.hold_at = 0.5;
+  c.test.hold_release_file = release.string();
+  std::vector<std::string> written;  // where each checkpoint stood
+  c.progress = [&](const ProtocolProgress&) { return true; };
+  c.checkpoint_due = [&] { return !written.empty(); };  // due at every look once held: the periodic case
+  c.checkpoint = [&](const ProtocolCheckpoint& ck) {
+    written.push_back(ck.where());
+    if (written.size() == 21) std::ofstream(release) << "go";
+    return true;
+  };
+  const ProtocolResult r = run_protocol(p, c);
+  std::filesystem::remove(release);
+  ASSERT_GE(written.size(), 21u);
+  for (std::size_t k = 1; k <= 20; ++k)
+    EXPECT_EQ(written[k], written[0]) << "checkpoint " << k << " was not written while held";
+  EXPECT_EQ(r.phi_cycles.size(), static_cast<std::size_t>(p.measured_cycles)) << "and then the run finished";
+}
+
 // Shortened K times: about K times fewer steps (the growth kept), the same number of samples and cycles, and the
 // result still names the parameters as given.
 TEST(TestHooks, ShortenDividesEveryStepCountAndKeepsTheParameters) {

@@ -50,8 +50,11 @@ bool file_exists(const std::string& path) {
 
 // The test-only hold (test_hooks.hpp), at a safe point after its checkpoint (if any): waits
 // until the release file exists, or a stop: the progress callback says stop (Cancelled), or a
-// checkpoint is due (a signal, a final checkpoint: the safe point goes on to write it).
-void hold_for_test(const RunControl& control, const ProtocolCheckpoint& ck, bool checkpoint_written) {
+// checkpoint that comes due says stop when written (a signal, a worker's final checkpoint:
+// `write_due` throws). A periodic checkpoint that comes due is written and the hold goes on.
+template <class WriteDue>
+void hold_for_test(const RunControl& control, const ProtocolCheckpoint& ck, bool checkpoint_written,
+                   const WriteDue& write_due) {
   const TestHooks& t = control.test;
   std::fprintf(stderr, "test hold: held at %s (fraction %.4f)%s; %s\n", ck.where().c_str(),
                ck.cursor.progress_fraction, checkpoint_written ? " after a checkpoint" : "",
@@ -68,7 +71,7 @@ void hold_for_test(const RunControl& control, const ProtocolCheckpoint& ck, bool
   for (;;) {
     if (!t.hold_release_file.empty() && file_exists(t.hold_release_file)) break;
     call_progress(control.progress, still);
-    if (control.checkpoint_due && control.checkpoint_due()) break;
+    if (control.checkpoint_due && control.checkpoint && control.checkpoint_due()) write_due();
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   std::fprintf(stderr, "test hold: released\n");
@@ -193,13 +196,14 @@ ProtocolResult run_protocol(const ProtocolParams& params, const RunControl& cont
     ck.wall_time_s = elapsed();
     if (!control.checkpoint(ck)) throw Cancelled();
   };
-  bool hold_ahead = control.test.hold_at > 0;
+  // A resumed run past the hold does not hold again (its earlier attempt held there).
+  bool hold_ahead = control.test.hold_at > 0 && cur.progress_fraction < control.test.hold_at;
   const auto safe_point = [&] {
     if (hold_ahead && cur.progress_fraction >= control.test.hold_at) {
       hold_ahead = false;
       const bool checkpoints = control.checkpoint_due && control.checkpoint;
       if (checkpoints) write_checkpoint();
-      hold_for_test(control, ck, checkpoints);
+      hold_for_test(control, ck, checkpoints, write_checkpoint);
     }
     if (!control.checkpoint_due || !control.checkpoint || !control.checkpoint_due()) return;
     write_checkpoint();
@@ -226,6 +230,12 @@ ProtocolResult run_protocol(const ProtocolParams& params, const RunControl& cont
 
   const double omega = 2 * std::numbers::pi * prm.frequency;
   const double steps_per_cycle = 2 * std::numbers::pi / (omega * prm.dt);
+  // A checkpoint records the parameters as given, not a test-only shortening (test_hooks.hpp):
+  // one made under another DILATANCY_TEST_SHORTEN has counts that do not fit this run's.
+  if (control.resume &&
+      (std::llround(cur.shear_samples_done * (steps_per_cycle / prm.samples_per_cycle)) != cur.shear_steps_done ||
+       res.relaxation.steps % (10 * (crit.window_steps / 10)) != 0))
+    throw CheckpointError("its step counts do not fit this run's (made under another DILATANCY_TEST_SHORTEN?)");
   const int cycles_total = prm.transient_cycles + prm.measured_cycles;
   const double shear_steps = steps_per_cycle * cycles_total;
   ProtocolProgress pg;
@@ -376,6 +386,8 @@ ProtocolResult run_protocol(const ProtocolParams& params, const RunControl& cont
     cur.shear_steps_done = done;
     if (k < samples_total) safe_point();
   }
+  if (hold_ahead)  // a hold past the last safe point: said, so that a test waiting for it fails at once
+    std::fprintf(stderr, "test hold: never reached (no safe point at or past fraction %g)\n", control.test.hold_at);
 
   // δφ = ⟨φ(Ωt = 2nπ)⟩ − φ0 (eq. (11)), with the standard error of that mean.
   const double nm = static_cast<double>(res.phi_cycles.size());

@@ -54,10 +54,12 @@ wait_for_line() {
 }
 
 # A valid checkpoint of a tiny run: written at its first safe point after 1 ms, and rewritten
-# through the run (the last one near its end).
+# through the run (the last one near its end); one at 90 % whatever the run's speed (a hold there,
+# released at once since /dev/null exists, writes one first).
 small_args=(--n 64 --frequency 0.01 --transient-cycles 1 --measured-cycles 1 --growth-steps 1000 --samples-per-cycle 10)
 make_small_checkpoint() {
-  "$bin" --quiet "${small_args[@]}" --checkpoint "$1" --checkpoint-every 0.001 >/dev/null 2>"$tmp/stderr" \
+  DILATANCY_TEST_HOLD_AT=0.9 DILATANCY_TEST_HOLD_RELEASE=/dev/null \
+    "$bin" --quiet "${small_args[@]}" --checkpoint "$1" --checkpoint-every 0.001 >/dev/null 2>"$tmp/stderr" \
     || fail "small run with --checkpoint exited $?: $(cat "$tmp/stderr")"
   [ -s "$1" ] || fail "no checkpoint written to $1"
   [ ! -e "$1.tmp" ] || fail "left $1.tmp behind"

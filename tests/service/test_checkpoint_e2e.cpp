@@ -73,12 +73,14 @@ class Checkpoints : public ServiceTest {
     return Json::parse(read_file(dir_ / (tag + ".json")));
   }
 
-  // A checkpoint file of `params` written by dilatancy-run (its last, near the end).
+  // A checkpoint file of `params` written by dilatancy-run (its last, near the end). One is written
+  // at 90 % of the run whatever its speed: a hold there (released at once: /dev/null exists)
+  // writes one first.
   std::string checkpoint_of(const Json& params, const std::string& tag) {
     write_file(dir_ / (tag + ".scene.json"), Json{{"protocol", params}}.dump());
     Child run(tag, {DILATANCY_RUN_BIN, "--quiet", "--scene", dir_ / (tag + ".scene.json"), "--output",
                     dir_ / (tag + ".json"), "--checkpoint", dir_ / (tag + ".ck"), "--checkpoint-every", "0.001"},
-              dir_ / (tag + ".log"));
+              dir_ / (tag + ".log"), {"DILATANCY_TEST_HOLD_AT=0.9", "DILATANCY_TEST_HOLD_RELEASE=/dev/null"});
     const auto status = run.wait(120s);
     if (!status || !WIFEXITED(*status) || WEXITSTATUS(*status) != 0)
       throw std::runtime_error("dilatancy-run --checkpoint failed: " + run.log());

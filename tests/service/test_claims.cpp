@@ -680,6 +680,26 @@ TEST(Claims, Claim9FailsWhenDilatancyNeverSetsInAndIsUndecidedOnThinPoints) {
   EXPECT_EQ(verdict(analyse_claims(make_table(Model{}, g), ClaimOptions{2.0, 3}), 9), N);
 }
 
+TEST(Claims, Claim9IsTwoSidedAndUndecidedWhereTheGridCannotTell) {
+  Model early;
+  early.below_onset = -0.01;  // dilatant from the smallest γ0,eff on: γ_c = 1e-6, two decades early
+  EXPECT_EQ(verdict(analyse_claims(make_table(early)), 9), F);
+  // γ_c = 3e-3 with the grid point below it at 3e-4: the onset lies in (3e-4, 3e-3], which holds 1e-3.
+  Model late;
+  late.frictional_onset = 3e-4;
+  Grid coarse;
+  coarse.gammas = {1e-6, 1e-5, 3e-5, 3e-4, 3e-3, 0.1, 1};
+  const Json a = analyse_claims(make_table(late, coarse));
+  EXPECT_EQ(verdict(a, 9), N) << claim(a, 9).at("reason");
+  EXPECT_NE(claim(a, 9).at("reason").get<std::string>().find("the grid cannot tell"), std::string::npos)
+      << claim(a, 9).at("reason");
+  // No onset on a grid that stops short of 1e-3 (δφ is zero below 1e-4): nothing to hold
+  // against the paper.
+  Grid short_grid;
+  short_grid.gammas = {1e-6, 1e-5, 3e-5};
+  EXPECT_EQ(verdict(analyse_claims(make_table(Model{}, short_grid)), 9), N);
+}
+
 // ---- Options -----------------------------------------------------------------------------------
 
 TEST(Claims, ALargerZDemandsMore) {

@@ -11,21 +11,15 @@
 
 #include "dilatancy/laws/contact_params.hpp"
 #include "dilatancy/laws/law_ids.hpp"
+#include "dilatancy/laws/tangential_cundall_strack.hpp"
 
 namespace dilatancy {
 
-struct TangentialCoulombCapped {
+// Cundall–Strack's but for the force on sliding: its history, spin, needed(), Result, energy
+// and Coulomb check are inherited.
+struct TangentialCoulombCapped : TangentialCundallStrack {
   static constexpr TangentialLaw id = TangentialLaw::coulomb_capped;
   static constexpr const char* name = "coulomb_capped";
-  static constexpr int history_size = 1;  // ξ = δ_t, one scalar along t
-  static constexpr bool needs_spin = true;
-  static constexpr bool needed(const ContactParams& c) { return c.mu > 0.0; }
-
-  struct Result {
-    double force;   // f_t, along t
-    double spring;  // updated ξ
-    bool sliding;
-  };
 
   static inline Result force(const ContactParams& c, double spring, double tangential_velocity,
                              double normal_force, double dt) {
@@ -35,12 +29,6 @@ struct TangentialCoulombCapped {
     const bool sliding = std::fabs(trial) >= limit;  // eq. (9): sticks where f_t < μ f_n
     const double f = sliding ? std::copysign(limit, trial) : trial;
     return {f, xi, sliding};
-  }
-  static inline double elastic_energy(const ContactParams& c, double spring) {
-    return 0.5 * c.kt * spring * spring;
-  }
-  static inline double coulomb_excess(const ContactParams& c, double force, double normal_force) {
-    return std::fabs(force) - c.mu * std::fabs(normal_force);
   }
 };
 
