@@ -84,8 +84,14 @@ Json progress_of(const Json& p) {
 // A job's parameters as stored (an object text); an empty object for text that is none.
 Json params_object(const std::string& text) {
   Json params = Json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (!params.is_object()) return Json::object();
-  fill_later_params(params);  // an older job's: the readings added since, at their defaults
+  return params.is_object() ? params : Json::object();
+}
+
+// The same, with the parameters added since an older job was stored at the defaults it ran
+// with: what it is compared and listed by (aggregate groups, CSV columns).
+Json params_with_defaults(const std::string& text) {
+  Json params = params_object(text);
+  fill_later_params(params);
   return params;
 }
 
@@ -264,7 +270,7 @@ std::string Service::results_csv(const ResultFilter& f) {
   };
   store_.for_each_result_with_provenance(f, [&](const ResultRecord& result, const std::string& params_json,
                                                 const ResultOrigin& origin) {
-    const Json row = to_json(result), params = params_object(params_json), provenance = to_json(origin);
+    const Json row = to_json(result), params = params_with_defaults(params_json), provenance = to_json(origin);
     // Appended piecewise: "," + cell(…) trips a false -Wrestrict in GCC 12.
     std::string line;
     for (const auto& c : kRow) {
@@ -330,8 +336,9 @@ Json Service::aggregate_results(const ResultFilter& f) {
   };
   std::map<std::vector<Part>, Group> groups;
   store_.for_each_result_with_params(f, [&](const ResultRecord& row, const std::string& params_json) {
-    Json params = params_object(params_json);
+    Json params = params_object(params_json), compared = params_with_defaults(params_json);
     params.erase("seed");
+    compared.erase("seed");
     const double p = row.pressure, mu = row.mu, g = row.gamma;
     std::vector<Part> key;
     key.reserve(grouped_by.size() + 1);
@@ -346,7 +353,7 @@ Json Service::aggregate_results(const ResultFilter& f) {
       } else if (k == "engine_version") {
         key.push_back(part_of(row.engine_version));
       } else {
-        key.push_back(part_of(params.contains(k) ? params[k] : Json(nullptr)));
+        key.push_back(part_of(compared.contains(k) ? compared[k] : Json(nullptr)));
       }
       rest.erase(k);
     }
