@@ -1066,8 +1066,9 @@ Claim claim_dilatancy_onset_near_the_papers(const Table& t, const std::vector<Cr
     const double decades = std::log10(s.gamma_c / kOnsetGamma);
     const bool near = s.gamma_c <= upper * margin && s.gamma_c >= lower / margin;
     // γ_c is a grid point: the onset lies in (the point below, γ_c]. Past 1e-3 with the point below
-    // it short of 1e-3, the grid cannot tell.
-    const bool bracket_straddles = s.gamma_c > upper * margin && std::isfinite(s.gamma_c_lo) && s.gamma_c_lo < upper / margin;
+    // it short of 1e-3, or none below it at all, the grid cannot tell.
+    const bool bracket_straddles =
+        s.gamma_c > upper * margin && (!std::isfinite(s.gamma_c_lo) || s.gamma_c_lo < upper / margin);
     std::vector<Role> evidence{{s.gamma_c_point, "γ_c at " + where + ": δφ significantly negative from here on"}};
     if (s.gamma_c_below) evidence.push_back({s.gamma_c_below, "γ_c at " + where + ": grid point below"});
     c.checks.push_back({near ? Truth::holds : (bracket_straddles ? Truth::unknown : Truth::fails),

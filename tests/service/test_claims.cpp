@@ -693,6 +693,10 @@ TEST(Claims, Claim9IsTwoSidedAndUndecidedWhereTheGridCannotTell) {
   EXPECT_EQ(verdict(a, 9), N) << claim(a, 9).at("reason");
   EXPECT_NE(claim(a, 9).at("reason").get<std::string>().find("the grid cannot tell"), std::string::npos)
       << claim(a, 9).at("reason");
+  // γ_c at the grid's smallest γ0,eff, 1e-2: the onset may lie anywhere below it.
+  Grid coarse_high;
+  coarse_high.gammas = {1e-2, 0.1, 1};
+  EXPECT_EQ(verdict(analyse_claims(make_table(Model{}, coarse_high)), 9), N);
   // No onset on a grid that stops short of 1e-3 (δφ is zero below 1e-4): nothing to hold
   // against the paper.
   Grid short_grid;
