@@ -590,7 +590,7 @@ paths:
       tags: [campaigns]
       operationId: getCampaignReport
       summary: The paper's claims checked on the campaign's stored results, with the figures' data
-      description: 'API.md, "Campaigns": campaign, fidelity, cost, snapshot_job_id, engine, z, min_seeds, points, delta_phi_max, critical_strains, claims.'
+      description: 'API.md, "Campaigns": campaign, fidelity, cost, snapshot_job_id, engine, z, min_seeds, points, delta_phi_max, critical_strains, claims, phi_ini_dependence (the stored campaigns alike but for phi_ini: delta_phi_max and phi0 per (P, mu) against phi_ini).'
       security: []
       responses:
         '200':
@@ -2079,6 +2079,17 @@ components:
           type: integer
           enum: [0, 1]
           description: 'a sliding contact: 0 = the spring reset to the Coulomb limit (Luding 2008); 1 = the force capped, the spring kept (eq. (9) literally) (issue 29)'
+        pressure_ramp_steps:
+          type: integer
+          format: int64
+          minimum: 0
+          maximum: 10000000000
+          description: 'how P is applied: 0 = in full from the relaxation''s first step; K = rising linearly from 0 to P over the relaxation''s first K steps, which the relaxation does not end before (issue 29); at most relax_max_steps'
+        wall_damping:
+          type: number
+          minimum: 0
+          maximum: 1000000
+          description: 'xi_d of eq. (2), the walls'' damping in units of sqrt(m0 kn) (paper: xi_d = xi_n = 1) (issue 29)'
       example:
         n: 2000
         pressure: 0.002
@@ -2191,6 +2202,17 @@ components:
           type: integer
           enum: [0, 1]
           description: 'a sliding contact (engine default 0: the spring reset to the Coulomb limit)'
+        pressure_ramp_steps:
+          type: integer
+          format: int64
+          minimum: 0
+          maximum: 10000000000
+          description: 'how P is applied (engine default 0: in full at once)'
+        wall_damping:
+          type: number
+          minimum: 0
+          maximum: 1000000
+          description: 'the walls'' damping xi_d (engine default 1)'
       example:
         n: 400
 
@@ -3340,7 +3362,8 @@ components:
                      transient_cycles: 10, measured_cycles: 10, phi_ini: 0.82, skin: 0.15,
                      samples_per_cycle: 100, growth_steps: 20000, relax_max_steps: 2000000,
                      max_overlap: 0.25, growth_friction: 0, relax_friction: 1, relax_min_steps: 0,
-                     phi_ini_region: 0, damping_velocity: 0, slip_rule: 0}
+                     phi_ini_region: 0, damping_velocity: 0, slip_rule: 0,
+                     pressure_ramp_steps: 0, wall_damping: 1}
             engine_version: 0.1.0
             seeds: [1, 2, 3]
           - pressure: 0.002
@@ -3357,13 +3380,14 @@ components:
                      transient_cycles: 10, measured_cycles: 10, phi_ini: 0.82, skin: 0.15,
                      samples_per_cycle: 100, growth_steps: 20000, relax_max_steps: 2000000,
                      max_overlap: 0.25, growth_friction: 0, relax_friction: 1, relax_min_steps: 0,
-                     phi_ini_region: 0, damping_velocity: 0, slip_rule: 0}
+                     phi_ini_region: 0, damping_velocity: 0, slip_rule: 0,
+                     pressure_ramp_steps: 0, wall_damping: 1}
             engine_version: 0.1.0
             seeds: [1]
         grouped_by: [pressure, mu, gamma, n, frequency, dt, transient_cycles, measured_cycles,
                      phi_ini, skin, samples_per_cycle, growth_steps, relax_max_steps, max_overlap,
                      growth_friction, relax_friction, relax_min_steps, phi_ini_region, damping_velocity,
-                     slip_rule, engine_version]
+                     slip_rule, pressure_ramp_steps, wall_damping, engine_version]
         total: 2
 
     Snapshot:

@@ -22,6 +22,7 @@ add_library(dilatancy_service STATIC
   goal_spec.cpp
   refinement.cpp
   claims.cpp
+  phi_ini_dependence.cpp
   service.cpp
   campaigns.cpp
   refinements.cpp

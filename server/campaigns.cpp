@@ -10,6 +10,8 @@
 #include "campaign_spec.hpp"
 #include "claims.hpp"
 #include "engine_json.hpp"
+#include "phi_ini_dependence.hpp"
+#include "sweep_spec.hpp"
 #include "records_json.hpp"
 #include "service.hpp"
 
@@ -20,6 +22,56 @@ namespace {
 // A sweep summary's spec holds {"name", "campaign": definition} for a campaign.
 bool is_campaign(const Json& summary) {
   return summary.contains("spec") && summary["spec"].is_object() && summary["spec"].contains("campaign");
+}
+
+// A campaign's results for its report: the sheared rows under the φ0 reading ("relaxed": δφ as
+// stored; "unsheared": less the drift of the unsheared control of the same P̂, μ and seed, rows
+// without one left out and counted) and the controls (γ0,eff = 0: the same packing, the same
+// bits up to the shear, run the same cycles without shear).
+struct CampaignRows {
+  std::vector<ClaimResult> rows, controls;
+  std::size_t without_control = 0;
+};
+
+CampaignRows campaign_rows(Store& store, Id id, const std::string& phi0) {
+  CampaignRows out;
+  ResultFilter filter;
+  filter.sweep = id;
+  store.for_each_result(filter, [&](const ResultRecord& r) {
+    const auto number = [](const std::optional<double>& v) { return v.value_or(std::nan("")); };
+    ClaimResult row{r.job_id, r.pressure, r.gamma, r.mu, r.seed, number(r.delta_phi), number(r.delta_phi_err),
+                    number(r.phi0), number(r.storage_modulus)};
+    (row.gamma == 0 ? out.controls : out.rows).push_back(row);
+  });
+  if (phi0 == "unsheared") {
+    std::map<std::tuple<double, double, long long>, double> drift;
+    for (const ClaimResult& c : out.controls) drift[{c.pressure, c.mu, c.seed}] = c.delta_phi;
+    std::vector<ClaimResult> kept;
+    for (ClaimResult r : out.rows) {
+      const auto it = drift.find({r.pressure, r.mu, r.seed});
+      if (it == drift.end()) {
+        ++out.without_control;
+        continue;
+      }
+      r.delta_phi -= it->second;
+      kept.push_back(r);
+    }
+    out.rows = std::move(kept);
+  }
+  return out;
+}
+
+// The definition with the parameters a later engine added, at their defaults, so that an
+// older campaign compares equal to a newer one of the same settings.
+Json filled_shape(const Json& definition) {
+  Json shape = campaign_shape(definition);
+  if (shape.contains("fidelity")) fill_later_params(shape["fidelity"]);
+  return shape;
+}
+
+double phi_ini_of(const Json& definition) {
+  const Json& f = definition["fidelity"];
+  return f.contains("phi_ini") && f["phi_ini"].is_number() ? f["phi_ini"].get<double>() : ProtocolParams{}.phi_ini;
 }
 
 }  // namespace
@@ -106,34 +158,10 @@ Json Service::campaign(Id id) {
 Json Service::campaign_report(Id id, const std::string& phi0) {
   const Json summary = campaign(id);
   const Json& definition = summary["spec"]["campaign"];
-  // γ0,eff = 0 jobs are controls, not points of the paper's grid: the same packing (same P̂, μ,
-  // seed: the same bits up to the shear) run the same cycles without shear. Their δφ is the
-  // drift of φ the shear did not cause.
-  std::vector<ClaimResult> rows, controls;
-  ResultFilter filter;
-  filter.sweep = id;
-  store_.for_each_result(filter, [&](const ResultRecord& r) {
-    const auto number = [](const std::optional<double>& v) { return v.value_or(std::nan("")); };
-    ClaimResult row{r.job_id, r.pressure, r.gamma, r.mu, r.seed, number(r.delta_phi), number(r.delta_phi_err),
-                    number(r.phi0), number(r.storage_modulus)};
-    (row.gamma == 0 ? controls : rows).push_back(row);
-  });
-  std::size_t without_control = 0;
-  if (phi0 == "unsheared") {
-    std::map<std::tuple<double, double, long long>, double> drift;
-    for (const ClaimResult& c : controls) drift[{c.pressure, c.mu, c.seed}] = c.delta_phi;
-    std::vector<ClaimResult> kept;
-    for (ClaimResult r : rows) {
-      const auto it = drift.find({r.pressure, r.mu, r.seed});
-      if (it == drift.end()) {
-        ++without_control;
-        continue;
-      }
-      r.delta_phi -= it->second;
-      kept.push_back(r);
-    }
-    rows = std::move(kept);
-  }
+  const CampaignRows mine = campaign_rows(store_, id, phi0);
+  std::vector<ClaimResult> rows = mine.rows;
+  const std::vector<ClaimResult>& controls = mine.controls;
+  const std::size_t without_control = mine.without_control;
   Json report = analyse_claims(rows);
   Json control_points = analyse_claims(controls)["points"];
   report["phi0_reading"] = {{"phi0", phi0},
@@ -159,13 +187,32 @@ Json Service::campaign_report(Id id, const std::string& phi0) {
   const Json& f = definition["fidelity"];
   Json fidelity = {{"preset", definition["preset"]}, {"seeds", definition["seeds"]}};
   for (const char* key : {"n", "frequency", "dt", "transient_cycles", "measured_cycles", "phi_ini", "phi_ini_region",
-                          "growth_friction", "relax_friction", "relax_min_steps", "damping_velocity", "slip_rule"})
+                          "growth_friction", "relax_friction", "relax_min_steps", "damping_velocity", "slip_rule", "pressure_ramp_steps",
+                          "wall_damping"})
     fidelity[key] = f.contains(key) ? f[key] : Json(nullptr);
   const Store::SweepCost cost = store_.sweep_cost(id);
 
   Json campaign = {{"definition", definition}};
   for (const char* key : {"id", "name", "state", "created_at", "counts", "total", "reused", "progress", "eta_s"})
     campaign[key] = summary[key];
+  // This campaign's siblings: every stored campaign alike but for φ_ini (this one first, then
+  // the newest of each other φ_ini).
+  {
+    std::vector<PhiIniCampaign> siblings;
+    siblings.push_back({id, phi_ini_of(definition), rows, controls});
+    const Json shape = filled_shape(definition);
+    const double now = now_seconds();
+    for (Id other : store_.sweep_ids()) {
+      if (other == id) continue;
+      const auto s = store_.sweep(other, now);
+      if (!s) continue;
+      const Json spec = Json::parse(s->spec_json, nullptr, false);
+      if (!spec.is_object() || !spec.contains("campaign") || filled_shape(spec["campaign"]) != shape) continue;
+      CampaignRows theirs = campaign_rows(store_, other, phi0);
+      siblings.push_back({other, phi_ini_of(spec["campaign"]), std::move(theirs.rows), std::move(theirs.controls)});
+    }
+    report["phi_ini_dependence"] = phi_ini_dependence(siblings);
+  }
   report["campaign"] = campaign;
   report["fidelity"] = fidelity;
   report["cost"] = {{"results", cost.results}, {"cpu_s", cost.cpu_s}, {"wall_s", cost.wall_s}};

@@ -57,7 +57,8 @@ double estimated_seconds(const ProtocolParams& p) { return estimate_cost(p).seco
 // Parameters added after results were stored under the same engine version: left out of the
 // identity while at their default, so those results keep being found and reused (an older
 // database, an archive brought back) — they ran with that default.
-constexpr const char* kLaterParams[] = {"phi_ini_region", "damping_velocity", "slip_rule"};
+constexpr const char* kLaterParams[] = {"phi_ini_region", "damping_velocity", "slip_rule", "pressure_ramp_steps",
+                                        "wall_damping"};
 
 std::string job_identity(const ProtocolParams& p) {
   Json params = json::to_json(p);

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "dilatancy/drivers/pressure_control.hpp"
 #include "scenes.hpp"
 
 namespace dilatancy {
@@ -214,6 +215,85 @@ TEST(Protocol, RelaxationTakesAtLeastItsMinimumSteps) {
     ADD_FAILURE() << "relax_min_steps above relax_max_steps was accepted";
   } catch (const InvalidParameter& e) {
     EXPECT_EQ(e.field(), "relax_min_steps");
+  }
+}
+
+// How P is applied (issue 29): a ramp P̂ min(1, t/K) over the relaxation's first K steps. The
+// applied pressure is linear in the step; the relaxation outlasts the ramp and ends relaxed at
+// the full P̂ (the walls' time-averaged pressure, as for the sudden step); K = 0 is the sudden
+// step, bit for bit; a ramp longer than the relaxation may be is refused.
+TEST(Protocol, PressureRampRisesLinearlyAndTheRelaxationOutlastsIt) {
+  ProtocolParams p = small_run(0.5, 0.0);
+  p.measured_cycles = 1;
+  p.transient_cycles = 0;
+  EXPECT_EQ(applied_pressure(p, 0), p.pressure);  // no ramp: in full from the first step
+  p.pressure_ramp_steps = 80000;
+  EXPECT_EQ(applied_pressure(p, 0), 0.0);
+  EXPECT_DOUBLE_EQ(applied_pressure(p, 20000), 0.25 * p.pressure);
+  EXPECT_DOUBLE_EQ(applied_pressure(p, 40000), 0.5 * p.pressure);
+  EXPECT_DOUBLE_EQ(applied_pressure(p, 80000), p.pressure);
+  EXPECT_DOUBLE_EQ(applied_pressure(p, 1e6), p.pressure);
+
+  ProtocolParams step = p;
+  step.pressure_ramp_steps = 0;
+  const ProtocolResult sudden = run_protocol(step);
+  const ProtocolResult ramped = run_protocol(p);
+  ASSERT_TRUE(sudden.relaxation.converged);
+  ASSERT_TRUE(ramped.relaxation.converged);
+  std::printf("relaxation: sudden step %lld steps, phi0 %.6f; ramp over %lld steps: %lld steps, phi0 %.6f\n",
+              sudden.relaxation.steps, sudden.phi0, p.pressure_ramp_steps, ramped.relaxation.steps, ramped.phi0);
+  EXPECT_LT(sudden.relaxation.steps, p.pressure_ramp_steps) << "the test needs a ramp longer than the step's relaxation";
+  EXPECT_GE(ramped.relaxation.steps, p.pressure_ramp_steps);
+  EXPECT_NEAR(ramped.relaxation.pressure_top, p.pressure, 0.01 * p.pressure);
+  EXPECT_NEAR(ramped.relaxation.pressure_bottom, p.pressure, 0.01 * p.pressure);
+  EXPECT_NEAR(mean(ramped.series.pressure_top), p.pressure, 0.02 * p.pressure);
+
+  ProtocolParams absent = step;  // the default is the step, the same bits
+  EXPECT_EQ(run_protocol(absent).phi0, sudden.phi0);
+
+  p.pressure_ramp_steps = p.relax_max_steps + 1;
+  try {
+    validate(p);
+    ADD_FAILURE() << "a ramp longer than relax_max_steps was accepted";
+  } catch (const InvalidParameter& e) {
+    EXPECT_EQ(e.field(), "pressure_ramp_steps");
+  }
+}
+
+// ξ_d of eq. (2): a wall that nothing touches obeys m_w dv/dt = −P L0 − ξ_d v, so under the
+// symplectic Euler step v_k = v∞ (1 − (1 − ξ_d Δt/m_w)^k), v∞ = −P L0/ξ_d, which tends to the
+// exact v∞ (1 − e^{−ξ_d t/m_w}) as Δt → 0. The protocol's walls carry the parameter.
+TEST(Protocol, WallDampingIsEqTwosXiD) {
+  for (double xi : {1.0, 19.0}) {
+    Walls w;
+    w.mass = 20;
+    w.damping = xi;
+    w.fy_top = w.fy_bottom = 0;
+    Box box;
+    box.lx = 20;
+    DriveParams d;
+    d.pressure = 2e-3;
+    const double dt = 0.05;
+    const int steps = 400;
+    for (int k = 0; k < steps; ++k) PressureControl::advance(w, box, d, dt);
+    const double v_inf = -d.pressure * box.lx / xi;
+    const double discrete = v_inf * (1 - std::pow(1 - xi * dt / w.mass, steps));
+    const double exact = v_inf * (1 - std::exp(-xi * steps * dt / w.mass));
+    EXPECT_NEAR(w.v_top, discrete, 1e-12 * std::fabs(v_inf)) << "xi_d = " << xi;
+    EXPECT_NEAR(w.v_bottom, -discrete, 1e-12 * std::fabs(v_inf)) << "xi_d = " << xi;
+    EXPECT_NEAR(w.v_top, exact, 0.03 * std::fabs(v_inf)) << "xi_d = " << xi;
+  }
+  ProtocolParams p;
+  p.n = 500;
+  EXPECT_EQ(make_protocol_state(p).walls.damping, 1.0) << "the paper's xi_d = xi_n = 1 by default";
+  p.wall_damping = 19;
+  EXPECT_EQ(make_protocol_state(p).walls.damping, 19.0);
+  p.wall_damping = -1;
+  try {
+    validate(p);
+    ADD_FAILURE() << "a negative wall_damping was accepted";
+  } catch (const InvalidParameter& e) {
+    EXPECT_EQ(e.field(), "wall_damping");
   }
 }
 

@@ -18,7 +18,7 @@ namespace {
   [](const ProtocolParams& p) { return static_cast<double>(p.name); },        \
       [](ProtocolParams& p, double v) { p.name = static_cast<decltype(p.name)>(v); }
 
-const std::array<ParamSpec, 21> kSpecs{{
+const std::array<ParamSpec, 23> kSpecs{{
     {"n", "number of bulk disks, a multiple of 4", 4, 1000000, false, true, DILATANCY_FIELD(n)},
     {"pressure", "confining pressure P/kn (paper: 2e-5 to 2e-3)", 1e-7, 0.1, false, false,
      DILATANCY_FIELD(pressure)},
@@ -67,6 +67,11 @@ const std::array<ParamSpec, 21> kSpecs{{
      "a sliding contact's spring: 0 = reset to the Coulomb limit (Luding 2008); 1 = kept, the force capped "
      "(eq. (9) literally)",
      0, 1, false, true, DILATANCY_FIELD(slip_rule)},
+    {"pressure_ramp_steps",
+     "how P is applied: 0 = in full at once; K = rising linearly from 0 to P over the relaxation's first K steps",
+     0, 1e10, false, true, DILATANCY_FIELD(pressure_ramp_steps)},
+    {"wall_damping", "xi_d of eq. (2), the walls' damping in units of sqrt(m0 kn) (paper: xi_d = xi_n = 1)", 0, 1e6,
+     false, false, DILATANCY_FIELD(wall_damping)},
 }};
 
 #undef DILATANCY_FIELD
@@ -129,6 +134,9 @@ void validate(const ProtocolParams& p) {
   if (p.relax_min_steps > p.relax_max_steps)
     throw InvalidParameter("relax_min_steps", "must not exceed relax_max_steps (" + num(p.relax_max_steps) +
                                                   "), got " + num(p.relax_min_steps));
+  if (p.pressure_ramp_steps > p.relax_max_steps)
+    throw InvalidParameter("pressure_ramp_steps", "must not exceed relax_max_steps (" + num(p.relax_max_steps) +
+                                                      "), got " + num(p.pressure_ramp_steps));
   // Cycles set the duration even without shear (gamma = 0), so these hold for every run.
   // The small allowance keeps 1/(0.1 × 0.05) = 199.99999… at 200.
   const double steps_per_cycle = 1.0 / (p.frequency * p.dt) * (1 + 1e-12);

@@ -24,6 +24,7 @@ namespace {
 
 constexpr double kDiameters[4] = {1.0, 0.9, 0.8, 0.7};  // d0, 0.9 d0, 0.8 d0, 0.7 d0
 constexpr int kGrowthIncrements = 100;
+constexpr long long kRampStride = 100;  // steps a ramped pressure is held (pressure_ramp_steps)
 
 // The paper places disks at 0.6, 0.5, 0.4 and 0.3 d0 — the final sizes minus 0.4 d0 — and
 // grows them to 1, 0.9, 0.8, 0.7 d0. Growth is linear in that offset.
@@ -97,6 +98,11 @@ double protocol_box_height(double bulk_area, int n_wall, double phi_ini, int reg
   }
 }
 
+double applied_pressure(const ProtocolParams& prm, double step) {
+  if (prm.pressure_ramp_steps <= 0) return prm.pressure;
+  return prm.pressure * std::clamp(step / static_cast<double>(prm.pressure_ramp_steps), 0.0, 1.0);
+}
+
 State make_protocol_state(const ProtocolParams& prm) {
   validate(prm);
   State s;
@@ -121,7 +127,7 @@ State make_protocol_state(const ProtocolParams& prm) {
   w.disks_per_wall = n_wall;
   w.diameter = d0;
   w.mass = n_wall * 1.0;  // m_w = N_w m0
-  w.damping = 1.0;        // ξ_d = ξ_n
+  w.damping = prm.wall_damping;  // ξ_d of eq. (2); the paper's ξ_d = ξ_n = 1
   w.y_bottom = -ly / 2;
   w.y_top = ly / 2;
   w.base_x.resize(n_wall);
@@ -246,7 +252,8 @@ ProtocolResult run_protocol(const ProtocolParams& params, const RunControl& cont
   // reaches 1 at the run's end.
   const double relax_expected = std::min<double>(
       static_cast<double>(prm.relax_max_steps),
-      std::max<double>(20.0 * crit.window_steps, static_cast<double>(prm.relax_min_steps)));
+      std::max<double>({20.0 * crit.window_steps, static_cast<double>(prm.relax_min_steps),
+                        static_cast<double>(prm.pressure_ramp_steps)}));
   auto progress_fraction = [&](double done_steps) {
     // Once the shear has started the relaxation's length is known (the fraction may jump up).
     const double relax = cur.phase == ProtocolCursor::Phase::shear
@@ -304,8 +311,23 @@ ProtocolResult run_protocol(const ProtocolParams& params, const RunControl& cont
       double phi_sum = 0;
       const long long sub = crit.window_steps / 10;
       for (int k = 0; k < 10; ++k) {
-        ContactObservation obs;
-        advance(s, e, relax, sub, sums, &obs);
+        const long long first = res.relaxation.steps + k * sub;
+        if (first < prm.pressure_ramp_steps) {
+          // The ramp: P̂ (t) = P̂ min(1, t / K), held for kRampStride steps at its value at their
+          // midpoint (a function of the step count alone, so a resumed run applies the same).
+          for (long long done = 0; done < sub;) {
+            const long long chunk = std::min(kRampStride, sub - done);
+            const double mid = static_cast<double>(first + done) + 0.5 * static_cast<double>(chunk);
+            relax.drive.pressure = applied_pressure(prm, mid);
+            ContactObservation obs;
+            advance(s, e, relax, chunk, sums, &obs);
+            done += chunk;
+          }
+          relax.drive.pressure = prm.pressure;
+        } else {
+          ContactObservation obs;
+          advance(s, e, relax, sub, sums, &obs);
+        }
         phi_sum += area_fraction(s);
       }
       res.relaxation.steps += 10 * sub;
@@ -323,7 +345,7 @@ ProtocolResult run_protocol(const ProtocolParams& params, const RunControl& cont
       pg.phi = area_fraction(s);
       pg.fraction = progress_fraction(1.25 * prm.growth_steps + res.relaxation.steps);
       call_progress(progress, pg);
-      if (converged && res.relaxation.steps >= prm.relax_min_steps) {
+      if (converged && res.relaxation.steps >= prm.relax_min_steps && res.relaxation.steps >= prm.pressure_ramp_steps) {
         res.relaxation.converged = true;
         break;
       }

@@ -61,6 +61,7 @@ ProtocolParams shortened_for_test(const ProtocolParams& params, int shorten) {
   // a 400-disk packing (unstable at step 93); it is a small share of a run anyway.
   p.relax_max_steps = fewer(p.relax_max_steps);
   p.relax_min_steps = fewer(p.relax_min_steps);
+  p.pressure_ramp_steps = fewer(p.pressure_ramp_steps);
   // A cycle keeps at least 20 steps and one step a sample (validate's own floors), and the walls
   // move at most a quarter of the skin a step (validate refuses half: a large γ0,eff driven
   // faster heats the packing until the energy check stops it). Never slower than asked.

@@ -226,5 +226,65 @@ TEST_F(Campaign, TheReportChecksEveryClaimOnTheStoredResults) {
             api.get("/api/campaigns/" + std::to_string(id) + "/report").body);
 }
 
+// The φ_ini dependence (issue 29; API.md "Campaigns"): a report puts beside its campaign every
+// stored campaign alike but for φ_ini, sorted by φ_ini, with each (P̂, μ)'s δφ_max as that
+// campaign's own report has it and φ0 as the mean over seeds of the stored φ0; a campaign on
+// another grid is no sibling.
+TEST_F(Campaign, TheReportPutsCampaignsAlikeButForPhiIniSideBySide) {
+  Server& server = start_server({.workers = 2});
+  Api& api = server.api();
+  const Json made_a = api.post_ok("/api/campaigns", tiny_campaign(2), 201);
+  Json body_b = tiny_campaign(2);
+  body_b["params"]["phi_ini"] = 0.8;
+  const Json made_b = api.post_ok("/api/campaigns", body_b, 201);
+  Json body_c = body_b;  // another grid: its jobs are B's, but it is no sibling of A or B
+  body_c["parts"][0]["mu"] = {1};
+  const Json made_c = api.post_ok("/api/campaigns", body_c, 201);
+  const long long a = made_a["id"], b = made_b["id"], c = made_c["id"];
+  for (long long id : {a, b, c}) wait_sweep_state(api, id, "done", 120s);
+  const auto report = [&](long long id) { return api.get_ok("/api/campaigns/" + std::to_string(id) + "/report"); };
+  const Json ra = report(a), rb = report(b), rc = report(c);
+
+  const Json& dep = ra["phi_ini_dependence"];
+  ASSERT_EQ(dep["campaigns"].size(), 2u) << dep.dump();
+  EXPECT_EQ(dep["campaigns"][0], Json({{"id", b}, {"phi_ini", 0.8}}));
+  EXPECT_EQ(dep["campaigns"][1], Json({{"id", a}, {"phi_ini", 0.82}}));
+  EXPECT_EQ(rb["phi_ini_dependence"], dep) << "B's report sees the same pair";
+  ASSERT_EQ(rc["phi_ini_dependence"]["campaigns"].size(), 1u) << rc["phi_ini_dependence"].dump();
+  EXPECT_EQ(rc["phi_ini_dependence"]["campaigns"][0]["id"], c);
+
+  ASSERT_EQ(dep["curves"].size(), 4u) << "2 pressures x 2 mu";
+  for (const Json& curve : dep["curves"]) {
+    ASSERT_EQ(curve["points"].size(), 2u) << curve.dump();
+    for (const Json& point : curve["points"]) {
+      const long long id = point["campaign_id"];
+      const Json& own = id == a ? ra : rb;
+      EXPECT_EQ(point["phi_ini"], id == a ? 0.82 : 0.8);
+      // δφ_max as the campaign's own report has it.
+      bool found = false;
+      for (const Json& m : own["delta_phi_max"])
+        if (m["pressure"] == curve["pressure"] && m["mu"] == curve["mu"]) {
+          found = true;
+          EXPECT_EQ(point["delta_phi_max"], m["delta_phi"]);
+          EXPECT_EQ(point["delta_phi_max_se"], m["delta_phi_se"]);
+          EXPECT_EQ(point["gamma"], m["gamma"]);
+        }
+      EXPECT_TRUE(found) << point.dump();
+      // φ0: each seed's stored φ0 (the same for every γ of a seed), averaged over the seeds.
+      std::map<long long, double> phi0;
+      for (const Json& r : results(api, "sweep=" + std::to_string(id)))
+        if (r["pressure"] == curve["pressure"] && r["mu"] == curve["mu"]) {
+          const auto [it, fresh] = phi0.try_emplace(r["seed"].get<long long>(), r["phi0"].get<double>());
+          EXPECT_EQ(it->second, r["phi0"].get<double>()) << "one packing per seed";
+        }
+      ASSERT_EQ(phi0.size(), 2u);
+      const double mean = (phi0.begin()->second + phi0.rbegin()->second) / 2;
+      EXPECT_NEAR(point["phi0"].get<double>(), mean, 1e-15);
+      EXPECT_NEAR(point["phi0_se"].get<double>(), std::fabs(phi0.begin()->second - phi0.rbegin()->second) / 2, 1e-15);
+      EXPECT_EQ(point["phi0_seeds"], 2);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace svc

@@ -33,6 +33,8 @@ const PARAM_HINTS = {
   phi_ini_region: 'what φ_ini counts: 0 eq. (10), bulk + wall disks; 1 bulk disks; 2 bulk over the strip they reach',
   damping_velocity: 'the velocity the dashpots see: 0 v + (Δt/2) a; 1 the stored v (plain symplectic Euler)',
   slip_rule: 'a sliding contact: 0 spring reset to the Coulomb limit; 1 force capped, spring kept (eq. (9) literally)',
+  pressure_ramp_steps: 'how P is applied: 0 at once; K rising linearly over the relaxation\'s first K steps',
+  wall_damping: 'ξ_d of eq. (2), the walls\' damping (paper: ξ_d = ξ_n = 1)',
 };
 const AXIS_KEYS = new Set(['pressure', 'gamma', 'mu', 'seed']);
 

@@ -321,6 +321,8 @@ export function fidelityRows(report) {
     ['relaxation, at least', f.relax_min_steps === undefined ? '—' : `${fmt(f.relax_min_steps)} steps`],
     ['dashpots see', f.damping_velocity === undefined ? '—' : f.damping_velocity === 1 ? 'the stored v (plain symplectic Euler)' : 'v + (Δt/2) a'],
     ['a sliding contact', f.slip_rule === undefined ? '—' : f.slip_rule === 1 ? 'force capped, spring kept (eq. (9) literally)' : 'spring reset to the Coulomb limit'],
+    ['pressure applied', f.pressure_ramp_steps === undefined ? '—' : f.pressure_ramp_steps > 0 ? `rising linearly over ${fmt(f.pressure_ramp_steps)} steps` : 'in full at once'],
+    ['the walls\' damping ξ_d', fmt(f.wall_damping)],
   ];
 }
 

@@ -42,6 +42,13 @@ struct ProtocolParams {
   // (TangentialCundallStrack, Luding 2008); 1 = the force capped, the spring kept
   // (TangentialCoulombCapped, eq. (9) literally).
   int slip_rule = 0;
+  // How P is applied (issue 29): 0 = in full from the relaxation's first step (a sudden step);
+  // K > 0 = rising linearly from 0 to P̂ over the relaxation's first K steps, then held. The
+  // relaxation does not end before the ramp does.
+  long long pressure_ramp_steps = 0;
+  // ξ_d of eq. (2), the walls' damping, in units of sqrt(m0 kn): the paper's ξ_d = ξ_n = 1 by
+  // default; another reading of a wall of N_w disks damps each like a contact, ξ_d = N_w ξ_n.
+  double wall_damping = 1.0;
 };
 
 struct ParamSpec {

@@ -102,6 +102,10 @@ int protocol_wall_disks(int n, double phi_ini);
 // 2: the bulk over L0 (L_y − d0), the strip between the walls' inner edges).
 double protocol_box_height(double bulk_area, int n_wall, double phi_ini, int region);
 
+// The pressure the walls apply at relaxation step `step` (counted from the relaxation's start,
+// fractional for a midpoint): P̂ min(1, step / pressure_ramp_steps), or P̂ without a ramp.
+double applied_pressure(const ProtocolParams& params, double step);
+
 // The state after placement (before growth): sizes, box, walls. Exposed for tests.
 State make_protocol_state(const ProtocolParams& params);
 
