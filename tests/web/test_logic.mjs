@@ -317,6 +317,32 @@ test('report: which pressures each figure shows, from the parts\' figure labels'
   assert.deepEqual(r.figureChoices({}), { fig2: [2e-3, 2e-4], fig3: [], fig4Mu: 1 });
 });
 
+test('report: the φ_ini dependence, one curve per (P̂, μ) sorted by φ_ini, nulls kept in place', () => {
+  const report = {
+    phi_ini_dependence: {
+      campaigns: [{ id: 4, phi_ini: 0.82 }, { id: 7, phi_ini: 0.85 }, { id: 9, phi_ini: 0.835 }],
+      curves: [
+        { pressure: 2e-3, mu: 1, points: [
+          { phi_ini: 0.85, campaign_id: 7, delta_phi_max: -1e-4, delta_phi_max_se: 2e-5, gamma: 1e-3, seeds: 3, phi0: 0.839, phi0_se: 1e-4 },
+          { phi_ini: 0.82, campaign_id: 4, delta_phi_max: 2e-3, delta_phi_max_se: null, gamma: 1e-2, seeds: 1, phi0: 0.826, phi0_se: null }] },
+        { pressure: 2e-4, mu: 0.4, points: [{ phi_ini: 0.835, campaign_id: 9, delta_phi_max: null, delta_phi_max_se: null, gamma: null, seeds: 0, phi0: 0.834, phi0_se: 3e-4 }] },
+      ],
+    },
+  };
+  const d = r.phiIniCurves(report);
+  assert.deepEqual(d.phiInis, [0.82, 0.835, 0.85]);
+  assert.deepEqual(d.curves.map((c) => [c.pressure, c.mu]), [[2e-4, 0.4], [2e-3, 1]]);
+  const high = d.curves[1];
+  assert.deepEqual(high.x, [0.82, 0.85]);
+  assert.deepEqual(high.dmax, [2e-3, -1e-4]);
+  assert.deepEqual(high.dmaxErr, [null, 2e-5]);
+  assert.deepEqual(high.phi0, [0.826, 0.839]);
+  assert.deepEqual(high.phi0Err, [null, 1e-4]);
+  assert.deepEqual(high.campaignIds, [4, 7]);
+  assert.deepEqual(d.curves[0].dmax, [null]);
+  assert.deepEqual(r.phiIniCurves({}), { phiInis: [], campaigns: [], curves: [] });
+});
+
 test('report: Fig. 2 panels, one curve per μ sorted by γ, between-seed SE bars, no-δφ points left out', () => {
   const panels = r.fig2Panels(REPORT);
   assert.deepEqual(panels.map((p) => [p.label, p.pressure]), [['a', 2e-3], ['b', 2e-4]]);

@@ -267,6 +267,10 @@ async function run() {
       if (!(r.gamma_c > 0) && r.gamma_c_note) check(critCaption.includes(r.gamma_c_note), `the γ_c note "${r.gamma_c_note}" is not in the caption`);
     }
     log(`figures: Fig. 2a/2b, 4 (2 curves each), 3 (2), γ_c at ${wantC.length} and γ_S at ${wantS.length} pressures: all equal to the report`);
+    // The φ_ini dependence: one campaign, one φ_ini: no curves yet, and the figure says why.
+    const lone = await plotted(page, 'rf-phiini');
+    check(report.phi_ini_dependence?.campaigns?.length === 1 && lone.svg && lone.traces.length === 0 && lone.annotations.some((a) => /one φ_ini/.test(a)),
+      `the φ_ini figure of a lone campaign: ${JSON.stringify(lone)}; the report's ${JSON.stringify(report.phi_ini_dependence?.campaigns)}`);
 
     // -- Fig. 1: the snapshot with its force network --
     check(Number.isInteger(report.snapshot_job_id), `the report has no snapshot job: ${report.snapshot_job_id}`);
@@ -373,6 +377,30 @@ async function run() {
     check(resubmit.jobs === JOBS && resubmit.reused === JOBS && resubmit.toRun === 0 && /36 reused/.test(resubmit.text) && /nothing to compute/.test(resubmit.text),
       `re-submitting previews ${JSON.stringify(resubmit)}`);
     log(`the same campaign again: ${resubmit.text}`);
+
+    // -- a campaign alike but for φ_ini: the report draws δφ_max and φ0 against φ_ini --
+    const sibling = await api('POST', '/api/campaigns', { ...BODY, name: 'tiny paper at phi_ini 0.8', params: { ...BODY.params, phi_ini: 0.8 } });
+    check(sibling.status === 201 && sibling.json.to_run === JOBS, `the φ_ini sibling: ${sibling.status} ${sibling.text}`);
+    await waitFor(`campaign #${sibling.json.id} done`, async () => (await api('GET', `/api/campaigns/${sibling.json.id}`)).json.state === 'done', 150000, 500);
+    await page.goto(`${base}/#/campaigns/${id}`);
+    await page.waitForFunction(() => document.getElementById('rf-phiini')?.dataset.traces === '4', null, { timeout: 20000 });
+    const dep = (await api('GET', `/api/campaigns/${id}/report`)).json.phi_ini_dependence;
+    check(dep.campaigns.map((c) => c.phi_ini).join() === '0.8,0.82' && dep.curves.length === 4, `the report's φ_ini dependence: ${JSON.stringify(dep.campaigns)}, ${dep.curves.length} curves`);
+    for (const [div, key, errKey] of [['rf-phiini', 'delta_phi_max', 'delta_phi_max_se'], ['rf-phiini0', 'phi0', 'phi0_se']]) {
+      const fig = await plotted(page, div);
+      check(fig.svg && fig.traces.length === 4, `${div}: ${fig.traces.length} traces`);
+      for (const t of fig.traces) {
+        const curve = dep.curves.find((c) => relClose(c.pressure, t.meta.pressure, 1e-9) && relClose(c.mu, t.meta.mu, 1e-9));
+        const pts = curve.points.slice().sort((a, b) => a.phi_ini - b.phi_ini);
+        check(t.x.length === 2 && pts.every((p, i) => relClose(t.x[i], p.phi_ini) && (p[key] === null ? Number.isNaN(t.y[i]) || t.y[i] === null : relClose(t.y[i], p[key]))) &&
+          (!t.err || pts.every((p, i) => (p[errKey] === null ? Number.isNaN(t.err[i]) : relClose(t.err[i], p[errKey])))),
+          `${div} P̂ = ${t.meta.pressure}, μ = ${t.meta.mu}: ${JSON.stringify([t.x, t.y, t.err])}, the report ${JSON.stringify(pts)}`);
+      }
+    }
+    const phiCaption = await page.textContent('#rc-phiini');
+    check(phiCaption.includes(`campaign ${sibling.json.id}`) && phiCaption.includes(`campaign ${id}`), `the φ_ini caption: ${phiCaption}`);
+    await shot(page, 'report-phi-ini.png', { locator: '[data-figure="phiini"]', dir: OUT });
+    log(`φ_ini dependence: campaigns #${sibling.json.id} (0.8) and #${id} (0.82), 4 curves in δφ_max and φ0, equal to the report`);
 
     check(offsite.length === 0, `the page asked for other hosts: ${offsite.join(', ')}`);
     check(pageErrors.length === 0, `errors in the page:\n  ${pageErrors.join('\n  ')}`);

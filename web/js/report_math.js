@@ -245,6 +245,28 @@ export function criticalStrainSeries(report, mu = PAPER_FIG4_MU) {
   };
 }
 
+// The φ_ini dependence (issue 29; the report's phi_ini_dependence: the stored campaigns alike
+// but for φ_ini): per (P̂, μ), δφ_max and φ0 against φ_ini with their between-seed errors
+// (null where undefined), sorted by P̂ then μ; `phiInis` the φ_ini values the campaigns span.
+export function phiIniCurves(report) {
+  const dep = report?.phi_ini_dependence;
+  const campaigns = Array.isArray(dep?.campaigns) ? dep.campaigns : [];
+  const curves = (Array.isArray(dep?.curves) ? dep.curves : [])
+    .filter((c) => isNum(c.pressure) && isNum(c.mu) && Array.isArray(c.points))
+    .map((c) => {
+      const pts = c.points.filter((p) => isNum(p.phi_ini)).slice().sort((a, b) => a.phi_ini - b.phi_ini);
+      const or = (v) => (isNum(v) ? v : null);
+      return {
+        pressure: c.pressure, mu: c.mu, x: pts.map((p) => p.phi_ini),
+        dmax: pts.map((p) => or(p.delta_phi_max)), dmaxErr: pts.map((p) => or(p.delta_phi_max_se)),
+        phi0: pts.map((p) => or(p.phi0)), phi0Err: pts.map((p) => or(p.phi0_se)),
+        gamma: pts.map((p) => or(p.gamma)), campaignIds: pts.map((p) => p.campaign_id), seeds: pts.map((p) => p.seeds ?? 0),
+      };
+    })
+    .sort((a, b) => a.pressure - b.pressure || a.mu - b.mu);
+  return { phiInis: uniq9(campaigns.map((c) => c.phi_ini).filter(isNum)).sort((a, b) => a - b), campaigns, curves };
+}
+
 // Every value of an axis ("pressure", "mu", "gamma") in the campaign's definition, else in its
 // points: the grid the figures' axes span, so they hold still while results arrive.
 export function gridValues(report, key) {

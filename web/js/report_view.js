@@ -10,7 +10,7 @@ import { el, num, badge, progressBar, updateProgressBar, kvTable, formatTime, do
 import { drawSnapshot } from './snapshot.js';
 import { formatDuration } from './sweepmath.js';
 import {
-  fig2Panels, fig3Curves, fig4Curves, criticalStrainSeries, claimRows, verdictCounts, fidelityRows,
+  fig2Panels, fig3Curves, fig4Curves, criticalStrainSeries, phiIniCurves, claimRows, verdictCounts, fidelityRows,
   costSummary, formatHours, colourIndex, gridValues, logRange, scriptSafeJson, scalableSvg, escapeHtml, reportPoints, VERDICTS, verdictClass,
 } from './report_math.js';
 
@@ -41,7 +41,7 @@ function figureCard(key, title, extraClass = '') {
 
 // The figure cards, rebuilt only when the set of panels changes (more pressures in Fig. 2).
 function layout(panels) {
-  const keys = ['fig1', ...panels.map((p) => `fig2${p.label}`), 'fig3', 'fig4', 'critical', 'strains'].join();
+  const keys = ['fig1', ...panels.map((p) => `fig2${p.label}`), 'fig3', 'fig4', 'critical', 'phiini', 'phiini0', 'strains'].join();
   if (keys === view.figureKeys) return;
   view.figureKeys = keys;
   const box = $('report-figures');
@@ -51,6 +51,8 @@ function layout(panels) {
     figureCard('fig3', 'Fig. 3 — δφ_max against μ for various P̂'),
     figureCard('fig4', 'Fig. 4 — δφ against γ0,eff for various P̂ at μ = 1'),
     figureCard('critical', 'γ_c and γ_S against P̂ — the critical strain of dilatancy and the softening strain'),
+    figureCard('phiini', 'δφ_max against φ_ini — the dependence the paper defers ("will be reported elsewhere")'),
+    figureCard('phiini0', 'φ0 against φ_ini — the prepared density under P̂'),
     el('div', { class: 'card report-figure strains-card', dataset: { figure: 'strains' } },
       el('h3', {}, 'Critical strains for every (P̂, μ)'), el('div', { id: 'report-strains' })));
 }
@@ -187,6 +189,8 @@ function drawFigures(report) {
   $('rc-critical').textContent = `γ_c: the smallest γ0,eff beyond which δφ stays negative beyond its error; γ_S: where G′ falls below half its plateau (the companion paper's softening point), at μ = ${num(cs.mu)}. ` +
     `Bars: the grid points that bracket each.${slopes}${late}${notes}`;
 
+  drawPhiIni(report, muColour);
+
   // Every (P̂, μ)'s strains, as a table.
   const rows = (report.critical_strains || []).slice().sort((a, b) => a.pressure - b.pressure || a.mu - b.mu);
   const strain = (v, b, note) => (isNum(v)
@@ -202,6 +206,40 @@ function drawFigures(report) {
     : el('p', { class: 'hint' }, 'none yet'));
 
   scheduleSvgs();
+}
+
+// δφ_max and φ0 against φ_ini (report.phi_ini_dependence): a curve per (P̂, μ), coloured by μ,
+// dashed by P̂, once stored campaigns alike but for φ_ini span two values or more.
+function drawPhiIni(report, muColour) {
+  const { phiInis, campaigns, curves } = phiIniCurves(report);
+  const dashes = ['solid', 'dash', 'dot', 'dashdot', 'longdash'];
+  const pressures = [...new Set(curves.map((c) => c.pressure))].sort((a, b) => a - b);
+  const enough = phiInis.length >= 2;
+  const traces = (y, err, what) => (enough ? curves : []).filter((c) => c.x.length).map((c) => {
+    const colourOf = PALETTE[muColour(c.mu) % PALETTE.length];
+    const label = `P̂ = ${num(c.pressure)}, μ = ${num(c.mu)}`;
+    return {
+      type: 'scatter', mode: 'lines+markers', name: label, x: c.x, y: c[y], error_y: bars(c[err]),
+      marker: { color: colourOf, size: 7, symbol: pressures.indexOf(c.pressure) % 2 ? 'square' : 'circle' },
+      line: { color: colourOf, width: 1.5, dash: dashes[pressures.indexOf(c.pressure) % dashes.length] },
+      text: c.x.map((v, i) => `${label}<br>φ_ini ${num(v)} (campaign ${c.campaignIds[i]})<br>${what} ${num(c[y][i], 5)}` +
+        `${c[err][i] !== null ? ` ± ${num(c[err][i], 3)}` : ''}${y === 'dmax' && c.gamma[i] !== null ? ` at γ0,eff ${num(c.gamma[i])}` : ''}`),
+      hoverinfo: 'text', meta: { pressure: c.pressure, mu: c.mu },
+    };
+  });
+  const note = enough ? null : emptyNote(campaigns.length <= 1
+    ? 'one φ_ini: a campaign alike but for φ_ini draws the curves' : 'one φ_ini among the campaigns alike');
+  const xaxis = { title: { text: 'φ_ini' } };
+  const td = traces('dmax', 'dmaxErr', 'δφ_max');
+  plot($('rf-phiini'), td, { xaxis, yaxis: emptyY(yDelta('δφ_max'), td), showlegend: true, ...(note || {}) });
+  $('rf-phiini').dataset.traces = String(td.length);
+  const t0 = traces('phi0', 'phi0Err', 'φ0');
+  plot($('rf-phiini0'), t0, { xaxis, yaxis: t0.length ? { title: { text: 'φ0' } } : emptyY({ title: { text: 'φ0' } }, t0), showlegend: true, ...(note || {}) });
+  $('rf-phiini0').dataset.traces = String(t0.length);
+  const which = campaigns.map((c) => `φ_ini ${num(c.phi_ini)}: campaign ${c.id}`).join('; ');
+  const caption = `The stored campaigns alike but for φ_ini (the same fidelity otherwise, seeds and grid): ${which || 'none'}.`;
+  $('rc-phiini').textContent = `δφ_max, the largest δφ over γ0,eff, against φ_ini for each (P̂, μ); colour: μ, dash: P̂; error bars: the standard error between seeds. ${caption}`;
+  $('rc-phiini0').textContent = `φ0, the area fraction relaxed under P̂ before the shear (mean over seeds), against φ_ini; error bars: the standard error between seeds. ${caption}`;
 }
 
 // The static SVG of each plot: what prints (scales to the page) and what the HTML download holds.
