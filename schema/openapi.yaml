@@ -220,6 +220,8 @@ paths:
                 jobs: 8
                 reused: 2
                 url: /api/sweeps/3
+                estimated_cpu_s: 5.9
+                estimate_measured: true
         '400':
           $ref: '#/components/responses/BadRequest'
         '401':
@@ -386,6 +388,34 @@ paths:
                 $ref: '#/components/schemas/StudyAnalysis'
         '400':
           $ref: '#/components/responses/BadRequest'
+        '404':
+          description: 'No such sweep, or the sweep is no study (`field: "id"`).'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Error'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
+  /api/sweeps/{id}/study.csv:
+    description: 'Other methods answer 405 (`Allow: GET, HEAD`).'
+    parameters:
+      - $ref: '#/components/parameters/SweepId'
+    get:
+      tags: [sweeps]
+      operationId: getStudyCsv
+      summary: A study sweep's points as CSV
+      description: |
+        The points of `GET /api/sweeps/{id}/study` as CSV, one row per point, header
+        `reference,pressure,gamma,mu,knob,value,preset,jobs,done,delta_phi,delta_phi_se,cpu_s,wall_s,is_reference,error,combined_se,z,significant`.
+        No query parameters.
+      security: []
+      responses:
+        '200':
+          description: The points.
+          content:
+            text/csv:
+              schema: {type: string}
         '404':
           description: 'No such sweep, or the sweep is no study (`field: "id"`).'
           content:
@@ -2105,6 +2135,15 @@ components:
         samples_per_cycle: 50
         growth_steps: 20000
         relax_max_steps: 2000000
+        max_overlap: 0.25
+        growth_friction: 0
+        relax_friction: 1
+        relax_min_steps: 0
+        phi_ini_region: 0
+        damping_velocity: 0
+        slip_rule: 0
+        pressure_ramp_steps: 0
+        wall_damping: 1
 
     SweepParams:
       type: object
@@ -2836,6 +2875,8 @@ components:
         jobs: 8
         reused: 2
         url: /api/sweeps/3
+        estimated_cpu_s: 5.9
+        estimate_measured: true
 
     JobState:
       type: string
@@ -3596,7 +3637,7 @@ components:
           description: What measured_error is, in words.
       example:
         name: draft
-        description: 'seconds per job, for demos and tests: N = 400, fast cycles (Omega/2pi = 2e-3), 2 + 3 cycles'
+        description: '0.7 CPU seconds per job, for demos and tests only: N = 400, fast cycles (Omega/2pi = 2e-3), 2 + 3 cycles; measured error of dphi up to 0.025 (the wrong sign at gamma0,eff = 0.1)'
         params:
           n: 400
           pressure: 0.002
@@ -3612,6 +3653,9 @@ components:
           samples_per_cycle: 20
           growth_steps: 5000
           relax_max_steps: 2000000
+        seconds_per_job: 0.74
+        measured_error: 0.025
+        error_basis: 'largest |dphi - dphi(paper)| over the study''s 4 reference points (significant at all 4)'
 
     PresetList:
       type: object

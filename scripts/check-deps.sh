@@ -175,6 +175,15 @@ if [[ "$set_name" == test ]]; then
   else
     miss "VTK's Python reader vtkmodules.vtkIOXML (tests/dump)" python3-vtk9
   fi
+  # tests/api (api.routes, api.examples, api.live): schema/openapi.yaml read with PyYAML, its
+  # schemas applied with jsonschema.
+  api_probe='import yaml, jsonschema; jsonschema.Draft7Validator'
+  if have python3 && python3 -c "$api_probe" 2>/dev/null; then
+    ok
+  else
+    miss "PyYAML and jsonschema for python3 (tests/api: schema/openapi.yaml against the server)" \
+      "python3-yaml python3-jsonschema"
+  fi
   node_package playwright-core  # drives chromium in tests/web/test_page.mjs
 
   chromium="${CHROMIUM:-/usr/bin/chromium}"

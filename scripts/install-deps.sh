@@ -29,6 +29,8 @@ command -v npm >/dev/null 2>&1 || packages+=(nodejs npm)
 # lammps (`lmp`): tests/dump reads the LAMMPS dumps back with read_dump; python3-vtk9: VTK's
 # Python reader for the VTU files (for Debian's /usr/bin/python3). About 320 MB together.
 [[ "${1:-}" == test ]] && packages+=(lammps python3-vtk9)
+# tests/api: schema/openapi.yaml (PyYAML) held to the server's routes and answers (jsonschema).
+[[ "${1:-}" == test ]] && packages+=(python3-yaml python3-jsonschema)
 apt-get install -y --no-install-recommends "${packages[@]}"
 # The page's plotly.js and the browser tests' playwright-core, exactly as locked.
 npm ci --no-audit --no-fund --loglevel=error

@@ -46,6 +46,7 @@ struct Options {
   std::string worker_bin;
   std::string public_url;  // empty: http://HOST:PORT as bound
   bool quiet = false;
+  bool list_routes = false;
   bool private_reads = false;
   bool max_connections_given = false;
   HttpLimits http;
@@ -124,6 +125,9 @@ std::optional<Options> parse(int argc, char** argv) {
                  "disconnected")
       ->type_name("S");
   app.add_flag("--quiet", o.quiet, "only errors on stderr");
+  app.add_flag("--list-routes", o.list_routes,
+               "print the API's routes as installed, one JSON object {\"method\", \"pattern\"} a line, and exit "
+               "(tests/api holds schema/openapi.yaml to them)");
   const CLI::Option* version = app.add_flag("--version")->description("engine version, git commit and build type");
 
   const cl::Parsed parsed = cl::parse(app, argc, argv, {version});
@@ -258,7 +262,12 @@ int main(int argc, char** argv) {
                               {"refused", c.refused},
                               {"timed_out", c.timed_out}}}};
     };
-    install_routes(server, service, events, routes);
+    const std::vector<InstalledRoute> installed = install_routes(server, service, events, routes);
+    if (o.list_routes) {
+      for (const InstalledRoute& r : installed)
+        std::cout << nlohmann::json{{"method", r.method}, {"pattern", r.pattern}}.dump() << "\n";
+      return 0;
+    }
 
     int port = o.port;
     if (port == 0) {

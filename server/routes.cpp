@@ -165,6 +165,8 @@ class RouteTable {
     server_.Patch(pattern, guarded(std::move(h)));
   }
 
+  const std::vector<InstalledRoute>& installed() const { return installed_; }
+
   void install_fallbacks() {
     // Compiled once here, not per request.
     std::vector<std::pair<std::regex, std::vector<std::string>>> table;
@@ -189,6 +191,7 @@ class RouteTable {
 
  private:
   void record(const std::string& pattern, const char* method) {
+    installed_.push_back({method, pattern});
     auto& m = methods_[pattern];
     m.push_back(method);
     if (std::string(method) == "GET") m.push_back("HEAD");
@@ -209,6 +212,7 @@ class RouteTable {
   std::string token_;
   bool private_reads_;
   std::map<std::string, std::vector<std::string>> methods_;
+  std::vector<InstalledRoute> installed_;
 };
 
 constexpr auto kStreamBatch = std::chrono::milliseconds(250);
@@ -238,7 +242,8 @@ bool same_secret(const std::string& given, const std::string& expected) {
   return sink == 0;
 }
 
-void install_routes(httplib::Server& server, Service& service, EventHub& events, const RouteOptions& options) {
+std::vector<InstalledRoute> install_routes(httplib::Server& server, Service& service, EventHub& events,
+                                           const RouteOptions& options) {
   server.set_payload_max_length(kMaxResultBytes);  // body_json holds the others to kMaxBodyBytes
 
   const int retry_after_s = options.retry_after_s;
@@ -555,6 +560,7 @@ void install_routes(httplib::Server& server, Service& service, EventHub& events,
   });
 
   r.install_fallbacks();
+  return r.installed();
 }
 
 }  // namespace dilatancy::service

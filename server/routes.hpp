@@ -5,6 +5,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <httplib.h>
 
@@ -31,7 +32,14 @@ struct RouteOptions {
 // Equal strings in a time that does not depend on where they differ.
 bool same_secret(const std::string& given, const std::string& expected);
 
-void install_routes(httplib::Server& server, Service& service, EventHub& events,
-                    const RouteOptions& options);
+// One route as installed: its method and its path pattern (a regex: "(\\d+)" for an id).
+struct InstalledRoute {
+  std::string method, pattern;
+};
+
+// Installs every route; returns them in the order installed (HEAD, which GET implies, aside),
+// which `dilatancy-server --list-routes` prints for the test that holds schema/openapi.yaml to them.
+std::vector<InstalledRoute> install_routes(httplib::Server& server, Service& service, EventHub& events,
+                                           const RouteOptions& options);
 
 }  // namespace dilatancy::service

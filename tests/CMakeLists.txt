@@ -142,6 +142,21 @@ if(TARGET dilatancy-server AND TARGET dilatancy-worker)
   set_tests_properties(python.client PROPERTIES LABELS service TIMEOUT 600)
 endif()
 
+# schema/openapi.yaml held to the server (issue 32: the API's one source of truth): the routes
+# dilatancy-server installs against the documented paths both ways (api.routes), every
+# documented example valid under its schema (api.examples), and live answers of a real server
+# with a real worker valid under their documented schemas, the examples with their keys
+# (api.live). Skip (77) without python3-yaml or python3-jsonschema.
+find_program(DILATANCY_DUMP_PYTHON3 NAMES python3)
+if(DILATANCY_DUMP_PYTHON3 AND TARGET dilatancy-server AND TARGET dilatancy-worker)
+  foreach(what routes examples live)
+    add_test(NAME api.${what}
+             COMMAND ${DILATANCY_DUMP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/api/test_openapi.py
+                     --bin ${CMAKE_BINARY_DIR}/bin --source ${CMAKE_SOURCE_DIR} ${what})
+    set_tests_properties(api.${what} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS api)
+  endforeach()
+endif()
+
 # Dumps that standard tools read (issue 16; engine/include/dilatancy/dump.hpp): the writers'
 # formats on a known frame, the JSON round trip, stable ids, the trajectory observer (test_dump);
 # dilatancy-run's --dump-format and --dump-every refused when bad (cli.dump_flags); the LAMMPS
