@@ -41,10 +41,8 @@ std::vector<ContactForce> evaluate_all(const State& s, const StepSettings& setti
 std::vector<ContactForce> contact_forces(const State& s, const EffectSet& e,
                                          const StepSettings& settings) {
   using Evaluate = std::vector<ContactForce> (*)(const State&, const StepSettings&);
-  const Evaluate evaluate = with_law(NormalLaws{}, e.normal, [&]<class N>() {
-    return with_law(TangentialLaws{}, e.tangential,
-                    [&]<class T>() -> Evaluate { return &evaluate_all<Contact<N, T>>; });
-  });
+  const Evaluate evaluate =
+      with_contact(e.normal, e.tangential, [&]<class C>() -> Evaluate { return &evaluate_all<C>; });
   if (!evaluate) throw InvalidParameter("effects", "names a contact law that laws.hpp does not list");
   return evaluate(s, settings);
 }

@@ -71,12 +71,9 @@ template <class Contact, bool HasWalls, bool Split>
 }  // namespace
 
 VectorPairLoop avx2_pair_loop(NormalLaw normal, TangentialLaw tangential, bool walls, bool split) {
-  return with_law(NormalLaws{}, normal, [&]<class N>() {
-    return with_law(TangentialLaws{}, tangential, [&]<class T>() -> VectorPairLoop {
-      using C = Contact<N, T>;
-      if (split) return walls ? &pair_blocks_avx2<C, true, true> : &pair_blocks_avx2<C, false, true>;
-      return walls ? &pair_blocks_avx2<C, true, false> : &pair_blocks_avx2<C, false, false>;
-    });
+  return with_contact(normal, tangential, [&]<class C>() -> VectorPairLoop {
+    if (split) return walls ? &pair_blocks_avx2<C, true, true> : &pair_blocks_avx2<C, false, true>;
+    return walls ? &pair_blocks_avx2<C, true, false> : &pair_blocks_avx2<C, false, false>;
   });
 }
 

@@ -22,7 +22,7 @@ namespace {
 // Pairs per batch: each stage (gather, geometry, root, contact, store) runs over the whole
 // batch before the next, so the out-of-order core sees four independent blocks of eight at
 // once instead of one long dependent chain (the root's Newton steps, the law's selects).
-// Measured in README.md, "Speed".
+// Measured in docs/performance.md, "Speed".
 constexpr int kBatch = 32;
 
 #pragma GCC diagnostic push
@@ -59,12 +59,9 @@ template <class Contact, bool HasWalls, bool Split>
 }  // namespace
 
 VectorPairLoop avx512_pair_loop(NormalLaw normal, TangentialLaw tangential, bool walls, bool split) {
-  return with_law(NormalLaws{}, normal, [&]<class N>() {
-    return with_law(TangentialLaws{}, tangential, [&]<class T>() -> VectorPairLoop {
-      using C = Contact<N, T>;
-      if (split) return walls ? &pair_blocks_avx512<C, true, true> : &pair_blocks_avx512<C, false, true>;
-      return walls ? &pair_blocks_avx512<C, true, false> : &pair_blocks_avx512<C, false, false>;
-    });
+  return with_contact(normal, tangential, [&]<class C>() -> VectorPairLoop {
+    if (split) return walls ? &pair_blocks_avx512<C, true, true> : &pair_blocks_avx512<C, false, true>;
+    return walls ? &pair_blocks_avx512<C, true, false> : &pair_blocks_avx512<C, false, false>;
   });
 }
 

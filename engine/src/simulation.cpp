@@ -108,10 +108,7 @@ RunFn pick_walls(const EffectSet& e) {
 // The laws through the one list (laws.hpp): every pair of a normal and a tangential law is a
 // compiled Contact, and each of those a stepper per drive choice.
 RunFn pick(const EffectSet& e) {
-  return with_law(NormalLaws{}, e.normal, [&]<class Normal>() {
-    return with_law(TangentialLaws{}, e.tangential,
-                    [&]<class Tangential>() { return pick_walls<Contact<Normal, Tangential>>(e); });
-  });
+  return with_contact(e.normal, e.tangential, [&]<class C>() { return pick_walls<C>(e); });
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <tuple>
 #include <type_traits>
 
+#include "dilatancy/contact.hpp"
 #include "dilatancy/laws/law_ids.hpp"
 #include "dilatancy/laws/normal_linear_dashpot.hpp"
 #include "dilatancy/laws/tangential_coulomb_capped.hpp"
@@ -39,6 +40,36 @@ decltype(auto) with_law(LawList<Laws...>, Id id, Fn&& fn) {
     (void)((Laws::id == id ? (out = fn.template operator()<Laws>(), true) : false) || ...);
     return out;
   }
+}
+
+// The contacts a run may compile: each a normal and a tangential law that work together (a
+// law made for one partner lists only that pair). Every place that turns a run's choice of
+// laws into code — the reference path (contacts.cpp), the stepper (simulation.cpp), the AVX2
+// and AVX-512 loops — goes through with_contact over this one list.
+template <class... Contacts>
+struct ContactList {};
+
+using Contacts = ContactList<Contact<NormalLinearDashpot, TangentialNone>,
+                             Contact<NormalLinearDashpot, TangentialCundallStrack>,
+                             Contact<NormalLinearDashpot, TangentialCoulombCapped>>;
+
+// Calls fn.template operator()<C>() for the contact C of the list made of these two laws, and
+// returns what it returns; a value-initialised result (nullptr for a function pointer) when the
+// list has no such pair, which each caller reports as an unknown law. Once per run.
+template <class Fn>
+decltype(auto) with_contact(NormalLaw normal, TangentialLaw tangential, Fn&& fn) {
+  return [&]<class... Cs>(ContactList<Cs...>) -> decltype(auto) {
+    using First = std::tuple_element_t<0, std::tuple<Cs...>>;
+    using Result = decltype(fn.template operator()<First>());
+    const auto is = [&]<class C>() { return C::Normal::id == normal && C::Tangential::id == tangential; };
+    if constexpr (std::is_void_v<Result>) {
+      (void)((is.template operator()<Cs>() ? (fn.template operator()<Cs>(), true) : false) || ...);
+    } else {
+      Result out{};
+      (void)((is.template operator()<Cs>() ? (out = fn.template operator()<Cs>(), true) : false) || ...);
+      return out;
+    }
+  }(Contacts{});
 }
 
 template <class... Laws>
