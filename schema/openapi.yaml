@@ -6,7 +6,7 @@ info:
     The HTTP API of `dilatancy-server`: sweeps of the granular-physics engine's protocol over
     pressure x gamma x mu x seeds, queued as jobs, claimed and run by `dilatancy-worker`
     processes, with results stored once per job identity (canonical parameters plus the engine
-    version). Prose contract: `server/API.md`; where it and the implementation
+    version). Prose contract: `docs/api.md`; where it and the implementation
     (`server/routes.cpp`, `server/service.cpp`, `server/store.cpp`, `server/sweep_spec.cpp`)
     disagree, this document follows the implementation.
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Compares a uniform-grid campaign with an adaptive one (issue 18; README "Adaptive sweeps").
+"""Compares a uniform-grid campaign with an adaptive one (issue 18; docs/adaptive.md "Adaptive sweeps").
 
 Reads the two campaigns' reports (GET /api/campaigns/{id}/report, as scripts/campaign.sh writes
 them to OUT/report.json) and prints, per curve (P̂, μ), what each located with the claims

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Reproduce the paper (issue 14; README "Reproducing the paper"): one campaign through the
+# Reproduce the paper (issue 14; docs/reproducing.md "Reproducing the paper"): one campaign through the
 # service. Starts dilatancy-server on OUT/campaign.sqlite (kept, so a second run resumes: stored
 # results are reused by identity), submits the campaign SPEC, prints its job count and estimated
 # cost, brings back an archive of earlier results when IMPORT is set, runs WORKERS local workers

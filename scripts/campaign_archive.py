@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""A campaign's stored results as a committed archive, and back (issue 14; README "Reproducing
+"""A campaign's stored results as a committed archive, and back (issue 14; docs/reproducing.md "Reproducing
 the paper"). Talks to dilatancy-server over HTTP only (the server is the one process that opens
 SQLite); standard library only.
 

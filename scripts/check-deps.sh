@@ -175,6 +175,7 @@ if [[ "$set_name" == test ]]; then
   else
     miss "VTK's Python reader vtkmodules.vtkIOXML (tests/dump)" python3-vtk9
   fi
+  program mkdocs mkdocs  # docs.build: the documentation site under --strict
   # tests/api (api.routes, api.examples, api.live): schema/openapi.yaml read with PyYAML, its
   # schemas applied with jsonschema.
   api_probe='import yaml, jsonschema; jsonschema.Draft7Validator'

@@ -29,7 +29,7 @@ sweep=$(curl -sS --fail-with-body -X POST "$url/api/sweeps" -H 'Content-Type: ap
 id=$(python3 -c 'import json,sys; print(json.load(sys.stdin)["id"])' <<<"$sweep")
 echo "demo sweep submitted: $sweep"
 echo
-echo "Open $url/ in a browser; the API is at $url/api/ (see README). Ctrl-C stops the server."
+echo "Open $url/ in a browser; the API is at $url/api/ (see docs/api.md). Ctrl-C stops the server."
 echo
 
 state=""

@@ -31,6 +31,8 @@ command -v npm >/dev/null 2>&1 || packages+=(nodejs npm)
 [[ "${1:-}" == test ]] && packages+=(lammps python3-vtk9)
 # tests/api: schema/openapi.yaml (PyYAML) held to the server's routes and answers (jsonschema).
 [[ "${1:-}" == test ]] && packages+=(python3-yaml python3-jsonschema)
+# docs.build: the documentation site under --strict (mkdocs.yml, docs/).
+[[ "${1:-}" == test ]] && packages+=(mkdocs)
 apt-get install -y --no-install-recommends "${packages[@]}"
 # The page's plotly.js and the browser tests' playwright-core, exactly as locked.
 npm ci --no-audit --no-fund --loglevel=error

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The preparation readings against the paper's claims (issue 14; README "Reproducing the paper").
+"""The preparation readings against the paper's claims (issue 14; docs/reproducing.md "Reproducing the paper").
 
   readings_table.py [--claims 2,3,4,5] [--common] NAME=REPORT.json ...   (reports of campaigns
                                           on the same grid, one reading each; --common: only the

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The cost per particle-step against N and threads (issue 19; README "Threads and the AVX2
+# The cost per particle-step against N and threads (issue 19; docs/performance.md "Threads and the AVX2
 # loop"): dilatancy-bench for every N in NS and T in THREADS, μ = MU, one JSON line a run in
 # OUT/scaling.jsonl, and a table of ns per particle-step (median of REPEATS), the speed-up of
 # each T over one thread, the preparation's seconds and the peak memory per disk. Each N is one

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The accuracy–cost study (issue 7; README, "Presets"): a study sweep run through the service like
+# The accuracy–cost study (issue 7; docs/presets.md, "Presets"): a study sweep run through the service like
 # any other. Starts dilatancy-server on a fresh SQLite file (no workers of its own), submits the
 # study, prints its estimated cost, starts WORKERS local dilatancy-worker processes, prints the
 # progress every POLL_S seconds, then saves the analysis (GET /api/sweeps/{id}/study) as JSON and

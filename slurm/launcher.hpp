@@ -1,5 +1,5 @@
 #pragma once
-// Pilot workers under Slurm (README, "Clusters"): one `sbatch --array=1-K%M` of identical
+// Pilot workers under Slurm (docs/clusters.md, "Clusters"): one `sbatch --array=1-K%M` of identical
 // dilatancy-worker pilots pointed at the server, each claiming jobs until its time runs low;
 // their states from scontrol; scancel. Shared by the dilatancy-slurm program and the server's
 // /api/slurm routes. Programs run with an argument vector, never through a shell; every string

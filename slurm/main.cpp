@@ -1,4 +1,4 @@
-// dilatancy-slurm: pilot workers under Slurm (README, "Clusters (Slurm) and offline nodes").
+// dilatancy-slurm: pilot workers under Slurm (docs/clusters.md, "Clusters (Slurm) and offline nodes").
 //   dilatancy-slurm submit --server URL --pilots K [--concurrent M] --time-limit T
 //                          [--partition P] [--account A] [--cpus-per-task C]
 //                          [--token-file F] [--dir DIR] [--worker-bin PATH]
@@ -38,7 +38,7 @@ using dilatancy::command_line::UsageError;
 namespace cl = dilatancy::command_line;
 
 const char* kDescription =
-    "Pilot workers under Slurm (README, \"Clusters (Slurm) and offline nodes\"). Output: one JSON "
+    "Pilot workers under Slurm (docs/clusters.md, \"Clusters (Slurm) and offline nodes\"). Output: one JSON "
     "document on stdout.";
 
 const char* kUsage =

@@ -190,3 +190,12 @@ if(DILATANCY_DUMP_PYTHON3)
 else()
   message(WARNING "no python3: the dump reader tests (dump.lammps, dump.vtk, dump.server) are not registered")
 endif()
+
+# The documentation (issue 32): the site builds with Debian's mkdocs under --strict (a broken
+# page link or a nav entry without its page fails it), and every relative link and #anchor of
+# README.md and docs/ resolves (scripts/check-links.py, which also wants every page in the nav).
+add_test(NAME docs.build
+         COMMAND sh -c "command -v mkdocs >/dev/null || { echo 'mkdocs is missing (Debian package mkdocs)'; exit 1; }; mkdocs build --strict --quiet -f \"$1\"/mkdocs.yml -d \"$2\"/site"
+                 docs ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+add_test(NAME docs.links COMMAND python3 ${CMAKE_SOURCE_DIR}/scripts/check-links.py)
+set_tests_properties(docs.build docs.links PROPERTIES TIMEOUT 120 LABELS docs)

@@ -48,7 +48,7 @@ const std::array<ParamSpec, 23> kSpecs{{
     {"max_overlap", "health bound: an overlap delta/d_ij beyond it stops the run as unstable", 1e-3,
      0.5, false, false, DILATANCY_FIELD(max_overlap)},
     // The paper (section 2) is silent on whether friction acts while the packing is prepared;
-    // these choose the reading (README "Reproducing the paper"). 1 = with the contact's mu.
+    // these choose the reading (docs/reproducing.md "Reproducing the paper"). 1 = with the contact's mu.
     {"growth_friction", "1: friction mu acts during the growth to phi_ini; 0: frictionless growth", 0, 1,
      false, true, DILATANCY_FIELD(growth_friction)},
     {"relax_friction", "1: friction mu acts during the relaxation under pressure; 0: frictionless", 0, 1,

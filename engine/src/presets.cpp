@@ -8,14 +8,14 @@ namespace dilatancy {
 
 namespace {
 
-// measured_error: the accuracy–cost study (scripts/study.sh on examples/study.json, README
+// measured_error: the accuracy–cost study (scripts/study.sh on examples/study.json, docs/presets.md
 // "Presets"), on the project's shared 2-core development VM: each preset run at P̂ = 2e-4,
 // γ0,eff = 1e-3 and 1e-1, μ = 1 and 0.01 (seed 1). Error: the largest over the four of
 // |δφ − δφ(paper)|; for paper, the largest standard error of its own δφ (no run of the study is
 // more accurate in every knob, so its systematic error is not measured).
 // seconds_per_job: the mean CPU time over the same four jobs, re-measured after the pair loop
 // of issue 3 (`dilatancy-run --preset NAME --pressure 2e-4 --gamma G --mu M`, two jobs at a
-// time on the 2 cores; README "Presets"). The study's figures, with the older engine on a
+// time on the 2 cores; docs/presets.md "Presets"). The study's figures, with the older engine on a
 // busier machine, were 0.70, 44.9 and 337 s.
 const std::vector<Preset> kPresets{
     {"draft",

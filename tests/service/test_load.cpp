@@ -2,7 +2,7 @@
 // slowloris connections must not stop the queue; the caps answer 503 with Retry-After; a
 // reader that comes back with Last-Event-ID misses nothing; a private server wants its token
 // for reads. Real server and workers on loopback; the crowds are raw sockets
-// (server/bench/load_clients.hpp). Latency figures are the load bench's (README); here the
+// (server/bench/load_clients.hpp). Latency figures are the load bench's (docs/performance-log.md); here the
 // bounds are the ones a stopped queue would break (20 s timeouts, in the issue).
 #include <arpa/inet.h>
 #include <netinet/in.h>

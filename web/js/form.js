@@ -14,7 +14,7 @@ const AXES = [
   { key: 'mu', label: 'μ', hint: 'Coulomb friction, 0 … 10', example: { from: '0.01', to: '1', n: '3' } },
 ];
 
-// Short meanings of the parameters (README, "dilatancy-run").
+// Short meanings of the parameters (docs/running.md, "dilatancy-run").
 const PARAM_HINTS = {
   n: 'bulk disks, a multiple of 4 (4 … 10⁶)',
   frequency: 'Ω/2π (paper 1e-4)',

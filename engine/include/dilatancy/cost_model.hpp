@@ -17,14 +17,14 @@ struct CostEstimate {
 
 // CPU ns per *estimated* particle-step (particle_steps below) on one core of the development
 // machine. They fold in what the step count leaves out (the relaxation's real length,
-// neighbour-list rebuilds, sampling). Frictional: fitted by the accuracy–cost study (README,
+// neighbour-list rebuilds, sampling). Frictional: fitted by the accuracy–cost study (docs/presets.md,
 // "Presets"; its 128 jobs at μ = 1 and 0.01): the cost-weighted Σ CPU / Σ particle-steps, 16.95
 // (the median over jobs is 12.1: small jobs cost less per step; a paper-sized job 20), then
 // scaled by the speed-up of issue 3's pair loop as measured on the presets' twelve jobs
 // (Σ CPU 278.7 s against the study's 382.6 s: × 0.728): 12.3, rounded to 12.5. The re-measured
 // paper and standard jobs cost 14.4 and 13.9 ns per estimated particle-step, so a large job may
 // take ~15 % more than the model says; the ETA corrects itself from a sweep's own results.
-// Frictionless: not in the study; the benchmark's ratio μ = 0 / μ = 1 (about 0.9; README,
+// Frictionless: not in the study; the benchmark's ratio μ = 0 / μ = 1 (about 0.9; docs/performance.md,
 // "Speed").
 inline constexpr double kNsPerParticleStepFrictional = 12.5;
 inline constexpr double kNsPerParticleStepFrictionless = 11.0;

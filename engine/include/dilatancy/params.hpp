@@ -30,7 +30,7 @@ struct ProtocolParams {
   int growth_friction = 0;
   int relax_friction = 1;
   long long relax_min_steps = 0;
-  // What φ_ini measures (issue 29; README "Reproducing the paper"), so the box height L_y for a
+  // What φ_ini measures (issue 29; docs/reproducing.md "Reproducing the paper"), so the box height L_y for a
   // given φ_ini: 0 = eq. (10) as φ is measured, (bulk + N_w wall disks' area) / (L0 L_y); 1 = the
   // bulk disks alone over L0 L_y; 2 = the bulk disks over the strip they can reach between the
   // walls' inner edges, L0 (L_y − d0) (the same bulk density at every N).

@@ -16,7 +16,7 @@ struct Preset {
   const char* name;
   const char* description;
   std::vector<std::pair<const char*, double>> values;  // ParamSpec key → value
-  // Measured by the accuracy–cost study (scripts/study.sh; README, "Presets"): CPU seconds of
+  // Measured by the accuracy–cost study (scripts/study.sh; docs/presets.md, "Presets"): CPU seconds of
   // one job on one core of the development machine (0: not measured), and the error of δφ
   // (NaN: not measured) — for all but the study's most accurate preset, the largest |δφ − δφ_ref|
   // over the study's reference points; for that one, the largest standard error of its δφ.

@@ -85,7 +85,7 @@ struct RunControl {
   StepObserver* observer = nullptr;
   // Threads for the run's steps, growth and relaxation included (StepSettings::threads), in
   // [1, kMaxThreads]. Not a parameter of the physics: the same bits for the same count, other
-  // counts within round-off of each other at every step (README, "Threads").
+  // counts within round-off of each other at every step (docs/performance.md, "Threads").
   int threads = 1;
   // Test-only: a hold at a progress fraction, a shortened protocol (test_hooks.hpp). Callers
   // that honour the environment's DILATANCY_TEST_* set it from test_hooks_from_environment().

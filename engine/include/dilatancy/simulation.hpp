@@ -60,7 +60,7 @@ void set_pair_loop(PairLoop loop);
 const char* pair_loop_in_use();
 
 // Fewest bulk disks per thread for a run to use a team: below it the barriers cost more than
-// the threads save (README, "Threads"), and the run takes one thread, with one thread's bits.
+// the threads save (docs/performance.md, "Threads"), and the run takes one thread, with one thread's bits.
 inline constexpr std::size_t kMinDisksPerThread = 1000;
 
 // The threads advance uses: settings.threads, fewer where the bulk is too small for them.

@@ -100,7 +100,7 @@ struct Stepper {
   // integrates during its pair loop, as the serial sweep does (step/sweep.hpp; MemberRuns
   // says which are which). Every sum runs in an order fixed by the list and the team's size,
   // so a run is bit-for-bit the same for the same thread count; against one thread the second
-  // halves of spilled-to disks are summed in another order (round-off: README, "Threads").
+  // halves of spilled-to disks are summed in another order (round-off: docs/performance.md, "Threads").
   // The rebuild runs on the team too (the same list; neighbor_list.cpp); the walls and the
   // observed step stay on the calling thread.
   static void run_team(State& s, const StepSettings& set, long long steps, StepSums& sums,

@@ -1,5 +1,5 @@
 #pragma once
-// Test-only hooks of a protocol run (README "Testing"). Never set outside tests: they exist so
+// Test-only hooks of a protocol run (docs/testing.md "Testing"). Never set outside tests: they exist so
 // that a test acts when a run has reached the state it needs, instead of guessing how long the
 // run takes, and so that the suite can be run with the engine made much faster.
 //
