@@ -1,4 +1,4 @@
-// Pilot workers under a real Slurm (README, "Clusters (Slurm) and offline nodes"): the
+// Pilot workers under a real Slurm (docs/clusters.md, "Clusters (Slurm) and offline nodes"): the
 // one-node cluster of slurm_cluster.sh (SLURM_CONF), a real server on loopback with a
 // temporary SQLite file, real pilots started by sbatch through dilatancy-slurm and through
 // POST /api/slurm/pilots. Every pilot is cancelled (and every wait is bounded) before the
