@@ -2,7 +2,12 @@
 """The phi_ini dependence the paper defers (issue 29): delta_phi_max and phi0 against phi_ini,
 at each pressure for each mu, with between-seed errors, as one SVG (no dependency but Python).
 
+  phi_ini_figure.py OUT.svg REPORT.json              (a campaign report: its phi_ini_dependence,
+                                                     the server's, over the campaigns alike but for phi_ini)
   phi_ini_figure.py OUT.svg PHI_INI=REPORT.json ...   (campaign reports on one grid, one phi_ini each)
+
+With one report the numbers are the server's (server/phi_ini_dependence.hpp): phi0 the mean over
+seeds of each seed's phi0, its error the between-seed se. With several:
 
 delta_phi_max is the claims checker's (the largest mean delta_phi over a curve's gamma0,eff, with
 its between-seed se); phi0 the mean of the curve's points' phi0 (each a mean over seeds), its
@@ -28,6 +33,15 @@ def series(reports):
             out.setdefault(key, []).append((phi_ini, m["delta_phi"], m["delta_phi_se"] or 0, mean, se))
     for v in out.values():
         v.sort()
+    return out
+
+
+def dependence(report):
+    out = {}
+    for c in report["phi_ini_dependence"]["curves"]:
+        pts = [(p["phi_ini"], p["delta_phi_max"], p["delta_phi_max_se"] or 0, p["phi0"], p["phi0_se"] or 0)
+               for p in c["points"] if p["delta_phi_max"] is not None and p["phi0"] is not None]
+        out[(c["pressure"], c["mu"])] = sorted(pts)
     return out
 
 
@@ -58,8 +72,11 @@ def panel(x0, y0, w, h, data, idx, err, title, xr, yr):
 def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
-    reports = [(float(a.split("=", 1)[0]), json.load(open(a.split("=", 1)[1]))) for a in sys.argv[2:]]
-    data = series(reports)
+    if len(sys.argv) == 3 and "=" not in sys.argv[2]:
+        data = dependence(json.load(open(sys.argv[2])))
+    else:
+        reports = [(float(a.split("=", 1)[0]), json.load(open(a.split("=", 1)[1]))) for a in sys.argv[2:]]
+        data = series(reports)
     xs = [p[0] for s in data.values() for p in s]
     xr = (min(xs) - 0.003, max(xs) + 0.003)
     def span(i, e):

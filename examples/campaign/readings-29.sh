@@ -3,11 +3,14 @@
 # Each report: scripts/campaign.sh examples/campaign/reading-NAME.json (OUT=build/reading-NAME),
 # then GET /api/campaigns/1/report; "as run" is the session's archive brought back on the screening
 # grid: IMPORT=examples/campaign/session.archive.json.gz WORKERS=0 scripts/campaign.sh
-# examples/campaign/reading-screen-as-run.json.
+# examples/campaign/reading-screen-as-run.json; "as run, rerun" the same campaign computed
+# afresh on another machine (the AVX-512 pair loop: other round-off, so other trajectories —
+# independent samples of the same runs; reading-screen-as-run-rerun.archive.json.gz).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 c=examples/campaign
 readings=("as run=$c/reading-screen-as-run.report.json"
+          "as run, rerun=$c/reading-screen-as-run-rerun.report.json"
           "phi_ini 0.835=$c/reading-phi-ini-0.835.report.json"
           "phi_ini 0.85=$c/reading-phi-ini-0.85.report.json"
           "0.82 bulk only=$c/reading-phi-ini-bulk.report.json")
