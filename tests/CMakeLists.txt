@@ -20,6 +20,7 @@ set(ENGINE_TESTS
   test_pair_loop_avx2
   test_sweep
   test_test_hooks
+  test_hertz
 )
 foreach(t ${ENGINE_TESTS})
   add_executable(${t} ${t}.cpp)

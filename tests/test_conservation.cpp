@@ -2,6 +2,8 @@
 // damping; energy without dissipation (ξ = 0, μ = 0) shows no systematic drift.
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include <cmath>
 
 #include <dilatancy/contacts.hpp>
@@ -106,6 +108,70 @@ TEST(PairLoops, ObservedAndFastLoopsGiveTheSameStep) {
 // per-disk sums here add its forces one by one. On a sheared packing between walls, sorted in
 // cell order as the protocol runs it, with and without friction: every disk's force and torque
 // after one step must agree to round-off.
+// A sheared packing between walls, as the protocol leaves it (sorted in cell order), with a
+// fresh pair list so that the step below does not rebuild (and renumber).
+ProtocolResult sheared_packing(double mu, int slip_rule) {
+  ProtocolParams pp;
+  pp.n = 400;
+  pp.mu = mu;
+  pp.slip_rule = slip_rule;
+  pp.gamma = 0.1;
+  pp.frequency = 1e-2;
+  pp.transient_cycles = 0;
+  pp.measured_cycles = 1;
+  pp.samples_per_cycle = 4;
+  pp.growth_steps = 2000;
+  return run_protocol(pp);
+}
+
+struct LoopCheck {
+  std::string loop;
+  std::size_t contacts = 0, pairs = 0;
+  double scale = 0, worst_force = 0, worst_torque = 0;
+};
+
+// One step of `loop` from `state` against the plain reference: every disk's force and torque.
+LoopCheck check_one_step(State s, const EffectSet& e, const StepSettings& set, PairLoop loop) {
+  build_pairs(s);
+  const long long builds = s.pairs.builds;
+  const std::vector<ContactForce> contacts = contact_forces(s, e, set);
+  const auto& p = s.particles;
+  std::vector<double> fx(s.n_total(), 0.0), fy(s.n_total(), 0.0), ft(s.n_total(), 0.0);
+  LoopCheck out;
+  for (const ContactForce& c : contacts) {
+    double dx = p.x[c.i] - p.x[c.j];
+    dx -= s.box.lx * std::nearbyint(dx / s.box.lx);
+    const double dy = p.y[c.i] - p.y[c.j];
+    const double r_ij = std::hypot(dx, dy), nx = dx / r_ij, ny = dy / r_ij;
+    const double gx = c.normal * nx - c.tangential * ny, gy = c.normal * ny + c.tangential * nx;
+    fx[c.i] += gx;
+    fy[c.i] += gy;
+    fx[c.j] -= gx;
+    fy[c.j] -= gy;
+    ft[c.i] += c.tangential;
+    ft[c.j] += c.tangential;
+    out.scale = std::max(out.scale, std::fabs(c.normal));
+  }
+  out.contacts = contacts.size();
+  out.pairs = s.pairs.size();
+  StepSums sums;
+  set_pair_loop(loop);
+  out.loop = pair_loop_in_use();
+  advance(s, e, set, 1, sums);
+  set_pair_loop(PairLoop::fastest);
+  EXPECT_EQ(s.pairs.builds, builds) << "the step must not rebuild";
+  for (std::size_t i = 0; i < s.n_total(); ++i) {
+    const ForceRow& f = s.particles.force[i];
+    out.worst_force = std::max({out.worst_force, std::fabs(f.fx() - fx[i]), std::fabs(f.fy() - fy[i])});
+    out.worst_torque =
+        std::max(out.worst_torque, std::fabs(Frictional::torque(p.radius[i], f.ft_sum()) - (-p.radius[i] * ft[i])));
+  }
+  std::printf("%s loop, %s: %zu contacts, %zu pairs, largest |f_n| %.3e, worst difference: force %.2e, torque %.2e\n",
+              out.loop.c_str(), describe(e).c_str(), out.contacts, out.pairs, out.scale, out.worst_force,
+              out.worst_torque);
+  return out;
+}
+
 TEST(PairLoops, FastLoopMatchesAPlainReferenceLoop) {
   struct Case {
     double mu;
@@ -113,58 +179,33 @@ TEST(PairLoops, FastLoopMatchesAPlainReferenceLoop) {
   };
   for (PairLoop loop : {PairLoop::fastest, PairLoop::avx2, PairLoop::portable})
   for (const auto [mu, slip_rule] : {Case{1.0, 0}, Case{0.0, 0}, Case{1.0, 1}}) {
-    ProtocolParams pp;
-    pp.n = 400;
-    pp.mu = mu;
-    pp.slip_rule = slip_rule;
-    pp.gamma = 0.1;
-    pp.frequency = 1e-2;
-    pp.transient_cycles = 0;
-    pp.measured_cycles = 1;
-    pp.samples_per_cycle = 4;
-    pp.growth_steps = 2000;
-    const ProtocolResult r = run_protocol(pp);
-    State s = r.final_state;
-    build_pairs(s);  // a fresh list, so the step below does not rebuild (and renumber)
-    ASSERT_GT(s.pairs.size(), 800u) << "enough pairs for the vectorised blocks";
-    const std::vector<ContactForce> contacts = contact_forces(s, r.shear_effects, r.final_settings);
-    const auto& p = s.particles;
-    std::vector<double> fx(s.n_total(), 0.0), fy(s.n_total(), 0.0), ft(s.n_total(), 0.0);
-    double scale = 0;
-    for (const ContactForce& c : contacts) {
-      double dx = p.x[c.i] - p.x[c.j];
-      dx -= s.box.lx * std::nearbyint(dx / s.box.lx);
-      const double dy = p.y[c.i] - p.y[c.j];
-      const double r_ij = std::hypot(dx, dy), nx = dx / r_ij, ny = dy / r_ij;
-      const double gx = c.normal * nx - c.tangential * ny, gy = c.normal * ny + c.tangential * nx;
-      fx[c.i] += gx;
-      fy[c.i] += gy;
-      fx[c.j] -= gx;
-      fy[c.j] -= gy;
-      ft[c.i] += c.tangential;
-      ft[c.j] += c.tangential;
-      scale = std::max(scale, std::fabs(c.normal));
-    }
-    ASSERT_GT(contacts.size(), 300u);
-    StepSums sums;
-    set_pair_loop(loop);
-    const std::string loop_name = pair_loop_in_use();
-    advance(s, r.shear_effects, r.final_settings, 1, sums);
-    set_pair_loop(PairLoop::fastest);
-    ASSERT_EQ(s.pairs.builds, r.final_state.pairs.builds + 1) << "the step must not rebuild";
-    double worst_force = 0, worst_torque = 0;
-    for (std::size_t i = 0; i < s.n_total(); ++i) {
-      const ForceRow& f = s.particles.force[i];
-      worst_force = std::max({worst_force, std::fabs(f.fx() - fx[i]), std::fabs(f.fy() - fy[i])});
-      worst_torque =
-          std::max(worst_torque, std::fabs(Frictional::torque(p.radius[i], f.ft_sum()) - (-p.radius[i] * ft[i])));
-    }
-    std::printf("%s loop, mu %g, %s: %zu contacts, %zu pairs, largest |f_n| %.3e, worst "
-                "difference: force %.2e, torque %.2e\n",
-                loop_name.c_str(), mu, describe(r.shear_effects).c_str(), contacts.size(), s.pairs.size(), scale,
-                worst_force, worst_torque);
-    EXPECT_LT(worst_force, 1e-12 * scale) << loop_name << ", mu = " << mu << ", slip_rule " << slip_rule;
-    EXPECT_LT(worst_torque, 1e-12 * scale) << loop_name << ", mu = " << mu << ", slip_rule " << slip_rule;
+    const ProtocolResult r = sheared_packing(mu, slip_rule);
+    const LoopCheck k = check_one_step(r.final_state, r.shear_effects, r.final_settings, loop);
+    ASSERT_GT(k.pairs, 800u) << "enough pairs for the vectorised blocks";
+    ASSERT_GT(k.contacts, 300u);
+    EXPECT_LT(k.worst_force, 1e-12 * k.scale) << k.loop << ", mu = " << mu << ", slip_rule " << slip_rule;
+    EXPECT_LT(k.worst_torque, 1e-12 * k.scale) << k.loop << ", mu = " << mu << ", slip_rule " << slip_rule;
+  }
+}
+
+// The same for the Hertz–Mindlin contact (issue 30), whose laws read R* and m*: the sheared
+// packing above with its contacts switched to Hertz–Mindlin (E = 50, the overlaps of the
+// linear spring's packing), every loop against the plain reference.
+TEST(PairLoops, HertzMindlinLoopsMatchThePlainReference) {
+  const ProtocolResult r = sheared_packing(1.0, 0);
+  for (PairLoop loop : {PairLoop::fastest, PairLoop::avx2, PairLoop::portable})
+  for (double mu : {1.0, 0.0}) {
+    StepSettings set = r.final_settings;
+    set.contact.normal_law = NormalLaw::hertz_material;
+    set.contact.tangential_law = TangentialLaw::mindlin;
+    set.contact.mu = mu;
+    const EffectSet e = minimal_effects(set.contact, set.drive, true, true);
+    ASSERT_EQ(e.normal, NormalLaw::hertz_material);
+    const LoopCheck k = check_one_step(r.final_state, e, set, loop);
+    ASSERT_GT(k.contacts, 300u);
+    EXPECT_GT(k.scale, 0.0);
+    EXPECT_LT(k.worst_force, 1e-12 * k.scale) << k.loop << ", mu = " << mu;
+    EXPECT_LT(k.worst_torque, 1e-12 * k.scale) << k.loop << ", mu = " << mu;
   }
 }
 

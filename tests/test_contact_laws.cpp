@@ -157,7 +157,7 @@ TEST(ContactEvaluator, SignsFollowThePapersConventions) {
   const double ra = 0.5, rb = 0.5, dy = 0.99, r = dy, dt = 0.05;
   double spring = 0;
   const auto o = Frictional::evaluate(c, dt, 0.0, dy, r * r, r, 1 / r, 0.01, -0.02, 0.0, ra, 0.0,
-                                      0.0, 0.0, rb, spring);
+                                      0.0, 0.0, rb, 1.0, 1.0, spring);
   EXPECT_TRUE(o.touching);
   EXPECT_NEAR(o.fn, 0.01 + 0.02, 1e-15);        // kn δ − ξn v_n, v_n = −0.02
   EXPECT_NEAR(o.fy, o.fn, 1e-15);               // repulsion pushes a up
@@ -174,7 +174,7 @@ TEST(ContactEvaluator, SignsFollowThePapersConventions) {
   // Apart: no force, and the spring is forgotten.
   const double far = 1.2;
   const auto apart = Frictional::evaluate(c, dt, 0.0, far, far * far, far, 1 / far, 0.01, -0.02,
-                                          0.0, ra, 0.0, 0.0, 0.0, rb, spring);
+                                          0.0, ra, 0.0, 0.0, 0.0, rb, 1.0, 1.0, spring);
   EXPECT_FALSE(apart.touching);
   EXPECT_EQ(apart.fx, 0.0);
   EXPECT_EQ(apart.fy, 0.0);
@@ -186,10 +186,10 @@ TEST(ContactEvaluator, SpinEntersTheContactVelocity) {
   const ContactParams c = paper_contact(1.0);
   const double r = 0.99, dt = 0.05, wa = 0.001, ra = 0.5;  // slow enough to stick
   double spring = 0;
-  Frictional::evaluate(c, dt, r, 0.0, r * r, r, 1 / r, 0, 0, wa, ra, 0, 0, 0, 0.5, spring);
+  Frictional::evaluate(c, dt, r, 0.0, r * r, r, 1 / r, 0, 0, wa, ra, 0, 0, 0, 0.5, 1.0, 1.0, spring);
   EXPECT_DOUBLE_EQ(spring, -(ra * wa) * dt);  // c_t = −(r_a ω_a + r_b ω_b)
   double unused = 0;
-  const auto o = Frictionless::evaluate(c, dt, r, 0.0, r * r, r, 1 / r, 0, 0, wa, ra, 0, 0, 0, 0.5, unused);
+  const auto o = Frictionless::evaluate(c, dt, r, 0.0, r * r, r, 1 / r, 0, 0, wa, ra, 0, 0, 0, 0.5, 1.0, 1.0, unused);
   EXPECT_EQ(o.ft, 0.0);
   EXPECT_FALSE(Frictionless::friction);
   EXPECT_FALSE(Frictionless::spin);
@@ -199,7 +199,7 @@ TEST(ContactEvaluator, SpinEntersTheContactVelocity) {
 TEST(ContactEvaluator, CoincidentCentresStayFinite) {
   const ContactParams c = paper_contact(1.0);
   double spring = 0;
-  const auto o = Frictional::evaluate(c, 0.05, 0, 0, 0, 0, 1.0, 0.1, 0, 0, 0.5, 0, 0, 0, 0.5, spring);
+  const auto o = Frictional::evaluate(c, 0.05, 0, 0, 0, 0, 1.0, 0.1, 0, 0, 0.5, 0, 0, 0, 0.5, 1.0, 1.0, spring);
   EXPECT_TRUE(std::isfinite(o.fx) && std::isfinite(o.fy) && std::isfinite(o.ft));
   EXPECT_EQ(o.fx, 0.0);
   EXPECT_EQ(o.fy, 0.0);
@@ -218,9 +218,10 @@ TEST(LawList, DrivesMinimalEffectsAndDescribe) {
   EXPECT_EQ(minimal_effects(c, drive, false, false).tangential, TangentialLaw::none);
 
   std::string names;
-  for (TangentialLaw id : {TangentialLaw::none, TangentialLaw::cundall_strack, TangentialLaw::coulomb_capped})
+  for (TangentialLaw id : {TangentialLaw::none, TangentialLaw::cundall_strack, TangentialLaw::coulomb_capped,
+                           TangentialLaw::mindlin})
     names += with_law(TangentialLaws{}, id, []<class Law>() { return std::string(Law::name) + ";"; });
-  EXPECT_EQ(names, "frictionless;cundall_strack;coulomb_capped;");
+  EXPECT_EQ(names, "frictionless;cundall_strack;coulomb_capped;mindlin;");
   EXPECT_EQ(with_law(NormalLaws{}, NormalLaw::linear_dashpot, []<class Law>() { return std::string(Law::name); }),
             "linear_dashpot");
 }
@@ -236,7 +237,7 @@ TEST(LawList, ContactForcesUseTheEvaluator) {
   double spring = 0;
   const auto o = Frictionless::evaluate(s.settings.contact, s.settings.dt, dx, dy, r2, r, 1 / r,
                                         p.ux[0], p.uy[0], 0, p.radius[0], p.ux[1], p.uy[1], 0,
-                                        p.radius[1], spring);
+                                        p.radius[1], p.inv_mass[0], p.inv_mass[1], spring);
   EXPECT_EQ(contacts[0].normal, o.fn);
   EXPECT_GT(o.fn, 0);
 }

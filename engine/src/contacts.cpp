@@ -29,7 +29,7 @@ std::vector<ContactForce> evaluate_all(const State& s, const StepSettings& setti
     double spring = C::friction ? s.pairs.history[k] : 0.0;  // a copy: the state stays as it is
     const auto o = C::evaluate(settings.contact, settings.dt, dx, dy, r2, r, 1.0 / r, p.ux[i],
                                p.uy[i], p.spin[i], p.radius[i], p.ux[j], p.uy[j], p.spin[j],
-                               p.radius[j], spring);
+                               p.radius[j], p.inv_mass[i], p.inv_mass[j], spring);
     if (!o.touching) continue;
     out.push_back(ContactForce{i, j, o.fn, o.ft, o.sliding});
   }

@@ -36,6 +36,7 @@ template <class Contact, bool HasWalls, bool Split>
   // fa[field][lane]: x, y, ux, uy, radius, spin of each pair's first disk; fb of its second.
   alignas(64) double fa[6][B], fb[6][B];
   alignas(64) double dx[B], dy[B], r2[B], r[B], inv_r[B];
+  alignas(64) double ma[Contact::needs_mass ? B : 1], mb[Contact::needs_mass ? B : 1];  // inverse masses
   alignas(64) double out_x[B], out_y[B], out_t[B] = {};
   alignas(64) PairForce block[B];
   for (std::size_t bt = 0; bt < batches; ++bt) {
@@ -47,7 +48,12 @@ template <class Contact, bool HasWalls, bool Split>
     using Stages = BatchStages<Contact, HasWalls, B>;
     Stages::separations(lx, half_lx, ly, half_ly, fa, fb, dx, dy, r2);
     for (int b = 0; b < B; b += 8) root_and_inverse_avx512(r2 + b, r + b, inv_r + b);
-    Stages::contacts(c, dt, fa, fb, dx, dy, r2, r, inv_r, q.history + k0, out_x, out_y, out_t);
+    if constexpr (Contact::needs_mass)
+      for (int b = 0; b < B; ++b) {  // a law that needs m* gathers the masses; the others never do
+        ma[b] = q.inv_mass[q.first[k0 + b]];
+        mb[b] = q.inv_mass[q.second[k0 + b]];
+      }
+    Stages::contacts(c, dt, fa, fb, dx, dy, r2, r, inv_r, ma, mb, q.history + k0, out_x, out_y, out_t);
     for (int b = 0; b < B; b += 8) store_pair_forces_avx512(out_x + b, out_y + b, out_t + b, block + b);
     PairForces<Contact, HasWalls>::template add_block<Split>(block, q.first + k0, q.second + k0, B,
                                                              q.force, q);

@@ -14,6 +14,7 @@
 //    c_t = (u_a − u_b)·t − (r_a ω_a + r_b ω_b), which the tangential law integrates.
 #include <cmath>
 
+#include "dilatancy/laws/contact_geometry.hpp"
 #include "dilatancy/laws/contact_params.hpp"
 
 namespace dilatancy {
@@ -24,6 +25,11 @@ struct Contact {
   using Tangential = TangentialModel;
   static constexpr bool friction = Tangential::history_size > 0;
   static constexpr bool spin = Tangential::needs_spin;
+  // Whether a law of the contact reads R* or m* (ContactGeometry): the loops then pass the
+  // disks' inverse masses, and evaluate computes them; otherwise neither is touched.
+  static constexpr bool needs_effective_radius =
+      Normal::needs_effective_radius || Tangential::needs_effective_radius;
+  static constexpr bool needs_mass = Normal::needs_effective_mass || Tangential::needs_effective_mass;
 
   // Newton's third law in the pair loops' sums: disk b adds (−fx, −fy) and +f_t.
   static constexpr double second_force_sign = -1.0;
@@ -38,7 +44,8 @@ struct Contact {
 
   // dx, dy: x_a − x_b (a minimum image); r2 = dx² + dy², r = √r2, inv_r = 1/r (1 where r = 0,
   // so that coincident centres give finite zeros instead of NaN). u: the translational
-  // velocity at the time of the positions (stepper.hpp), w: the spin, r_a, r_b: the radii. The
+  // velocity at the time of the positions (stepper.hpp), w: the spin, r_a, r_b: the radii,
+  // inv_m_a, inv_m_b: the inverse masses (0 for a wall disk; read only where needs_mass). The
   // pair's stored spring is read and updated; it is zeroed when the disks are apart.
   // Branch-free: the selects compile to blends, so the pair loops vectorise over pairs.
   [[gnu::always_inline]] static inline Result evaluate(const ContactParams& c, double dt, double dx,
@@ -46,36 +53,62 @@ struct Contact {
                                                        double inv_r, double uxa, double uya,
                                                        double wa, double ra, double uxb,
                                                        double uyb, double wb, double rb,
+                                                       double inv_ma, double inv_mb,
                                                        double& spring) {
     const double rsum = ra + rb;
     const bool touching = r2 <= rsum * rsum;  // Θ(d_ij − r_ij), Θ(0) = 1: eq. (7)
     const double nx = dx * inv_r, ny = dy * inv_r;
     const double dvx = uxa - uxb, dvy = uya - uyb;
-    const double fn = touching ? Normal::force(c, rsum - r, dvx * nx + dvy * ny) : 0.0;
-    Result out{fn * nx, fn * ny, 0.0, fn, rsum - r, rsum, touching, false};
-    if constexpr (friction) {
-      const double tx = -ny, ty = nx;
-      const double ct = dvx * tx + dvy * ty - (ra * wa + rb * wb);
-      const auto t = Tangential::force(c, spring, ct, fn, dt);
-      const double ft = touching ? t.force : 0.0;
-      spring = touching ? t.spring : 0.0;
-      out.fx += ft * tx;
-      out.fy += ft * ty;
-      out.ft = ft;
-      out.sliding = touching && t.sliding;
+    if constexpr (needs_effective_radius || needs_mass) {
+      ContactGeometry g{rsum - r, dvx * nx + dvy * ny, 0.0, 0.0};
+      if constexpr (needs_effective_radius) g.r_eff = ra * rb / rsum;
+      if constexpr (needs_mass) g.m_eff = 1.0 / (inv_ma + inv_mb);  // the first disk is bulk: > 0
+      const double fn = touching ? Normal::force(c, g) : 0.0;
+      Result out{fn * nx, fn * ny, 0.0, fn, rsum - r, rsum, touching, false};
+      if constexpr (friction) {
+        const double ct = dvx * -ny + dvy * nx - (ra * wa + rb * wb);
+        add_tangential(out, Tangential::force(c, g, spring, ct, fn, dt), touching, nx, ny, spring);
+      }
+      return out;
+    } else {
+      // The laws that see only δ and v_n (the linear spring-dashpot): this form, as it was
+      // before the geometry existed, keeps their bits (gcc contracts it to the same FMAs).
+      (void)inv_ma;
+      (void)inv_mb;
+      const double fn = touching ? Normal::force(c, rsum - r, dvx * nx + dvy * ny) : 0.0;
+      Result out{fn * nx, fn * ny, 0.0, fn, rsum - r, rsum, touching, false};
+      if constexpr (friction) {
+        const double ct = dvx * -ny + dvy * nx - (ra * wa + rb * wb);
+        add_tangential(out, Tangential::force(c, spring, ct, fn, dt), touching, nx, ny, spring);
+      }
+      return out;
     }
-    return out;
+  }
+
+  // f_t along t = ẑ × n = (−n_y, n_x) added to the force on a; the spring kept while touching,
+  // zeroed when apart.
+  template <class TangentialResult>
+  [[gnu::always_inline]] static inline void add_tangential(Result& out, const TangentialResult& t, bool touching,
+                                                           double nx, double ny, double& spring) {
+    const double ft = touching ? t.force : 0.0;
+    spring = touching ? t.spring : 0.0;
+    out.fx += ft * -ny;
+    out.fy += ft * nx;
+    out.ft = ft;
+    out.sliding = touching && t.sliding;
   }
 
   // The torque on a disk of radius `radius` whose contacts' f_t sum to ft_sum (eq. (6)).
   static inline double torque(double radius, double ft_sum) { return -radius * ft_sum; }
 
-  // Energy stored in a touching contact: the normal spring, then the tangential one.
-  static inline double normal_energy(const ContactParams& c, double overlap) {
-    return Normal::elastic_energy(c, overlap);
+  // Energy stored in a touching contact: the normal spring, then the tangential one (r_eff:
+  // the pair's R*, where the laws need it).
+  static inline double normal_energy(const ContactParams& c, double overlap, double r_eff = 0.0) {
+    return Normal::elastic_energy(c, ContactGeometry{overlap, 0.0, r_eff, 0.0});
   }
-  static inline double tangential_energy(const ContactParams& c, double spring) {
-    if constexpr (friction) return Tangential::elastic_energy(c, spring);
+  static inline double tangential_energy(const ContactParams& c, double spring, double overlap = 0.0,
+                                         double r_eff = 0.0) {
+    if constexpr (friction) return Tangential::elastic_energy(c, ContactGeometry{overlap, 0.0, r_eff, 0.0}, spring);
     return 0.0;
   }
 };

@@ -4,7 +4,7 @@
 // laws.hpp; a new law adds its name here and its type there.
 namespace dilatancy {
 
-enum class NormalLaw { linear_dashpot };
-enum class TangentialLaw { none, cundall_strack, coulomb_capped };
+enum class NormalLaw { linear_dashpot, hertz_material };
+enum class TangentialLaw { none, cundall_strack, coulomb_capped, mindlin };
 
 }  // namespace dilatancy

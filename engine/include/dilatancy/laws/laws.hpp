@@ -13,9 +13,11 @@
 
 #include "dilatancy/contact.hpp"
 #include "dilatancy/laws/law_ids.hpp"
+#include "dilatancy/laws/normal_hertz_material.hpp"
 #include "dilatancy/laws/normal_linear_dashpot.hpp"
 #include "dilatancy/laws/tangential_coulomb_capped.hpp"
 #include "dilatancy/laws/tangential_cundall_strack.hpp"
+#include "dilatancy/laws/tangential_mindlin.hpp"
 #include "dilatancy/laws/tangential_none.hpp"
 
 namespace dilatancy {
@@ -23,8 +25,8 @@ namespace dilatancy {
 template <class... Laws>
 struct LawList {};
 
-using NormalLaws = LawList<NormalLinearDashpot>;
-using TangentialLaws = LawList<TangentialNone, TangentialCundallStrack, TangentialCoulombCapped>;
+using NormalLaws = LawList<NormalLinearDashpot, NormalHertzMaterial>;
+using TangentialLaws = LawList<TangentialNone, TangentialCundallStrack, TangentialCoulombCapped, TangentialMindlin>;
 
 // Calls fn.template operator()<Law>() for the law of the list whose id is `id`, and returns
 // what it returns. Once per run, not per contact: this is how a run's choice becomes a compiled
@@ -51,7 +53,9 @@ struct ContactList {};
 
 using Contacts = ContactList<Contact<NormalLinearDashpot, TangentialNone>,
                              Contact<NormalLinearDashpot, TangentialCundallStrack>,
-                             Contact<NormalLinearDashpot, TangentialCoulombCapped>>;
+                             Contact<NormalLinearDashpot, TangentialCoulombCapped>,
+                             Contact<NormalHertzMaterial, TangentialNone>,
+                             Contact<NormalHertzMaterial, TangentialMindlin>>;
 
 // Calls fn.template operator()<C>() for the contact C of the list made of these two laws, and
 // returns what it returns; a value-initialised result (nullptr for a function pointer) when the

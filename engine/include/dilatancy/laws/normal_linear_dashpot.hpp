@@ -8,6 +8,7 @@
 #include <limits>
 #include <numbers>
 
+#include "dilatancy/laws/contact_geometry.hpp"
 #include "dilatancy/laws/contact_params.hpp"
 #include "dilatancy/laws/law_ids.hpp"
 
@@ -16,6 +17,15 @@ namespace dilatancy {
 struct NormalLinearDashpot {
   static constexpr NormalLaw id = NormalLaw::linear_dashpot;
   static constexpr const char* name = "linear_dashpot";
+  static constexpr bool needs_effective_radius = false;
+  static constexpr bool needs_effective_mass = false;
+
+  static inline double force(const ContactParams& c, const ContactGeometry& g) {
+    return c.kn * g.overlap - c.xi_n * g.normal_velocity;
+  }
+  static inline double elastic_energy(const ContactParams& c, const ContactGeometry& g) {
+    return 0.5 * c.kn * g.overlap * g.overlap;
+  }
 
   // overlap: δ; normal_velocity: (v_i − v_j)·n with n from j to i (negative when approaching).
   static inline double force(const ContactParams& c, double overlap, double normal_velocity) {

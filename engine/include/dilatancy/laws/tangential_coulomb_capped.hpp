@@ -30,6 +30,10 @@ struct TangentialCoulombCapped : TangentialCundallStrack {
     const double f = sliding ? std::copysign(limit, trial) : trial;
     return {f, xi, sliding};
   }
+  static inline Result force(const ContactParams& c, const ContactGeometry&, double spring,
+                             double tangential_velocity, double normal_force, double dt) {
+    return force(c, spring, tangential_velocity, normal_force, dt);
+  }
 };
 
 }  // namespace dilatancy

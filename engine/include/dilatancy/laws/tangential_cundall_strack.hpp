@@ -17,6 +17,7 @@
 // The same code runs in a branch-free loop: the selects compile to blends.
 #include <cmath>
 
+#include "dilatancy/laws/contact_geometry.hpp"
 #include "dilatancy/laws/contact_params.hpp"
 #include "dilatancy/laws/law_ids.hpp"
 
@@ -27,6 +28,8 @@ struct TangentialCundallStrack {
   static constexpr const char* name = "cundall_strack";
   static constexpr int history_size = 1;  // ξ, one scalar along t
   static constexpr bool needs_spin = true;
+  static constexpr bool needs_effective_radius = false;
+  static constexpr bool needs_effective_mass = false;
   // Without friction the law is the none law: minimal_effects then compiles it out.
   static constexpr bool needed(const ContactParams& c) { return c.mu > 0.0; }
 
@@ -49,8 +52,16 @@ struct TangentialCundallStrack {
     const double xi_new = sliding ? -(f + c.xi_t * tangential_velocity) * (1.0 / c.kt) : xi;
     return {f, xi_new, sliding};
   }
+  // The contact's form (contact.hpp): the linear spring sees none of the geometry.
+  static inline Result force(const ContactParams& c, const ContactGeometry&, double spring,
+                             double tangential_velocity, double normal_force, double dt) {
+    return force(c, spring, tangential_velocity, normal_force, dt);
+  }
   static inline double elastic_energy(const ContactParams& c, double spring) {
     return 0.5 * c.kt * spring * spring;
+  }
+  static inline double elastic_energy(const ContactParams& c, const ContactGeometry&, double spring) {
+    return elastic_energy(c, spring);
   }
   // How far a force exceeds the Coulomb bound, |f_t| − μ|f_n|: ≤ 0 up to round-off.
   static inline double coulomb_excess(const ContactParams& c, double force, double normal_force) {

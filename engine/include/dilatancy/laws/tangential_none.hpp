@@ -11,6 +11,8 @@ struct TangentialNone {
   static constexpr const char* name = "frictionless";
   static constexpr int history_size = 0;
   static constexpr bool needs_spin = false;
+  static constexpr bool needs_effective_radius = false;
+  static constexpr bool needs_effective_mass = false;
   static constexpr bool needed(const ContactParams&) { return false; }
 };
 

@@ -49,6 +49,9 @@ struct PairLoopArgs {
   std::uint32_t direct_below = 0;
   std::uint32_t direct_walls_begin = 0, direct_walls_end = 0;
   SpillList* spill = nullptr;
+  // The disks' inverse masses, in row order (0 for wall disks): read only by contacts whose laws
+  // need m* (Contact::needs_mass).
+  const double* inv_mass = nullptr;
 };
 
 // A hand-vectorised form of the loop for one contact, wall and split choice
@@ -116,13 +119,13 @@ struct PairForces {
   // One pair from its two rows: geometry, then the contact.
   [[gnu::always_inline]] static inline typename Contact::Result pair(
       const ContactParams& c, double dt, double lx, double half_lx, double ly, double half_ly,
-      const HotRow& a, const HotRow& b, double& spring) {
+      const HotRow& a, const HotRow& b, double inv_ma, double inv_mb, double& spring) {
     double dx, dy;
     const double r2 = pair_separation<HasWalls>(lx, half_lx, ly, half_ly, a.x, a.y, b.x, b.y, dx, dy);
     const double r = std::sqrt(r2);
     const double inv_r = 1.0 / (r > 0.0 ? r : 1.0);
     return Contact::evaluate(c, dt, dx, dy, r2, r, inv_r, a.ux, a.uy, a.spin, a.radius, b.ux, b.uy,
-                             b.spin, b.radius, spring);
+                             b.spin, b.radius, inv_ma, inv_mb, spring);
   }
 
   // The portable form, eight pairs at a time from pair `from` on: a flat, branch-free loop
@@ -134,6 +137,7 @@ struct PairForces {
     const std::uint32_t* __restrict first = q.first;
     const std::uint32_t* __restrict second = q.second;
     double* __restrict history = q.history;
+    const double* __restrict inv_mass = q.inv_mass;
     const ContactParams c = q.c;
     const double dt = q.dt, lx = q.lx, half_lx = q.half_lx, ly = q.ly, half_ly = q.half_ly;
     alignas(64) PairForce block[8];
@@ -141,8 +145,10 @@ struct PairForces {
       const std::size_t count = std::min<std::size_t>(8, q.n_pairs - k0);
 #pragma omp simd
       for (std::size_t l = 0; l < count; ++l) {
+        const double inv_ma = Contact::needs_mass ? inv_mass[first[k0 + l]] : 0.0;
+        const double inv_mb = Contact::needs_mass ? inv_mass[second[k0 + l]] : 0.0;
         const auto o = pair(c, dt, lx, half_lx, ly, half_ly, row[first[k0 + l]], row[second[k0 + l]],
-                            history[k0 + l]);
+                            inv_ma, inv_mb, history[k0 + l]);
         block[l] = PairForce{o.fx, o.fy, friction ? o.ft : 0.0, 0.0};
       }
       add_block<Split>(block, first + k0, second + k0, count, q.force, q);
@@ -160,12 +166,14 @@ struct PairForces {
 
   static PairLoopArgs args(State& s, const StepSettings& set, std::size_t from, std::size_t to) {
     PairList& pl = s.pairs;
-    return PairLoopArgs{set.contact,            set.dt,
-                        s.box.lx,               0.5 * s.box.lx,
-                        s.box.ly,               0.5 * s.box.ly,
-                        s.particles.hot.data(), pl.first.data() + from,
-                        pl.second.data() + from, pl.history.data() + from,
-                        s.particles.force.data(), to - from};
+    PairLoopArgs q{set.contact,            set.dt,
+                   s.box.lx,               0.5 * s.box.lx,
+                   s.box.ly,               0.5 * s.box.ly,
+                   s.particles.hot.data(), pl.first.data() + from,
+                   pl.second.data() + from, pl.history.data() + from,
+                   s.particles.force.data(), to - from};
+    q.inv_mass = s.particles.inv_mass.data();
+    return q;
   }
 
   // The observed step: the same evaluate in a plain scalar loop that also fills `obs`.
@@ -180,7 +188,9 @@ struct PairForces {
     const std::uint32_t n_bulk = static_cast<std::uint32_t>(s.n_bulk);
     for (std::size_t k = 0; k < s.pairs.size(); ++k) {
       const std::uint32_t i = first[k], j = second[k];
-      const auto o = pair(c, dt, lx, 0.5 * lx, ly, 0.5 * ly, row[i], row[j], history[k]);
+      const double inv_ma = Contact::needs_mass ? s.particles.inv_mass[i] : 0.0;
+      const double inv_mb = Contact::needs_mass ? s.particles.inv_mass[j] : 0.0;
+      const auto o = pair(c, dt, lx, 0.5 * lx, ly, 0.5 * ly, row[i], row[j], inv_ma, inv_mb, history[k]);
       // Summed as add_block sums, so the loops agree to the last bit.
       force[i].fx_first += o.fx;
       force[i].fy_first += o.fy;
@@ -193,11 +203,13 @@ struct PairForces {
       if (!o.touching) continue;
       ++obs->contacts;
       obs->bulk_contacts += (j < n_bulk) ? 1 : 0;
-      obs->elastic_energy += Contact::normal_energy(c, o.overlap);
+      // R* for the laws that need it (the energies only: the forces had it in evaluate).
+      const double r_eff = Contact::needs_effective_radius ? row[i].radius * row[j].radius / o.rsum : 0.0;
+      obs->elastic_energy += Contact::normal_energy(c, o.overlap, r_eff);
       obs->max_overlap = std::max(obs->max_overlap, o.overlap / o.rsum);
       if constexpr (friction) {
         obs->sliding += o.sliding ? 1 : 0;
-        obs->elastic_energy += Contact::tangential_energy(c, history[k]);
+        obs->elastic_energy += Contact::tangential_energy(c, history[k], o.overlap, r_eff);
         obs->max_coulomb_excess = std::max(
             obs->max_coulomb_excess, Contact::Tangential::coulomb_excess(c, o.ft, o.fn));
       }
