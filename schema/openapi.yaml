@@ -627,7 +627,8 @@ paths:
           description: The report.
           content:
             application/json:
-              schema: {type: object}
+              schema:
+                $ref: '#/components/schemas/CampaignReport'
         '404':
           $ref: '#/components/responses/NotFound'
 
@@ -2843,6 +2844,191 @@ components:
           type: array
           description: One per curve, in (pressure, mu) order.
           items: {$ref: '#/components/schemas/RefinementCurve'}
+
+    CampaignReport:
+      type: object
+      description: |
+        GET /api/campaigns/{id}/report: the paper's claims checked on the campaign's stored
+        results (server/claims.hpp; docs/reproducing.md, "The claims, as code"), with the data
+        of the paper's figures, the fidelity, the cost and the phi_ini dependence
+        (server/phi_ini_dependence.hpp). Measured numbers are null where undefined (fewer than
+        two seeds for an error, no shear for a modulus).
+      required: [campaign, fidelity, cost, snapshot_job_id, engine, z, min_seeds, method, points, delta_phi_max,
+                 critical_strains, claims, phi0_reading, phi_ini_dependence]
+      properties:
+        campaign:
+          type: object
+          required: [id, name, state, created_at, counts, total, reused, progress, definition]
+          properties:
+            id: {type: integer, format: int64}
+            name: {type: string}
+            state: {type: string}
+            created_at: {type: number}
+            counts: {type: object, additionalProperties: {type: integer}}
+            total: {type: integer}
+            reused: {type: integer}
+            progress: {type: number}
+            eta_s: {type: number, nullable: true}
+            definition:
+              type: object
+              required: [kind, preset, params, seeds, parts, fidelity]
+              properties:
+                kind: {type: string, enum: [paper]}
+                preset: {type: string}
+                params: {type: object}
+                seeds: {}
+                parts:
+                  type: array
+                  items:
+                    type: object
+                    required: [figure, pressure, mu, gamma]
+                    properties:
+                      figure: {type: string}
+                      pressure: {type: array, items: {type: number}}
+                      mu: {type: array, items: {type: number}}
+                      gamma: {type: array, items: {type: number}}
+                fidelity: {type: object, description: 'every engine parameter but pressure, gamma, mu and seed'}
+        fidelity:
+          type: object
+          description: 'the settings every job shares; null where the definition lacks one (an older campaign)'
+          required: [preset, seeds, n, frequency, dt, transient_cycles, measured_cycles, phi_ini]
+          additionalProperties: {nullable: true}
+        cost:
+          type: object
+          required: [results, cpu_s, wall_s]
+          properties:
+            results: {type: integer}
+            cpu_s: {type: number}
+            wall_s: {type: number}
+        snapshot_job_id: {type: integer, format: int64, nullable: true}
+        engine:
+          type: object
+          required: [version, git_commit, build_type]
+          properties:
+            version: {type: string}
+            git_commit: {type: string}
+            build_type: {type: string}
+        z: {type: number}
+        min_seeds: {type: integer}
+        method: {type: string}
+        points:
+          type: array
+          items:
+            $ref: '#/components/schemas/ReportPoint'
+        delta_phi_max:
+          type: array
+          items:
+            type: object
+            required: [pressure, mu, gamma, delta_phi, delta_phi_se, seeds, complete, job_ids]
+            properties:
+              pressure: {type: number}
+              mu: {type: number}
+              gamma: {type: number, nullable: true}
+              delta_phi: {type: number, nullable: true}
+              delta_phi_se: {type: number, nullable: true}
+              seeds: {type: integer}
+              complete: {type: boolean}
+              job_ids: {type: array, items: {type: integer}}
+        critical_strains:
+          type: array
+          items:
+            type: object
+            required: [pressure, mu, gamma_c, gamma_c_bracket, gamma_c_note, gamma_s, gamma_s_bracket, gamma_s_note,
+                       storage_modulus_plateau]
+            properties:
+              pressure: {type: number}
+              mu: {type: number}
+              gamma_c: {type: number, nullable: true}
+              gamma_c_bracket: {type: array, items: {type: number}, nullable: true}
+              gamma_c_note: {type: string, nullable: true}
+              gamma_s: {type: number, nullable: true}
+              gamma_s_bracket: {type: array, items: {type: number}, nullable: true}
+              gamma_s_note: {type: string, nullable: true}
+              storage_modulus_plateau: {type: number, nullable: true}
+        claims:
+          type: array
+          items:
+            type: object
+            required: [id, statement, verdict, test, reason, checks, evidence]
+            properties:
+              id: {type: integer, minimum: 1}
+              statement: {type: string}
+              verdict: {type: string, enum: [holds, fails, not enough data]}
+              test: {type: string}
+              reason: {type: string}
+              checks:
+                type: array
+                items:
+                  type: object
+                  required: [verdict, text]
+                  properties:
+                    verdict: {type: string, enum: [holds, fails, not enough data]}
+                    text: {type: string}
+              evidence: {type: array, items: {type: object}}
+        phi0_reading:
+          type: object
+          required: [phi0, controls, results_without_control]
+          properties:
+            phi0: {type: string, enum: [relaxed, unsheared]}
+            controls: {type: array, items: {$ref: '#/components/schemas/ReportPoint'}}
+            results_without_control: {type: integer}
+        phi_ini_dependence:
+          type: object
+          required: [campaigns, curves]
+          properties:
+            campaigns:
+              type: array
+              items:
+                type: object
+                required: [id, phi_ini]
+                properties:
+                  id: {type: integer, format: int64}
+                  phi_ini: {type: number}
+            curves:
+              type: array
+              items:
+                type: object
+                required: [pressure, mu, points]
+                properties:
+                  pressure: {type: number}
+                  mu: {type: number}
+                  points:
+                    type: array
+                    items:
+                      type: object
+                      required: [phi_ini, campaign_id, delta_phi_max, delta_phi_max_se, gamma, seeds, complete, phi0,
+                                 phi0_se, phi0_seeds]
+                      properties:
+                        phi_ini: {type: number}
+                        campaign_id: {type: integer, format: int64}
+                        delta_phi_max: {type: number, nullable: true}
+                        delta_phi_max_se: {type: number, nullable: true}
+                        gamma: {type: number, nullable: true}
+                        seeds: {type: integer}
+                        complete: {type: boolean}
+                        phi0: {type: number, nullable: true}
+                        phi0_se: {type: number, nullable: true}
+                        phi0_seeds: {type: integer}
+
+    ReportPoint:
+      type: object
+      description: 'one (P, mu, gamma) of a campaign report, grouped over seeds (9 significant digits)'
+      required: [pressure, mu, gamma, seeds, delta_phi, delta_phi_se, delta_phi_sd, delta_phi_err, storage_modulus,
+                 storage_modulus_se, storage_modulus_seeds, phi0, job_ids]
+      properties:
+        pressure: {type: number}
+        mu: {type: number}
+        gamma: {type: number}
+        seeds: {type: integer}
+        delta_phi: {type: number, nullable: true}
+        delta_phi_se: {type: number, nullable: true}
+        delta_phi_sd: {type: number, nullable: true}
+        delta_phi_err: {type: number, nullable: true}
+        storage_modulus: {type: number, nullable: true}
+        storage_modulus_se: {type: number, nullable: true}
+        storage_modulus_seeds: {type: integer}
+        phi0: {type: number, nullable: true}
+        job_ids: {type: array, items: {type: integer}}
 
     SweepCreated:
       type: object
