@@ -111,17 +111,7 @@ TEST(PairLoops, ObservedAndFastLoopsGiveTheSameStep) {
 // A sheared packing between walls, as the protocol leaves it (sorted in cell order), with a
 // fresh pair list so that the step below does not rebuild (and renumber).
 ProtocolResult sheared_packing(double mu, int slip_rule) {
-  ProtocolParams pp;
-  pp.n = 400;
-  pp.mu = mu;
-  pp.slip_rule = slip_rule;
-  pp.gamma = 0.1;
-  pp.frequency = 1e-2;
-  pp.transient_cycles = 0;
-  pp.measured_cycles = 1;
-  pp.samples_per_cycle = 4;
-  pp.growth_steps = 2000;
-  return run_protocol(pp);
+  return run_protocol(testing::sheared_walled_params(mu, slip_rule));
 }
 
 struct LoopCheck {

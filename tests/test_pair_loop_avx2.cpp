@@ -29,16 +29,7 @@ using Prepared = testing::PreparedStep;
 // The protocol's sheared walled packing (as PairLoops.FastLoopMatchesAPlainReferenceLoop in
 // test_conservation.cpp makes it), sorted in cell order, with a fresh list.
 Prepared sheared_walled_packing(double mu) {
-  ProtocolParams pp;
-  pp.n = 400;
-  pp.mu = mu;
-  pp.gamma = 0.1;
-  pp.frequency = 1e-2;
-  pp.transient_cycles = 0;
-  pp.measured_cycles = 1;
-  pp.samples_per_cycle = 4;
-  pp.growth_steps = 2000;
-  const ProtocolResult r = run_protocol(pp);
+  const ProtocolResult r = run_protocol(testing::sheared_walled_params(mu));
   Prepared p{r.final_state, r.final_settings};
   build_pairs(p.state);
   refresh_hot(p.state, 0, p.state.n_total());

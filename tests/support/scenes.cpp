@@ -87,6 +87,20 @@ ProtocolParams one_fast_cycle(int n, double mu, double gamma) {
   return p;
 }
 
+ProtocolParams sheared_walled_params(double mu, int slip_rule) {
+  ProtocolParams pp;
+  pp.n = 400;
+  pp.mu = mu;
+  pp.slip_rule = slip_rule;
+  pp.gamma = 0.1;
+  pp.frequency = 1e-2;
+  pp.transient_cycles = 0;
+  pp.measured_cycles = 1;
+  pp.samples_per_cycle = 4;
+  pp.growth_steps = 2000;
+  return pp;
+}
+
 ContactObservation step_once(SceneSetup& s) {
   StepSums sums;
   ContactObservation obs;

@@ -20,6 +20,10 @@ Scene periodic_packing(int n, double phi, double speed, double mu, std::uint64_t
 // (Ω/2π = 0.01), 10 samples, P̂ = 2e-3.
 ProtocolParams one_fast_cycle(int n, double mu, double gamma);
 
+// The protocol's 400-disk packing sheared at γ0,eff = 0.1 for one fast cycle (Ω/2π = 0.01, 4
+// samples), the packing the pair-loop tests compare loops on.
+ProtocolParams sheared_walled_params(double mu, int slip_rule = 0);
+
 // Advances one step and returns what the pair loop saw in it.
 ContactObservation step_once(SceneSetup& s);
 
