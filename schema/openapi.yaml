@@ -2121,6 +2121,30 @@ components:
           minimum: 0
           maximum: 1000000
           description: 'xi_d of eq. (2), the walls'' damping in units of sqrt(m0 kn) (paper: xi_d = xi_n = 1) (issue 29)'
+        normal_law:
+          type: integer
+          enum: [0, 1]
+          description: 'the contact law (issue 30), stored as its value: 0 = linear_dashpot, eq. (8)-(9), the paper''s; 1 = hertz_material, Hertz with Mindlin friction (LAMMPS pair granular hertz/material + mindlin). Requests may give it by name.'
+        youngs_modulus:
+          type: number
+          exclusiveMinimum: 0.001
+          maximum: 1000000000
+          description: 'E of hertz_material, in kn/d0 (read only with normal_law 1)'
+        poisson_ratio:
+          type: number
+          exclusiveMinimum: -1
+          maximum: 0.5
+          description: 'Poisson''s ratio of hertz_material (read only with normal_law 1)'
+        hertz_damping:
+          type: number
+          minimum: 0
+          maximum: 1000000
+          description: 'eta_n0 of hertz_material''s viscoelastic damping -eta_n0 m* a v_n (read only with normal_law 1)'
+        hertz_x_gamma:
+          type: number
+          minimum: 0
+          maximum: 1000
+          description: 'x_gamma of mindlin: the tangential damping x_gamma eta_n0 m* a (read only with normal_law 1)'
       example:
         n: 2000
         pressure: 0.002
@@ -2145,6 +2169,11 @@ components:
         slip_rule: 0
         pressure_ramp_steps: 0
         wall_damping: 1
+        normal_law: 0
+        youngs_modulus: 50
+        poisson_ratio: 0.3
+        hertz_damping: 110
+        hertz_x_gamma: 1
 
     SweepParams:
       type: object
@@ -2153,7 +2182,7 @@ components:
         Engine parameters overriding the preset's: every ParamSpec key except the swept ones
         (`pressure`, `gamma`, `mu`, `seed` are 400 here: give them as the sweep's `pressure`,
         `gamma`, `mu`, `seeds`). Values must be numbers (integers where marked; `5.0` counts as
-        an integer). Unknown keys are 400 (`field: "params.KEY"`). Constraints between fields
+        an integer), or, for `normal_law`, the law's name. Unknown keys are 400 (`field: "params.KEY"`). Constraints between fields
         are checked per job: `dt` below the stability limit of the stiffest contact for the
         job's mu, `1/(frequency*dt) >= 20` steps per cycle, `samples_per_cycle` at most the
         steps per cycle, at most 1e13 shear steps in all.
@@ -2253,6 +2282,33 @@ components:
           minimum: 0
           maximum: 1000000
           description: 'the walls'' damping xi_d (engine default 1)'
+        normal_law:
+          oneOf:
+            - type: string
+              enum: [linear_dashpot, hertz_material]
+            - type: integer
+              enum: [0, 1]
+          description: 'the contact law, by name or value (engine default linear_dashpot = 0; hertz_material = 1 refuses slip_rule 1 and holds dt to its own limit at each job''s pressure)'
+        youngs_modulus:
+          type: number
+          exclusiveMinimum: 0.001
+          maximum: 1000000000
+          description: 'E of hertz_material (engine default 50)'
+        poisson_ratio:
+          type: number
+          exclusiveMinimum: -1
+          maximum: 0.5
+          description: 'nu of hertz_material (engine default 0.3)'
+        hertz_damping:
+          type: number
+          minimum: 0
+          maximum: 1000000
+          description: 'eta_n0 of hertz_material (engine default 110)'
+        hertz_x_gamma:
+          type: number
+          minimum: 0
+          maximum: 1000
+          description: 'x_gamma of mindlin (engine default 1)'
       example:
         n: 400
 
@@ -3590,7 +3646,8 @@ components:
                      samples_per_cycle: 100, growth_steps: 20000, relax_max_steps: 2000000,
                      max_overlap: 0.25, growth_friction: 0, relax_friction: 1, relax_min_steps: 0,
                      phi_ini_region: 0, damping_velocity: 0, slip_rule: 0,
-                     pressure_ramp_steps: 0, wall_damping: 1}
+                     pressure_ramp_steps: 0, wall_damping: 1, normal_law: 0,
+                     youngs_modulus: 50, poisson_ratio: 0.3, hertz_damping: 110, hertz_x_gamma: 1}
             engine_version: 0.1.0
             seeds: [1, 2, 3]
           - pressure: 0.002
@@ -3608,13 +3665,15 @@ components:
                      samples_per_cycle: 100, growth_steps: 20000, relax_max_steps: 2000000,
                      max_overlap: 0.25, growth_friction: 0, relax_friction: 1, relax_min_steps: 0,
                      phi_ini_region: 0, damping_velocity: 0, slip_rule: 0,
-                     pressure_ramp_steps: 0, wall_damping: 1}
+                     pressure_ramp_steps: 0, wall_damping: 1, normal_law: 0,
+                     youngs_modulus: 50, poisson_ratio: 0.3, hertz_damping: 110, hertz_x_gamma: 1}
             engine_version: 0.1.0
             seeds: [1]
         grouped_by: [pressure, mu, gamma, n, frequency, dt, transient_cycles, measured_cycles,
                      phi_ini, skin, samples_per_cycle, growth_steps, relax_max_steps, max_overlap,
                      growth_friction, relax_friction, relax_min_steps, phi_ini_region, damping_velocity,
-                     slip_rule, pressure_ramp_steps, wall_damping, engine_version]
+                     slip_rule, pressure_ramp_steps, wall_damping, normal_law, youngs_modulus,
+                     poisson_ratio, hertz_damping, hertz_x_gamma, engine_version]
         total: 2
 
     Snapshot:

@@ -96,6 +96,8 @@ def table(args):
             "phi_ini": p.get("phi_ini"), "phi_ini_region": p.get("phi_ini_region", 0),
             "damping_velocity": p.get("damping_velocity", 0), "slip_rule": p.get("slip_rule", 0),
             "pressure_ramp_steps": p.get("pressure_ramp_steps", 0), "wall_damping": p.get("wall_damping", 1.0),
+            # The contact law of issue 30 (absent from an older engine's params: the linear spring).
+            "dt": p.get("dt"), "normal_law": p.get("normal_law", 0),
             "job_id": full["id"], "cpu_time_s": full["provenance"].get("cpu_time_s"),
         })
     rows.sort(key=lambda r: (r["pressure"], r["mu"], r["gamma"], r["seed"]))

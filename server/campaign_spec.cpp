@@ -135,13 +135,17 @@ CampaignSpec parse_campaign(const Json& body) {
   c.sweep.seeds = seed_values(Json{{"seeds", seeds}});
 
   // The base parameters every job shares (pressure, gamma, mu and seed aside): the fidelity.
+  // The parameters as given, a choice's name as its value (valid: parse_sweep read them), so
+  // campaigns alike compare alike however they named it.
+  Json params = body.value("params", Json::object());
+  for (auto& [key, value] : params.items())
+    if (value.is_string()) value = static_cast<long long>(param_at(key.c_str(), value, "params." + key));
   Json fidelity = json::to_json(preset_params(preset));
-  if (body.contains("params"))
-    for (const auto& item : body["params"].items()) fidelity[item.key()] = item.value();
+  for (const auto& item : params.items()) fidelity[item.key()] = item.value();
   for (const char* k : {"pressure", "gamma", "mu", "seed"}) fidelity.erase(k);
   c.definition = {{"kind", "paper"},
                   {"preset", preset},
-                  {"params", body.value("params", Json::object())},
+                  {"params", params},
                   {"seeds", seeds},
                   {"parts", resolved_parts},
                   {"fidelity", fidelity}};

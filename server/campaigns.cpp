@@ -188,7 +188,8 @@ Json Service::campaign_report(Id id, const std::string& phi0) {
   Json fidelity = {{"preset", definition["preset"]}, {"seeds", definition["seeds"]}};
   for (const char* key : {"n", "frequency", "dt", "transient_cycles", "measured_cycles", "phi_ini", "phi_ini_region",
                           "growth_friction", "relax_friction", "relax_min_steps", "damping_velocity", "slip_rule", "pressure_ramp_steps",
-                          "wall_damping"})
+                          "wall_damping", "normal_law", "youngs_modulus", "poisson_ratio", "hertz_damping",
+                          "hertz_x_gamma"})
     fidelity[key] = f.contains(key) ? f[key] : Json(nullptr);
   const Store::SweepCost cost = store_.sweep_cost(id);
 

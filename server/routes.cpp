@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <charconv>
 #include <chrono>
 #include <filesystem>
@@ -136,7 +137,10 @@ ResultFilter result_filter(const Query& q) {
   for (const ParamSpec& spec : protocol_param_specs()) {
     const std::string key = spec.key;
     if (key == "pressure" || key == "mu" || key == "gamma" || !q.has(key)) continue;
-    f.params.push_back({key, *q.number(spec.key)});
+    // A choice by its name or value (?normal_law=hertz_material); anything else a number.
+    const std::string given = q.text(spec.key).value_or("");
+    const bool named = !spec.choices.empty() && !given.empty() && std::isalpha(static_cast<unsigned char>(given[0]));
+    f.params.push_back({key, named ? choice_value(spec, *q.text(spec.key)) : *q.number(spec.key)});
   }
   f.preset = q.text("preset");
   for (const char* p : kProvenanceKeys)

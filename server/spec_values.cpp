@@ -46,6 +46,23 @@ void check_param(const char* key, double v, const std::string& field) {
   }
 }
 
+double param_at(const char* key, const Json& v, const std::string& field) {
+  const ParamSpec* spec = find_param(key);
+  double x = 0;
+  if (spec && !spec->choices.empty() && v.is_string()) {
+    try {
+      x = choice_value(*spec, v.get<std::string>());
+    } catch (const InvalidParameter& e) {
+      const std::string what = e.what();
+      throw InvalidParameter(field, what.substr(what.find(": ") + 2));
+    }
+  } else {
+    x = number_at(v, field);
+  }
+  check_param(key, x, field);
+  return x;
+}
+
 double short_decimal(double x) {
   char text[32];
   std::snprintf(text, sizeof text, "%.12g", x);

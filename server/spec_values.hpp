@@ -17,6 +17,9 @@ std::string number_text(double v, int significant = 6);
 
 // A parameter value checked against the engine's range for `key`, the error naming `field`.
 void check_param(const char* key, double v, const std::string& field);
+// An engine parameter's value at `field`: a number, or a choice's name where the parameter
+// names one of a list (normal_law: "hertz_material" → 1); checked as check_param does.
+double param_at(const char* key, const nlohmann::json& v, const std::string& field);
 
 // An axis of parameter `key`: a list of values, {"log": [a, b, n]} or {"linear": [a, b, n]};
 // `field` names it in errors ("gamma", "study.knobs.dt").

@@ -57,8 +57,9 @@ double estimated_seconds(const ProtocolParams& p) { return estimate_cost(p).seco
 // Parameters added after results were stored under the same engine version: left out of the
 // identity while at their default, so those results keep being found and reused (an older
 // database, an archive brought back) — they ran with that default.
-constexpr const char* kLaterParams[] = {"phi_ini_region", "damping_velocity", "slip_rule", "pressure_ramp_steps",
-                                        "wall_damping"};
+constexpr const char* kLaterParams[] = {"phi_ini_region", "damping_velocity", "slip_rule",    "pressure_ramp_steps",
+                                        "wall_damping",   "normal_law",       "youngs_modulus", "poisson_ratio",
+                                        "hertz_damping",  "hertz_x_gamma"};
 
 std::string job_identity(const ProtocolParams& p) {
   Json params = json::to_json(p);
@@ -151,9 +152,7 @@ SweepSpec parse_sweep(const Json& body) {
     const json::ObjectReader p(params, "params", settable);
     for (const auto& item : params.items()) {
       const std::string field = p.field(item.key());
-      const double v = number_at(item.value(), field);
-      check_param(item.key().c_str(), v, field);
-      set_param(base, item.key(), v);
+      set_param(base, item.key(), param_at(item.key().c_str(), item.value(), field));
     }
   }
 

@@ -192,6 +192,16 @@ else()
   message(WARNING "no python3: the dump reader tests (dump.lammps, dump.vtk, dump.server) are not registered")
 endif()
 
+# Hertz–Mindlin against Debian's LAMMPS running the same law (issue 30): head-on, oblique with
+# spin and grazing two-disk collisions, to the tolerance stated in the script; skips (77)
+# without lmp.
+if(DILATANCY_DUMP_PYTHON3)
+  add_test(NAME lammps.hertz
+           COMMAND ${DILATANCY_DUMP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/lammps/test_hertz_lammps.py
+                   --bin ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties(lammps.hertz PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()
+
 # The documentation (issue 32): the site builds with Debian's mkdocs under --strict (a broken
 # page link or a nav entry without its page fails it), and every relative link and #anchor of
 # README.md and docs/ resolves (scripts/check-links.py, which also wants every page in the nav).

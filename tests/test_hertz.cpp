@@ -9,8 +9,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
+#include "dilatancy/dump.hpp"
 #include "dilatancy/laws/laws.hpp"
+#include "dilatancy/presets.hpp"
+#include "dilatancy/protocol.hpp"
+#include "dilatancy/stability.hpp"
 #include "scenes.hpp"
 
 namespace dilatancy {
@@ -192,6 +198,64 @@ TEST(HertzMindlin, TheOneListCompilesOnlyItsPairs) {
   EXPECT_EQ(describe(minimal_effects(c, DriveParams{}, false, false)), "hertz_material+mindlin");
   c.mu = 0;
   EXPECT_EQ(describe(minimal_effects(c, DriveParams{}, false, false)), "hertz_material+frictionless");
+}
+
+// The reference overlap of a protocol run's time-step limit (stability.hpp,
+// packing_reference_overlap) assumes no lasting contact of a packing under P̂ carries more than
+// kPackingForceFactor × P̂ d0 (the growth is held to its own, kGrowthForce). Measured on the
+// paper's protocol with Hertz at three P̂ (N = 400, the draft preset's fast cycles and growth,
+// μ = 1), each at 0.97 × the limit validate() holds it to: unsheared, the largest
+// normal force of the relaxed packing (every 50 steps after the relaxation); sheared at
+// γ0,eff = 0.1, the strongest drive of the paper's grid, a healthy run to the end. Growth and a
+// fast drive give brief larger peaks (collisions lasting a few steps, too short to grow an
+// instability): they are printed, not bounded.
+struct LargestForce : StepObserver {
+  std::vector<std::pair<long long, double>> seen;  // (step, largest normal force)
+  void on_step(const State& s, const EffectSet& e, const StepSettings& settings) override {
+    double here = 0;
+    for (const FrameContact& c : capture_frame(s, e, settings).contacts) here = std::max(here, c.normal);
+    seen.emplace_back(s.step, here);
+  }
+  double largest_after(long long step) const {
+    double f = 0;
+    for (const auto& [k, force] : seen)
+      if (k > step) f = std::max(f, force);
+    return f;
+  }
+};
+
+TEST(HertzMindlin, HertzPackingStaysBelowItsReferenceOverlap) {
+  for (double pressure : {2e-5, 2e-4, 2e-3}) {
+    for (double gamma : {0.0, 0.1}) {
+      ProtocolParams p = preset_params("draft");
+      p.normal_law = 1;
+      p.pressure = pressure;
+      p.gamma = gamma;
+      p.dt = 0.9;  // the limit validate() holds the run to, from its refusal's text
+      try {
+        validate(p);
+      } catch (const InvalidParameter& e) {
+        const std::string what = e.what();
+        p.dt = 0.97 * std::stod(what.substr(what.find("below ") + 6));
+      }
+      LargestForce largest;
+      largest.every = 50;
+      RunControl control;
+      control.observer = &largest;
+      const ProtocolResult r = run_protocol(p, control);  // UnstableRun would fail the test
+      const long long grown = p.growth_steps + p.growth_steps / 4;
+      const double relaxed = largest.largest_after(grown + r.relaxation.steps) / pressure;
+      std::printf("P = %g, gamma = %g, dt = %.4f: largest force %.3g P d0 after the relaxation, %.3g in the growth "
+                  "and relaxation; delta_phi %.2e\n",
+                  pressure, gamma, p.dt, relaxed, largest.largest_after(-1) / pressure, r.delta_phi);
+      EXPECT_TRUE(r.relaxation.converged);
+      EXPECT_TRUE(std::isfinite(r.delta_phi));
+      if (gamma == 0) {
+        EXPECT_LT(relaxed, 0.6 * kPackingForceFactor) << "P = " << pressure;
+        EXPECT_GT(relaxed, 1.0) << "some contact carries more than the mean";
+      }
+    }
+  }
 }
 
 }  // namespace

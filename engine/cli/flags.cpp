@@ -25,8 +25,23 @@ std::string message_of(const InvalidParameter& e) {
 std::string format_default(const ParamSpec& spec) {
   char buf[64];
   const double v = spec.get(ProtocolParams{});
+  if (!spec.choices.empty()) return spec.choices[static_cast<std::size_t>(v)];
   std::snprintf(buf, sizeof buf, spec.integer ? "%.0f" : "%g", v);
   return buf;
+}
+
+// A flag's value: a choice's name (--normal_law hertz_material) or a number.
+std::optional<double> flag_value(const ParamSpec& spec, const std::string& text) {
+  for (const char* choice : spec.choices)
+    if (text == choice) return choice_value(spec, text);
+  return cl::parse_finite_number(text);
+}
+
+std::string choice_list(const ParamSpec& spec) {
+  std::string out;
+  for (std::size_t k = 0; k < spec.choices.size(); ++k)
+    out += (k ? ", " : "") + std::string(spec.choices[k]) + " (" + std::to_string(k) + ")";
+  return out;
 }
 
 // One parameter's value on its own, by the table (its range, integer or not); the checks
@@ -34,7 +49,8 @@ std::string format_default(const ParamSpec& spec) {
 CLI::Validator parameter_check(const ParamSpec& spec) {
   return CLI::Validator(
       [&spec](std::string& text) -> std::string {
-        const auto value = cl::parse_finite_number(text);
+        const auto value = flag_value(spec, text);
+        if (!value && !spec.choices.empty()) return "must be one of " + choice_list(spec) + ", got '" + text + "'";
         if (!value)
           return std::string("must be ") + (spec.integer ? "an integer" : "a finite number") + " in " +
                  format_range(spec) + ", got '" + text + "'";
@@ -122,10 +138,12 @@ Options parse_flags(int argc, const char* const* argv) {
   for (const ParamSpec& spec : protocol_param_specs()) {
     app.add_option_function<std::string>(
            cl::both_spellings(spec.key),
-           [&values, &spec](const std::string& text) { values.emplace_back(&spec, *cl::parse_finite_number(text)); },
-           std::string(spec.description) + "; " + (spec.integer ? "an integer in " : "in ") + format_range(spec))
+           [&values, &spec](const std::string& text) { values.emplace_back(&spec, *flag_value(spec, text)); },
+           std::string(spec.description) + "; " +
+               (spec.choices.empty() ? (spec.integer ? "an integer in " : "in ") + format_range(spec)
+                                     : "one of " + choice_list(spec)))
         ->check(parameter_check(spec))
-        ->type_name(spec.integer ? "N" : "X")
+        ->type_name(spec.choices.empty() ? (spec.integer ? "N" : "X") : "NAME")
         ->default_str(format_default(spec))
         ->group(kParameterGroup);
   }

@@ -216,7 +216,11 @@ ProtocolParams protocol_params_from_json(const Json& j) {
   }();
   const ObjectReader f(j, "", keys, "protocol");
   ProtocolParams p;
-  for (const auto& item : j.items()) set_param(p, item.key(), f.number(item.key()));
+  for (const auto& item : j.items()) {
+    const ParamSpec& spec = *find_param(item.key());  // known: the reader checked
+    const bool named = item.value().is_string() && !spec.choices.empty();
+    set_param(p, item.key(), named ? choice_value(spec, item.value().get<std::string>()) : f.number(item.key()));
+  }
   validate(p);
   return p;
 }
@@ -256,11 +260,36 @@ Scene scene_from_json(const Json& j) {
     sc.particles.push_back(disk_from_json(particles[i], "particles[" + std::to_string(i) + "]"));
 
   if (top.has("contact")) {
-    const ObjectReader c = scene_object(j.at("contact"), "contact", {"mu", "kt", "xi_n", "xi_t"});
+    const ObjectReader c = scene_object(j.at("contact"), "contact",
+                                        {"mu", "kt", "xi_n", "xi_t", "normal_law", "youngs_modulus", "poisson_ratio",
+                                         "hertz_damping", "hertz_x_gamma"});
     read(c, "mu", sc.contact.mu);
     read(c, "kt", sc.contact.kt);
     read(c, "xi_n", sc.contact.xi_n);
     read(c, "xi_t", sc.contact.xi_t);
+    // The law by name (laws.hpp): Hertz pairs with Mindlin's friction and reads its own
+    // coefficients; the linear spring's kt, xi_n and xi_t are then refused, not ignored.
+    if (const auto law = c.optional_text("normal_law")) {
+      try {
+        sc.contact.normal_law = static_cast<NormalLaw>(choice_value(*find_param("normal_law"), *law));
+      } catch (const InvalidParameter& e) {
+        const std::string what = e.what();
+        throw InvalidParameter(c.field("normal_law"), what.substr(what.find(": ") + 2));
+      }
+      if (sc.contact.normal_law == NormalLaw::hertz_material) sc.contact.tangential_law = TangentialLaw::mindlin;
+    }
+    const bool hertz = sc.contact.normal_law == NormalLaw::hertz_material;
+    for (const char* key : {"kt", "xi_n", "xi_t"})
+      if (hertz && c.has(key))
+        throw InvalidParameter(c.field(key), "is the linear spring's; hertz_material takes youngs_modulus, "
+                                             "poisson_ratio, hertz_damping and hertz_x_gamma");
+    for (const char* key : {"youngs_modulus", "poisson_ratio", "hertz_damping", "hertz_x_gamma"})
+      if (!hertz && c.has(key))
+        throw InvalidParameter(c.field(key), "is hertz_material's: give \"normal_law\": \"hertz_material\"");
+    read(c, "youngs_modulus", sc.contact.hertz.youngs_modulus);
+    read(c, "poisson_ratio", sc.contact.hertz.poisson_ratio);
+    read(c, "hertz_damping", sc.contact.hertz.damping);
+    read(c, "hertz_x_gamma", sc.contact.hertz.x_gamma);
   }
   if (has_walls) sc.walls = walls_from_json(j.at("walls"));
   if (top.has("shear")) {

@@ -1,12 +1,16 @@
 #include "dilatancy/params.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
+#include <mutex>
 #include <numbers>
 #include <sstream>
 #include <vector>
 
 #include "dilatancy/errors.hpp"
+#include "dilatancy/laws/laws.hpp"
 #include "dilatancy/protocol.hpp"
 #include "dilatancy/stability.hpp"
 
@@ -18,7 +22,9 @@ namespace {
   [](const ProtocolParams& p) { return static_cast<double>(p.name); },        \
       [](ProtocolParams& p, double v) { p.name = static_cast<decltype(p.name)>(v); }
 
-const std::array<ParamSpec, 23> kSpecs{{
+constexpr auto kNormalLawNames = law_names(NormalLaws{});
+
+const std::array<ParamSpec, 28> kSpecs{{
     {"n", "number of bulk disks, a multiple of 4", 4, 1000000, false, true, DILATANCY_FIELD(n)},
     {"pressure", "confining pressure P/kn (paper: 2e-5 to 2e-3)", 1e-7, 0.1, false, false,
      DILATANCY_FIELD(pressure)},
@@ -72,6 +78,21 @@ const std::array<ParamSpec, 23> kSpecs{{
      0, 1e10, false, true, DILATANCY_FIELD(pressure_ramp_steps)},
     {"wall_damping", "xi_d of eq. (2), the walls' damping in units of sqrt(m0 kn) (paper: xi_d = xi_n = 1)", 0, 1e6,
      false, false, DILATANCY_FIELD(wall_damping)},
+    // The contact law (issue 30): the paper's linear spring, or Hertz–Mindlin with its coefficients.
+    {"normal_law",
+     "the contact law, by name or value: linear_dashpot (0) = eq. (8)-(9), the paper's; hertz_material (1) = "
+     "Hertz with Mindlin friction (LAMMPS pair granular hertz/material + mindlin)",
+     0, kNormalLawNames.size() - 1, false, true, DILATANCY_FIELD(normal_law), kNormalLawNames},
+    {"youngs_modulus", "E of hertz_material, in kn/d0 (read only with normal_law hertz_material)", 1e-3, 1e9, true,
+     false, DILATANCY_FIELD(youngs_modulus)},
+    {"poisson_ratio", "Poisson's ratio nu of hertz_material (read only with normal_law hertz_material)", -1, 0.5,
+     true, false, DILATANCY_FIELD(poisson_ratio)},
+    {"hertz_damping",
+     "eta_n0 of hertz_material's viscoelastic damping -eta_n0 m* a v_n, in 1/(d0 sqrt(m0/kn)) (read only with "
+     "normal_law hertz_material)",
+     0, 1e6, false, false, DILATANCY_FIELD(hertz_damping)},
+    {"hertz_x_gamma", "x_gamma of mindlin: the tangential damping x_gamma eta_n0 m* a (read only with hertz_material)",
+     0, 1e3, false, false, DILATANCY_FIELD(hertz_x_gamma)},
 }};
 
 #undef DILATANCY_FIELD
@@ -117,20 +138,95 @@ void set_param(ProtocolParams& p, std::string_view key, double value) {
   spec->set(p, value);
 }
 
+double choice_value(const ParamSpec& spec, std::string_view name) {
+  for (std::size_t k = 0; k < spec.choices.size(); ++k)
+    if (name == spec.choices[k]) return static_cast<double>(k);
+  if (spec.choices.empty())
+    throw InvalidParameter(spec.key, "must be a number in " + format_range(spec) + ", got \"" + std::string(name) + "\"");
+  std::vector<std::string_view> names(spec.choices.begin(), spec.choices.end());
+  throw InvalidParameter(spec.key, "unknown value \"" + std::string(name) + "\"; " + known_names(names));
+}
+
+double param_value_from_text(const ParamSpec& spec, std::string_view text) {
+  for (const char* choice : spec.choices)
+    if (text == choice) return choice_value(spec, text);
+  const std::string s(text);
+  char* end = nullptr;
+  const double v = s.empty() ? 0.0 : std::strtod(s.c_str(), &end);
+  if (s.empty() || end != s.c_str() + s.size()) return choice_value(spec, text);  // names the choices or range
+  return v;
+}
+
+ContactParams protocol_contact(const ProtocolParams& p) {
+  ContactParams c;
+  c.mu = p.mu;
+  if (p.normal_law == static_cast<int>(NormalLaw::hertz_material)) {
+    c.normal_law = NormalLaw::hertz_material;
+    c.tangential_law = TangentialLaw::mindlin;
+    c.hertz = {p.youngs_modulus, p.poisson_ratio, p.hertz_damping, p.hertz_x_gamma};
+  } else {
+    c.tangential_law = p.slip_rule ? TangentialLaw::coulomb_capped : TangentialLaw::cundall_strack;
+  }
+  return c;
+}
+
+namespace {
+
+// The bound of a packing, not of a pair (stability.hpp: above it a packing heats itself
+// without blowing up). Each takes hundreds of eigenvalue solves: the linear spring's two are
+// computed once (a sweep validates 1e5 jobs); Hertz's depends on P̂ and the coefficients, and
+// the last few are kept (a sweep's jobs share them but for γ).
+double protocol_dt_limit(const ProtocolParams& p) {
+  const bool friction = p.mu > 0;
+  const ContactParams c = protocol_contact(p);
+  if (c.normal_law == NormalLaw::linear_dashpot) {
+    static const double frictionless_limit = packing_dt_limit(ContactParams{}, 0.7, false);
+    static const double frictional_limit = packing_dt_limit(ContactParams{}, 0.7, true);
+    return friction ? frictional_limit : frictionless_limit;
+  }
+  using Key = std::array<double, 7>;
+  const Key key{p.pressure,      friction ? 1.0 : 0.0, p.youngs_modulus,         p.poisson_ratio,
+                p.hertz_damping, p.hertz_x_gamma,      p.growth_friction ? 1.0 : 0.0};
+  static std::mutex mutex;
+  static std::vector<std::pair<Key, double>> recent;
+  {
+    const std::lock_guard lock(mutex);
+    for (const auto& [k, limit] : recent)
+      if (k == key) return limit;
+  }
+  const double pressed =
+      packing_dt_limit(c, 0.7, friction, kPackingContacts, packing_reference_overlap(c, 0.7, p.pressure));
+  const double growth_overlap = with_law(NormalLaws{}, c.normal_law, [&]<class Law>() {
+    return Law::overlap_at_force(c, 0.7 / 4, kGrowthForce);
+  });
+  const double grown = packing_dt_limit(c, 0.7, friction && p.growth_friction, kPackingContacts, growth_overlap);
+  const double limit = std::min(pressed, grown);
+  const std::lock_guard lock(mutex);
+  if (recent.size() >= 16) recent.erase(recent.begin());
+  recent.emplace_back(key, limit);
+  return limit;
+}
+
+}  // namespace
+
 void validate(const ProtocolParams& p) {
   for (const auto& s : kSpecs) check_value(s, s.get(p));
   if (p.n % 4 != 0)
     throw InvalidParameter("n", "must be a multiple of 4 (N/4 disks of each size), got " + num(p.n));
-  // The bound of a packing, not of a pair (stability.hpp: above it a packing heats itself
-  // without blowing up). The protocol's contact constants are fixed, so it depends on μ > 0
-  // alone; each takes hundreds of eigenvalue solves, computed once (a sweep validates 1e5 jobs).
-  static const double frictionless_limit = packing_dt_limit(ContactParams{}, 0.7, false);
-  static const double frictional_limit = packing_dt_limit(ContactParams{}, 0.7, true);
-  const double limit = p.mu > 0 ? frictional_limit : frictionless_limit;
+  if (p.normal_law == static_cast<int>(NormalLaw::hertz_material) && p.slip_rule != 0)
+    throw InvalidParameter("slip_rule", "must be 0 with normal_law hertz_material: Mindlin's spring resets to the "
+                                        "Coulomb limit on sliding (tangential_mindlin.hpp), got " + num(p.slip_rule));
+  const double limit = protocol_dt_limit(p);
+  const bool hertz = p.normal_law == static_cast<int>(NormalLaw::hertz_material);
   if (p.dt >= limit)
     throw InvalidParameter("dt", "must be below " + num(limit) + ", the stability limit of a packing" +
                                      (p.mu > 0 ? " with friction" : " without friction") +
-                                     " (a 0.7 disk held by 4 contacts, with a 10% margin), got " + num(p.dt));
+                                     " (a 0.7 disk held by 4 contacts, with a 10% margin" +
+                                     (hertz ? ", Hertz's stiffness at the overlap of a force " +
+                                                  num(kPackingForceFactor) + " P d0 at pressure " + num(p.pressure) +
+                                                  " and of the growth's " + num(kGrowthForce) + " kn d0"
+                                            : std::string()) +
+                                     "), got " + num(p.dt));
   if (p.relax_min_steps > p.relax_max_steps)
     throw InvalidParameter("relax_min_steps", "must not exceed relax_max_steps (" + num(p.relax_max_steps) +
                                                   "), got " + num(p.relax_min_steps));

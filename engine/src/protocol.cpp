@@ -220,11 +220,10 @@ ProtocolResult run_protocol(const ProtocolParams& params, const RunControl& cont
 
   StepSettings set;
   set.dt = prm.dt;
-  set.contact.mu = prm.mu;
+  set.contact = protocol_contact(prm);  // the laws, their coefficients and μ
   set.max_overlap = prm.max_overlap;
   set.drive.pressure = prm.pressure;
   set.extrapolate_velocity = prm.damping_velocity == 0;
-  set.contact.tangential_law = prm.slip_rule ? TangentialLaw::coulomb_capped : TangentialLaw::cundall_strack;
   set.observer = control.observer;  // a trajectory's frames (dump.hpp); not physics
   if (control.threads < 1 || control.threads > kMaxThreads)
     throw InvalidParameter("threads", "must be an integer in [1, " + std::to_string(kMaxThreads) +

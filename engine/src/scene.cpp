@@ -8,6 +8,7 @@
 
 #include "dilatancy/errors.hpp"
 #include "dilatancy/neighbor_list.hpp"
+#include "dilatancy/params.hpp"
 #include "dilatancy/stability.hpp"
 
 namespace dilatancy {
@@ -50,6 +51,19 @@ SceneSetup prepare_scene(const Scene& sc) {
   require_range(sc.contact.xi_t, 0, 100, "contact.xi_t");
   if (sc.contact.mu > 0)
     require(sc.contact.kt > 0, "contact.kt", "must be positive when contact.mu > 0", sc.contact.kt);
+  // Hertz's coefficients by the protocol's table (params.cpp), named as the scene's fields.
+  for (auto [v, key] : {std::pair{sc.contact.hertz.youngs_modulus, "youngs_modulus"},
+                        {sc.contact.hertz.poisson_ratio, "poisson_ratio"},
+                        {sc.contact.hertz.damping, "hertz_damping"},
+                        {sc.contact.hertz.x_gamma, "hertz_x_gamma"}}) {
+    ProtocolParams scratch;
+    try {
+      set_param(scratch, key, v);
+    } catch (const InvalidParameter& e) {
+      const std::string what = e.what();
+      throw InvalidParameter(std::string("contact.") + key, what.substr(what.find(": ") + 2));
+    }
+  }
   require_range(sc.gravity_x, -1, 1, "gravity[0]");
   require_range(sc.gravity_y, -1, 1, "gravity[1]");
   require_range(static_cast<double>(sc.steps), 0, 1e10, "steps");
@@ -75,11 +89,16 @@ SceneSetup prepare_scene(const Scene& sc) {
           "must be in (" + num(2 * reach) + ", " + num(kMaxLength) +
               "]: more than twice the largest diameter plus the skin", sc.lx);
 
-  const double limit = scene_dt_limit(sc.contact, d_min, sc.contact.mu > 0);
+  // A law that stiffens with the overlap (Hertz) is held to its limit at the largest overlap
+  // the health check lets a run reach (StepSettings::max_overlap of the pair's diameter).
+  const bool stiffens = sc.contact.normal_law != NormalLaw::linear_dashpot;
+  const double overlap = StepSettings{}.max_overlap * d_min;
+  const double limit = scene_dt_limit(sc.contact, d_min, sc.contact.mu > 0, overlap);
   require_finite(sc.dt, "dt");
   require(sc.dt > 0 && sc.dt < limit, "dt",
           "must be in (0, " + num(limit) + "), 0.7 x the stability limit of the stiffest contact (the " +
-              num(d_min) + "-" + num(d_min) + " pair)",
+              num(d_min) + "-" + num(d_min) + " pair" +
+              (stiffens ? ", at an overlap of " + num(StepSettings{}.max_overlap) + " of its diameter" : "") + ")",
           sc.dt);
 
   SceneSetup out;

@@ -5,6 +5,9 @@
 #include <cmath>
 #include <functional>
 
+#include "dilatancy/errors.hpp"
+#include "dilatancy/laws/laws.hpp"
+
 namespace dilatancy {
 
 namespace {
@@ -34,6 +37,29 @@ double first_unstable_dt(const Step& step, int dim, double scale) {
     (spectral_radius(step, dim, mid) > 1 + tol ? hi : lo) = mid;
   }
   return lo;
+}
+
+struct LinearisedContact {
+  LinearisedLaw normal, tangential;
+};
+
+// The d_min–d_min pair's laws about `overlap`: two disks of mass d_min², R* = d_min/4,
+// m* = d_min²/2, at rest relative to each other.
+LinearisedContact linearise(const ContactParams& c, double d_min, bool friction, double overlap) {
+  const ContactGeometry g{overlap, 0.0, d_min / 4, d_min * d_min / 2};
+  const TangentialLaw tangential = friction ? c.tangential_law : TangentialLaw::none;
+  bool listed = false;
+  LinearisedContact out{};
+  with_contact(c.normal_law, tangential, [&]<class C>() {
+    out = {C::Normal::linearised(c, g), C::Tangential::linearised(c, g)};
+    listed = true;
+  });
+  if (!listed)
+    throw InvalidParameter("normal_law", std::string("the normal law ") +
+                                             with_law(NormalLaws{}, c.normal_law, []<class L>() { return L::name; }) +
+                                             " does not pair with the tangential law " +
+                                             with_law(TangentialLaws{}, tangential, []<class L>() { return L::name; }));
+  return out;
 }
 
 }  // namespace
@@ -66,24 +92,35 @@ double tangential_mode_dt_limit(double k, double xi, double m_eff) {
   return first_unstable_dt(step, 4, std::sqrt(m_eff / (3 * k)));
 }
 
-double stable_dt_limit(const ContactParams& c, double d_min, bool friction) {
+double stable_dt_limit(const ContactParams& c, double d_min, bool friction, double overlap) {
   const double m = d_min * d_min;  // mass ∝ d², m0 = 1
   const double m_eff = m / 2;      // the pair d_min–d_min
-  double limit = normal_mode_dt_limit(c.kn, c.xi_n, m_eff);
-  if (friction && c.kt > 0) limit = std::min(limit, tangential_mode_dt_limit(c.kt, c.xi_t, m_eff));
+  const LinearisedContact law = linearise(c, d_min, friction, overlap);
+  double limit = normal_mode_dt_limit(law.normal.stiffness, law.normal.damping, m_eff);
+  if (law.tangential.stiffness > 0)
+    limit = std::min(limit, tangential_mode_dt_limit(law.tangential.stiffness, law.tangential.damping, m_eff));
   return limit;
 }
 
-double scene_dt_limit(const ContactParams& c, double d_min, bool friction) {
-  return kSceneSafety * stable_dt_limit(c, d_min, friction);
+double scene_dt_limit(const ContactParams& c, double d_min, bool friction, double overlap) {
+  return kSceneSafety * stable_dt_limit(c, d_min, friction, overlap);
 }
 
-double packing_dt_limit(const ContactParams& c, double d_min, bool friction, int contacts) {
+double packing_dt_limit(const ContactParams& c, double d_min, bool friction, int contacts, double overlap) {
   const double m = d_min * d_min;
   const double z = contacts;
-  double limit = normal_mode_dt_limit(z * c.kn, z * c.xi_n, m);
-  if (friction && c.kt > 0) limit = std::min(limit, tangential_mode_dt_limit(z * c.kt, z * c.xi_t, m));
+  const LinearisedContact law = linearise(c, d_min, friction, overlap);
+  double limit = normal_mode_dt_limit(z * law.normal.stiffness, z * law.normal.damping, m);
+  if (law.tangential.stiffness > 0)
+    limit = std::min(limit,
+                     tangential_mode_dt_limit(z * law.tangential.stiffness, z * law.tangential.damping, m));
   return kPackingSafety * limit;
+}
+
+double packing_reference_overlap(const ContactParams& c, double d_min, double pressure) {
+  const double force = kPackingForceFactor * pressure;  // × d0 = 1
+  return with_law(NormalLaws{}, c.normal_law,
+                  [&]<class Law>() { return Law::overlap_at_force(c, d_min / 4, force); });
 }
 
 }  // namespace dilatancy

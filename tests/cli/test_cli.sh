@@ -51,6 +51,9 @@ case "$case_name" in
     expect_refused n --n 5
     expect_refused n --n 2e9
     expect_refused mu --mu -1
+    expect_refused normal_law --normal_law hertz
+    expect_refused slip_rule --normal_law hertz_material --dt 0.02 --slip_rule 1
+    expect_refused dt --normal_law hertz_material --pressure 2e-3 --dt 0.05
     expect_refused dt --dt 1
     expect_refused gamma --gamma 3
     expect_refused bogus --bogus 1
@@ -154,6 +157,11 @@ steps	{"box": {"lx": 20, "ly": 20}, "particles": [DISK], "steps": 2.5}
 dt	{"box": {"lx": 20, "ly": 20}, "particles": [DISK], "steps": 10, "dt": 0}
 dt	{"box": {"lx": 20, "ly": 20}, "particles": [DISK], "steps": 10, "dt": "0.05"}
 contact.mu	{"box": {"lx": 20, "ly": 20}, "particles": [DISK], "steps": 10, "contact": {"mu": -1}}
+contact.normal_law	{"box": {"lx": 20, "ly": 20}, "particles": [DISK], "steps": 10, "contact": {"normal_law": "hertz"}}
+contact.kt	{"box": {"lx": 20, "ly": 20}, "particles": [DISK], "steps": 10, "contact": {"normal_law": "hertz_material", "kt": 1}}
+contact.youngs_modulus	{"box": {"lx": 20, "ly": 20}, "particles": [DISK], "steps": 10, "contact": {"youngs_modulus": 10}}
+contact.poisson_ratio	{"box": {"lx": 20, "ly": 20}, "particles": [DISK], "steps": 10, "contact": {"normal_law": "hertz_material", "poisson_ratio": 0.6}}
+dt	{"box": {"lx": 20, "ly": 20}, "particles": [DISK], "steps": 10, "dt": 0.1, "contact": {"normal_law": "hertz_material"}}
 walls.diameter	{"box": {"lx": 1e6}, "particles": [DISK], "walls": {"diameter": 0.05, "y_bottom": -1, "y_top": 3}, "steps": 0}
 walls.y_bottom	{"box": {"lx": 10}, "particles": [DISK], "walls": {"y_bottom": -1e300, "y_top": 1e300}, "steps": 0}
 walls.y_top	{"box": {"lx": 10}, "particles": [DISK], "walls": {"y_bottom": 0, "y_top": 0.5}, "steps": 0}

@@ -92,6 +92,32 @@ TEST_F(BadRequests, RefusedAndNothingWritten) {
       {"params n not a multiple of 4", "POST", "/api/sweeps", with_param("n", 10), 400, {"params.n"}},
       {"params wrong type", "POST", "/api/sweeps", with_param("n", "64"), 400, {"params.n"}},
       {"params not an object", "POST", "/api/sweeps", with("params", 3), 400, {"params"}},
+      // The contact law (issue 30): a choice by name, the allowed names in the refusal; Hertz's
+      // own bounds, named.
+      {"normal_law an unknown name", "POST", "/api/sweeps", with_param("normal_law", "hertz"), 400,
+       {"params.normal_law"}, "linear_dashpot, hertz_material"},
+      {"normal_law out of range", "POST", "/api/sweeps", with_param("normal_law", 2), 400, {"params.normal_law"}},
+      {"hertz with the capped slip rule", "POST", "/api/sweeps",
+       [] {
+         Json b = valid();
+         b["params"]["normal_law"] = "hertz_material";
+         b["params"]["dt"] = 0.02;
+         b["params"]["slip_rule"] = 1;
+         return b.dump();
+       }(),
+       400, {"slip_rule", "params.slip_rule"}},
+      {"hertz above its time-step limit at the sweep's pressure", "POST", "/api/sweeps",
+       [] {
+         Json b = valid();
+         b["params"]["normal_law"] = "hertz_material";
+         b["params"]["dt"] = 0.05;  // the linear spring's; Hertz's at P = 2e-3 is 0.043
+         b["pressure"] = {2e-3};
+         return b.dump();
+       }(),
+       400, {"dt", "params.dt"}, "Hertz"},
+      {"poisson_ratio out of range", "POST", "/api/sweeps", with_param("poisson_ratio", 0.7), 400,
+       {"params.poisson_ratio"}},
+      {"results with an unknown law", "GET", "/api/results?normal_law=hertz", "", 400, {"normal_law"}},
       {"seeds 0", "POST", "/api/sweeps", with("seeds", 0), 400, {"seeds"}},
       {"seeds list with a fraction", "POST", "/api/sweeps", with("seeds", {1, 2.5}), 400, {"seeds[1]"}},
       {"seeds a string", "POST", "/api/sweeps", with("seeds", "3"), 400, {"seeds"}},
@@ -169,6 +195,24 @@ TEST_F(BadRequests, RefusedAndNothingWritten) {
   EXPECT_EQ(after_summary["priority"], before_summary["priority"]);
   EXPECT_EQ(after_summary["counts"], before_summary["counts"]);
   EXPECT_EQ(api.get_ok("/api/results").value("total", -1), 0);
+}
+
+// The contact law by name (issue 30): accepted, stored as its value, found by name or value.
+TEST_F(BadRequests, TheContactLawIsGivenByNameAndStoredAsItsValue) {
+  Server& server = start_server({.workers = 0});
+  Api& api = server.api();
+  Json b = valid();
+  b["params"]["normal_law"] = "hertz_material";
+  b["params"]["dt"] = 0.04;
+  const long long id = submit(api, b)["id"];
+  const Json jobs = api.get_ok("/api/sweeps/" + std::to_string(id) + "/jobs");
+  ASSERT_FALSE(jobs["jobs"].empty()) << jobs.dump();
+  const long long job = jobs["jobs"][0]["id"];
+  const Json params = api.get_ok("/api/jobs/" + std::to_string(job))["params"];
+  EXPECT_EQ(params["normal_law"], 1) << params.dump();
+  EXPECT_EQ(params["youngs_modulus"], 50.0) << params.dump();
+  for (const char* query : {"/api/results?normal_law=hertz_material", "/api/results?normal_law=1"})
+    EXPECT_EQ(api.get(query).status, 200) << query;
 }
 
 // Every route that reads a body or a path id, through a table of malformed and extreme

@@ -69,6 +69,9 @@ test('seeds: a count or a list', () => {
 test('parameter overrides: only the filled ones, bad ones named params.KEY', () => {
   assert.deepEqual(m.paramsSpec({ n: '64', dt: '', frequency: ' 0.01 ' }), { n: 64, frequency: 0.01 });
   assert.throws(() => m.paramsSpec({ dt: 'fast' }), (e) => e.field === 'params.dt');
+  // A choice by its name, passed on for the server to check; by its value, a number.
+  assert.deepEqual(m.paramsSpec({ normal_law: ' hertz_material ' }), { normal_law: 'hertz_material' });
+  assert.deepEqual(m.paramsSpec({ normal_law: '1' }), { normal_law: 1 });
 });
 
 test('cost: N × (1.25 growth + relaxation estimate + cycles/(f dt)) × ns per particle-step, over the workers', () => {
@@ -429,6 +432,10 @@ test('report: the fidelity rows and the cost in hours', () => {
   assert.equal(f['friction while relaxing under P'], 'with the contacts\' μ (1)');
   assert.equal(f['relaxation, at least'], '0 steps');
   assert.equal(Object.fromEntries(r.fidelityRows({}))['N (bulk disks)'], '—');
+  assert.equal(Object.fromEntries(r.fidelityRows({}))['contact law'], '—');
+  const hertz = { fidelity: { normal_law: 1, youngs_modulus: 50, poisson_ratio: 0.3, hertz_damping: 110, hertz_x_gamma: 1 } };
+  assert.equal(Object.fromEntries(r.fidelityRows(hertz))['contact law'], 'Hertz–Mindlin (E 50, ν 0.3, η_n0 110, x_γ 1)');
+  assert.match(Object.fromEntries(r.fidelityRows({ fidelity: { normal_law: 0 } }))['contact law'], /linear/);
   const c = r.costSummary(REPORT);
   assert.deepEqual([c.results, c.cpuHours], [34, 2]);
   assert.equal(r.formatHours(2), '2.00 h');

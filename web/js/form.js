@@ -35,6 +35,11 @@ const PARAM_HINTS = {
   slip_rule: 'a sliding contact: 0 spring reset to the Coulomb limit; 1 force capped, spring kept (eq. (9) literally)',
   pressure_ramp_steps: 'how P is applied: 0 at once; K rising linearly over the relaxation\'s first K steps',
   wall_damping: 'ξ_d of eq. (2), the walls\' damping (paper: ξ_d = ξ_n = 1)',
+  normal_law: 'the contact law, by name or value: linear_dashpot (0), the paper\'s eq. (8)–(9); hertz_material (1), Hertz–Mindlin',
+  youngs_modulus: 'E of hertz_material, in kn/d0',
+  poisson_ratio: 'ν of hertz_material',
+  hertz_damping: 'η_n0 of hertz_material\'s damping −η_n0 m* a v_n',
+  hertz_x_gamma: 'x_γ of Mindlin\'s damping x_γ η_n0 m* a',
 };
 const AXIS_KEYS = new Set(['pressure', 'gamma', 'mu', 'seed']);
 

@@ -345,6 +345,9 @@ export function fidelityRows(report) {
     ['a sliding contact', f.slip_rule === undefined ? '—' : f.slip_rule === 1 ? 'force capped, spring kept (eq. (9) literally)' : 'spring reset to the Coulomb limit'],
     ['pressure applied', f.pressure_ramp_steps === undefined ? '—' : f.pressure_ramp_steps > 0 ? `rising linearly over ${fmt(f.pressure_ramp_steps)} steps` : 'in full at once'],
     ['the walls\' damping ξ_d', fmt(f.wall_damping)],
+    ['contact law', f.normal_law === undefined || f.normal_law === null ? '—' : f.normal_law === 1
+      ? `Hertz–Mindlin (E ${fmt(f.youngs_modulus)}, ν ${fmt(f.poisson_ratio)}, η_n0 ${fmt(f.hertz_damping)}, x_γ ${fmt(f.hertz_x_gamma)})`
+      : 'linear spring-dashpot, eq. (8)–(9)'],
   ];
 }
 

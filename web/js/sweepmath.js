@@ -82,11 +82,16 @@ export function seedCount(spec) {
 }
 
 // Param overrides: {key: "text"} → {key: number} for the non-empty ones.
+// Parameters that name one of a list (the engine's ParamSpec choices): given by name or value;
+// the server checks the name and lists the allowed ones when it is none of them.
+export const CHOICE_PARAMS = new Set(['normal_law']);
+
 export function paramsSpec(texts) {
   const out = {};
   for (const [k, t] of Object.entries(texts)) {
-    if (String(t ?? '').trim() === '') continue;
-    out[k] = parseNumber(`params.${k}`, t);
+    const text = String(t ?? '').trim();
+    if (text === '') continue;
+    out[k] = CHOICE_PARAMS.has(k) && /^[A-Za-z_]+$/.test(text) ? text : parseNumber(`params.${k}`, t);
   }
   return out;
 }

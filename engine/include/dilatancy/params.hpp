@@ -6,6 +6,8 @@
 #include <string>
 #include <string_view>
 
+#include "dilatancy/laws/contact_params.hpp"
+
 namespace dilatancy {
 
 struct ProtocolParams {
@@ -49,6 +51,15 @@ struct ProtocolParams {
   // ξ_d of eq. (2), the walls' damping, in units of sqrt(m0 kn): the paper's ξ_d = ξ_n = 1 by
   // default; another reading of a wall of N_w disks damps each like a contact, ξ_d = N_w ξ_n.
   double wall_damping = 1.0;
+  // The contact law (issue 30; laws.hpp, docs/model.md "Contact laws"): 0 = linear_dashpot,
+  // eq. (8)'s spring with eq. (9)'s friction (the slip rule above); 1 = hertz_material, Hertz's
+  // spring with Mindlin's friction as LAMMPS pair granular's `hertz/material` + `mindlin`, with
+  // the coefficients below (read by it alone; slip_rule 1 is refused with it).
+  int normal_law = 0;
+  double youngs_modulus = HertzParams{}.youngs_modulus;  // E, in kn/d0
+  double poisson_ratio = HertzParams{}.poisson_ratio;    // ν
+  double hertz_damping = HertzParams{}.damping;          // η_n0, in 1/(d0 sqrt(m0/kn))
+  double hertz_x_gamma = HertzParams{}.x_gamma;          // x_γ, the tangential damping's ratio
 };
 
 struct ParamSpec {
@@ -59,6 +70,9 @@ struct ParamSpec {
   bool integer;
   double (*get)(const ProtocolParams&);
   void (*set)(ProtocolParams&, double);
+  // A parameter that names one of a list (normal_law): the names, in the order of their
+  // values 0, 1, …; given by name or by value, stored as the value. Empty for a number.
+  std::span<const char* const> choices = {};
 };
 
 std::span<const ParamSpec> protocol_param_specs();
@@ -67,6 +81,15 @@ const ParamSpec* find_param(std::string_view key);
 // Sets one parameter by key; throws InvalidParameter for an unknown key, a non-finite value,
 // a fraction where an integer is needed, or a value outside the range.
 void set_param(ProtocolParams& p, std::string_view key, double value);
+
+// The value of a choice given by its name ("hertz_material" → 1); throws InvalidParameter
+// naming spec.key and the allowed names when the name is none of them or spec has no choices.
+double choice_value(const ParamSpec& spec, std::string_view name);
+// A value given as text (a CLI flag, a query): a choice's name or a number.
+double param_value_from_text(const ParamSpec& spec, std::string_view text);
+
+// The contact the protocol runs (its laws and coefficients) for these parameters, μ included.
+ContactParams protocol_contact(const ProtocolParams& p);
 
 // Checks every range and the constraints between fields (dt below the stability limit, enough
 // steps per cycle for the requested samples). Throws InvalidParameter naming the field.

@@ -13,4 +13,12 @@ struct ContactGeometry {
   double m_eff;            // m* = 1/(1/m_a + 1/m_b), a wall disk infinitely heavy, where needed (else 0)
 };
 
+// A law linearised about a geometry: the stiffness and the dashpot of the one-dimensional mode
+// it gives the contact there (stability.cpp turns these into the time-step limit). A linear
+// spring is the same everywhere; Hertz's stiffens as the overlap grows.
+struct LinearisedLaw {
+  double stiffness;  // d f / d (displacement), along the slot's direction
+  double damping;    // the dashpot's coefficient
+};
+
 }  // namespace dilatancy

@@ -11,7 +11,7 @@ namespace dilatancy {
 struct HertzParams {
   double youngs_modulus = 50.0;  // E
   double poisson_ratio = 0.3;    // ν
-  double damping = 0.5;          // η_n0: the viscoelastic damping f_d = −η_n0 m* a v_n
+  double damping = 110.0;        // η_n0: the viscoelastic damping f_d = −η_n0 m* a v_n
   double x_gamma = 1.0;          // x_γ: the tangential damping ξ_t = x_γ η_n0 m* a
 };
 

@@ -7,7 +7,11 @@
 // A law declares what it is and needs as data (as LAMMPS GRANULAR's sub-models do):
 //   id, name                  its entry in law_ids.hpp and the word describe() prints;
 //   history_size, needs_spin  (tangential) the per-pair state it keeps, whether spins move;
-//   needed(contact)           (tangential) false where it would act as its slot's none law.
+//   needed(contact)           (tangential) false where it would act as its slot's none law;
+//   linearised(contact, geo)  its stiffness and dashpot about a geometry: the time-step limit's
+//                             data (stability.hpp);
+//   overlap_at_force(c, R*, f) (normal) the overlap that carries f, where the limit is taken.
+#include <array>
 #include <tuple>
 #include <type_traits>
 
@@ -74,6 +78,13 @@ decltype(auto) with_contact(NormalLaw normal, TangentialLaw tangential, Fn&& fn)
       return out;
     }
   }(Contacts{});
+}
+
+// The names of a slot's laws, in the enum's order: the allowed values of a parameter that
+// chooses one (params.cpp, normal_law).
+template <class... Laws>
+constexpr auto law_names(LawList<Laws...>) {
+  return std::array<const char*, sizeof...(Laws)>{Laws::name...};
 }
 
 template <class... Laws>

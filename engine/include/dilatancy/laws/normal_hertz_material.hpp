@@ -60,6 +60,17 @@ struct NormalHertzMaterial {
   static inline double tangent_stiffness(const ContactParams& c, double r_eff, double overlap) {
     return 1.5 * stiffness(c) * std::sqrt(r_eff * overlap);
   }
+  // Its time-step limit's data (stability.hpp): the tangent stiffness 2 E* a and the dashpot
+  // η_n0 m* a at this overlap — both grow as sqrt(δ), so the limit depends on how hard the
+  // contact is pressed.
+  static inline LinearisedLaw linearised(const ContactParams& c, const ContactGeometry& g) {
+    const double a = contact_radius(g);
+    return {1.5 * stiffness(c) * a, c.hertz.damping * g.m_eff * a};
+  }
+  // The overlap at which the elastic part carries `force`: k sqrt(R*) δ^{3/2} = f.
+  static inline double overlap_at_force(const ContactParams& c, double r_eff, double force) {
+    return std::pow(force / (stiffness(c) * std::sqrt(r_eff)), 2.0 / 3.0);
+  }
 };
 
 }  // namespace dilatancy

@@ -26,6 +26,10 @@ struct NormalLinearDashpot {
   static inline double elastic_energy(const ContactParams& c, const ContactGeometry& g) {
     return 0.5 * c.kn * g.overlap * g.overlap;
   }
+  // Its time-step limit's data (stability.hpp): eq. (8) is linear, the same at every overlap.
+  static inline LinearisedLaw linearised(const ContactParams& c, const ContactGeometry&) { return {c.kn, c.xi_n}; }
+  // The overlap at which the spring carries `force`.
+  static inline double overlap_at_force(const ContactParams& c, double, double force) { return force / c.kn; }
 
   // overlap: δ; normal_velocity: (v_i − v_j)·n with n from j to i (negative when approaching).
   static inline double force(const ContactParams& c, double overlap, double normal_velocity) {

@@ -63,6 +63,8 @@ struct TangentialCundallStrack {
   static inline double elastic_energy(const ContactParams& c, const ContactGeometry&, double spring) {
     return elastic_energy(c, spring);
   }
+  // Its time-step limit's data (stability.hpp): the sticking spring, the same at every overlap.
+  static inline LinearisedLaw linearised(const ContactParams& c, const ContactGeometry&) { return {c.kt, c.xi_t}; }
   // How far a force exceeds the Coulomb bound, |f_t| − μ|f_n|: ≤ 0 up to round-off.
   static inline double coulomb_excess(const ContactParams& c, double force, double normal_force) {
     return std::fabs(force) - c.mu * std::fabs(normal_force);

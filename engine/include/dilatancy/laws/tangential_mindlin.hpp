@@ -57,6 +57,11 @@ struct TangentialMindlin {
     const double reset = kt > 0.0 ? -(f + xt * tangential_velocity) / (kt > 0.0 ? kt : 1.0) : 0.0;
     return {f, sliding ? reset : xi, sliding};
   }
+  // Its time-step limit's data (stability.hpp): the sticking spring 8 G* a and its dashpot.
+  static inline LinearisedLaw linearised(const ContactParams& c, const ContactGeometry& g) {
+    const double a = contact_radius(g);
+    return {8.0 * shear_modulus(c) * a, c.hertz.x_gamma * c.hertz.damping * g.m_eff * a};
+  }
   static inline double elastic_energy(const ContactParams& c, const ContactGeometry& g, double spring) {
     return 0.5 * stiffness(c, g) * spring * spring;
   }
