@@ -5,6 +5,8 @@ add_library(dilatancy_engine
   src/simulation.cpp
   src/params.cpp
   src/protocol.cpp
+  src/protocol_geometry.cpp
+  src/protocol_run.cpp
   src/scene.cpp
   src/moduli.cpp
   src/stability.cpp

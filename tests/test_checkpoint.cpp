@@ -234,7 +234,7 @@ std::string shear_checkpoint(const ProtocolParams& p) {
   RunControl c;
   c.checkpoint_due = [] { return true; };
   c.checkpoint = [&](const ProtocolCheckpoint& ck) {
-    if (ck.cursor.phase != ProtocolCursor::Phase::shear || ck.cursor.shear_samples_done < 5) return true;
+    if (ck.cursor.phase != ProtocolCursor::Phase::shear || ck.cursor.shear.samples_done < 5) return true;
     bytes = encode_checkpoint(ck);
     return false;
   };

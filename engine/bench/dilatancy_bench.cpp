@@ -238,7 +238,7 @@ nlohmann::json run_case(const Options& o, double mu) {
     } else {
       control.checkpoint_due = [] { return true; };
       control.checkpoint = [&o](const ProtocolCheckpoint& ck) {
-        if (ck.cursor.phase == ProtocolCursor::Phase::shear && ck.cursor.shear_steps_done == 0)
+        if (ck.cursor.phase == ProtocolCursor::Phase::shear && ck.cursor.shear.steps_done == 0)
           write_file_atomically(o.packing, encode_checkpoint(ck));
         return true;
       };

@@ -270,14 +270,14 @@ State read_state(Reader& r) {
 
 void write_cursor(Writer& w, const ProtocolCursor& c) {
   w.u32(static_cast<std::uint32_t>(c.phase));
-  w.i32(c.growth_done);
-  w.f64(c.relax_phi_prev);
-  w.i64(c.shear_samples_done);
-  w.i64(c.shear_steps_done);
+  w.i32(c.growth.increments_done);
+  w.f64(c.relaxation.phi_prev);
+  w.i64(c.shear.samples_done);
+  w.i64(c.shear.steps_done);
   w.f64(c.progress_fraction);
-  w.f64(c.time_origin);
-  w.f64s(c.fit_t);
-  w.f64s(c.fit_stress);
+  w.f64(c.shear.time_origin);
+  w.f64s(c.shear.fit_t);
+  w.f64s(c.shear.fit_stress);
   w.f64s(c.phi_cycles);
 }
 
@@ -286,18 +286,18 @@ ProtocolCursor read_cursor(Reader& r) {
   const std::uint32_t phase = r.u32("cursor.phase");
   if (phase > 2) Reader::bad("cursor.phase " + std::to_string(phase) + " is no phase");
   c.phase = static_cast<ProtocolCursor::Phase>(phase);
-  c.growth_done = r.i32("cursor.growth_done");
-  c.relax_phi_prev = r.f64("cursor.relax_phi_prev");
-  c.shear_samples_done = r.i64("cursor.shear_samples_done");
-  c.shear_steps_done = r.i64("cursor.shear_steps_done");
+  c.growth.increments_done = r.i32("cursor.growth.increments_done");
+  c.relaxation.phi_prev = r.f64("cursor.relaxation.phi_prev");
+  c.shear.samples_done = r.i64("cursor.shear.samples_done");
+  c.shear.steps_done = r.i64("cursor.shear.steps_done");
   c.progress_fraction = r.f64("cursor.progress_fraction");
-  c.time_origin = r.f64("cursor.time_origin");
-  c.fit_t = r.f64s("cursor.fit_t");
-  c.fit_stress = r.f64s("cursor.fit_stress");
+  c.shear.time_origin = r.f64("cursor.shear.time_origin");
+  c.shear.fit_t = r.f64s("cursor.shear.fit_t");
+  c.shear.fit_stress = r.f64s("cursor.shear.fit_stress");
   c.phi_cycles = r.f64s("cursor.phi_cycles");
-  if (c.growth_done < 0 || c.growth_done > 100) Reader::bad("cursor.growth_done out of range");
-  if (c.shear_samples_done < 0 || c.shear_steps_done < 0) Reader::bad("cursor: negative counts");
-  if (c.fit_t.size() != c.fit_stress.size()) Reader::bad("cursor: fit_t and fit_stress differ in length");
+  if (c.growth.increments_done < 0 || c.growth.increments_done > 100) Reader::bad("cursor.growth.increments_done out of range");
+  if (c.shear.samples_done < 0 || c.shear.steps_done < 0) Reader::bad("cursor: negative counts");
+  if (c.shear.fit_t.size() != c.shear.fit_stress.size()) Reader::bad("cursor: fit_t and fit_stress differ in length");
   return c;
 }
 
@@ -412,13 +412,13 @@ std::string ProtocolCheckpoint::where() const {
   char b[160];
   switch (cursor.phase) {
     case ProtocolCursor::Phase::growth:
-      std::snprintf(b, sizeof b, "growth, increment %d of 100, step %lld", cursor.growth_done, state.step);
+      std::snprintf(b, sizeof b, "growth, increment %d of 100, step %lld", cursor.growth.increments_done, state.step);
       break;
     case ProtocolCursor::Phase::relaxation:
       std::snprintf(b, sizeof b, "relaxation, %lld steps in, step %lld", result.relaxation.steps, state.step);
       break;
     default: {
-      const double cycle = static_cast<double>(cursor.shear_samples_done) / std::max(1, params.samples_per_cycle);
+      const double cycle = static_cast<double>(cursor.shear.samples_done) / std::max(1, params.samples_per_cycle);
       std::snprintf(b, sizeof b, "shear, cycle %.4g of %d, step %lld", cycle,
                     params.transient_cycles + params.measured_cycles, state.step);
     }
@@ -510,7 +510,7 @@ void check_resumable(const ProtocolCheckpoint& c, const ProtocolParams& params, 
   }
   if (c.state.n_bulk != static_cast<std::size_t>(params.n) || !c.state.walls.present)
     throw CheckpointError("its state does not belong to a protocol run of n = " + std::to_string(params.n));
-  const std::size_t samples = static_cast<std::size_t>(c.cursor.shear_samples_done);
+  const std::size_t samples = static_cast<std::size_t>(c.cursor.shear.samples_done);
   if (c.result.series.time.size() != samples)
     throw CheckpointError("inconsistent payload: " + std::to_string(c.result.series.time.size()) + " samples for " +
                           std::to_string(samples) + " shear samples done");

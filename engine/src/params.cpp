@@ -11,7 +11,7 @@
 
 #include "dilatancy/errors.hpp"
 #include "dilatancy/laws/laws.hpp"
-#include "dilatancy/protocol.hpp"
+#include "dilatancy/protocol_geometry.hpp"
 #include "dilatancy/stability.hpp"
 
 namespace dilatancy {

@@ -102,7 +102,7 @@ export function paramsSpec(texts) {
 export const NS_PER_PARTICLE_STEP = 12.5;
 export const NS_PER_PARTICLE_STEP_FRICTIONLESS = 11;
 // The relaxation under P runs windows of 1e4 steps until two agree; the engine's own progress
-// estimate expects 20 windows (engine/src/protocol.cpp).
+// estimate expects 20 windows (engine/src/protocol_run.cpp).
 export const RELAXATION_STEPS_ESTIMATE = 2e5;
 
 // Estimated steps and seconds of one job with these (complete) parameters: the model.

@@ -17,9 +17,10 @@
 //   engine:     str version, str git_commit, str build_type, str pair_loop ("avx512"/"portable")
 //   wall_time:  f64 seconds the run had taken when the checkpoint was written
 //   params:     u32 count, then count × (str key, f64 value): every ProtocolParams key
-//   cursor:     u32 phase, i32 growth_done, f64 relax_phi_prev, i64 shear_samples_done,
-//               i64 shear_steps_done, f64 progress_fraction, f64 time_origin,
-//               vec<f64> fit_t, vec<f64> fit_stress, vec<f64> phi_cycles
+//   cursor:     u32 phase, i32 growth.increments_done, f64 relaxation.phi_prev,
+//               i64 shear.samples_done, i64 shear.steps_done, f64 progress_fraction,
+//               f64 shear.time_origin, vec<f64> shear.fit_t, vec<f64> shear.fit_stress,
+//               vec<f64> phi_cycles   (protocol_cursor.hpp)
 //   result:     f64 l0, i32 wall_disks, i64 relaxation.steps, bool relaxation.converged,
 //               f64 relaxation.{phi0, pressure_top, pressure_bottom, kinetic_energy}, f64 phi0,
 //               vec<f64> transient_phi_cycles, vec<f64> phi_cycles,
@@ -46,6 +47,7 @@
 
 #include "dilatancy/params.hpp"
 #include "dilatancy/protocol.hpp"
+#include "dilatancy/protocol_cursor.hpp"
 #include "dilatancy/state.hpp"
 
 namespace dilatancy {
@@ -58,20 +60,6 @@ inline constexpr std::uint32_t kCheckpointFormatVersion = 1;
 class CheckpointError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
-};
-
-// Where the protocol stands, between two chunks of steps.
-struct ProtocolCursor {
-  enum class Phase : std::uint32_t { growth = 0, relaxation = 1, shear = 2 };
-  Phase phase = Phase::growth;
-  int growth_done = 0;             // growth increments done, of 100 (then the settling chunk)
-  double relax_phi_prev = 0;       // the last relaxation window's mean φ (NaN before the first)
-  long long shear_samples_done = 0;
-  long long shear_steps_done = 0;
-  double progress_fraction = 0;    // the fraction reported last (it never decreases)
-  double time_origin = 0;          // s.time at the start of the shear
-  std::vector<double> fit_t, fit_stress;  // the measured cycles' stress, for G′ and G″
-  std::vector<double> phi_cycles;         // φ at each cycle's end so far (ProtocolProgress)
 };
 
 struct ProtocolCheckpoint {

@@ -29,7 +29,7 @@ struct CostEstimate {
 inline constexpr double kNsPerParticleStepFrictional = 12.5;
 inline constexpr double kNsPerParticleStepFrictionless = 11.0;
 // The relaxation under P runs windows of 1e4 steps until two agree; the protocol's own progress
-// estimate expects 20 windows (protocol.cpp), capped by relax_max_steps.
+// estimate expects 20 windows (protocol_run.cpp), capped by relax_max_steps.
 inline constexpr double kRelaxationStepsEstimate = 2e5;
 
 // The model alone: steps × n × ns per particle-step.

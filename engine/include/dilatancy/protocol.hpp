@@ -12,6 +12,7 @@
 #include "dilatancy/params.hpp"
 #include "dilatancy/simulation.hpp"
 #include "dilatancy/state.hpp"
+#include "dilatancy/protocol_geometry.hpp"
 #include "dilatancy/test_hooks.hpp"
 
 namespace dilatancy {
@@ -93,14 +94,6 @@ struct RunControl {
 };
 inline constexpr int kMaxThreads = 1024;
 ProtocolResult run_protocol(const ProtocolParams& params, const RunControl& control);
-
-// N_w, the disks of each wall row: L0 = N_w d0, chosen so the box is about square at φ_ini.
-int protocol_wall_disks(int n, double phi_ini);
-
-// L_y for the bulk disks' area, N_w and φ_ini read as ProtocolParams::phi_ini_region says
-// (0: eq. (10), the area of the bulk and N_w wall disks over L0 L_y; 1: the bulk over L0 L_y;
-// 2: the bulk over L0 (L_y − d0), the strip between the walls' inner edges).
-double protocol_box_height(double bulk_area, int n_wall, double phi_ini, int region);
 
 // The pressure the walls apply at relaxation step `step` (counted from the relaxation's start,
 // fractional for a midpoint): P̂ min(1, step / pressure_ramp_steps), or P̂ without a ramp.

@@ -63,7 +63,7 @@ double packing_dt_limit(const ContactParams& c, double d_min, bool friction, int
 inline constexpr double kPackingForceFactor = 10;
 double packing_reference_overlap(const ContactParams& c, double d_min, double pressure);
 
-// The growth to φ_ini presses disks harder than P̂ does, whatever P̂: its increments (protocol.cpp)
+// The growth to φ_ini presses disks harder than P̂ does, whatever P̂: its increments (protocol_run.cpp)
 // leave overlaps that carry up to 0.03–0.06 kn d0 under the linear spring and 0.03–0.11 under
 // Hertz (N = 400, dt = 0.04, growth_steps 20000 and 5000), and a Hertz growth at 0.97 × the
 // limit of 10 P̂ d0 alone, dt = 0.17 at P̂ = 2e-5, blows up. A protocol run with a law that
