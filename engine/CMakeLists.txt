@@ -7,6 +7,7 @@ add_library(dilatancy_engine
   src/protocol.cpp
   src/protocol_geometry.cpp
   src/protocol_run.cpp
+  src/stroboscopic.cpp
   src/scene.cpp
   src/moduli.cpp
   src/stability.cpp

@@ -4168,6 +4168,20 @@ components:
         loss_modulus:
           type: number
           nullable: true
+        stroboscopic_msd:
+          type: number
+          nullable: true
+          description: 'the bulk disks'' mean square non-affine displacement between consecutive Omega t = 2 n pi, in d0^2, averaged over the measured cycles (issue 31; docs/model.md "The stroboscopic displacement")'
+        irreversible_fraction:
+          type: number
+          nullable: true
+          description: 'the fraction of bulk disks that moved more than 0.01 d0 over a cycle, averaged over the measured cycles'
+        stroboscopic_msd_cycles:
+          type: array
+          items: {type: number, nullable: true}
+        irreversible_fraction_cycles:
+          type: array
+          items: {type: number, nullable: true}
         phi_cycles:
           type: array
           items:

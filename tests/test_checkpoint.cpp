@@ -117,6 +117,10 @@ void expect_identical(const ProtocolResult& a, const ProtocolResult& b, const st
   EXPECT_TRUE(a.shear_effects == b.shear_effects);
   EXPECT_TRUE(same_bits(a.phi_cycles, b.phi_cycles));
   EXPECT_TRUE(same_bits(a.transient_phi_cycles, b.transient_phi_cycles));
+  EXPECT_TRUE(same_bits(a.stroboscopic_msd_cycles, b.stroboscopic_msd_cycles));
+  EXPECT_TRUE(same_bits(a.irreversible_fraction_cycles, b.irreversible_fraction_cycles));
+  EXPECT_TRUE(same_bits(a.stroboscopic_msd, b.stroboscopic_msd));
+  EXPECT_EQ(a.stroboscopic_msd_cycles.size(), a.phi_cycles.size());
   EXPECT_EQ(a.relaxation.steps, b.relaxation.steps);
   EXPECT_EQ(a.relaxation.converged, b.relaxation.converged);
   EXPECT_TRUE(same_bits(a.relaxation.phi0, b.relaxation.phi0));

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "dilatancy/drivers/pressure_control.hpp"
+#include "dilatancy/stroboscopic.hpp"
 #include "scenes.hpp"
 
 namespace dilatancy {
@@ -295,6 +296,74 @@ TEST(Protocol, WallDampingIsEqTwosXiD) {
   } catch (const InvalidParameter& e) {
     EXPECT_EQ(e.field(), "wall_damping");
   }
+}
+
+}  // namespace
+}  // namespace dilatancy
+
+namespace dilatancy {
+namespace {
+
+// The stroboscopic displacement's arithmetic (stroboscopic.hpp) on frames made by hand: a disk
+// that crosses the periodic boundary moves by its minimum image; a uniform compression of the
+// box moves nobody (non-affine); the fraction counts who moved past the tolerance.
+TEST(Stroboscopic, DisplacementIsNonAffineAndPeriodicInX) {
+  StroboscopicFrame a;
+  a.lx = 10;
+  a.y_bottom = -5;
+  a.height = 10;
+  a.x = {9.9, 2.0, 5.0, 7.0};
+  a.y = {0.0, -4.0, 4.0, 1.0};
+  StroboscopicFrame b = a;
+  b.x[0] = 0.4;  // 9.9 → 10.4: across the period, Δx = 0.5
+  const StroboscopicStep s = stroboscopic_step(a, b);
+  EXPECT_NEAR(s.msd, 0.25 / 4, 1e-12);
+  EXPECT_DOUBLE_EQ(s.irreversible_fraction, 0.25);
+  // The walls close in by 1 %: every height scales with them, no one moved.
+  StroboscopicFrame c = a;
+  c.height = 9.9;
+  c.y_bottom = -4.95;
+  for (double& y : c.y) y = c.y_bottom + (y - a.y_bottom) * 0.99;
+  const StroboscopicStep affine = stroboscopic_step(a, c);
+  EXPECT_LT(affine.msd, 1e-24);
+  EXPECT_EQ(affine.irreversible_fraction, 0.0);
+  // Just inside and just past the tolerance.
+  StroboscopicFrame d = a;
+  d.x[1] += 0.99 * kReturnTolerance;
+  d.y[2] += 1.01 * kReturnTolerance;
+  EXPECT_DOUBLE_EQ(stroboscopic_step(a, d).irreversible_fraction, 0.25);
+}
+
+// A packing with a known answer. Unsheared (γ0,eff = 0, the control) a few disks still move
+// between cycles — rattlers, held by no contact, and the packing's slow creep: the reversible
+// floor (measured: 0.5 % of 400 disks past 0.01 d0, a mean square of 1e-6 d0²). Sheared far
+// below yielding (γ0,eff = 1e-5, the paper's linear regime) the displacement stays on that
+// floor; far above it (γ0,eff = 0.5) most disks do not come back. One value per measured cycle.
+TEST(Stroboscopic, DisksComeBackBelowYieldingAndNotFarAboveIt) {
+  ProtocolParams p = small_run(1.0, 0.0);
+  const ProtocolResult control = run_protocol(p);
+  p.gamma = 1e-5;
+  const ProtocolResult below = run_protocol(p);
+  p.gamma = 0.5;
+  const ProtocolResult above = run_protocol(p);
+  for (const ProtocolResult* r : {&control, &below, &above}) {
+    ASSERT_EQ(r->stroboscopic_msd_cycles.size(), static_cast<std::size_t>(p.measured_cycles));
+    ASSERT_EQ(r->irreversible_fraction_cycles.size(), static_cast<std::size_t>(p.measured_cycles));
+    EXPECT_DOUBLE_EQ(r->stroboscopic_msd, mean(r->stroboscopic_msd_cycles));
+  }
+  std::printf("unsheared: msd %.3g d0^2, irreversible %.3g; gamma 1e-5: %.3g, %.3g; gamma 0.5: %.3g, %.3g\n",
+              control.stroboscopic_msd, control.irreversible_fraction, below.stroboscopic_msd,
+              below.irreversible_fraction, above.stroboscopic_msd, above.irreversible_fraction);
+  EXPECT_LT(control.stroboscopic_msd, 0.1 * kReturnTolerance * kReturnTolerance) << "the floor is small";
+  EXPECT_LT(control.irreversible_fraction, 0.02);
+  EXPECT_LT(below.stroboscopic_msd, 2 * control.stroboscopic_msd);
+  EXPECT_LE(below.irreversible_fraction, control.irreversible_fraction + 0.01);
+  EXPECT_GT(above.stroboscopic_msd, 1e4 * control.stroboscopic_msd);
+  EXPECT_GT(above.irreversible_fraction, 0.5);
+  // Without transient cycles the first measured cycle starts at the shear's start.
+  p.transient_cycles = 0;
+  p.measured_cycles = 2;
+  EXPECT_EQ(run_protocol(p).stroboscopic_msd_cycles.size(), 2u);
 }
 
 }  // namespace

@@ -42,6 +42,8 @@ struct Options {
   double prep_gamma = 0.1;             // the preparation's (and the timed steps') strain amplitude
   std::vector<int> also_threads;       // the same prepared packing timed again on these
   std::string packing;                 // the prepared packing's checkpoint: read, else written
+  int normal_law = 0;                  // the contact law (ProtocolParams::normal_law)
+  double dt = 0.05;                    // the time step (Hertz's limit at P = 2e-3 is 0.043)
 };
 
 namespace cl = dilatancy::command_line;
@@ -83,6 +85,20 @@ std::optional<Options> parse(int argc, char** argv) {
       ->allow_extra_args(false)  // one value a flag: `--mu 1 2` leaves 2 stray
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)  // a list: each --mu adds a case
       ->type_name("M");
+  std::string law = "linear_dashpot";
+  app.add_option("--normal-law", law,
+                 "the contact law, as dilatancy-run's --normal_law: linear_dashpot or hertz_material")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            const dilatancy::ParamSpec& spec = *dilatancy::find_param("normal_law");
+            for (const char* c : spec.choices)
+              if (text == c) return "";
+            return "must be linear_dashpot or hertz_material, got '" + text + "'";
+          },
+          ""))
+      ->type_name("NAME")
+      ->capture_default_str();
+  cl::add_number(app, "--dt", o.dt, range_of("dt"), "time step (below the law's stability limit at P = 2e-3)");
   std::string pair_loop = "fastest";
   app.add_option("--pair-loop", pair_loop,
                  "avx2: time the AVX2 pair loop even where the AVX-512 one would run; portable: the "
@@ -149,6 +165,7 @@ std::optional<Options> parse(int argc, char** argv) {
   if (!o.packing.empty() && o.mus.size() != 1)
     throw cl::UsageError("--packing: needs exactly one --mu (a packing is prepared for one friction), got " +
                          std::to_string(o.mus.size()));
+  o.normal_law = static_cast<int>(dilatancy::choice_value(*dilatancy::find_param("normal_law"), law));
   o.pair_loop = pair_loop == "portable" ? dilatancy::PairLoop::portable
                 : pair_loop == "avx2"   ? dilatancy::PairLoop::avx2
                                         : dilatancy::PairLoop::fastest;
@@ -221,6 +238,8 @@ nlohmann::json run_case(const Options& o, double mu) {
   p.samples_per_cycle = 4;
   p.relax_max_steps = o.relax_max_steps;
   p.skin = o.skin;
+  p.normal_law = o.normal_law;
+  p.dt = o.dt;
   RunControl control;
   control.threads = o.threads;
   // --packing: the preparation up to the fast cycle is read back, or written at its start.
@@ -325,6 +344,7 @@ nlohmann::json run_case(const Options& o, double mu) {
     c["peak_rss_mb"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
     c["peak_rss_bytes_per_disk"] = static_cast<double>(usage.ru_maxrss) * 1024.0 / timed.n_bulk;
     c["effects"] = describe(e);
+    c["dt"] = o.dt;
     c["gamma"] = o.prep_gamma;
     cases.push_back(std::move(c));
   }

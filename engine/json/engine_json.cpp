@@ -342,6 +342,10 @@ Json to_json(const ProtocolResult& r) {
   out["transient_phi_cycles"] = numbers(r.transient_phi_cycles);
   out["storage_modulus"] = number(r.storage_modulus);
   out["loss_modulus"] = number(r.loss_modulus);
+  out["stroboscopic_msd"] = number(r.stroboscopic_msd);
+  out["irreversible_fraction"] = number(r.irreversible_fraction);
+  out["stroboscopic_msd_cycles"] = numbers(r.stroboscopic_msd_cycles);
+  out["irreversible_fraction_cycles"] = numbers(r.irreversible_fraction_cycles);
   out["params"] = to_json(r.params);
   out["l0"] = number(r.l0);
   out["wall_disks"] = r.wall_disks;

@@ -279,6 +279,11 @@ void write_cursor(Writer& w, const ProtocolCursor& c) {
   w.f64s(c.shear.fit_t);
   w.f64s(c.shear.fit_stress);
   w.f64s(c.phi_cycles);
+  w.f64s(c.shear.strobe.x);  // format 2: the stroboscopic reference
+  w.f64s(c.shear.strobe.y);
+  w.f64(c.shear.strobe.lx);
+  w.f64(c.shear.strobe.y_bottom);
+  w.f64(c.shear.strobe.height);
 }
 
 ProtocolCursor read_cursor(Reader& r) {
@@ -295,6 +300,12 @@ ProtocolCursor read_cursor(Reader& r) {
   c.shear.fit_t = r.f64s("cursor.shear.fit_t");
   c.shear.fit_stress = r.f64s("cursor.shear.fit_stress");
   c.phi_cycles = r.f64s("cursor.phi_cycles");
+  c.shear.strobe.x = r.f64s("cursor.shear.strobe.x");
+  c.shear.strobe.y = r.f64s("cursor.shear.strobe.y");
+  c.shear.strobe.lx = r.f64("cursor.shear.strobe.lx");
+  c.shear.strobe.y_bottom = r.f64("cursor.shear.strobe.y_bottom");
+  c.shear.strobe.height = r.f64("cursor.shear.strobe.height");
+  if (c.shear.strobe.x.size() != c.shear.strobe.y.size()) Reader::bad("cursor: strobe.x and strobe.y differ in length");
   if (c.growth.increments_done < 0 || c.growth.increments_done > 100) Reader::bad("cursor.growth.increments_done out of range");
   if (c.shear.samples_done < 0 || c.shear.steps_done < 0) Reader::bad("cursor: negative counts");
   if (c.shear.fit_t.size() != c.shear.fit_stress.size()) Reader::bad("cursor: fit_t and fit_stress differ in length");
@@ -322,6 +333,8 @@ void write_result(Writer& w, const ProtocolResult& r) {
        {&r.series.time, &r.series.strain, &r.series.phi, &r.series.pressure_top, &r.series.pressure_bottom,
         &r.series.shear_stress, &r.series.coordination, &r.series.sliding_fraction, &r.series.kinetic_energy})
     w.f64s(*v);
+  w.f64s(r.stroboscopic_msd_cycles);  // format 2
+  w.f64s(r.irreversible_fraction_cycles);
 }
 
 ProtocolResult read_result(Reader& r) {
@@ -341,6 +354,11 @@ ProtocolResult read_result(Reader& r) {
   for (std::vector<double>* v : arrays) *v = r.f64s("result.series");
   for (std::vector<double>* v : arrays)
     if (v->size() != res.series.time.size()) Reader::bad("result.series: the series differ in length");
+  res.stroboscopic_msd_cycles = r.f64s("result.stroboscopic_msd_cycles");
+  res.irreversible_fraction_cycles = r.f64s("result.irreversible_fraction_cycles");
+  if (res.stroboscopic_msd_cycles.size() != res.irreversible_fraction_cycles.size() ||
+      res.stroboscopic_msd_cycles.size() > res.phi_cycles.size())
+    Reader::bad("result: the stroboscopic cycles do not match the measured ones");
   return res;
 }
 
@@ -511,6 +529,9 @@ void check_resumable(const ProtocolCheckpoint& c, const ProtocolParams& params, 
   if (c.state.n_bulk != static_cast<std::size_t>(params.n) || !c.state.walls.present)
     throw CheckpointError("its state does not belong to a protocol run of n = " + std::to_string(params.n));
   const std::size_t samples = static_cast<std::size_t>(c.cursor.shear.samples_done);
+  if (!c.cursor.shear.strobe.x.empty() && c.cursor.shear.strobe.x.size() != c.state.n_bulk)
+    throw CheckpointError("inconsistent payload: a stroboscopic reference of " +
+                          std::to_string(c.cursor.shear.strobe.x.size()) + " disks for n = " + std::to_string(params.n));
   if (c.result.series.time.size() != samples)
     throw CheckpointError("inconsistent payload: " + std::to_string(c.result.series.time.size()) + " samples for " +
                           std::to_string(samples) + " shear samples done");

@@ -19,6 +19,7 @@
 #include "dilatancy/protocol.hpp"
 #include "dilatancy/protocol_geometry.hpp"
 #include "dilatancy/step/team.hpp"
+#include "dilatancy/stroboscopic.hpp"
 #include "dilatancy/test_hooks.hpp"
 #include "dilatancy/version.hpp"
 
@@ -321,6 +322,7 @@ void ProtocolRun::shear() {
   const EffectSet e = minimal_effects(set_.contact, set_.drive, true, true);
   ck_.result.shear_effects = e;
   const long long samples_total = static_cast<long long>(prm_.samples_per_cycle) * cycles_total_;
+  if (cur.samples_done == 0 && prm_.transient_cycles == 0) cur.strobe = stroboscopic_frame(s);
   pg_.phase = "shear";
   for (long long k = cur.samples_done + 1; k <= samples_total; ++k) {
     shear_sample(k, e, s.time - set_.drive.time_origin);
@@ -363,6 +365,18 @@ void ProtocolRun::shear_sample(long long k, const EffectSet& e, double t_begin) 
     (measuring ? res.phi_cycles : res.transient_phi_cycles).push_back(phi);
     pg_.phi_cycles.push_back(phi);
     ck_.cursor.phi_cycles.push_back(phi);
+    // At Ωt = 2nπ: the stroboscopic displacement since the last cycle's end (measured cycles),
+    // and this cycle's end as the next one's reference (from the last transient cycle on).
+    const long long cycle = k / prm_.samples_per_cycle;
+    if (cycle >= prm_.transient_cycles) {
+      StroboscopicFrame now = stroboscopic_frame(s);
+      if (measuring) {
+        const StroboscopicStep step = stroboscopic_step(cur.strobe, now);
+        res.stroboscopic_msd_cycles.push_back(step.msd);
+        res.irreversible_fraction_cycles.push_back(step.irreversible_fraction);
+      }
+      cur.strobe = std::move(now);
+    }
   }
   pg_.cycle = static_cast<double>(k) / prm_.samples_per_cycle;
   pg_.phi = phi;
@@ -385,6 +399,13 @@ ProtocolResult ProtocolRun::finish() {
   for (double v : res.phi_cycles) var += (v - mean) * (v - mean);
   res.delta_phi = mean - res.phi0;
   res.delta_phi_err = nm > 1 ? std::sqrt(var / (nm - 1) / nm) : std::numeric_limits<double>::quiet_NaN();
+  const auto mean_of = [](const std::vector<double>& v) {
+    double sum = 0;
+    for (double x : v) sum += x;
+    return v.empty() ? std::numeric_limits<double>::quiet_NaN() : sum / static_cast<double>(v.size());
+  };
+  res.stroboscopic_msd = mean_of(res.stroboscopic_msd_cycles);
+  res.irreversible_fraction = mean_of(res.irreversible_fraction_cycles);
 
   const double steps_per_sample = steps_per_cycle_ / prm_.samples_per_cycle;
   const Moduli mod = fit_moduli(ck_.cursor.shear.fit_t, ck_.cursor.shear.fit_stress, omega_, prm_.gamma,

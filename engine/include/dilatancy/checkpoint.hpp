@@ -2,7 +2,7 @@
 // Checkpoints of a protocol run (issue 16): everything run_protocol needs to go on bit for bit
 // from a point between two chunks of steps, and its binary file format.
 //
-// File format, version 1 (all integers little-endian, doubles as their IEEE-754 bits, so every
+// File format, version 2 (all integers little-endian, doubles as their IEEE-754 bits, so every
 // value comes back exact):
 //
 //   offset  size  field
@@ -20,12 +20,14 @@
 //   cursor:     u32 phase, i32 growth.increments_done, f64 relaxation.phi_prev,
 //               i64 shear.samples_done, i64 shear.steps_done, f64 progress_fraction,
 //               f64 shear.time_origin, vec<f64> shear.fit_t, vec<f64> shear.fit_stress,
-//               vec<f64> phi_cycles   (protocol_cursor.hpp)
+//               vec<f64> phi_cycles, vec<f64> shear.strobe.x, vec<f64> shear.strobe.y,
+//               f64 shear.strobe.{lx, y_bottom, height}   (protocol_cursor.hpp)
 //   result:     f64 l0, i32 wall_disks, i64 relaxation.steps, bool relaxation.converged,
 //               f64 relaxation.{phi0, pressure_top, pressure_bottom, kinetic_energy}, f64 phi0,
 //               vec<f64> transient_phi_cycles, vec<f64> phi_cycles,
 //               9 × vec<f64> series (time, strain, phi, pressure_top, pressure_bottom,
-//               shear_stress, coordination, sliding_fraction, kinetic_energy)
+//               shear_stress, coordination, sliding_fraction, kinetic_energy),
+//               vec<f64> stroboscopic_msd_cycles, vec<f64> irreversible_fraction_cycles
 //   state:      u64 n_bulk, f64 time, i64 step, f64 box.lx, f64 box.ly, bool box.periodic_y,
 //               walls: bool present, i32 disks_per_wall, f64 diameter, mass, damping, y_bottom,
 //                 y_top, v_bottom, v_top, x_shift_bottom, x_shift_top, vx_bottom, vx_top,
@@ -53,7 +55,8 @@
 namespace dilatancy {
 
 inline constexpr char kCheckpointMagic[8] = {'D', 'I', 'L', 'C', 'K', 'P', 'T', '\n'};
-inline constexpr std::uint32_t kCheckpointFormatVersion = 1;
+// 2: the stroboscopic displacement's reference and cycles (issue 31); 1 is refused.
+inline constexpr std::uint32_t kCheckpointFormatVersion = 2;
 
 // A checkpoint that cannot be used: damaged (bad magic, checksum, truncated), of another format
 // version, or made by another engine version or with other parameters. what() is the reason.

@@ -60,6 +60,12 @@ struct ProtocolResult {
   std::vector<double> phi_cycles;            // φ at Ωt = 2nπ, n = 1 … N_meas
   double delta_phi = 0, delta_phi_err = 0;   // mean − φ0, standard error of the mean
   double storage_modulus = 0, loss_modulus = 0;  // NaN without shear
+  // The stroboscopic displacement (stroboscopic.hpp), cycle n of the measured ones from the
+  // end of cycle n − 1 (the first from the last transient cycle's end, or the shear's start):
+  // the bulk disks' mean square non-affine displacement, in d0², and the fraction of them that
+  // did not come back within kReturnTolerance; and their means over the measured cycles.
+  std::vector<double> stroboscopic_msd_cycles, irreversible_fraction_cycles;
+  double stroboscopic_msd = 0, irreversible_fraction = 0;
   Series series;
   long long steps = 0;
   double wall_time_s = 0;

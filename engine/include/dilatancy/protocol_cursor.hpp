@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "dilatancy/stroboscopic.hpp"
+
 namespace dilatancy {
 
 // 1. Growth between fixed walls: increments of the diameters, then the settling chunk.
@@ -23,6 +25,7 @@ struct ShearCursor {
   long long steps_done = 0;
   double time_origin = 0;                 // State::time at the start of the shear (t = 0)
   std::vector<double> fit_t, fit_stress;  // the measured cycles' stress, for G′ and G″
+  StroboscopicFrame strobe;               // the bulk at the last cycle's end (empty before)
 };
 
 struct ProtocolCursor {

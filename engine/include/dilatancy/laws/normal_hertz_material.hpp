@@ -29,10 +29,11 @@ struct NormalHertzMaterial {
     const double nu = c.hertz.poisson_ratio;
     return (4.0 / 3.0) * c.hertz.youngs_modulus / (2.0 * (1.0 - nu * nu));
   }
-  // The contact radius a = sqrt(R* δ); 0 where the disks do not touch (the max keeps the
-  // branch-free loops free of a NaN from a negative δ).
+  // The contact radius a = sqrt(R* δ); 0 where the disks do not touch (the select keeps the
+  // branch-free loops free of a NaN from a negative δ; a select, not std::fmax, which gcc does
+  // not vectorise without -ffast-math).
   static inline double contact_radius(const ContactGeometry& g) {
-    return std::sqrt(std::fmax(g.overlap, 0.0) * g.r_eff);
+    return std::sqrt((g.overlap > 0.0 ? g.overlap : 0.0) * g.r_eff);
   }
   static inline double force(const ContactParams& c, const ContactGeometry& g) {
     const double a = contact_radius(g);

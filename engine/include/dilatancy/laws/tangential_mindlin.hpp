@@ -37,7 +37,7 @@ struct TangentialMindlin {
     return c.hertz.youngs_modulus / (4.0 * (2.0 - nu) * (1.0 + nu));
   }
   static inline double contact_radius(const ContactGeometry& g) {
-    return std::sqrt(std::fmax(g.overlap, 0.0) * g.r_eff);
+    return std::sqrt((g.overlap > 0.0 ? g.overlap : 0.0) * g.r_eff);
   }
   static inline double stiffness(const ContactParams& c, const ContactGeometry& g) {  // k_t
     return 8.0 * shear_modulus(c) * contact_radius(g);
