@@ -9,31 +9,16 @@
 
 #include "log_line.hpp"
 #include "migrations.hpp"
+#include "store_sql.hpp"
 
 namespace dilatancy::service {
 
 namespace {
 
-// A state as an SQL literal ('queued'), and a set of them ("('queued', 'running')"): the
-// statements name states through JobState, and the text SQLite sees is the one it saw when
-// they were spelled out (the same plans, jobs_queue and jobs_by_sweep serving them).
-std::string sql_state(JobState s) { return "'" + std::string(to_string(s)) + "'"; }
-std::string sql_states(std::initializer_list<JobState> states) {
-  std::string out;
-  for (JobState s : states) out += (out.empty() ? "(" : ", ") + sql_state(s);
-  return out + ")";
-}
-// The jobs still to run.
-const std::string& unfinished() {
-  static const std::string set = sql_states({JobState::queued, JobState::running});
-  return set;
-}
-
-JobState state_at(const sql::Statement& st, int column) {
-  const std::string text = st.text(column);
-  if (const auto s = parse_job_state(text)) return *s;
-  throw sql::Error("jobs.state holds \"" + text + "\", which is no job state");
-}
+using store_sql::sql_state;
+using store_sql::sql_states;
+using store_sql::state_at;
+using store_sql::unfinished;
 
 // The preset a sweep ran with: its spec's, a campaign's, or the default.
 constexpr const char* kPresetOfSweep =

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "store.hpp"
+#include "store_sql.hpp"
 
 namespace dilatancy::service {
 
@@ -31,7 +32,7 @@ std::optional<RefinementRoundRecord> last_round_of(sql::Connection& db, Id sweep
 }
 
 int active_jobs(sql::Connection& db, Id sweep) {
-  auto st = db.prepare("SELECT COUNT(*) FROM jobs WHERE sweep_id = ?1 AND state IN ('queued', 'running')");
+  auto st = db.prepare("SELECT COUNT(*) FROM jobs WHERE sweep_id = ?1 AND state IN " + store_sql::unfinished());
   st.bind(1, sweep);
   st.step();
   return static_cast<int>(st.integer(0));
@@ -86,12 +87,12 @@ RefinementFacts Store::refinement_facts(Id sweep) {
     j.mu = st.real(1);
     j.gamma = st.real(2);
     j.seed = st.integer(3);
-    const std::string state = st.text(4);
-    j.finished = state == "done" || state == "failed" || state == "cancelled";
-    if (state == "done") j.delta_phi = st.optional_real(5);
-    if (state == "queued" || state == "running") ++f.active;
-    if (state == "cancelled") ++f.cancelled;
-    if (state == "done" && !st.is_null(6) && st.integer(6) == 1) {
+    const JobState state = store_sql::state_at(st, 4);
+    j.finished = is_final(state);
+    if (state == JobState::done) j.delta_phi = st.optional_real(5);
+    if (!is_final(state)) ++f.active;
+    if (state == JobState::cancelled) ++f.cancelled;
+    if (state == JobState::done && !st.is_null(6) && st.integer(6) == 1) {
       const double cpu = st.optional_real(7).value_or(0);
       ++f.computed;
       f.spent_cpu_s += cpu;
@@ -169,7 +170,8 @@ double Store::spent_cpu_s(Id sweep) {
   std::lock_guard lock(mutex_);
   auto st = db_.prepare(
       "SELECT coalesce(SUM(coalesce(r.cpu_time_s, r.wall_time_s)), 0) FROM jobs j JOIN results r"
-      " ON r.id = j.result_id AND r.job_id = j.id WHERE j.sweep_id = ?1 AND j.state = 'done'");
+      " ON r.id = j.result_id AND r.job_id = j.id WHERE j.sweep_id = ?1 AND j.state = " +
+      store_sql::sql_state(JobState::done));
   st.bind(1, sweep);
   st.step();
   return st.real(0);
