@@ -7,6 +7,7 @@
 #include "dilatancy/errors.hpp"
 #include "dilatancy/presets.hpp"
 #include "engine_json.hpp"
+#include "grid_axes.hpp"
 #include "object_reader.hpp"
 #include "spec_values.hpp"
 
@@ -142,7 +143,8 @@ CampaignSpec parse_campaign(const Json& body) {
     if (value.is_string()) value = static_cast<long long>(param_at(key.c_str(), value, "params." + key));
   Json fidelity = json::to_json(preset_params(preset));
   for (const auto& item : params.items()) fidelity[item.key()] = item.value();
-  for (const char* k : {"pressure", "gamma", "mu", "seed"}) fidelity.erase(k);
+  for (const char* k : kGridAxes) fidelity.erase(k);
+  fidelity.erase("seed");
   c.definition = {{"kind", "paper"},
                   {"preset", preset},
                   {"params", params},

@@ -17,6 +17,7 @@
 #include "dilatancy/errors.hpp"
 #include "dilatancy/params.hpp"
 #include "engine_json.hpp"
+#include "grid_axes.hpp"
 #include "http_guard.hpp"
 #include "job_state.hpp"
 #include "object_reader.hpp"
@@ -111,7 +112,8 @@ class Query {
 // key (within 1e-9, as the axes); the preset; the provenance, exact.
 const std::vector<std::string>& result_filter_keys() {
   static const std::vector<std::string> keys = [] {
-    std::vector<std::string> k{"pressure", "mu", "gamma", "gamma_min", "gamma_max", "sweep"};
+    std::vector<std::string> k(kGridAxes.begin(), kGridAxes.end());
+    k.insert(k.end(), {"gamma_min", "gamma_max", "sweep"});
     for (const ParamSpec& spec : protocol_param_specs())
       if (std::find(k.begin(), k.end(), spec.key) == k.end()) k.push_back(spec.key);
     k.push_back("preset");
@@ -136,7 +138,7 @@ ResultFilter result_filter(const Query& q) {
   if (auto s = q.integer("sweep", 1, std::numeric_limits<long long>::max())) f.sweep = *s;
   for (const ParamSpec& spec : protocol_param_specs()) {
     const std::string key = spec.key;
-    if (key == "pressure" || key == "mu" || key == "gamma" || !q.has(key)) continue;
+    if (is_grid_axis(key) || !q.has(key)) continue;
     // A choice by its name or value (?normal_law=hertz_material); anything else a number.
     const std::string given = q.text(spec.key).value_or("");
     const bool named = !spec.choices.empty() && !given.empty() && std::isalpha(static_cast<unsigned char>(given[0]));

@@ -16,6 +16,7 @@
 #include "dilatancy/presets.hpp"
 #include "dilatancy/version.hpp"
 #include "engine_json.hpp"
+#include "grid_axes.hpp"
 #include "object_reader.hpp"
 #include "records_json.hpp"
 #include "result_row.hpp"
@@ -296,11 +297,9 @@ std::string Service::results_csv(const ResultFilter& f) {
 // first, as the groups are ordered; then the others in the engine's order.
 static const std::vector<std::string>& aggregate_grouped_by() {
   static const std::vector<std::string> keys = [] {
-    std::vector<std::string> k{"pressure", "mu", "gamma"};
-    for (const ParamSpec& spec : protocol_param_specs()) {
-      const std::string key = spec.key;
-      if (key != "seed" && key != "pressure" && key != "mu" && key != "gamma") k.push_back(key);
-    }
+    std::vector<std::string> k(kGridAxes.begin(), kGridAxes.end());
+    for (const ParamSpec& spec : protocol_param_specs())
+      if (!is_swept(spec.key)) k.push_back(spec.key);
     k.push_back("engine_version");
     return k;
   }();

@@ -10,6 +10,7 @@
 
 #include "dilatancy/cost_model.hpp"
 #include "engine_json.hpp"
+#include "grid_axes.hpp"
 #include "study_spec.hpp"
 
 namespace dilatancy::service {
@@ -275,7 +276,7 @@ std::string study_csv(const Json& analysis) {
     std::string line;
     for (const char* c : columns) {
       const std::string key = c;
-      const Json& v = (key == "pressure" || key == "gamma" || key == "mu") ? ref[key] : p[key];
+      const Json& v = is_grid_axis(key) ? ref[key] : p[key];
       if (!line.empty()) line += ',';
       line += csv_field(v);
     }

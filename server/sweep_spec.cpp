@@ -12,6 +12,7 @@
 #include "dilatancy/presets.hpp"
 #include "dilatancy/version.hpp"
 #include "engine_json.hpp"
+#include "grid_axes.hpp"
 #include "object_reader.hpp"
 #include "spec_values.hpp"
 #include "study_spec.hpp"
@@ -23,7 +24,6 @@ namespace {
 using Json = nlohmann::json;
 
 // The parameters a sweep gives as its axes and seeds, never in "params".
-bool is_swept(std::string_view key) { return key == "pressure" || key == "gamma" || key == "mu" || key == "seed"; }
 
 std::vector<long long> seed_list(const Json& v) {
   const ParamSpec* spec = find_param("seed");
