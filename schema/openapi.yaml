@@ -114,6 +114,29 @@ paths:
         '500':
           $ref: '#/components/responses/InternalError'
 
+  /api/result-fields:
+    description: 'Other methods answer 405 (`Allow: GET, HEAD`).'
+    get:
+      tags: [results]
+      operationId: listResultFields
+      summary: The measured quantities of a result, as one table
+      description: |
+        Issue 31: the one list (server/result_fields.hpp) that names every measured field of a
+        result: the keys of a `GET /api/results` row and of the CSV after the point, the means
+        of `GET /api/results/aggregate`, the columns the Python client reads and the quantities
+        the page can plot. `required`: every result has it (a number or null); otherwise results
+        of an older engine have it null.
+      security: []
+      responses:
+        '200':
+          description: The fields, in the table's order.
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ResultFieldList'
+        '500':
+          $ref: '#/components/responses/InternalError'
+
   /api/sweeps:
     description: 'Other methods answer 405 (`Allow: GET, HEAD, POST`).'
     get:
@@ -820,8 +843,8 @@ paths:
               schema:
                 type: string
               example: |
-                job_id,sweep_id,pressure,gamma,mu,seed,delta_phi,delta_phi_err,phi0,storage_modulus,loss_modulus,engine_version,finished_at
-                1,1,0.002,0.01,1,1,-0.0012345678901234567,0.00012345678901234567,0.83412345678901234,0.012345678901234567,0.0012345678901234567,0.1.0,1717171717.1234567
+                job_id,sweep_id,pressure,gamma,mu,seed,delta_phi,delta_phi_err,phi0,storage_modulus,loss_modulus,stroboscopic_msd,irreversible_fraction,engine_version,finished_at
+                1,1,0.002,0.01,1,1,-0.0012345678901234567,0.00012345678901234567,0.83412345678901234,0.012345678901234567,0.0012345678901234567,1.3450666666666667e-06,0.0058333333333333336,0.1.0,1717171717.1234567
         '400':
           $ref: '#/components/responses/BadRequest'
         '404':
@@ -3474,8 +3497,12 @@ components:
     ResultRow:
       type: object
       required: [job_id, sweep_id, pressure, gamma, mu, seed, delta_phi, delta_phi_err, phi0,
-                 storage_modulus, loss_modulus, engine_version, finished_at]
-      description: One result; the engine's outputs are null where it reported a non-finite value.
+                 storage_modulus, loss_modulus, stroboscopic_msd, irreversible_fraction,
+                 engine_version, finished_at]
+      description: |
+        One result: the point, then every measured field of `GET /api/result-fields` in its
+        order (api.live checks the two agree); the engine's outputs are null where it reported a
+        non-finite value, or, for a field its engine did not have, none.
       properties:
         job_id:
           type: integer
@@ -3505,6 +3532,13 @@ components:
           type: number
           nullable: true
         loss_modulus:
+          type: number
+          nullable: true
+        stroboscopic_msd:
+          type: number
+          nullable: true
+          description: 'd0^2; null for a result of an engine before issue 31 (GET /api/result-fields)'
+        irreversible_fraction:
           type: number
           nullable: true
         engine_version:
@@ -3546,7 +3580,8 @@ components:
         (`params`) and the engine version agree. The engine's outputs are means over the
         group's non-null values, null where there are none.
       required: [pressure, mu, gamma, n, delta_phi, delta_phi_err, delta_phi_sem, phi0,
-                 storage_modulus, loss_modulus, params, engine_version, seeds]
+                 storage_modulus, loss_modulus, stroboscopic_msd, irreversible_fraction, params,
+                 engine_version, seeds]
       properties:
         pressure:
           type: number
@@ -3592,6 +3627,14 @@ components:
           type: number
           nullable: true
           description: The mean loss modulus.
+        stroboscopic_msd:
+          type: number
+          nullable: true
+          description: The mean stroboscopic displacement (d0^2), over the members that have it.
+        irreversible_fraction:
+          type: number
+          nullable: true
+          description: The mean fraction of disks that did not come back.
         params:
           type: object
           additionalProperties:
@@ -3641,6 +3684,8 @@ components:
             phi0: 0.8341
             storage_modulus: 0.0123
             loss_modulus: 0.0012
+            stroboscopic_msd: 1.4e-06
+            irreversible_fraction: 0.006
             params: {n: 500, pressure: 0.002, gamma: 0.0001, frequency: 0.0001, mu: 0.5, dt: 0.05,
                      transient_cycles: 10, measured_cycles: 10, phi_ini: 0.82, skin: 0.15,
                      samples_per_cycle: 100, growth_steps: 20000, relax_max_steps: 2000000,
@@ -3660,6 +3705,8 @@ components:
             phi0: 0.8339
             storage_modulus: 0.0051
             loss_modulus: 0.0019
+            stroboscopic_msd: 0.012
+            irreversible_fraction: 0.41
             params: {n: 500, pressure: 0.002, gamma: 0.1, frequency: 0.0001, mu: 0.5, dt: 0.05,
                      transient_cycles: 10, measured_cycles: 10, phi_ini: 0.82, skin: 0.15,
                      samples_per_cycle: 100, growth_steps: 20000, relax_max_steps: 2000000,
@@ -3901,6 +3948,26 @@ components:
         seconds_per_job: 0.74
         measured_error: 0.025
         error_basis: 'largest |dphi - dphi(paper)| over the study''s 4 reference points (significant at all 4)'
+
+    ResultFieldList:
+      type: object
+      required: [fields]
+      properties:
+        fields:
+          type: array
+          items:
+            type: object
+            required: [name, unit, meaning, required]
+            additionalProperties: false
+            properties:
+              name: {type: string, description: 'the key in a result row, the CSV column, the engine result''s key'}
+              unit: {type: string, description: 'in d0 = m0 = kn = 1; empty for a pure number'}
+              meaning: {type: string}
+              required: {type: boolean, description: 'every result has it; otherwise an older engine''s is null'}
+      example:
+        fields:
+          - {name: delta_phi, unit: '', meaning: 'density change ...', required: true}
+          - {name: stroboscopic_msd, unit: 'd0^2', meaning: 'the bulk disks'' mean square non-affine displacement ...', required: false}
 
     PresetList:
       type: object

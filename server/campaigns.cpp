@@ -39,8 +39,15 @@ CampaignRows campaign_rows(Store& store, Id id, const std::string& phi0) {
   filter.sweep = id;
   store.for_each_result(filter, [&](const ResultRecord& r) {
     const auto number = [](const std::optional<double>& v) { return v.value_or(std::nan("")); };
-    ClaimResult row{r.job_id, r.pressure, r.gamma, r.mu, r.seed, number(r.delta_phi), number(r.delta_phi_err),
-                    number(r.phi0), number(r.storage_modulus)};
+    ClaimResult row{r.job_id,
+                    r.pressure,
+                    r.gamma,
+                    r.mu,
+                    r.seed,
+                    number(r[DILATANCY_RESULT_FIELD("delta_phi")]),
+                    number(r[DILATANCY_RESULT_FIELD("delta_phi_err")]),
+                    number(r[DILATANCY_RESULT_FIELD("phi0")]),
+                    number(r[DILATANCY_RESULT_FIELD("storage_modulus")])};
     (row.gamma == 0 ? out.controls : out.rows).push_back(row);
   });
   if (phi0 == "unsheared") {

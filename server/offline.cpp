@@ -75,7 +75,7 @@ Json Service::import_results(const Json& body) {
   // Everything is checked before anything is stored: a bad entry changes nothing.
   struct Checked {
     Id job;
-    ResultRow row;
+    ResultRecord row;
   };
   std::vector<Checked> rows;
   for (std::size_t i = 0; i < results.size(); ++i) {

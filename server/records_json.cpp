@@ -138,19 +138,19 @@ Json checkpoint_json(std::int64_t job, const CheckpointRow& c) {
 }
 
 Json to_json(const ResultRecord& r) {
-  return {{"job_id", r.job_id},
-          {"sweep_id", r.sweep_id},
-          {"pressure", r.pressure},
-          {"gamma", r.gamma},
-          {"mu", r.mu},
-          {"seed", r.seed},
-          {"delta_phi", or_null(r.delta_phi)},
-          {"delta_phi_err", or_null(r.delta_phi_err)},
-          {"phi0", or_null(r.phi0)},
-          {"storage_modulus", or_null(r.storage_modulus)},
-          {"loss_modulus", or_null(r.loss_modulus)},
-          {"engine_version", r.engine_version},
-          {"finished_at", r.finished_at}};
+  Json out = {{"job_id", r.job_id}, {"sweep_id", r.sweep_id}, {"pressure", r.pressure},
+              {"gamma", r.gamma},   {"mu", r.mu},             {"seed", r.seed}};
+  for (std::size_t i = 0; i < kResultFieldCount; ++i) out[kResultFields[i].name] = or_null(r.values[i]);
+  out["engine_version"] = r.engine_version;
+  out["finished_at"] = r.finished_at;
+  return out;
+}
+
+Json result_fields_json() {
+  Json fields = Json::array();
+  for (const ResultField& f : kResultFields)
+    fields.push_back({{"name", f.name}, {"unit", f.unit}, {"meaning", f.meaning}, {"required", f.required}});
+  return {{"fields", std::move(fields)}};
 }
 
 Json to_json(const ResultOrigin& o) {

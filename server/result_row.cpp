@@ -40,7 +40,7 @@ std::string provenance_text(const Json& p, const char* key, const std::string& p
 
 }  // namespace
 
-ResultRow result_row_of(const Store::JobIdentity& job, const Json& result, const Json& prov,
+ResultRecord result_row_of(const Store::JobIdentity& job, const Json& result, const Json& prov,
                         const Json* snapshot, const std::string& worker_id, const std::string& at) {
   const auto field = [&](const std::string& f) { return at + f; };
   const auto wrap = [&](auto&& read) {
@@ -52,17 +52,17 @@ ResultRow result_row_of(const Store::JobIdentity& job, const Json& result, const
       throw InvalidParameter(field(e.field()), what.substr(std::min(what.size(), e.field().size() + 2)));
     }
   };
-  ResultRow row;
+  ResultRecord row;
   row.pressure = job.pressure;
   row.gamma = job.gamma;
   row.mu = job.mu;
   row.seed = job.seed;
   wrap([&] {
-    row.delta_phi = result_number(result, "delta_phi");
-    row.delta_phi_err = result_number(result, "delta_phi_err");
-    row.phi0 = result_number(result, "phi0");
-    row.storage_modulus = result_number(result, "storage_modulus");
-    row.loss_modulus = result_number(result, "loss_modulus");
+    // Every measured field of the table; an optional one absent (an older engine) is null.
+    for (std::size_t i = 0; i < kResultFieldCount; ++i) {
+      const ResultField& f = kResultFields[i];
+      if (f.required || result.contains(f.name)) row.values[i] = result_number(result, f.name);
+    }
     return 0;
   });
   row.result_json = result.dump();

@@ -18,6 +18,7 @@
 #include "dilatancy/params.hpp"
 #include "engine_json.hpp"
 #include "grid_axes.hpp"
+#include "records_json.hpp"
 #include "http_guard.hpp"
 #include "job_state.hpp"
 #include "object_reader.hpp"
@@ -327,6 +328,7 @@ std::vector<InstalledRoute> install_routes(httplib::Server& server, Service& ser
     send_json(res, out);
   });
   r.get("/api/presets", [s](const Request&, Response& res) { send_json(res, s->presets()); });
+  r.get("/api/result-fields", [](const Request&, Response& res) { send_json(res, result_fields_json()); });
 
   r.get("/api/sweeps", [s](const Request& req, Response& res) {
     const Query q(req, {"tag"});

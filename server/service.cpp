@@ -1,6 +1,7 @@
 #include "service.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -243,9 +244,12 @@ std::string Service::results_csv(const ResultFilter& f) {
   if (f.sweep && !store_.sweep_exists(*f.sweep)) no_sweep(*f.sweep, "sweep");
   // The rows' columns first (as GET /api/results), then every other engine parameter, the
   // preset and the provenance (issue 16: every parameter a column, and where it came from).
-  static const std::vector<std::string> kRow = {"job_id", "sweep_id", "pressure", "gamma", "mu", "seed", "delta_phi",
-                                                "delta_phi_err", "phi0", "storage_modulus", "loss_modulus",
-                                                "engine_version", "finished_at"};
+  static const std::vector<std::string> kRow = [] {
+    std::vector<std::string> k{"job_id", "sweep_id", "pressure", "gamma", "mu", "seed"};
+    for (const ResultField& field : kResultFields) k.push_back(field.name);
+    k.insert(k.end(), {"engine_version", "finished_at"});
+    return k;
+  }();
   static const std::vector<std::string> kParams = [] {
     std::vector<std::string> k;
     for (const ParamSpec& spec : protocol_param_specs())
@@ -331,7 +335,7 @@ Json Service::aggregate_results(const ResultFilter& f) {
     Json params;  // the first row's parameters less the seed
     std::string engine_version;
     std::vector<long long> seeds;
-    std::vector<double> delta_phi, delta_phi_err, phi0, storage, loss;
+    std::array<std::vector<double>, kResultFieldCount> values;  // each measured field's, over seeds
   };
   std::map<std::vector<Part>, Group> groups;
   store_.for_each_result_with_params(f, [&](const ResultRecord& row, const std::string& params_json) {
@@ -371,11 +375,7 @@ Json Service::aggregate_results(const ResultFilter& f) {
     const auto add = [&](std::vector<double>& to, const std::optional<double>& v) {
       if (v) to.push_back(*v);
     };
-    add(grp.delta_phi, row.delta_phi);
-    add(grp.delta_phi_err, row.delta_phi_err);
-    add(grp.phi0, row.phi0);
-    add(grp.storage, row.storage_modulus);
-    add(grp.loss, row.loss_modulus);
+    for (std::size_t i = 0; i < kResultFieldCount; ++i) add(grp.values[i], row.values[i]);
   });
   const auto mean = [](const std::vector<double>& v) {
     if (v.empty()) return Json(nullptr);
@@ -384,29 +384,33 @@ Json Service::aggregate_results(const ResultFilter& f) {
     return Json(s / static_cast<double>(v.size()));
   };
   Json out = Json::array();
+  constexpr std::size_t kDeltaPhi = DILATANCY_RESULT_FIELD("delta_phi");
+  constexpr std::size_t kDeltaPhiErr = DILATANCY_RESULT_FIELD("delta_phi_err");
   for (auto& [key, g] : groups) {
-    const std::size_t n = g.delta_phi.size();
+    const std::vector<double>& delta_phi = g.values[kDeltaPhi];
+    const std::size_t n = delta_phi.size();
     Json sem = nullptr;
     if (n > 1) {
-      const double m = mean(g.delta_phi).get<double>();
+      const double m = mean(delta_phi).get<double>();
       double ss = 0;
-      for (double x : g.delta_phi) ss += (x - m) * (x - m);
+      for (double x : delta_phi) ss += (x - m) * (x - m);
       sem = std::sqrt(ss / static_cast<double>(n - 1) / static_cast<double>(n));
     }
     std::sort(g.seeds.begin(), g.seeds.end());
-    out.push_back({{"pressure", g.pressure},
-                   {"mu", g.mu},
-                   {"gamma", g.gamma},
-                   {"n", n},
-                   {"delta_phi", mean(g.delta_phi)},
-                   {"delta_phi_err", n > 1 ? sem : mean(g.delta_phi_err)},
-                   {"delta_phi_sem", sem},
-                   {"phi0", mean(g.phi0)},
-                   {"storage_modulus", mean(g.storage)},
-                   {"loss_modulus", mean(g.loss)},
-                   {"params", std::move(g.params)},
-                   {"engine_version", g.engine_version},
-                   {"seeds", g.seeds}});
+    // Each field's mean over the group's seeds; δφ's error is the between-seed one where there
+    // are seeds to compare, else the one run's own.
+    Json group = {{"pressure", g.pressure}, {"mu", g.mu}, {"gamma", g.gamma}, {"n", n}};
+    for (std::size_t i = 0; i < kResultFieldCount; ++i) {
+      group[kResultFields[i].name] = mean(g.values[i]);
+      if (i == kDeltaPhiErr) {
+        group["delta_phi_err"] = n > 1 ? sem : mean(g.values[i]);
+        group["delta_phi_sem"] = sem;
+      }
+    }
+    group["params"] = std::move(g.params);
+    group["engine_version"] = g.engine_version;
+    group["seeds"] = g.seeds;
+    out.push_back(std::move(group));
   }
   return {{"groups", out}, {"total", out.size()}, {"grouped_by", grouped_by}};
 }
@@ -524,7 +528,7 @@ Json Service::report_result(Id job, const Json& body) {
   const Json& prov = b.object("provenance");
   auto j = store_.job_identity(job);
   if (!j) no_job(job);
-  const ResultRow row = result_row_of(*j, result, prov, b.find("snapshot"), h.worker_id, "");
+  const ResultRecord row = result_row_of(*j, result, prov, b.find("snapshot"), h.worker_id, "");
   bool duplicate = false, found = false;
   const auto changed = store_.store_result(job, row, now_seconds(), &duplicate, &found);
   std::vector<Id> sweeps;

@@ -74,27 +74,48 @@ std::string results_from(const ResultFilter& f, bool with_sweep = false) {
   return " FROM results r JOIN jobs j ON j.id = r.job_id" + sweeps + filter_sql(f, "r");
 }
 
-constexpr const char* kResultColumns =
-    "SELECT j.id, j.sweep_id, r.pressure, r.gamma, r.mu, r.seed, r.delta_phi, r.delta_phi_err,"
-    " r.phi0, r.storage_modulus, r.loss_modulus, r.engine_version, r.finished_at";
+// The result routes' columns: the job, the point, every measured field of the table
+// (result_fields.hpp) by its name, the engine version and the time. Columns after these in a
+// statement start at kResultColumnCount.
+constexpr std::size_t kResultColumnCount = 6 + kResultFieldCount + 2;
+const std::string& result_columns() {
+  static const std::string sql = [] {
+    std::string s = "SELECT j.id, j.sweep_id, r.pressure, r.gamma, r.mu, r.seed";
+    for (const ResultField& f : kResultFields) s += std::string(", r.") + f.name;
+    return s + ", r.engine_version, r.finished_at";
+  }();
+  return sql;
+}
 
-// A row of kResultColumns.
+// A row of result_columns(), read in the order they were named.
 ResultRecord result_record(const sql::Statement& st) {
   ResultRecord r;
-  r.job_id = st.integer(0);
-  r.sweep_id = st.integer(1);
-  r.pressure = st.real(2);
-  r.gamma = st.real(3);
-  r.mu = st.real(4);
-  r.seed = st.integer(5);
-  r.delta_phi = st.optional_real(6);
-  r.delta_phi_err = st.optional_real(7);
-  r.phi0 = st.optional_real(8);
-  r.storage_modulus = st.optional_real(9);
-  r.loss_modulus = st.optional_real(10);
-  r.engine_version = st.text(11);
-  r.finished_at = st.real(12);
+  int c = 0;
+  r.job_id = st.integer(c++);
+  r.sweep_id = st.integer(c++);
+  r.pressure = st.real(c++);
+  r.gamma = st.real(c++);
+  r.mu = st.real(c++);
+  r.seed = st.integer(c++);
+  for (std::size_t i = 0; i < kResultFieldCount; ++i) r.values[i] = st.optional_real(c++);
+  r.engine_version = st.text(c++);
+  r.finished_at = st.real(c++);
   return r;
+}
+
+// The results table's INSERT: the point, every measured field, the rest of what is reported.
+const std::string& result_insert() {
+  static const std::string sql = [] {
+    std::string cols = "identity, job_id, pressure, gamma, mu, seed";
+    for (const ResultField& f : kResultFields) cols += std::string(", ") + f.name;
+    cols += ", result, engine_version, git_commit, build_type, host, worker_id, started_at, finished_at,"
+            " wall_time_s, snapshot, slurm_job, cpu_time_s";
+    const std::size_t n = 6 + kResultFieldCount + 12;
+    std::string values;
+    for (std::size_t k = 1; k <= n; ++k) values += (k > 1 ? ", ?" : "?") + std::to_string(k);
+    return "INSERT INTO results (" + cols + ") VALUES (" + values + ") ON CONFLICT (identity) DO NOTHING";
+  }();
+  return sql;
 }
 
 constexpr const char* kJobColumns =
@@ -221,6 +242,28 @@ Store::Store(const std::string& path) : db_(inspect_database_file(path)) {
         .bind(1, m.version)
         .bind(2, m.name)
         .run();
+    tx.commit();
+  }
+  add_result_columns();
+}
+
+// The measured fields' columns follow the table (result_fields.hpp), not a migration: a field
+// the results table lacks gets its column, filled from each stored result's JSON where the
+// engine that computed it reported the field (the JSON is kept whole), so adding a quantity is
+// an entry in the table. Names come from the compiled table, never from input.
+void Store::add_result_columns() {
+  std::set<std::string> have;
+  {
+    auto st = db_.prepare("SELECT name FROM pragma_table_info('results')");
+    while (st.step()) have.insert(st.text(0));
+  }
+  for (const ResultField& f : kResultFields) {
+    if (have.count(f.name)) continue;
+    sql::Transaction tx(db_);
+    const std::string name = f.name;
+    db_.exec("ALTER TABLE results ADD COLUMN " + name + " REAL");
+    db_.exec("UPDATE results SET " + name + " = json_extract(result, '$." + name + "') WHERE json_type(result, '$." +
+             name + "') IN ('real', 'integer')");
     tx.commit();
   }
 }
@@ -652,7 +695,7 @@ HoldState Store::heartbeat(const Hold& h, const std::string& progress_json, doub
   return HoldState::current;
 }
 
-std::vector<JobChange> Store::store_result(Id job_id, const ResultRow& r, double now,
+std::vector<JobChange> Store::store_result(Id job_id, const ResultRecord& r, double now,
                                            bool* duplicate, bool* found) {
   std::lock_guard lock(mutex_);
   sql::Transaction tx(db_);
@@ -664,7 +707,7 @@ std::vector<JobChange> Store::store_result(Id job_id, const ResultRow& r, double
   return changed;
 }
 
-std::vector<JobChange> Store::store_result_in(Id job_id, const ResultRow& r, double now, bool* duplicate,
+std::vector<JobChange> Store::store_result_in(Id job_id, const ResultRecord& r, double now, bool* duplicate,
                                               bool* found) {
   std::vector<JobChange> changed;
   auto st = db_.prepare("SELECT identity FROM jobs WHERE id = ?1");
@@ -675,18 +718,14 @@ std::vector<JobChange> Store::store_result_in(Id job_id, const ResultRow& r, dou
   st.reset();
   db_.prepare("UPDATE workers SET last_seen = ?2 WHERE id = ?1").bind(1, r.worker_id).bind(2, now).run();
 
-  auto ins = db_.prepare(
-      "INSERT INTO results (identity, job_id, pressure, gamma, mu, seed, delta_phi, delta_phi_err,"
-      " phi0, storage_modulus, loss_modulus, result, engine_version, git_commit, build_type, host,"
-      " worker_id, started_at, finished_at, wall_time_s, snapshot, slurm_job, cpu_time_s)"
-      " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18,"
-      " ?19, ?20, ?21, ?22, ?23) ON CONFLICT (identity) DO NOTHING");
-  ins.bind(1, identity).bind(2, job_id).bind(3, r.pressure).bind(4, r.gamma).bind(5, r.mu);
-  ins.bind(6, r.seed).bind(7, r.delta_phi).bind(8, r.delta_phi_err).bind(9, r.phi0);
-  ins.bind(10, r.storage_modulus).bind(11, r.loss_modulus).bind(12, r.result_json);
-  ins.bind(13, r.engine_version).bind(14, r.git_commit).bind(15, r.build_type).bind(16, r.host);
-  ins.bind(17, r.worker_id).bind(18, r.started_at).bind(19, r.finished_at).bind(20, r.wall_time_s);
-  ins.bind(21, r.snapshot_json).bind(22, r.slurm_job).bind(23, r.cpu_time_s);
+  auto ins = db_.prepare(result_insert());
+  int k = 1;
+  ins.bind(k++, identity).bind(k++, job_id).bind(k++, r.pressure).bind(k++, r.gamma).bind(k++, r.mu);
+  ins.bind(k++, r.seed);
+  for (const std::optional<double>& v : r.values) ins.bind(k++, v);
+  ins.bind(k++, r.result_json).bind(k++, r.engine_version).bind(k++, r.git_commit).bind(k++, r.build_type);
+  ins.bind(k++, r.host).bind(k++, r.worker_id).bind(k++, r.started_at).bind(k++, r.finished_at);
+  ins.bind(k++, r.wall_time_s).bind(k++, r.snapshot_json).bind(k++, r.slurm_job).bind(k++, r.cpu_time_s);
   ins.run();
   *duplicate = db_.changes() == 0;
 
@@ -799,7 +838,7 @@ std::vector<JobChange> Store::expire_leases(double now) {
 ResultPage Store::results(const ResultFilter& f, int limit, int offset) {
   std::lock_guard lock(mutex_);
   const std::string from = results_from(f);
-  auto st = db_.prepare(std::string(kResultColumns) + from +
+  auto st = db_.prepare(result_columns() + from +
                         " ORDER BY r.pressure, r.mu, r.gamma, r.seed, j.id LIMIT ?7 OFFSET ?8");
   bind_filter(st, f);
   st.bind(7, limit).bind(8, offset);
@@ -814,7 +853,7 @@ ResultPage Store::results(const ResultFilter& f, int limit, int offset) {
 
 void Store::for_each_result(const ResultFilter& f, const std::function<void(const ResultRecord&)>& row) {
   std::lock_guard lock(mutex_);
-  auto st = db_.prepare(std::string(kResultColumns) + results_from(f) +
+  auto st = db_.prepare(result_columns() + results_from(f) +
                         " ORDER BY r.pressure, r.mu, r.gamma, r.seed, j.id");
   bind_filter(st, f);
   while (st.step()) row(result_record(st));
@@ -824,26 +863,27 @@ void Store::for_each_result_with_provenance(
     const ResultFilter& f,
     const std::function<void(const ResultRecord&, const std::string&, const ResultOrigin&)>& row) {
   std::lock_guard lock(mutex_);
-  auto st = db_.prepare(std::string(kResultColumns) + ", j.params, " + kPresetOfSweep +
+  auto st = db_.prepare(result_columns() + ", j.params, " + kPresetOfSweep +
                         ", r.git_commit, r.build_type, r.host, r.worker_id, r.started_at, r.wall_time_s" +
                         results_from(f, true) + " ORDER BY r.pressure, r.mu, r.gamma, r.seed, j.id");
   bind_filter(st, f);
+  constexpr int c = kResultColumnCount;  // j.params, then the origin
   while (st.step()) {
-    const ResultOrigin origin{st.text(14), st.text(15), st.text(16), st.text(17),
-                              st.text(18), st.real(19), st.real(20)};
-    row(result_record(st), st.text(13), origin);
+    const ResultOrigin origin{st.text(c + 1), st.text(c + 2), st.text(c + 3), st.text(c + 4),
+                              st.text(c + 5), st.real(c + 6), st.real(c + 7)};
+    row(result_record(st), st.text(c), origin);
   }
 }
 
 void Store::for_each_result_with_params(const ResultFilter& f,
                                         const std::function<void(const ResultRecord&, const std::string&)>& row) {
   std::lock_guard lock(mutex_);
-  // j.params is column 13, after kResultColumns' 13. Without `sweep`, j is the job that
+  // j.params comes after result_columns(). Without `sweep`, j is the job that
   // computed the result: its params are the result's identity (less the engine version).
-  auto st = db_.prepare(std::string(kResultColumns) + ", j.params" + results_from(f) +
+  auto st = db_.prepare(result_columns() + ", j.params" + results_from(f) +
                         " ORDER BY r.pressure, r.mu, r.gamma, r.seed, j.id");
   bind_filter(st, f);
-  while (st.step()) row(result_record(st), st.text(13));
+  while (st.step()) row(result_record(st), st.text(kResultColumnCount));
 }
 
 std::optional<std::string> Store::snapshot(Id job_id) {

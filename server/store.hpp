@@ -88,17 +88,6 @@ struct Hold {
   int attempt = 0;
 };
 
-struct ResultRow {
-  double pressure = 0, gamma = 0, mu = 0;
-  std::int64_t seed = 0;
-  std::optional<double> delta_phi, delta_phi_err, phi0, storage_modulus, loss_modulus;
-  std::string result_json;
-  std::optional<std::string> snapshot_json;  // the final configuration (dump_json)
-  std::string engine_version, git_commit, build_type, host, worker_id;
-  std::optional<std::string> slurm_job;  // the pilot's Slurm job, when one computed it
-  double started_at = 0, finished_at = 0, wall_time_s = 0;
-  std::optional<double> cpu_time_s;  // the engine thread's CPU time; older workers send none
-};
 
 struct ResultFilter {
   std::optional<double> pressure, mu, gamma, gamma_min, gamma_max;
@@ -183,7 +172,7 @@ class Store {
                       double now, Id* sweep_id);
   // Stores the result once per identity and marks every job waiting on it done. Returns the
   // jobs that changed; `duplicate` tells whether the identity already had a result.
-  std::vector<JobChange> store_result(Id job_id, const ResultRow& row, double now,
+  std::vector<JobChange> store_result(Id job_id, const ResultRecord& row, double now,
                                       bool* duplicate, bool* found);
   // A failed attempt: final (not retryable, or out of attempts) or back to the queue.
   std::optional<JobChange> fail(const Hold& h, const std::string& error, bool retryable,
@@ -192,7 +181,7 @@ class Store {
   // of it cannot be stored (a full disk), none of it is. Counted as store_result and fail do.
   struct ImportedResult {
     Id job = 0;
-    ResultRow row;
+    ResultRecord row;
   };
   struct ImportedFailure {
     Hold hold;
@@ -282,11 +271,13 @@ class Store {
                                      double now, std::vector<Id>* ids);
   void insert_round_in(Id sweep, const RefinementRoundRecord& round, int jobs);
   // store_result and fail with the lock held, inside the caller's transaction.
-  std::vector<JobChange> store_result_in(Id job_id, const ResultRow& row, double now, bool* duplicate,
+  std::vector<JobChange> store_result_in(Id job_id, const ResultRecord& row, double now, bool* duplicate,
                                          bool* found);
   std::optional<JobChange> fail_in(const Hold& h, const std::string& error, bool retryable, double now);
   // recent_cost_ratio with the lock held, over `measured` (r.cpu_time_s or r.wall_time_s).
   CostRatio recent_ratio(const char* measured, int window);
+  // At open: a column for each measured field of result_fields.hpp the results table lacks.
+  void add_result_columns();
 
   std::mutex mutex_;
   sql::Connection db_;

@@ -51,12 +51,12 @@ int run_queue_without_planning(Store& store) {
   worker.host = "host";
   while (const auto claim = store.claim(worker, 30, 1e9)) {
     const auto params = nlohmann::json::parse(claim->params_json);
-    ResultRow row;
+    ResultRecord row;
     row.pressure = params["pressure"];
     row.gamma = params["gamma"];
     row.mu = params["mu"];
     row.seed = params["seed"];
-    row.delta_phi = synthetic_delta_phi(row.gamma, row.seed);
+    row[DILATANCY_RESULT_FIELD("delta_phi")] = synthetic_delta_phi(row.gamma, row.seed);
     row.result_json = "{}";
     row.engine_version = row.git_commit = row.build_type = row.host = row.worker_id = "test";
     row.cpu_time_s = 1;

@@ -280,6 +280,23 @@ def check_live(bin_dir, schemas, doc):
         record("GET", "/api/jobs/{id}/snapshot", "/api/jobs/%d/snapshot" % jid)
         record("GET", "/api/results", "/api/results?sweep=%d" % sid)
         record("GET", "/api/results/aggregate", "/api/results/aggregate?sweep=%d" % sid)
+        fields = record("GET", "/api/result-fields", "/api/result-fields")
+        # The table of result fields (issue 31) is the documented row's: every field a required
+        # key of ResultRow and of AggregateGroup, in the table's order after the point.
+        names = [f["name"] for f in (fields or {}).get("fields", [])]
+        for schema_name in ("ResultRow", "AggregateGroup"):
+            required = doc["components"]["schemas"][schema_name]["required"]
+            missing = [n for n in names if n not in required]
+            if missing:
+                fail("live: %s does not require the result fields %s of GET /api/result-fields" % (schema_name, missing))
+        row_keys = list(doc["components"]["schemas"]["ResultRow"]["properties"])
+        if [k for k in row_keys if k in names] != names:
+            fail("live: ResultRow's properties hold the result fields in another order than the table: %s" % row_keys)
+        live_rows = answers.get(("GET", "/api/results"), {}).get("results", [])
+        for r in live_rows:
+            for n in names:
+                if n not in r:
+                    fail("live: a results row lacks the result field %s" % n)
         record("POST", "/api/sweeps/{id}/cancel", "/api/sweeps/%d/cancel" % sid)
     finally:
         server.stop()

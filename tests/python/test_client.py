@@ -451,6 +451,13 @@ class Sweeps(unittest.TestCase):
         self.assertEqual(c.results(sweep=s), rows)  # the submit answer names its sweep
         self.assertEqual(c.results(sweep=s["id"], limit=2, offset=1, page_size=1), rows[1:3])
         self.assertEqual(c.results(sweep=s["id"], mu=1.0, gamma=0.1)[0]["mu"], 1.0)
+        # The measured fields are the server's table (issue 31), and the rows' columns follow it.
+        names = [f["name"] for f in c.result_fields()]
+        self.assertEqual(names[:5], ["delta_phi", "delta_phi_err", "phi0", "storage_modulus", "loss_modulus"])
+        self.assertIn("stroboscopic_msd", names)
+        self.assertEqual(list(rows.columns[6:6 + len(names)]), names)
+        self.assertTrue(all(n in r for r in rows for n in names))
+        self.assertTrue(all(r["stroboscopic_msd"] is not None and r["stroboscopic_msd"] >= 0 for r in rows))
 
         text = c.results_csv(sweep=s["id"], path=os.path.join(TMP, "rows.csv"))
         with open(os.path.join(TMP, "rows.csv")) as f:
@@ -485,7 +492,8 @@ class Sweeps(unittest.TestCase):
             self.assertAlmostEqual(df["delta_phi"].sum(), sum(r["delta_phi"] for r in rows))
             g = groups.to_pandas()
             self.assertIn("params.n", g.columns)
-            self.assertEqual(c.results(sweep=s["id"], gamma=0.5).to_pandas().shape, (0, 13))  # no rows, the columns
+            # no rows, the columns: the point, the table's fields, the engine version and time
+            self.assertEqual(c.results(sweep=s["id"], gamma=0.5).to_pandas().shape, (0, 8 + len(c.result_fields())))
 
     def test_bad_input(self):
         c = MAIN.client()

@@ -1,5 +1,6 @@
 // A sweep through the real service, end to end: submit, local workers run the engine, results
 // come back through /api/results, /api/results.csv and /api/jobs/{id} (server/API.md).
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <ctime>
@@ -19,9 +20,10 @@ const char* const kResultFields[] = {"job_id",        "sweep_id",     "pressure"
                                      "mu",            "seed",         "delta_phi",       "delta_phi_err",
                                      "phi0",          "storage_modulus", "loss_modulus", "engine_version",
                                      "finished_at"};
+// The CSV's first columns, as they were before the measured fields became a table (issue 31):
+// they keep their places, the new fields come after them.
 const char* const kCsvHeader =
-    "job_id,sweep_id,pressure,gamma,mu,seed,delta_phi,delta_phi_err,phi0,storage_modulus,"
-    "loss_modulus,engine_version,finished_at";
+    "job_id,sweep_id,pressure,gamma,mu,seed,delta_phi,delta_phi_err,phi0,storage_modulus,loss_modulus";
 
 Json small_sweep(const std::string& name) {
   return {{"name", name},
@@ -124,8 +126,17 @@ TEST_F(SweepE2E, SmallSweepRunsEndToEnd) {
   ASSERT_GE(table.size(), 1u) << csv.body;
   std::string header;
   for (std::size_t c = 0; c < table[0].size(); ++c) header += (c ? "," : "") + table[0][c];
-  // The rows' columns, then every other parameter, the preset and the provenance.
-  EXPECT_EQ(header.substr(0, std::string(kCsvHeader).size() + 1), std::string(kCsvHeader) + ",");
+  // The rows' columns — the point, the measured fields of GET /api/result-fields in the
+  // table's order, the engine version and time — then every other parameter, the preset and
+  // the provenance.
+  std::string row_columns = "job_id,sweep_id,pressure,gamma,mu,seed";
+  const Json fields = api.get_ok("/api/result-fields")["fields"];
+  ASSERT_GE(fields.size(), 7u) << fields.dump();
+  for (const Json& f : fields) row_columns += "," + f["name"].get<std::string>();
+  row_columns += ",engine_version,finished_at";
+  EXPECT_EQ(header.substr(0, std::string(kCsvHeader).size()), kCsvHeader) << "the first columns keep their places";
+  EXPECT_EQ(header.substr(0, row_columns.size() + 1), row_columns + ",") << header;
+  const std::size_t engine_column = 6 + fields.size();
   EXPECT_NE(header.find(",n,"), std::string::npos) << header;
   EXPECT_EQ(header.substr(header.size() - std::string("wall_time_s").size()), "wall_time_s") << header;
   ASSERT_EQ(table.size(), 7u) << csv.body;
@@ -137,7 +148,7 @@ TEST_F(SweepE2E, SmallSweepRunsEndToEnd) {
     const double d = std::stod(table[i][6]);
     EXPECT_TRUE(near_rel(d, delta_phi[job_id], 1e-15))
         << "job " << job_id << ": csv " << table[i][6] << " vs json " << delta_phi[job_id];
-    EXPECT_EQ(table[i][11], engine_version);
+    EXPECT_EQ(table[i][engine_column], engine_version);
   }
 
   // One job in full: its result and provenance.
@@ -246,7 +257,9 @@ TEST_F(SweepE2E, TimesEndingInAtAreUnixSeconds) {
   const auto table = parse_csv(csv.body);
   ASSERT_EQ(table.size(), 2u) << csv.body;
   ASSERT_EQ(table[1].size(), table[0].size()) << csv.body;
-  EXPECT_TRUE(is_unix_time(Json::parse(table[1][12], nullptr, false))) << "csv finished_at: " << table[1][12];
+  const std::size_t at = std::find(table[0].begin(), table[0].end(), "finished_at") - table[0].begin();
+  ASSERT_LT(at, table[0].size()) << "no finished_at column: " << csv.body;
+  EXPECT_TRUE(is_unix_time(Json::parse(table[1][at], nullptr, false))) << "csv finished_at: " << table[1][at];
 }
 
 // "event: NAME" / "data: JSON" blocks of a text/event-stream.

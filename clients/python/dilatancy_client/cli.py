@@ -270,7 +270,7 @@ def _run(a):
         if a.json:
             _print_json(list(rows))
         else:
-            sys.stdout.write(_table(rows, RESULT_COLUMNS))
+            sys.stdout.write(_table(rows, rows.columns or RESULT_COLUMNS))
             print("%d of %s rows" % (len(rows), rows.total), file=sys.stderr)
         return OK
     if cmd == "csv":

@@ -26,7 +26,9 @@ __all__ = [
 TERMINAL_STATES = ("done", "failed", "cancelled")
 
 # The order of the columns of a result row (GET /api/results.csv's header) and of an aggregate
-# group; keys the server adds later follow, alphabetically.
+# group, for a server without GET /api/result-fields (before issue 31); a newer one names its
+# measured fields there (Client.result_fields), and the columns follow its table. Keys the
+# server adds beyond those follow, alphabetically.
 RESULT_COLUMNS = (
     "job_id", "sweep_id", "pressure", "gamma", "mu", "seed", "delta_phi", "delta_phi_err",
     "phi0", "storage_modulus", "loss_modulus", "engine_version", "finished_at",
@@ -339,6 +341,32 @@ class Client:
         """GET /api/presets: the named parameter sets."""
         return self.get("/api/presets")["presets"]
 
+    def result_fields(self):
+        """GET /api/result-fields: the measured quantities of a result, as the server's table
+        ([{"name", "unit", "meaning", "required"}], in order), asked once per client. A server
+        before issue 31 has no such route: the fields of RESULT_COLUMNS, then."""
+        if getattr(self, "_result_fields", None) is None:
+            try:
+                self._result_fields = self.get("/api/result-fields")["fields"]
+            except DilatancyError as e:
+                if e.status != 404:
+                    raise
+                self._result_fields = [{"name": n, "unit": "", "meaning": "", "required": True}
+                                       for n in RESULT_COLUMNS[6:-2]]
+        return self._result_fields
+
+    def _columns(self, grouped):
+        """The order of a result row's columns (grouped: an aggregate group's), from the table."""
+        names = [f["name"] for f in self.result_fields()]
+        if grouped:
+            out = ["pressure", "mu", "gamma", "n"]
+            for n in names:
+                out.append(n)
+                if n == "delta_phi_err":
+                    out.append("delta_phi_sem")
+            return tuple(out + ["engine_version", "seeds"])
+        return tuple(["job_id", "sweep_id", "pressure", "gamma", "mu", "seed"] + names + ["engine_version", "finished_at"])
+
     def sweeps(self, **query):
         """GET /api/sweeps: every sweep's summary, newest first."""
         return self.get("/api/sweeps", **query)["sweeps"]
@@ -405,14 +433,14 @@ class Client:
             if nxt is None or not page["results"]:
                 break
             offset = nxt
-        return Results(rows, RESULT_COLUMNS, total=total)
+        return Results(rows, self._columns(grouped=False), total=total)
 
     def aggregate(self, **filters):
         """GET /api/results/aggregate: rows grouped over seeds (`Results` of groups, with
         `grouped_by`, `total` and `to_pandas()`; a group's `params` become "params.KEY"
         columns)."""
         a = self.get("/api/results/aggregate", **_filters(filters))
-        return Results(a["groups"], GROUP_COLUMNS, total=a.get("total"), grouped_by=a.get("grouped_by"))
+        return Results(a["groups"], self._columns(grouped=True), total=a.get("total"), grouped_by=a.get("grouped_by"))
 
     def results_csv(self, path=None, **filters):
         """GET /api/results.csv: every matching row as CSV text (17 significant digits); with
