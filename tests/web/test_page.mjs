@@ -232,6 +232,26 @@ async function run() {
     const f4 = figs.fig4[0];
     const at4 = rowsAtP.filter((r) => relClose(r.mu, figs.mu, 1e-9)).sort((a, b) => a.gamma - b.gamma);
     check(figs.fig4.length === 1 && f4.y.length === 3 && at4.every((r, i) => relClose(f4.y[i], r.delta_phi, 1e-12)), `Fig. 4: ${JSON.stringify(f4)}`);
+    // The field figure (issue 31): the chosen measured quantity of the server's table against
+    // γ for each μ at P̂, each point the result's own (one seed a point here).
+    const fields = (await api('GET', '/api/result-fields')).json.fields.map((f) => f.name);
+    await page.waitForFunction(() => document.getElementById('fig-field').options.length > 0, null, { timeout: 20000 });
+    const options = await page.evaluate(() => Array.from(document.getElementById('fig-field').options).map((o) => o.value));
+    check(JSON.stringify(options) === JSON.stringify(fields), `the field figure offers ${options}, the table is ${fields}`);
+    for (const name of ['stroboscopic_msd', 'phi0']) {
+      await page.selectOption('#fig-field', name);
+      await page.waitForFunction((n) => (document.getElementById('fig-field-plot').data || []).some((t) => t.meta.field === n), name, { timeout: 20000 });
+      const traces = await page.evaluate(() => (document.getElementById('fig-field-plot').data || []).map((t) => ({ x: Array.from(t.x), y: Array.from(t.y), meta: t.meta })));
+      let shown = 0;
+      for (const r of rowsAtP) {
+        const t = traces.find((tr) => relClose(tr.meta.mu, r.mu, 1e-9));
+        check(t, `the ${name} figure has no trace for μ = ${r.mu}`);
+        const i = t.x.findIndex((x) => relClose(x, r.gamma, 1e-12));
+        check(i >= 0 && relClose(t.y[i], r[name], 1e-12), `the ${name} figure at μ = ${r.mu}, γ = ${r.gamma}: ${t.y[i]} ≠ /api/results ${r[name]}`);
+        shown++;
+      }
+      log(`field figure, ${name}: ${shown} points, each equal to /api/results`);
+    }
     // Phase diagram: every result, coloured by δφ on a scale centred at 0.
     const ph = figs.phase[0];
     check(ph.x.length === 6 && ph.color.length === 6 && relClose(ph.cmin, -ph.cmax, 1e-12), `phase diagram: ${JSON.stringify(ph)}`);

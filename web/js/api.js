@@ -60,6 +60,7 @@ export function query(params) {
 export const api = {
   health: () => request('GET', '/api/health'),
   presets: () => request('GET', '/api/presets'),
+  resultFields: () => request('GET', '/api/result-fields'),
   sweeps: (tag) => request('GET', `/api/sweeps${query({ tag })}`),
   setNotes: (id, notes) => request('PATCH', `/api/sweeps/${id}`, notes),
   sweep: (id) => request('GET', `/api/sweeps/${id}`),

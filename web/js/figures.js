@@ -13,6 +13,7 @@ const PAGE = 50;
 // refinement: GET /api/sweeps/{id}/refinement of the chosen sweep when it has a goal (its
 // curves give the phase diagram's boundary); goalSweeps: the ids of the sweeps with one.
 const view = {
+  fields: [],  // GET /api/result-fields: what the field figure can show
   groups: [], filters: {}, offset: 0, loaded: false, doneCounts: new Map(), seq: 0,
   refinement: null, goalSweeps: new Set(),
 };
@@ -134,6 +135,8 @@ function drawFigures() {
     text: hover(s.groups), hoverinfo: 'text', meta: { pressure: s.value, mu: MU },
   })), { xaxis: xGamma, yaxis: yDelta, showlegend: true, legend: { title: { text: 'P̂' } } });
 
+  drawFieldFigure(groups, P);
+
   // Phase diagram
   const ph = groups.length ? phasePoints(groups, P) : { gamma: [], mu: [], delta_phi: [], err: [], n: [], zmax: 1e-3 };
   const keep = ph.gamma.map((g, i) => g > 0 && (!logMu || ph.mu[i] > 0));
@@ -193,6 +196,31 @@ function drawFigures() {
 // An adaptive sweep's boundary at P̂: γ_c(μ) through its points sorted by μ, the brackets as a
 // shaded band (two μ or more) and as horizontal bars; the γ of δφ_max dotted. Open markers: not
 // yet resolved to the goal's γ resolution. Says what it drew under the plot.
+// Any measured field of the server's table (GET /api/result-fields, issue 31) against γ0,eff for
+// each μ at P̂: the groups' means over seeds, as the server aggregates them.
+function drawFieldFigure(groups, P) {
+  const name = $('fig-field').value;
+  const field = view.fields.find((f) => f.name === name);
+  $('field-p').textContent = groups.length ? num(P) : '…';
+  $('field-meaning').textContent = field ? `${field.meaning}${field.unit ? ` (${field.unit})` : ''}` : '';
+  const byMu = new Map();
+  for (const g of groups) {
+    if (!same(g.pressure, P) || !(g.gamma > 0) || g[name] === null || g[name] === undefined) continue;
+    if (!byMu.has(g.mu)) byMu.set(g.mu, []);
+    byMu.get(g.mu).push(g);
+  }
+  const series = [...byMu.entries()].sort((a, b) => a[0] - b[0]);
+  plot($('fig-field-plot'), series.map(([mu, gs], i) => {
+    gs.sort((a, b) => a.gamma - b.gamma);
+    return {
+      name: `μ = ${num(mu)}`, x: gs.map((g) => g.gamma), y: gs.map((g) => g[name]), mode: 'lines+markers',
+      marker: { color: PALETTE[i % PALETTE.length], size: 7 }, line: { color: PALETTE[i % PALETTE.length], width: 1.5 },
+      text: gs.map((g) => `P̂ ${formatNumber(g.pressure)} · γ ${formatNumber(g.gamma)} · μ ${formatNumber(g.mu)}<br>${name} ${formatNumber(g[name], 5)}<br>${g.n} seed${g.n === 1 ? '' : 's'}`),
+      hoverinfo: 'text', meta: { mu, pressure: P, field: name },
+    };
+  }), { xaxis: { ...axisTitle('γ0,eff'), type: 'log', exponentformat: 'power' }, yaxis: { ...axisTitle(name), exponentformat: 'e' }, showlegend: true, legend: { title: { text: 'μ' } } });
+}
+
 function boundaryTraces(P, logMu) {
   const note = $('phase-boundary-note');
   const div = $('fig-phase');
@@ -360,6 +388,16 @@ async function allResults(filters) {
 
 export function initFigures() {
   initStudyPlot();
+  // The measured quantities the field figure can show: the server's table, δφ first.
+  api.resultFields().then((r) => {
+    view.fields = r.fields || [];
+    const select = $('fig-field');
+    const wanted = select.value || 'stroboscopic_msd';
+    select.replaceChildren(...view.fields.map((f) => el('option', { value: f.name }, f.name)));
+    select.value = view.fields.some((f) => f.name === wanted) ? wanted : view.fields[0]?.name ?? '';
+    drawFigures();
+  }).catch(() => {});
+  $('fig-field').addEventListener('change', () => drawFigures());
   for (const id of ['fig-sweep', 'fig-gamma-min', 'fig-gamma-max'])
     $(id).addEventListener('change', () => load());
   $('figure-filters').addEventListener('submit', (e) => {
