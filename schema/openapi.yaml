@@ -3013,7 +3013,7 @@ components:
           items:
             type: object
             required: [pressure, mu, gamma_c, gamma_c_bracket, gamma_c_note, gamma_s, gamma_s_bracket, gamma_s_note,
-                       storage_modulus_plateau]
+                       storage_modulus_plateau, gamma_y, gamma_y_bracket, gamma_y_note, stroboscopic_floor]
             properties:
               pressure: {type: number}
               mu: {type: number}
@@ -3024,6 +3024,10 @@ components:
               gamma_s_bracket: {type: array, items: {type: number}, nullable: true}
               gamma_s_note: {type: string, nullable: true}
               storage_modulus_plateau: {type: number, nullable: true}
+              gamma_y: {type: number, nullable: true, description: 'the yielding strain: where the stroboscopic displacement first exceeds 10 times its floor (claim 10)'}
+              gamma_y_bracket: {type: array, items: {type: number}, nullable: true}
+              gamma_y_note: {type: string, nullable: true}
+              stroboscopic_floor: {type: number, nullable: true, description: 'the mean square displacement at the curve''s smallest gamma, d0^2'}
         claims:
           type: array
           items:
@@ -3093,7 +3097,8 @@ components:
       type: object
       description: 'one (P, mu, gamma) of a campaign report, grouped over seeds (9 significant digits)'
       required: [pressure, mu, gamma, seeds, delta_phi, delta_phi_se, delta_phi_sd, delta_phi_err, storage_modulus,
-                 storage_modulus_se, storage_modulus_seeds, phi0, job_ids]
+                 storage_modulus_se, storage_modulus_seeds, phi0, stroboscopic_msd, stroboscopic_msd_se,
+                 stroboscopic_msd_seeds, irreversible_fraction, job_ids]
       properties:
         pressure: {type: number}
         mu: {type: number}
@@ -3107,6 +3112,10 @@ components:
         storage_modulus_se: {type: number, nullable: true}
         storage_modulus_seeds: {type: integer}
         phi0: {type: number, nullable: true}
+        stroboscopic_msd: {type: number, nullable: true}
+        stroboscopic_msd_se: {type: number, nullable: true}
+        stroboscopic_msd_seeds: {type: integer}
+        irreversible_fraction: {type: number, nullable: true}
         job_ids: {type: array, items: {type: integer}}
 
     SweepCreated:

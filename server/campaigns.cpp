@@ -47,7 +47,9 @@ CampaignRows campaign_rows(Store& store, Id id, const std::string& phi0) {
                     number(r[DILATANCY_RESULT_FIELD("delta_phi")]),
                     number(r[DILATANCY_RESULT_FIELD("delta_phi_err")]),
                     number(r[DILATANCY_RESULT_FIELD("phi0")]),
-                    number(r[DILATANCY_RESULT_FIELD("storage_modulus")])};
+                    number(r[DILATANCY_RESULT_FIELD("storage_modulus")]),
+                    number(r[DILATANCY_RESULT_FIELD("stroboscopic_msd")]),
+                    number(r[DILATANCY_RESULT_FIELD("irreversible_fraction")])};
     (row.gamma == 0 ? out.controls : out.rows).push_back(row);
   });
   if (phi0 == "unsheared") {

@@ -57,6 +57,10 @@ constexpr double kPressureSpreadTolerance = 0.25;
 // paper (Ishima & Hayakawa, PRE 101, 042902 (2020)), made operational.
 constexpr int kPlateauPoints = 2;
 constexpr double kSofteningFraction = 0.5;
+// γ_Y, the yielding strain (issue 31): where the stroboscopic displacement of a curve first
+// exceeds kYieldFactor times its reversible floor, the mean square at the curve's smallest
+// γ0,eff (the floor of rattlers and creep, stroboscopic.hpp).
+constexpr double kYieldFactor = 10;
 // Claim 7: slopes d log γ / d log P̂ need pressures spanning at least this factor; "can be scaled
 // by pressure" is a slope of at least kScalingSlope, "little depends" one of at most kFlatSlope
 // in size (a factor 10 in P̂ moves γ_S by at least 10^0.5 ≈ 3 and γ_c by at most 10^0.25 ≈ 1.8).
@@ -119,14 +123,16 @@ struct Point {
   double pressure = 0, mu = 0, gamma = 0;    // the group's key values
   std::vector<long long> job_ids;            // the jobs that gave a finite value, ascending
   Stats delta_phi, storage_modulus;          // over seeds
+  Stats stroboscopic_msd;                    // over seeds
   double delta_phi_err = kNaN, phi0 = kNaN;  // means over seeds
+  double irreversible_fraction = kNaN;       // mean over seeds
   bool usable = false;                       // δφ from at least min_seeds seeds: may decide a test
   bool storage_usable = false;               // G′ likewise
 };
 
 std::vector<Point> group_points(const std::vector<ClaimResult>& results, int min_seeds) {
   struct Samples {
-    std::vector<double> delta_phi, delta_phi_err, phi0, storage_modulus;
+    std::vector<double> delta_phi, delta_phi_err, phi0, storage_modulus, msd, irreversible;
   };
   struct Group {
     std::map<long long, Samples> by_seed;
@@ -149,13 +155,15 @@ std::vector<Point> group_points(const std::vector<ClaimResult>& results, int min
     add(s.delta_phi_err, r.delta_phi_err);
     add(s.phi0, r.phi0);
     add(s.storage_modulus, r.storage_modulus);
+    add(s.msd, r.stroboscopic_msd);
+    add(s.irreversible, r.irreversible_fraction);
   }
 
   std::vector<Point> points;
   for (const auto& [key, g] : groups) {
     // One sample per seed: a deterministic engine gives a repeated seed the same value, which
     // would otherwise shrink the between-seed error towards zero.
-    std::vector<double> delta_phi, delta_phi_err, phi0, storage_modulus;
+    std::vector<double> delta_phi, delta_phi_err, phi0, storage_modulus, msd, irreversible;
     const auto add_mean = [](std::vector<double>& to, const std::vector<double>& of_seed) {
       if (!of_seed.empty()) to.push_back(stats_of(of_seed).mean);
     };
@@ -164,12 +172,16 @@ std::vector<Point> group_points(const std::vector<ClaimResult>& results, int min
       add_mean(delta_phi_err, s.delta_phi_err);
       add_mean(phi0, s.phi0);
       add_mean(storage_modulus, s.storage_modulus);
+      add_mean(msd, s.msd);
+      add_mean(irreversible, s.irreversible);
     }
     Point p;
     std::tie(p.pressure, p.mu, p.gamma) = key;
     p.job_ids.assign(g.job_ids.begin(), g.job_ids.end());
     p.delta_phi = stats_of(delta_phi);
     p.storage_modulus = stats_of(storage_modulus);
+    p.stroboscopic_msd = stats_of(msd);
+    p.irreversible_fraction = stats_of(irreversible).mean;
     p.delta_phi_err = stats_of(delta_phi_err).mean;
     p.phi0 = stats_of(phi0).mean;
     p.usable = p.delta_phi.n >= min_seeds;
@@ -189,6 +201,7 @@ struct Table {
     for (const Point& p : points) {  // sorted by pressure, mu, gamma: each curve comes out sorted
       if (p.delta_phi.n > 0) delta_phi_curves[{p.pressure, p.mu}].push_back(&p);
       if (p.storage_modulus.n > 0) storage_curves[{p.pressure, p.mu}].push_back(&p);
+      if (p.stroboscopic_msd.n > 0 && p.gamma > 0) strobe_curves[{p.pressure, p.mu}].push_back(&p);
     }
   }
   Table(const Table&) = delete;
@@ -197,6 +210,7 @@ struct Table {
   std::vector<Point> points;
   std::map<CurveKey, Curve> delta_phi_curves;  // the points with a finite δφ
   std::map<CurveKey, Curve> storage_curves;    // the points with a finite G′
+  std::map<CurveKey, Curve> strobe_curves;     // the sheared points with a stroboscopic displacement
   double z;
   int min_seeds;
 };
@@ -822,6 +836,10 @@ struct CriticalStrain {
   std::string gamma_s_note;
   const Point* gamma_s_below = nullptr;  // the grid points bracketing γ_S
   const Point* gamma_s_above = nullptr;
+  double gamma_y = kNaN, floor = kNaN;
+  std::string gamma_y_note;
+  const Point* gamma_y_below = nullptr;  // the grid points bracketing γ_Y
+  const Point* gamma_y_above = nullptr;
 };
 
 // γ_c: the smallest grid γ0,eff from which on δφ is significantly negative at it and at every
@@ -896,10 +914,45 @@ void find_softening_strain(const Curve& curve, CriticalStrain& out) {
   out.gamma_s_note = "G′ never falls below half its plateau on the grid";
 }
 
+// γ_Y: where the stroboscopic displacement first exceeds kYieldFactor × its floor (the mean
+// square at the curve's smallest γ0,eff), interpolated linearly in log γ - log ⟨Δr²⟩ between the
+// bracketing grid points; undefined where a point on the way has fewer than min_seeds seeds.
+void find_yielding_strain(const Curve& curve, const Table& t, CriticalStrain& out) {
+  if (curve.size() < 2) {
+    out.gamma_y_note = "fewer than 2 sheared points with a stroboscopic displacement";
+    return;
+  }
+  for (const Point* p : curve)
+    if (p->stroboscopic_msd.n < t.min_seeds) {
+      out.gamma_y_note = "undecided: " + at_point(*p) + " has a stroboscopic displacement from only " +
+                         seeds_text(p->stroboscopic_msd.n);
+      return;
+    }
+  out.floor = curve.front()->stroboscopic_msd.mean;
+  if (!(out.floor > 0)) {
+    out.gamma_y_note = "the reversible floor is not positive";
+    return;
+  }
+  const double target = kYieldFactor * out.floor;
+  for (std::size_t i = 1; i < curve.size(); ++i) {
+    const Point& p = *curve[i];
+    if (p.stroboscopic_msd.mean <= target) continue;
+    const Point& prev = *curve[i - 1];
+    const double m0 = prev.stroboscopic_msd.mean, m1 = p.stroboscopic_msd.mean;
+    const double u = std::log(target / m0) / std::log(m1 / m0);
+    out.gamma_y = std::exp(std::log(prev.gamma) + u * std::log(p.gamma / prev.gamma));
+    out.gamma_y_below = &prev;
+    out.gamma_y_above = &p;
+    return;
+  }
+  out.gamma_y_note = "the stroboscopic displacement never exceeds " + fmt(kYieldFactor) + " × its floor on the grid";
+}
+
 std::vector<CriticalStrain> critical_strains(const Table& t) {
   std::set<CurveKey> keys;
   for (const auto& [key, curve] : t.delta_phi_curves) keys.insert(key);
   for (const auto& [key, curve] : t.storage_curves) keys.insert(key);
+  for (const auto& [key, curve] : t.strobe_curves) keys.insert(key);
   std::vector<CriticalStrain> out;
   for (const CurveKey& key : keys) {
     CriticalStrain s;
@@ -914,6 +967,11 @@ std::vector<CriticalStrain> critical_strains(const Table& t) {
       find_softening_strain(storage->second, s);
     else
       s.gamma_s_note = "no G′";
+    const auto strobe = t.strobe_curves.find(key);
+    if (strobe != t.strobe_curves.end())
+      find_yielding_strain(strobe->second, t, s);
+    else
+      s.gamma_y_note = "no stroboscopic displacement (results of an engine before issue 31)";
     out.push_back(std::move(s));
   }
   return out;
@@ -1084,6 +1142,58 @@ Claim claim_dilatancy_onset_near_the_papers(const Table& t, const std::vector<Cr
   return c;
 }
 
+// Claim 10. Sec. 3: "Note that the trajectories of particles are reversible for the strain
+// amplitude a little larger than γ_S as in Refs. [Bohy17, Otsuki21]. Our results suggest that
+// the critical condition of dilatancy is not related to the softening point but the yielding
+// point." The yielding point measured (issue 31): γ_Y from the stroboscopic displacement.
+Claim claim_onset_follows_yielding(const std::vector<CriticalStrain>& strains) {
+  Claim c = make_claim(
+      10,
+      "At μ = 1 the onset of dilatancy follows the yielding point, not the softening point: the critical strain "
+      "γ_c lies closer to the yielding strain γ_Y than to the softening strain γ_S at every P̂ (Sec. 3, after "
+      "Fig. 4).",
+      "Per P̂ at μ = 1 where γ_c, γ_S (both as in claim 7) and γ_Y are defined: γ_Y = where the stroboscopic "
+      "displacement (the bulk disks' mean square non-affine displacement between consecutive Ωt = 2nπ, mean over "
+      "seeds) first exceeds 10 × its floor, the value at the curve's smallest γ0,eff, interpolated linearly in "
+      "log γ - log ⟨Δr²⟩ (undefined where a point has fewer than min_seeds seeds or it never does). Holds if "
+      "|log(γ_c/γ_Y)| < |log(γ_c/γ_S)| at every such P̂, fails if not at one; not enough data without one. "
+      "Whether γ_Y > γ_S (\"reversible a little above γ_S\") is reported beside, not tested.");
+  Json listed = Json::array();
+  std::vector<std::string> left_out;
+  for (const CriticalStrain& s : strains) {
+    if (!same(s.mu, kFrictionalMu)) continue;
+    const std::string where = at_curve(s.pressure, kFrictionalMu);
+    if (!std::isfinite(s.gamma_c) || !std::isfinite(s.gamma_s) || !std::isfinite(s.gamma_y)) {
+      std::string why;
+      if (!std::isfinite(s.gamma_c)) why += "γ_c undefined (" + s.gamma_c_note + ")";
+      if (!std::isfinite(s.gamma_s)) why += (why.empty() ? "" : ", ") + ("γ_S undefined (" + s.gamma_s_note + ")");
+      if (!std::isfinite(s.gamma_y)) why += (why.empty() ? "" : ", ") + ("γ_Y undefined (" + s.gamma_y_note + ")");
+      left_out.push_back(where + ": " + why);
+      continue;
+    }
+    const double to_y = std::abs(std::log10(s.gamma_c / s.gamma_y)), to_s = std::abs(std::log10(s.gamma_c / s.gamma_s));
+    std::vector<Role> evidence{{s.gamma_c_point, "γ_c at " + where},
+                               {s.gamma_y_below, "γ_Y at " + where + ": grid point below (on the floor)"},
+                               {s.gamma_y_above, "γ_Y at " + where + ": grid point above (past 10 × the floor)"},
+                               {s.gamma_s_below, "γ_S at " + where + ": grid point below"},
+                               {s.gamma_s_above, "γ_S at " + where + ": grid point above"}};
+    c.checks.push_back({to_y < to_s ? Truth::holds : Truth::fails,
+                        where + ": γ_c = " + fmt(s.gamma_c) + ", γ_Y = " + fmt(s.gamma_y) + " (" + fmt(to_y) +
+                            " decades away), γ_S = " + fmt(s.gamma_s) + " (" + fmt(to_s) + " decades away)" +
+                            (s.gamma_y > s.gamma_s ? "; γ_Y > γ_S" : "; γ_Y <= γ_S"),
+                        to_s - to_y, std::move(evidence)});
+    listed.push_back({{"pressure", s.pressure}, {"gamma_c", s.gamma_c}, {"gamma_s", s.gamma_s}, {"gamma_y", s.gamma_y}});
+  }
+  std::string left_out_text;
+  for (const std::string& s : left_out) left_out_text += (left_out_text.empty() ? "" : "; ") + s;
+  if (c.checks.empty())
+    c.checks.push_back(undecided("no P̂ at μ = 1 with γ_c, γ_S and γ_Y all defined" +
+                                 (left_out_text.empty() ? std::string() : ": " + left_out_text)));
+  c.extra["strains"] = listed;
+  c.verdict = combine(Combine::every, c.checks, "no μ = 1 results");
+  return c;
+}
+
 // ---- JSON -------------------------------------------------------------------------------------
 
 Json num(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
@@ -1101,6 +1211,10 @@ Json point_json(const Point& p) {
           {"storage_modulus_se", num(p.storage_modulus.se)},
           {"storage_modulus_seeds", p.storage_modulus.n},
           {"phi0", num(p.phi0)},
+          {"stroboscopic_msd", num(p.stroboscopic_msd.mean)},
+          {"stroboscopic_msd_se", num(p.stroboscopic_msd.se)},
+          {"stroboscopic_msd_seeds", p.stroboscopic_msd.n},
+          {"irreversible_fraction", num(p.irreversible_fraction)},
           {"job_ids", p.job_ids}};
 }
 
@@ -1187,14 +1301,18 @@ Json analyse_claims(const std::vector<ClaimResult>& results, const ClaimOptions&
          {"gamma_s", num(s.gamma_s)},
          {"gamma_s_bracket", s.gamma_s_below ? bracket(s.gamma_s_below->gamma, s.gamma_s_above->gamma) : Json(nullptr)},
          {"gamma_s_note", note(s.gamma_s_note)},
-         {"storage_modulus_plateau", num(s.plateau)}});
+         {"storage_modulus_plateau", num(s.plateau)},
+         {"gamma_y", num(s.gamma_y)},
+         {"gamma_y_bracket", s.gamma_y_below ? bracket(s.gamma_y_below->gamma, s.gamma_y_above->gamma) : Json(nullptr)},
+         {"gamma_y_note", note(s.gamma_y_note)},
+         {"stroboscopic_floor", num(s.floor)}});
 
   Json claims = Json::array();
   for (const Claim& c :
        {claim_onset(table), claim_dilatancy_at_large_strain(table), claim_dilatancy_grows_with_mu(table),
         claim_compaction_at_small_mu(table), claim_compaction_maximum(table), claim_little_pressure_dependence(table),
         claim_critical_strains(strains), claim_no_compaction_at_high_friction(table),
-        claim_dilatancy_onset_near_the_papers(table, strains)})
+        claim_dilatancy_onset_near_the_papers(table, strains), claim_onset_follows_yielding(strains)})
     claims.push_back(claim_json(c));
 
   return {{"z", options.z},          {"min_seeds", options.min_seeds},   {"method", kMethod}, {"points", points},

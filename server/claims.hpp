@@ -23,6 +23,9 @@ struct ClaimResult {
   double delta_phi_err = std::numeric_limits<double>::quiet_NaN();  // the run's own error
   double phi0 = std::numeric_limits<double>::quiet_NaN();
   double storage_modulus = std::numeric_limits<double>::quiet_NaN();
+  // The stroboscopic displacement (issue 31; engine stroboscopic.hpp): NaN from an older engine.
+  double stroboscopic_msd = std::numeric_limits<double>::quiet_NaN();
+  double irreversible_fraction = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct ClaimOptions {
@@ -31,24 +34,27 @@ struct ClaimOptions {
 };
 
 // Groups the results by (pressure, mu, gamma) (values equal to 9 significant digits are one
-// group; the same seed twice in a group is one sample), evaluates the nine claims and returns
+// group; the same seed twice in a group is one sample), evaluates the ten claims and returns
 // the analysis as JSON:
 //   {"z", "min_seeds", "method",
 //    "points": [{"pressure", "mu", "gamma", "seeds", "delta_phi", "delta_phi_se", "delta_phi_sd",
 //                "delta_phi_err", "storage_modulus", "storage_modulus_se", "storage_modulus_seeds",
-//                "phi0", "job_ids"}],                           sorted by pressure, mu, gamma
+//                "phi0", "stroboscopic_msd", "stroboscopic_msd_se", "stroboscopic_msd_seeds",
+//                "irreversible_fraction", "job_ids"}],          sorted by pressure, mu, gamma
 //    "delta_phi_max": [{"pressure", "mu", "gamma", "delta_phi", "delta_phi_se", "seeds",
 //                       "complete", "job_ids"}],                one per (P̂, μ)
 //    "critical_strains": [{"pressure", "mu", "gamma_c", "gamma_c_bracket", "gamma_c_note",
 //                          "gamma_s", "gamma_s_bracket", "gamma_s_note",
-//                          "storage_modulus_plateau"}],          one per (P̂, μ)
-//    "claims": [{"id", "statement", "verdict", "test", "reason",  ids 1..9
+//                          "storage_modulus_plateau", "gamma_y", "gamma_y_bracket",
+//                          "gamma_y_note", "stroboscopic_floor"}],  one per (P̂, μ)
+//    "claims": [{"id", "statement", "verdict", "test", "reason",  ids 1..10
 //                "checks": [{"verdict", "text"}],                  what was tested, one line each
 //                "evidence": [{"pressure", "mu", "gamma", "delta_phi", "delta_phi_se", "seeds",
 //                              "storage_modulus", "storage_modulus_se", "job_ids", "role"}],
 //                claim 5: "parts": [{"part": "a".."d", "statement", "verdict", "reason", "checks"}],
 //                claim 7, when computed: "slopes": {"gamma_s", "gamma_c", "pressures"},
-//                claim 9: "onsets": [{"pressure", "gamma_c", "decades_from_paper"}]}]}
+//                claim 9: "onsets": [{"pressure", "gamma_c", "decades_from_paper"}],
+//                claim 10: "strains": [{"pressure", "gamma_c", "gamma_s", "gamma_y"}]}]}
 // Numbers are numbers; NaN and undefined values are null. verdict: "holds", "fails" or
 // "not enough data". Throws std::invalid_argument unless z is finite and positive and
 // min_seeds >= 2 (a between-seed standard error needs two seeds).

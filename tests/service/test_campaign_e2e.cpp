@@ -165,7 +165,7 @@ TEST_F(Campaign, TheReportChecksEveryClaimOnTheStoredResults) {
   const long long id = created["id"];
   wait_sweep_state(api, id, "done", 120s);
   const Json report = api.get_ok("/api/campaigns/" + std::to_string(id) + "/report");
-  ASSERT_EQ(report["claims"].size(), 9u) << report.dump();
+  ASSERT_EQ(report["claims"].size(), 10u) << report.dump();
   std::set<std::string> verdicts{"holds", "fails", "not enough data"};
   for (const Json& c : report["claims"]) EXPECT_TRUE(verdicts.count(c["verdict"].get<std::string>())) << c.dump();
   // Claim 7 needs μ = 1 at two pressures a decade apart and G′ at small strains: with

@@ -49,7 +49,12 @@ struct Model {
   // G′ = 1/(1 + (γ0,eff/γ_S)^2), γ_S = softening·(P̂/2e-3)^softening_pressure_exponent.
   double softening = 1e-3;
   double softening_pressure_exponent = 1;
-  double storage_noise = 0.01;                          // relative seed-to-seed sd of G′
+  double storage_noise = 0.01;                          // relative seed-to-seed sd of G′ (and of ⟨Δr²⟩)
+  // The stroboscopic displacement (claim 10): a floor of rattlers and creep, rising past the
+  // yielding point as msd_floor·(1 + (γ0,eff/γ_y)^4), γ_y = yielding·(P̂/2e-3)^yielding_pressure_exponent.
+  double msd_floor = 1e-6;
+  double yielding = 2e-4;
+  double yielding_pressure_exponent = 0;
   std::function<double(double, double, double)> extra;  // added to δφ(P̂, μ, γ0,eff)
 
   double delta_phi(double pressure, double mu, double gamma) const {
@@ -71,6 +76,11 @@ struct Model {
       value = height * bump - depth * rise;
     }
     return value + (extra ? extra(pressure, mu, gamma) : 0.0);
+  }
+
+  double stroboscopic_msd(double pressure, double gamma) const {
+    const double gamma_y = yielding * std::pow(pressure / 2e-3, yielding_pressure_exponent);
+    return msd_floor * (1 + std::pow(gamma / gamma_y, 4));
   }
 
   double storage_modulus(double pressure, double gamma) const {
@@ -104,7 +114,8 @@ std::vector<ClaimResult> make_table(const Model& m, const Grid& grid = {}) {
         for (int s = 0; s < grid.seeds; ++s) {
           const double u = seed_offset(s, grid.seeds);
           rows.push_back({job++, pressure, gamma, mu, s, m.delta_phi(pressure, mu, gamma) + m.noise * u, m.run_error,
-                          0.84, m.storage_modulus(pressure, gamma) * (1 + m.storage_noise * u)});
+                          0.84, m.storage_modulus(pressure, gamma) * (1 + m.storage_noise * u),
+                          m.stroboscopic_msd(pressure, gamma) * (1 + m.storage_noise * u), 0.0});
         }
       }
   return rows;
@@ -153,13 +164,13 @@ using Verdicts = std::vector<std::string>;
 
 TEST(Claims, ThePapersPictureHoldsEveryClaim) {
   const Json a = analyse_claims(make_table(Model{}));
-  EXPECT_EQ(verdicts(a), Verdicts(9, H)) << dump_reasons(a);
+  EXPECT_EQ(verdicts(a), Verdicts(10, H)) << dump_reasons(a);
   EXPECT_EQ(a.at("z"), 2.0);
   EXPECT_EQ(a.at("min_seeds"), 3);
   for (const char* key : {"statement", "test", "reason", "evidence", "checks"})
     for (const Json& c : a.at("claims")) EXPECT_TRUE(c.contains(key)) << key;
-  ASSERT_EQ(a.at("claims").size(), 9u);
-  for (int id = 1; id <= 9; ++id) EXPECT_EQ(a.at("claims")[id - 1].at("id"), id);
+  ASSERT_EQ(a.at("claims").size(), 10u);
+  for (int id = 1; id <= 10; ++id) EXPECT_EQ(a.at("claims")[id - 1].at("id"), id);
   for (const Json& p : claim(a, 5).at("parts")) EXPECT_EQ(p.at("verdict"), H) << p.dump();
 }
 
@@ -268,7 +279,7 @@ TEST(Claims, NaNResultsAreIgnored) {
   rows.push_back({9004, 2e-3, kNaN, 1.0, 96, 0.5, 1e-5, 0.84, 0.5});
   const Json a = analyse_claims(rows);
   EXPECT_EQ(a.at("points").size(), before);
-  EXPECT_EQ(verdicts(a), Verdicts(9, H)) << dump_reasons(a);
+  EXPECT_EQ(verdicts(a), Verdicts(10, H)) << dump_reasons(a);
   const Json* p = find_point(a, 2e-3, 1.0, 1e-2);
   ASSERT_TRUE(p);
   EXPECT_EQ(p->at("seeds"), 3);                  // δφ from the three good seeds only
@@ -295,7 +306,7 @@ TEST(Claims, OneSeedPerPointDecidesNothing) {
   Grid grid;
   grid.seeds = 1;
   const Json a = analyse_claims(make_table(Model{}, grid));
-  EXPECT_EQ(verdicts(a), Verdicts(9, N)) << dump_reasons(a);
+  EXPECT_EQ(verdicts(a), Verdicts(10, N)) << dump_reasons(a);
   for (const Json& c : a.at("claims")) EXPECT_FALSE(c.at("reason").get<std::string>().empty());
 }
 
@@ -303,9 +314,9 @@ TEST(Claims, MinSeedsIsTheThreshold) {
   Grid grid;
   grid.seeds = 2;
   const std::vector<ClaimResult> rows = make_table(Model{}, grid);
-  EXPECT_EQ(verdicts(analyse_claims(rows)), Verdicts(9, N));
+  EXPECT_EQ(verdicts(analyse_claims(rows)), Verdicts(10, N));
   const Json a = analyse_claims(rows, ClaimOptions{2.0, 2});
-  EXPECT_EQ(verdicts(a), Verdicts(9, H)) << dump_reasons(a);
+  EXPECT_EQ(verdicts(a), Verdicts(10, H)) << dump_reasons(a);
   EXPECT_EQ(a.at("min_seeds"), 2);
 }
 
@@ -314,7 +325,7 @@ TEST(Claims, NoResultsIsNotEnoughData) {
   EXPECT_TRUE(a.at("points").empty());
   EXPECT_TRUE(a.at("delta_phi_max").empty());
   EXPECT_TRUE(a.at("critical_strains").empty());
-  EXPECT_EQ(verdicts(a), Verdicts(9, N)) << dump_reasons(a);
+  EXPECT_EQ(verdicts(a), Verdicts(10, N)) << dump_reasons(a);
 }
 
 TEST(Claims, MissingSmallStrainsLeaveClaim1Undecided) {
@@ -381,7 +392,7 @@ TEST(Claims, Claim1FailsWhenSmallStrainsMoveTheDensity) {
   const Json a = analyse_claims(make_table(m));
   // 5c fails too: δφ_max at μ = 0.4 ... 1, P̂ = 2e-3 is now this compaction.
   // 8 fails too: that compaction is at μ = 1.
-  EXPECT_EQ(verdicts(a), (Verdicts{F, H, H, H, F, H, H, F, H})) << dump_reasons(a);
+  EXPECT_EQ(verdicts(a), (Verdicts{F, H, H, H, F, H, H, F, H, H})) << dump_reasons(a);
   EXPECT_EQ(part(a, "c").at("verdict"), F);
   EXPECT_NE(claim(a, 1).at("reason").get<std::string>().find("significantly nonzero"), std::string::npos);
 }
@@ -459,7 +470,7 @@ TEST(Claims, Claim4FailsWithoutCompaction) {
   m.compaction = 0;
   const Json a = analyse_claims(make_table(m));
   // 5a still holds (δφ_max = 0 at both pressures), 5b fails (nothing to differ), 5d fails.
-  EXPECT_EQ(verdicts(a), (Verdicts{H, H, H, F, F, H, H, H, H})) << dump_reasons(a);
+  EXPECT_EQ(verdicts(a), (Verdicts{H, H, H, F, F, H, H, H, H, H})) << dump_reasons(a);
   EXPECT_EQ(part(a, "a").at("verdict"), H);
   EXPECT_EQ(part(a, "b").at("verdict"), F);
   EXPECT_EQ(part(a, "d").at("verdict"), F);
@@ -719,4 +730,52 @@ TEST(Claims, BadOptionsAreRejected) {
   EXPECT_THROW(analyse_claims({}, ClaimOptions{2.0, 1}), std::invalid_argument);
 }
 
+// ---- Claim 10: the onset follows the yielding point --------------------------------------------
+
+// γ_Y by hand: the floor is ⟨Δr²⟩ at the curve's smallest γ0,eff; γ_Y is where ⟨Δr²⟩ crosses 10×
+// it, linear in log γ - log ⟨Δr²⟩ between the grid points around the crossing. The seeds' offsets
+// have mean 0, so the means are the model's values.
+TEST(Claims, YieldingStrainByHand) {
+  const Model m;
+  const Json a = analyse_claims(make_table(m));
+  const Grid g;
+  for (const Json& s : a.at("critical_strains")) {
+    if (s.at("mu") != 1.0) continue;
+    const double pressure = s.at("pressure");
+    const double floor = m.stroboscopic_msd(pressure, g.gammas.front());
+    EXPECT_NEAR(s.at("stroboscopic_floor").get<double>(), floor, 1e-12 * floor);
+    std::size_t i = 1;
+    while (m.stroboscopic_msd(pressure, g.gammas[i]) <= 10 * floor) ++i;
+    const double g0 = g.gammas[i - 1], g1 = g.gammas[i];
+    const double m0 = m.stroboscopic_msd(pressure, g0), m1 = m.stroboscopic_msd(pressure, g1);
+    const double expected = std::exp(std::log(g0) + std::log(10 * floor / m0) / std::log(m1 / m0) * std::log(g1 / g0));
+    EXPECT_NEAR(s.at("gamma_y").get<double>(), expected, 1e-9 * expected) << s.dump();
+    EXPECT_EQ(s.at("gamma_y_bracket"), Json({g0, g1}));
+  }
+  const Json& listed = claim(a, 10).at("strains");
+  ASSERT_EQ(listed.size(), 3u) << claim(a, 10).dump();  // the three pressures at μ = 1
+}
+
+TEST(Claims, Claim10FailsWhenTheOnsetFollowsTheSofteningPoint) {
+  Model m;
+  m.yielding = 3e-2;  // yielding two decades past the onset at 3e-4, γ_S at 1e-3 … 1e-5
+  const Json a = analyse_claims(make_table(m));
+  EXPECT_EQ(verdict(a, 10), F) << claim(a, 10).at("reason");
+  for (int id = 1; id <= 9; ++id) EXPECT_EQ(verdict(a, id), H) << id << ": " << claim(a, id).at("reason");
+}
+
+TEST(Claims, Claim10NeedsTheStroboscopicDisplacement) {
+  std::vector<ClaimResult> rows = make_table(Model{});
+  for (ClaimResult& r : rows) r.stroboscopic_msd = kNaN;  // an engine before issue 31
+  const Json a = analyse_claims(rows);
+  EXPECT_EQ(verdict(a, 10), N);
+  EXPECT_NE(claim(a, 10).at("reason").get<std::string>().find("γ_Y undefined"), std::string::npos)
+      << claim(a, 10).at("reason");
+  for (const Json& s : a.at("critical_strains")) EXPECT_TRUE(s.at("gamma_y").is_null());
+  Grid two;
+  two.seeds = 2;  // under min_seeds: undecided too
+  EXPECT_EQ(verdict(analyse_claims(make_table(Model{}, two)), 10), N);
+}
+
 }  // namespace
+

@@ -289,7 +289,7 @@ const REPORT = {
     { pressure: 2e-5, mu: 1, gamma: 1e-2, delta_phi: -0.001, delta_phi_se: 2e-4, seeds: 3, complete: false, job_ids: [6] },
   ],
   critical_strains: [
-    { pressure: 2e-3, mu: 1, gamma_c: 1e-2, gamma_c_bracket: [1e-4, 1e-2], gamma_c_note: null, gamma_s: 3e-3, gamma_s_bracket: [1e-4, 1e-2], gamma_s_note: null, storage_modulus_plateau: 0.1 },
+    { pressure: 2e-3, mu: 1, gamma_c: 1e-2, gamma_c_bracket: [1e-4, 1e-2], gamma_c_note: null, gamma_s: 3e-3, gamma_s_bracket: [1e-4, 1e-2], gamma_s_note: null, storage_modulus_plateau: 0.1, gamma_y: 5e-3, gamma_y_bracket: [1e-4, 1e-2], gamma_y_note: null },
     { pressure: 2e-4, mu: 1, gamma_c: 1e-2, gamma_c_bracket: [1e-4, 1e-2], gamma_c_note: null, gamma_s: null, gamma_s_bracket: null, gamma_s_note: 'fewer than 3 points with G′', storage_modulus_plateau: null },
     { pressure: 2e-5, mu: 1, gamma_c: null, gamma_c_bracket: null, gamma_c_note: 'at the smallest γ0,eff of the grid', gamma_s: null, gamma_s_bracket: null, gamma_s_note: null, storage_modulus_plateau: null },
     { pressure: 2e-4, mu: 0.1, gamma_c: 1, gamma_c_bracket: [1e-2, 1], gamma_c_note: null, gamma_s: null, gamma_s_bracket: null, gamma_s_note: 'x', storage_modulus_plateau: null },
@@ -406,6 +406,10 @@ test('report: γ_c and γ_S against P̂ at μ = 1 with their grid brackets; unde
   assert.deepEqual(cs.gammaS.x, [2e-3]);
   assert.ok(Math.abs(cs.gammaS.minus[0] - (3e-3 - 1e-4)) < 1e-15 && Math.abs(cs.gammaS.plus[0] - (1e-2 - 3e-3)) < 1e-15);
   assert.deepEqual(cs.notes.map((n) => [n.pressure, n.which]), [[2e-5, 'γ_c'], [2e-4, 'γ_S']]);
+  // γ_Y (claim 10) where the report has it; an older report without it has none.
+  assert.deepEqual(cs.gammaY.x, [2e-3]);
+  assert.deepEqual(cs.gammaY.y, [5e-3]);
+  assert.ok(Math.abs(cs.gammaY.minus[0] - (5e-3 - 1e-4)) < 1e-15 && Math.abs(cs.gammaY.plus[0] - (1e-2 - 5e-3)) < 1e-15);
   assert.deepEqual(cs.slopes, { gamma_s: 1.1, gamma_c: 0.05, pressures: [2e-4, 2e-3] });
   assert.deepEqual(r.criticalStrainSeries(REPORT, 0.1).gammaC.x, [2e-4]);
   assert.deepEqual(r.criticalStrainSeries({}).gammaC, { x: [], y: [], minus: [], plus: [] });

@@ -214,7 +214,7 @@ async function run() {
       id: Number(r.dataset.claimId), verdict: r.querySelector('.claim-verdict .verdict')?.textContent,
       statement: r.querySelector('.claim-statement').textContent, test: r.querySelector('.claim-test').textContent,
     })));
-    check(claims.length === 9, `the claims table has ${claims.length} rows`);
+    check(claims.length === 10, `the claims table has ${claims.length} rows`);
     claims.forEach((c, i) => {
       const want = report.claims.find((x) => x.id === c.id);
       check(c.id === i + 1 && VERDICTS.includes(c.verdict) && want && c.verdict === want.verdict && c.statement === want.statement && c.test === want.test,
@@ -319,7 +319,7 @@ async function run() {
     check(scripts.length === 1 && !/<link\b[^>]*stylesheet/i.test(html) && !/\ssrc="(?!data:)/.test(html), `the HTML needs outside resources: ${scripts.join(' ')}`);
     const svgs = (html.match(/<svg\b[^>]*class="main-svg"/g) || []).length;
     check(svgs >= 5 && /<style>[\s\S]*\.report-figures/.test(html) && /<img[^>]+src="data:image\/png;base64,/.test(html), `the HTML has ${svgs} plotly SVGs, its CSS or the snapshot missing`);
-    check((html.match(/class="claim-row /g) || []).length === 9, 'the HTML\'s claims table does not have 9 rows');
+    check((html.match(/class="claim-row /g) || []).length === 10, 'the HTML\'s claims table does not have 10 rows');
     log(`downloads: JSON = the report (${reportRes.bytes.length} bytes); HTML ${html.length} chars, ${svgs} inline SVGs, the report embedded${embedded[1] ? ' (escaped)' : ' verbatim'}`);
     // The HTML on its own, no JavaScript: the figures are there and sized.
     const bare = await browser.newContext({ javaScriptEnabled: false, viewport: { width: 1200, height: 900 } });

@@ -203,7 +203,8 @@ export function fig3Curves(report, { logX = true } = {}) {
   }).filter((c) => c.x.length || c.offAxis.length);
 }
 
-// γ_c and γ_S against P̂ at μ (claim 7's μ = 1 by default): {mu, gammaC, gammaS, notes, slopes}.
+// γ_c, γ_S and γ_Y against P̂ at μ (claims 7 and 10's μ = 1 by default): {mu, gammaC, gammaS,
+// gammaY, notes, slopes}.
 // Each series: x = P̂, y = the strain, minus/plus = the bracket around it on the grid (γ_c's
 // bracket is [the previous grid γ0,eff, γ_c]; γ_S's the two grid points around it). notes: the
 // server's reason where a strain is undefined, per pressure.
@@ -234,11 +235,14 @@ export function criticalStrainSeries(report, mu = PAPER_FIG4_MU) {
   for (const r of rows) {
     if (!(isNum(r.gamma_c) && r.gamma_c > 0) && r.gamma_c_note) notes.push({ pressure: r.pressure, which: 'γ_c', note: r.gamma_c_note });
     if (!(isNum(r.gamma_s) && r.gamma_s > 0) && r.gamma_s_note) notes.push({ pressure: r.pressure, which: 'γ_S', note: r.gamma_s_note });
+    if (!(isNum(r.gamma_y) && r.gamma_y > 0) && r.gamma_y_note) notes.push({ pressure: r.pressure, which: 'γ_Y', note: r.gamma_y_note });
   }
   const claim7 = (report?.claims || []).find((c) => c.id === 7);
   const claim9 = (report?.claims || []).find((c) => c.id === 9);
   return {
-    mu, rows, gammaC: series('gamma_c', 'gamma_c_bracket'), gammaS: series('gamma_s', 'gamma_s_bracket'), notes,
+    mu, rows, gammaC: series('gamma_c', 'gamma_c_bracket'), gammaS: series('gamma_s', 'gamma_s_bracket'),
+    // γ_Y, the yielding strain from the stroboscopic displacement (claim 10, issue 31).
+    gammaY: series('gamma_y', 'gamma_y_bracket'), notes,
     slopes: claim7?.slopes ?? null,
     // Claim 9: where γ_c stands against the paper's onset of dilatancy at μ = 1, 1e-4 (Fig. 4).
     paperOnset: PAPER_ONSET_GAMMA, onsets: Array.isArray(claim9?.onsets) ? claim9.onsets : [],

@@ -165,6 +165,7 @@ function drawFigures(report) {
   });
   if (cs.gammaC.x.length) tc.push(series(cs.gammaC, 'γ_c (dilatancy sets in)', 'circle', '#2166ac'));
   if (cs.gammaS.x.length) tc.push(series(cs.gammaS, 'γ_S (G′ softens)', 'square-open', '#b2182b'));
+  if (cs.gammaY.x.length) tc.push(series(cs.gammaY, 'γ_Y (disks stop coming back)', 'diamond', '#1b7837'));
   const pressures = gridValues(report, 'pressure').filter((v) => v > 0);
   if (tc.length && pressures.length) {
     tc.push({
@@ -186,7 +187,7 @@ function drawFigures(report) {
   const late = onsets.length
     ? ` γ_c against the paper's 1e-4 (claim 9): ${onsets.map((o) => `${num(o.decades_from_paper, 2)} decades at P̂ = ${num(o.pressure)}`).join(', ')}.` : '';
   const notes = cs.notes.length ? ` Not defined: ${cs.notes.map((n) => `${n.which} at P̂ = ${num(n.pressure)} (${n.note})`).join('; ')}.` : '';
-  $('rc-critical').textContent = `γ_c: the smallest γ0,eff beyond which δφ stays negative beyond its error; γ_S: where G′ falls below half its plateau (the companion paper's softening point), at μ = ${num(cs.mu)}. ` +
+  $('rc-critical').textContent = `γ_c: the smallest γ0,eff beyond which δφ stays negative beyond its error; γ_S: where G′ falls below half its plateau (the companion paper's softening point); γ_Y: where the stroboscopic displacement first exceeds 10× its floor (the yielding point, claim 10), at μ = ${num(cs.mu)}. ` +
     `Bars: the grid points that bracket each.${slopes}${late}${notes}`;
 
   drawPhiIni(report, muColour);
@@ -197,11 +198,12 @@ function drawFigures(report) {
     ? [num(v, 3), Array.isArray(b) ? el('span', { class: 'hint' }, ` in [${num(b[0])}, ${num(b[1])}]`) : null]
     : el('span', { class: 'hint' }, note || '—'));
   $('report-strains').replaceChildren(rows.length ? el('table', { class: 'table compact' },
-    el('thead', {}, el('tr', {}, ['P̂', 'μ', 'γ_c', 'γ_S', 'G′ plateau'].map((h) => el('th', {}, h)))),
+    el('thead', {}, el('tr', {}, ['P̂', 'μ', 'γ_c', 'γ_S', 'γ_Y', 'G′ plateau'].map((h) => el('th', {}, h)))),
     el('tbody', {}, rows.map((r) => el('tr', {},
       el('td', {}, num(r.pressure)), el('td', {}, num(r.mu)),
       el('td', { class: 'wrap-cell' }, strain(r.gamma_c, r.gamma_c_bracket, r.gamma_c_note)),
       el('td', { class: 'wrap-cell' }, strain(r.gamma_s, r.gamma_s_bracket, r.gamma_s_note)),
+      el('td', { class: 'wrap-cell' }, strain(r.gamma_y, r.gamma_y_bracket, r.gamma_y_note)),
       el('td', {}, num(r.storage_modulus_plateau, 3))))))
     : el('p', { class: 'hint' }, 'none yet'));
 
