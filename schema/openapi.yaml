@@ -121,7 +121,7 @@ paths:
       operationId: listResultFields
       summary: The measured quantities of a result, as one table
       description: |
-        Issue 31: the one list (server/result_fields.hpp) that names every measured field of a
+        Issue 31: the one list (engine/include/dilatancy/result_fields.hpp) that names every measured field of a
         result: the keys of a `GET /api/results` row and of the CSV after the point, the means
         of `GET /api/results/aggregate`, the columns the Python client reads and the quantities
         the page can plot. `required`: every result has it (a number or null); otherwise results

@@ -29,7 +29,7 @@ nlohmann::json to_json(const JobEventRecord& e);  // {"id", "sweep_id", "state",
 nlohmann::json checkpoint_json(std::int64_t job, const CheckpointRow& c);
 
 nlohmann::json to_json(const ResultRecord& r);   // a row of GET /api/results
-// GET /api/result-fields: the table of measured fields (result_fields.hpp).
+// GET /api/result-fields: the table of measured fields (dilatancy/result_fields.hpp).
 nlohmann::json result_fields_json();
 nlohmann::json to_json(const ResultOrigin& o);   // {"preset", "git_commit", ..., "wall_time_s"}
 // {"results", "total", "limit", "offset", "next_offset": null on the last page}

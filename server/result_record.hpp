@@ -1,6 +1,6 @@
 #pragma once
 // A result as the store writes it and reads it back (issue 31: one record for both doors). Its
-// measured values follow the one table of result fields (result_fields.hpp); records_json.hpp
+// measured values follow the one table of result fields (dilatancy/result_fields.hpp); records_json.hpp
 // makes its JSON. What the store reads back for a route fills the identity, the point, the
 // values, the engine version and the time; the rest is what a worker or an import reports.
 #include <cstdint>
@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-#include "result_fields.hpp"
+#include "dilatancy/result_fields.hpp"
 
 namespace dilatancy::service {
 

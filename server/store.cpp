@@ -75,7 +75,7 @@ std::string results_from(const ResultFilter& f, bool with_sweep = false) {
 }
 
 // The result routes' columns: the job, the point, every measured field of the table
-// (result_fields.hpp) by its name, the engine version and the time. Columns after these in a
+// (dilatancy/result_fields.hpp) by its name, the engine version and the time. Columns after these in a
 // statement start at kResultColumnCount.
 constexpr std::size_t kResultColumnCount = 6 + kResultFieldCount + 2;
 const std::string& result_columns() {
@@ -247,7 +247,7 @@ Store::Store(const std::string& path) : db_(inspect_database_file(path)) {
   add_result_columns();
 }
 
-// The measured fields' columns follow the table (result_fields.hpp), not a migration: a field
+// The measured fields' columns follow the table (dilatancy/result_fields.hpp), not a migration: a field
 // the results table lacks gets its column, filled from each stored result's JSON where the
 // engine that computed it reported the field (the JSON is kept whole), so adding a quantity is
 // an entry in the table. Names come from the compiled table, never from input.
@@ -719,13 +719,24 @@ std::vector<JobChange> Store::store_result_in(Id job_id, const ResultRecord& r, 
   db_.prepare("UPDATE workers SET last_seen = ?2 WHERE id = ?1").bind(1, r.worker_id).bind(2, now).run();
 
   auto ins = db_.prepare(result_insert());
-  int k = 1;
-  ins.bind(k++, identity).bind(k++, job_id).bind(k++, r.pressure).bind(k++, r.gamma).bind(k++, r.mu);
-  ins.bind(k++, r.seed);
-  for (const std::optional<double>& v : r.values) ins.bind(k++, v);
-  ins.bind(k++, r.result_json).bind(k++, r.engine_version).bind(k++, r.git_commit).bind(k++, r.build_type);
-  ins.bind(k++, r.host).bind(k++, r.worker_id).bind(k++, r.started_at).bind(k++, r.finished_at);
-  ins.bind(k++, r.wall_time_s).bind(k++, r.snapshot_json).bind(k++, r.slurm_job).bind(k++, r.cpu_time_s);
+  // In result_insert()'s order: the point, every measured field, then what was reported.
+  int k = 0;
+  const auto bind = [&](const auto& v) { ins.bind(++k, v); };
+  bind(identity);
+  bind(job_id);
+  bind(r.pressure);
+  bind(r.gamma);
+  bind(r.mu);
+  bind(r.seed);
+  for (const std::optional<double>& v : r.values) bind(v);
+  for (const std::string* t : {&r.result_json, &r.engine_version, &r.git_commit, &r.build_type, &r.host, &r.worker_id})
+    bind(*t);
+  bind(r.started_at);
+  bind(r.finished_at);
+  bind(r.wall_time_s);
+  bind(r.snapshot_json);
+  bind(r.slurm_job);
+  bind(r.cpu_time_s);
   ins.run();
   *duplicate = db_.changes() == 0;
 

@@ -276,7 +276,7 @@ class Store {
   std::optional<JobChange> fail_in(const Hold& h, const std::string& error, bool retryable, double now);
   // recent_cost_ratio with the lock held, over `measured` (r.cpu_time_s or r.wall_time_s).
   CostRatio recent_ratio(const char* measured, int window);
-  // At open: a column for each measured field of result_fields.hpp the results table lacks.
+  // At open: a column for each measured field of dilatancy/result_fields.hpp the results table lacks.
   void add_result_columns();
 
   std::mutex mutex_;

@@ -32,7 +32,9 @@ std::optional<RefinementRoundRecord> last_round_of(sql::Connection& db, Id sweep
 }
 
 int active_jobs(sql::Connection& db, Id sweep) {
-  auto st = db.prepare("SELECT COUNT(*) FROM jobs WHERE sweep_id = ?1 AND state IN " + store_sql::unfinished());
+  std::string sql = "SELECT COUNT(*) FROM jobs WHERE sweep_id = ?1 AND state IN ";
+  sql += store_sql::unfinished();
+  auto st = db.prepare(sql);
   st.bind(1, sweep);
   st.step();
   return static_cast<int>(st.integer(0));
@@ -168,10 +170,11 @@ int Store::unfinished_jobs(Id sweep) {
 
 double Store::spent_cpu_s(Id sweep) {
   std::lock_guard lock(mutex_);
-  auto st = db_.prepare(
+  std::string sql =
       "SELECT coalesce(SUM(coalesce(r.cpu_time_s, r.wall_time_s)), 0) FROM jobs j JOIN results r"
-      " ON r.id = j.result_id AND r.job_id = j.id WHERE j.sweep_id = ?1 AND j.state = " +
-      store_sql::sql_state(JobState::done));
+      " ON r.id = j.result_id AND r.job_id = j.id WHERE j.sweep_id = ?1 AND j.state = ";
+  sql += store_sql::sql_state(JobState::done);
+  auto st = db_.prepare(sql);
   st.bind(1, sweep);
   st.step();
   return st.real(0);

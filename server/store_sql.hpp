@@ -12,7 +12,12 @@ namespace dilatancy::service::store_sql {
 // A state as an SQL literal ('queued'), and a set of them ("('queued', 'running')"): the
 // statements name states through JobState, and the text SQLite sees is the one it saw when
 // they were spelled out (the same plans, jobs_queue and jobs_by_sweep serving them).
-inline std::string sql_state(JobState s) { return "'" + std::string(to_string(s)) + "'"; }
+inline std::string sql_state(JobState s) {
+  std::string out = "'";  // piecewise: "'" + a std::string trips a false -Wrestrict in GCC 12
+  out += to_string(s);
+  out += '\'';
+  return out;
+}
 inline std::string sql_states(std::initializer_list<JobState> states) {
   std::string out;
   for (JobState s : states) out += (out.empty() ? "(" : ", ") + sql_state(s);

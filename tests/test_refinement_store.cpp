@@ -3,8 +3,6 @@
 // on the same SQLite file and the service resumed, again and from several threads at once.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
-#include <filesystem>
 #include <string>
 #include <thread>
 #include <vector>
@@ -12,21 +10,11 @@
 #include "events.hpp"
 #include "service.hpp"
 #include "store.hpp"
+#include "temp_database.hpp"
 
 namespace dilatancy::service {
 namespace {
 
-namespace fs = std::filesystem;
-
-struct TempFile {
-  fs::path dir;
-  TempFile() {
-    char pattern[] = "/tmp/dilatancy-refinement-XXXXXX";
-    dir = mkdtemp(pattern);
-  }
-  ~TempFile() { fs::remove_all(dir); }
-  std::string db() const { return (dir / "db.sqlite").string(); }
-};
 
 nlohmann::json adaptive_body() {
   return {{"name", "adaptive"},
@@ -68,7 +56,7 @@ int run_queue_without_planning(Store& store) {
 }
 
 TEST(RefinementStore, ARoundLeftUnplannedIsPlannedOnceAfterARestart) {
-  TempFile tmp;
+  testing::TempDatabase tmp;
   long long id = 0;
   {
     Store store(tmp.db());

@@ -4,29 +4,17 @@
 // filled from each stored result's JSON where the engine reported the field, null elsewhere.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
-#include <filesystem>
 #include <string>
 
 #include "events.hpp"
 #include "service.hpp"
 #include "sqlite.hpp"
 #include "store.hpp"
+#include "temp_database.hpp"
 
 namespace dilatancy::service {
 namespace {
 
-namespace fs = std::filesystem;
-
-struct TempDir {
-  fs::path dir;
-  TempDir() {
-    char pattern[] = "/tmp/dilatancy-fields-XXXXXX";
-    dir = mkdtemp(pattern);
-  }
-  ~TempDir() { fs::remove_all(dir); }
-  std::string db() const { return (dir / "db.sqlite").string(); }
-};
 
 // Stores every queued job with a result whose JSON reports `msd` for the stroboscopic
 // displacement where msd >= 0 and lacks the key where msd < 0 (an older engine's).
@@ -62,7 +50,7 @@ nlohmann::json sweep(const char* name, double gamma = 0.01) {
 TEST(ResultFields, EveryFieldIsAColumnReadBackByName) {
   static_assert(DILATANCY_RESULT_FIELD("delta_phi") == 0);
   EXPECT_EQ(result_field_index("no_such_field"), kResultFieldCount);
-  TempDir tmp;
+  testing::TempDatabase tmp;
   Store store(tmp.db());
   EventHub events(16);
   Service service(store, events, ServiceConfig{});
@@ -80,7 +68,7 @@ TEST(ResultFields, EveryFieldIsAColumnReadBackByName) {
 }
 
 TEST(ResultFields, AMissingColumnIsAddedAndFilledFromTheStoredResults) {
-  TempDir tmp;
+  testing::TempDatabase tmp;
   {
     Store store(tmp.db());
     EventHub events(16);

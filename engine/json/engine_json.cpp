@@ -15,6 +15,7 @@
 #include "dilatancy/dump.hpp"
 #include "dilatancy/errors.hpp"
 #include "dilatancy/observables.hpp"
+#include "dilatancy/result_fields.hpp"
 #include "dilatancy/version.hpp"
 #include "object_reader.hpp"
 
@@ -335,15 +336,9 @@ Json to_json(const ProtocolResult& r) {
   const Relaxation& rx = r.relaxation;
   Json out = Json::object();
   out["kind"] = "protocol";
-  out["delta_phi"] = number(r.delta_phi);
-  out["delta_phi_err"] = number(r.delta_phi_err);
-  out["phi0"] = number(r.phi0);
+  for (const ResultField& f : kResultFields) out[f.name] = number(f.get(r));  // the measured quantities
   out["phi_cycles"] = numbers(r.phi_cycles);
   out["transient_phi_cycles"] = numbers(r.transient_phi_cycles);
-  out["storage_modulus"] = number(r.storage_modulus);
-  out["loss_modulus"] = number(r.loss_modulus);
-  out["stroboscopic_msd"] = number(r.stroboscopic_msd);
-  out["irreversible_fraction"] = number(r.irreversible_fraction);
   out["stroboscopic_msd_cycles"] = numbers(r.stroboscopic_msd_cycles);
   out["irreversible_fraction_cycles"] = numbers(r.irreversible_fraction_cycles);
   out["params"] = to_json(r.params);
