@@ -271,6 +271,10 @@ async function run() {
     check(dl.results.length === 6 && dl.results.every((r, i) => r.job_id === results.results[i].job_id), 'the JSON download is not /api/results');
     const tableRows = await page.$$eval('#results-table tbody tr', (rs) => rs.length);
     check(tableRows === 6, `results table has ${tableRows} rows`);
+    // Its columns after the point are the server's table of result fields, in order (issue 31).
+    await page.waitForFunction((n) => document.querySelectorAll('#results-table thead th').length === 6 + n, fields.length, { timeout: 20000 });
+    const columns = await page.$$eval('#results-table thead th', (hs) => hs.slice(6).map((h) => h.dataset.field));
+    check(JSON.stringify(columns) === JSON.stringify(fields), `the results table's columns ${columns} are not the table's ${fields}`);
     await shot(page, 'figures.png');
 
     // -- a done job: δφ, the loop, the snapshot --

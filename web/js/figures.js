@@ -274,14 +274,21 @@ async function loadTable() {
   try {
     const r = await api.results(filters, PAGE, view.offset);
     if (filters !== view.filters) return;
+    // The point, then every measured field of the server's table (GET /api/result-fields), in
+    // its order; δφ coloured by its sign.
+    const fields = view.fields.length ? view.fields.map((f) => f.name) : ['delta_phi', 'delta_phi_err', 'phi0', 'storage_modulus', 'loss_modulus'];
+    const head = $('results-table').tHead.rows[0];
+    const shown = Array.from(head.cells).slice(6).map((c) => c.dataset.field);
+    if (shown.join() !== fields.join()) {
+      while (head.cells.length > 6) head.deleteCell(6);
+      for (const f of fields) head.appendChild(el('th', { dataset: { field: f }, title: view.fields.find((x) => x.name === f)?.meaning || '' }, f));
+    }
     const body = $('results-table').tBodies[0];
     body.replaceChildren(...r.results.map((x) => el('tr', { dataset: { jobId: x.job_id } },
       el('td', {}, el('a', { href: `#/jobs/${x.job_id}` }, `#${x.job_id}`)),
       el('td', {}, el('a', { href: `#/sweeps/${x.sweep_id}` }, `#${x.sweep_id}`)),
       el('td', {}, num(x.pressure)), el('td', {}, num(x.gamma)), el('td', {}, num(x.mu)), el('td', {}, String(x.seed)),
-      el('td', { class: x.delta_phi > 0 ? 'pos' : x.delta_phi < 0 ? 'neg' : '' }, num(x.delta_phi, 5)),
-      el('td', {}, num(x.delta_phi_err, 3)), el('td', {}, num(x.phi0, 6)),
-      el('td', {}, num(x.storage_modulus, 4)), el('td', {}, num(x.loss_modulus, 4)))));
+      ...fields.map((f) => el('td', f === 'delta_phi' ? { class: x[f] > 0 ? 'pos' : x[f] < 0 ? 'neg' : '' } : {}, num(x[f], 5))))));
     $('results-count').textContent = `${r.total} result${r.total === 1 ? '' : 's'}`;
     const last = view.offset + r.results.length;
     $('results-pager').replaceChildren(
@@ -396,6 +403,7 @@ export function initFigures() {
     select.replaceChildren(...view.fields.map((f) => el('option', { value: f.name }, f.name)));
     select.value = view.fields.some((f) => f.name === wanted) ? wanted : view.fields[0]?.name ?? '';
     drawFigures();
+    if (view.loaded) loadTable();  // its columns follow the table too
   }).catch(() => {});
   $('fig-field').addEventListener('change', () => drawFigures());
   for (const id of ['fig-sweep', 'fig-gamma-min', 'fig-gamma-max'])
