@@ -81,6 +81,9 @@ function renderResult(j) {
     kvTable([
       ['φ0', num(r.phi0, 7)],
       ['G′, G″', `${num(r.storage_modulus, 4)}, ${num(r.loss_modulus, 4)}`],
+      // The stroboscopic displacement between Ωt = 2nπ (issue 31); absent from an older engine's.
+      ['stroboscopic ⟨Δr²⟩, not back', r.stroboscopic_msd === undefined ? '—'
+        : `${num(r.stroboscopic_msd, 3)} d0², ${num(100 * (r.irreversible_fraction ?? NaN), 3)} % of the disks past 0.01 d0`],
       ['relaxation', r.relaxation ? `${r.relaxation.steps} steps, ${r.relaxation.converged ? 'converged' : 'NOT converged'}` : '—'],
       ['steps', String(r.steps ?? '—')],
       ['L0, wall disks', `${num(r.l0)}, ${r.wall_disks ?? '—'}`],
