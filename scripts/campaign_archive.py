@@ -88,6 +88,8 @@ def table(args):
             "pressure": p["pressure"], "gamma": p["gamma"], "mu": p["mu"], "seed": p["seed"],
             "delta_phi": r.get("delta_phi"), "delta_phi_err": r.get("delta_phi_err"), "phi0": r.get("phi0"),
             "storage_modulus": r.get("storage_modulus"), "loss_modulus": r.get("loss_modulus"),
+            # The stroboscopic displacement (issue 31; absent from an older engine's result: null).
+            "stroboscopic_msd": r.get("stroboscopic_msd"), "irreversible_fraction": r.get("irreversible_fraction"),
             "relaxation_steps": r.get("relaxation", {}).get("steps"),
             "n": p["n"], "frequency": p["frequency"], "transient_cycles": p["transient_cycles"],
             "measured_cycles": p["measured_cycles"], "growth_friction": p.get("growth_friction"),

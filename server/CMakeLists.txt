@@ -8,6 +8,20 @@ add_custom_command(
   DEPENDS ${migration_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_migrations.cmake
   COMMENT "Embedding schema migrations")
 
+# The analysis room (issue 31): pure functions of result tables — the paper's claims, the φ_ini
+# dependence — with no store, no HTTP and no engine: the report's route, dilatancy-claims on a
+# results file and the tests run the same code.
+add_library(dilatancy_analysis STATIC
+  analysis/paper_claims.cpp
+  analysis/phi_ini_dependence.cpp
+)
+target_include_directories(dilatancy_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/analysis)
+target_link_libraries(dilatancy_analysis PUBLIC nlohmann_json::nlohmann_json)
+
+# The claims checked on a results file, from the command line.
+add_executable(dilatancy-claims analysis/claims_cli.cpp)
+target_link_libraries(dilatancy-claims PRIVATE dilatancy_analysis dilatancy_command_line)
+
 # Everything but main(): the store, the service and the routes, for the server and its tests.
 add_library(dilatancy_service STATIC
   sqlite.cpp
@@ -21,8 +35,6 @@ add_library(dilatancy_service STATIC
   campaign_spec.cpp
   goal_spec.cpp
   refinement.cpp
-  claims.cpp
-  phi_ini_dependence.cpp
   service.cpp
   campaigns.cpp
   refinements.cpp
@@ -38,8 +50,8 @@ add_library(dilatancy_service STATIC
   log_line.cpp
 )
 target_include_directories(dilatancy_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dilatancy_service PUBLIC dilatancy_json dilatancy_slurm SQLite::SQLite3 PkgConfig::HTTPLIB
-                      Threads::Threads)
+target_link_libraries(dilatancy_service PUBLIC dilatancy_analysis dilatancy_json dilatancy_slurm SQLite::SQLite3
+                      PkgConfig::HTTPLIB Threads::Threads)
 
 add_executable(dilatancy-server main.cpp)
 target_link_libraries(dilatancy-server PRIVATE dilatancy_service dilatancy_command_line)

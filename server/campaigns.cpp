@@ -1,5 +1,5 @@
 // Campaigns (API.md "Campaigns", issue 14): "reproduce the paper" as one request, and its report
-// — the claims checker (claims.hpp) run on the campaign's stored results, with the fidelity,
+// — the claims checker (analysis/paper_claims.hpp) run on the campaign's stored results, with the fidelity,
 // the cost and the data of the paper's figures.
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 
 #include "api_error.hpp"
 #include "campaign_spec.hpp"
-#include "claims.hpp"
+#include "paper_claims.hpp"
 #include "engine_json.hpp"
 #include "phi_ini_dependence.hpp"
 #include "sweep_spec.hpp"

@@ -101,7 +101,7 @@ int sign_of(const Point& p, const Curve& c, double z) {
   return p.mean > 0 ? 1 : -1;
 }
 
-// γ_c as the claims checker finds it (claims.cpp, find_critical_strain): the index of the
+// γ_c as the claims checker finds it (analysis/paper_claims.cpp, find_critical_strain): the index of the
 // first point of the final run of significantly negative points; npos with a note otherwise.
 struct Onset {
   std::size_t first = std::string::npos;

@@ -7,7 +7,7 @@
 // A curve is one (P̂, μ); its points are its γ0,eff > 0 over seeds (γ0,eff = 0 jobs are the
 // unsheared controls: each seed added to a curve that has them gets its control too). Every
 // test uses the between-seed standard error se = sd/√n (n ≥ 2), as the claims checker does
-// (claims.hpp): a run's own error is 3–250× smaller than the seed-to-seed scatter.
+// (analysis/paper_claims.hpp): a run's own error is 3–250× smaller than the seed-to-seed scatter.
 //
 // Each round, in this order of priority:
 //  1. γ_c, the onset of dilatancy, bracketed as the claims checker brackets it: the smallest γ

@@ -208,6 +208,15 @@ if(DILATANCY_DUMP_PYTHON3)
   set_tests_properties(lammps.hertz PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 endif()
 
+# The analysis room (issue 31): dilatancy-claims on a campaign's results file gives the
+# report's verdicts, reasons and critical strains; bad input refused naming it.
+if(DILATANCY_DUMP_PYTHON3 AND TARGET dilatancy-claims)
+  add_test(NAME analysis.claims_cli
+           COMMAND ${DILATANCY_DUMP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/analysis/test_claims_cli.py
+                   --bin ${CMAKE_BINARY_DIR}/bin --source ${CMAKE_SOURCE_DIR})
+  set_tests_properties(analysis.claims_cli PROPERTIES TIMEOUT 120)
+endif()
+
 # The documentation (issue 32): the site builds with Debian's mkdocs under --strict (a broken
 # page link or a nav entry without its page fails it), and every relative link and #anchor of
 # README.md and docs/ resolves (scripts/check-links.py, which also wants every page in the nav).

@@ -539,7 +539,7 @@ class Sweeps(unittest.TestCase):
         for phi0 in (None, "unsheared"):
             report = c.campaign_report(camp["id"], phi0=phi0)
             self.assertEqual(report["campaign"]["id"], camp["id"])
-            self.assertEqual(len(report["claims"]), 10)  # claims 1-10 (server/claims.cpp)
+            self.assertEqual(len(report["claims"]), 10)  # claims 1-10 (server/analysis/paper_claims.cpp)
         with self.assertRaises(DilatancyError) as cm:
             c.campaign_report(camp["id"], phi0="sideways")
         self.assertEqual(cm.exception.field, "phi0")

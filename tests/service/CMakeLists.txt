@@ -60,9 +60,9 @@ target_link_libraries(test_storage_faults PRIVATE SQLite::SQLite3)
 add_dependencies(test_offline dilatancy-run)
 target_compile_definitions(test_offline PRIVATE DILATANCY_RUN_BIN="$<TARGET_FILE:dilatancy-run>")
 
-# The claims checker (server/claims.cpp) on synthetic result tables: pure, no server.
+# The claims checker (server/analysis/paper_claims.cpp) on synthetic result tables: pure, no server.
 add_executable(test_claims test_claims.cpp)
-target_link_libraries(test_claims PRIVATE dilatancy_service GTest::gtest_main)
+target_link_libraries(test_claims PRIVATE dilatancy_analysis GTest::gtest_main)
 set_target_properties(test_claims PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 gtest_discover_tests(test_claims DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 

@@ -1,4 +1,4 @@
-// The paper's claims checker (server/claims.hpp) on synthetic result tables: a model of δφ and
+// The paper's claims checker (server/analysis/paper_claims.hpp) on synthetic result tables: a model of δφ and
 // G′ with the paper's picture built in, each feature on a knob, so that each claim can be made to
 // hold or fail with a known verdict; the seeds' scatter is set exactly, so standard errors are
 // known numbers.
@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "claims.hpp"
+#include "paper_claims.hpp"
 
 namespace {
 

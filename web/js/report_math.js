@@ -2,7 +2,7 @@
 // form, and the figures, tables and downloads of a campaign's report (GET
 // /api/campaigns/{id}/report, server/API.md "Campaigns") arranged for plotting. Nothing is
 // recomputed here: the means, between-seed standard errors, maxima, critical strains and
-// verdicts are the server's (server/claims.cpp); these functions only pick and order them.
+// verdicts are the server's (server/analysis/paper_claims.cpp); these functions only pick and order them.
 // tests/web/test_logic.mjs runs them in node.
 import { FieldError, key9, same, formatNumber } from './sweepmath.js';
 

@@ -1,12 +1,12 @@
 #pragma once
 // The φ_ini dependence the paper defers ("will be reported elsewhere", Sec. 2; issue 29): the
 // campaigns that are alike but for φ_ini — the same fidelity otherwise, the same seeds, the same
-// grid — put side by side: per (P̂, μ), δφ_max (the claims checker's, claims.hpp) and φ0 against
-// φ_ini, each with its between-seed standard error. Pure (no store, no I/O), as claims.hpp.
+// grid — put side by side: per (P̂, μ), δφ_max (the claims checker's, analysis/paper_claims.hpp) and φ0 against
+// φ_ini, each with its between-seed standard error. Pure (no store, no I/O), as paper_claims.hpp.
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "claims.hpp"
+#include "paper_claims.hpp"
 
 namespace dilatancy::service {
 

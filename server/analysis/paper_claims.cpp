@@ -1,4 +1,4 @@
-#include "claims.hpp"
+#include "paper_claims.hpp"
 
 #include <algorithm>
 #include <cmath>
