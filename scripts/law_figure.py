@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Two contact laws side by side (issue 30): delta_phi against gamma0,eff at each pressure, one
 panel per pressure, a colour per mu, the linear spring solid and Hertz-Mindlin dashed, with
-between-seed errors; and, on stdout, a markdown table of each curve's delta_phi_max, gamma_c and
-gamma_S and of the claims' verdicts, from the two campaigns' reports (no dependency but Python).
+between-seed errors; and, on stdout, a markdown table of each curve's delta_phi_max, gamma_c, gamma_S
+and gamma_Y and of the claims' verdicts, from the two campaigns' reports (no dependency but Python).
 
   law_figure.py OUT.svg LINEAR_REPORT.json HERTZ_REPORT.json
 
@@ -92,8 +92,8 @@ def main():
     with open(out, "w") as f:
         f.write("\n".join(svg) + "\n")
 
-    print("| P̂ | μ | δφ_max linear | δφ_max Hertz | γ_c linear | γ_c Hertz | γ_S linear | γ_S Hertz |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| P̂ | μ | δφ_max linear | δφ_max Hertz | γ_c linear | γ_c Hertz | γ_S linear | γ_S Hertz | γ_Y linear | γ_Y Hertz |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     maxima = [{(m["pressure"], m["mu"]): m for m in r["delta_phi_max"]} for r in reports]
     strains = [{(m["pressure"], m["mu"]): m for m in r["critical_strains"]} for r in reports]
     for key in sorted(maxima[0], key=lambda k: (-k[0], k[1])):
@@ -101,7 +101,7 @@ def main():
         for m in maxima:
             d = m.get(key)
             row.append("—" if not d else f"{d['delta_phi']:+.2e} ± {d['delta_phi_se'] or 0:.1e} (γ {d['gamma']:g})")
-        for name in ("gamma_c", "gamma_s"):
+        for name in ("gamma_c", "gamma_s", "gamma_y"):
             for s in strains:
                 row.append(fmt(s.get(key, {}).get(name)))
         print("| " + " | ".join(row) + " |")
