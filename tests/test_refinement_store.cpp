@@ -10,6 +10,7 @@
 #include "events.hpp"
 #include "service.hpp"
 #include "store.hpp"
+#include "store_queue.hpp"
 #include "temp_database.hpp"
 
 namespace dilatancy::service {
@@ -33,26 +34,9 @@ double synthetic_delta_phi(double gamma, long long seed) {
 
 // Claims and stores every queued job through the store alone: no service, so no planning.
 int run_queue_without_planning(Store& store) {
-  int n = 0;
-  ClaimRequest worker;
-  worker.worker_id = "w";
-  worker.host = "host";
-  while (const auto claim = store.claim(worker, 30, 1e9)) {
-    const auto params = nlohmann::json::parse(claim->params_json);
-    ResultRecord row;
-    row.pressure = params["pressure"];
-    row.gamma = params["gamma"];
-    row.mu = params["mu"];
-    row.seed = params["seed"];
+  return testing::answer_queue(store, [](ResultRecord& row) {
     row[DILATANCY_RESULT_FIELD("delta_phi")] = synthetic_delta_phi(row.gamma, row.seed);
-    row.result_json = "{}";
-    row.engine_version = row.git_commit = row.build_type = row.host = row.worker_id = "test";
-    row.cpu_time_s = 1;
-    bool duplicate = false, found = false;
-    store.store_result(claim->job_id, row, 1e9, &duplicate, &found);
-    ++n;
-  }
-  return n;
+  });
 }
 
 TEST(RefinementStore, ARoundLeftUnplannedIsPlannedOnceAfterARestart) {

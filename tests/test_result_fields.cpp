@@ -10,6 +10,7 @@
 #include "service.hpp"
 #include "sqlite.hpp"
 #include "store.hpp"
+#include "store_queue.hpp"
 #include "temp_database.hpp"
 
 namespace dilatancy::service {
@@ -19,16 +20,7 @@ namespace {
 // Stores every queued job with a result whose JSON reports `msd` for the stroboscopic
 // displacement where msd >= 0 and lacks the key where msd < 0 (an older engine's).
 void store_all(Store& store, double msd) {
-  ClaimRequest worker;
-  worker.worker_id = "w";
-  worker.host = "host";
-  while (const auto claim = store.claim(worker, 30, 1e9)) {
-    const auto params = nlohmann::json::parse(claim->params_json);
-    ResultRecord row;
-    row.pressure = params["pressure"];
-    row.gamma = params["gamma"];
-    row.mu = params["mu"];
-    row.seed = params["seed"];
+  testing::answer_queue(store, [msd](ResultRecord& row) {
     nlohmann::json result = {{"delta_phi", 1e-3 * row.seed}};
     row[DILATANCY_RESULT_FIELD("delta_phi")] = 1e-3 * row.seed;
     if (msd >= 0) {
@@ -36,10 +28,7 @@ void store_all(Store& store, double msd) {
       row[DILATANCY_RESULT_FIELD("stroboscopic_msd")] = msd * row.seed;
     }
     row.result_json = result.dump();
-    row.engine_version = row.git_commit = row.build_type = row.host = row.worker_id = "test";
-    bool duplicate = false, found = false;
-    store.store_result(claim->job_id, row, 1e9, &duplicate, &found);
-  }
+  });
 }
 
 // Two seeds at one point; sweeps at other γ have other jobs (not reused results).
