@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cctype>
 #include <charconv>
 #include <chrono>
 #include <filesystem>
@@ -141,9 +140,7 @@ ResultFilter result_filter(const Query& q) {
     const std::string key = spec.key;
     if (is_grid_axis(key) || !q.has(key)) continue;
     // A choice by its name or value (?normal_law=hertz_material); anything else a number.
-    const std::string given = q.text(spec.key).value_or("");
-    const bool named = !spec.choices.empty() && !given.empty() && std::isalpha(static_cast<unsigned char>(given[0]));
-    f.params.push_back({key, named ? choice_value(spec, *q.text(spec.key)) : *q.number(spec.key)});
+    f.params.push_back({key, spec.choices.empty() ? *q.number(spec.key) : param_value_from_text(spec, *q.text(spec.key))});
   }
   f.preset = q.text("preset");
   for (const char* p : kProvenanceKeys)

@@ -290,6 +290,7 @@ TEST(Params, AChoiceIsGivenByNameOrValue) {
   EXPECT_EQ(choice_value(law, "hertz_material"), 1.0);
   EXPECT_EQ(param_value_from_text(law, "hertz_material"), 1.0);
   EXPECT_EQ(param_value_from_text(law, "0"), 0.0);
+  EXPECT_EQ(field_of([&] { param_value_from_text(law, "nan"); }), "normal_law");
   try {
     choice_value(law, "hertz");
     ADD_FAILURE() << "an unknown name is refused";

@@ -153,7 +153,8 @@ double param_value_from_text(const ParamSpec& spec, std::string_view text) {
   const std::string s(text);
   char* end = nullptr;
   const double v = s.empty() ? 0.0 : std::strtod(s.c_str(), &end);
-  if (s.empty() || end != s.c_str() + s.size()) return choice_value(spec, text);  // names the choices or range
+  if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v))
+    return choice_value(spec, text);  // refused, naming the choices or the range
   return v;
 }
 

@@ -118,6 +118,7 @@ TEST_F(BadRequests, RefusedAndNothingWritten) {
       {"poisson_ratio out of range", "POST", "/api/sweeps", with_param("poisson_ratio", 0.7), 400,
        {"params.poisson_ratio"}},
       {"results with an unknown law", "GET", "/api/results?normal_law=hertz", "", 400, {"normal_law"}},
+      {"results with a law that is no number", "GET", "/api/results?normal_law=nan", "", 400, {"normal_law"}},
       {"seeds 0", "POST", "/api/sweeps", with("seeds", 0), 400, {"seeds"}},
       {"seeds list with a fraction", "POST", "/api/sweeps", with("seeds", {1, 2.5}), 400, {"seeds[1]"}},
       {"seeds a string", "POST", "/api/sweeps", with("seeds", "3"), 400, {"seeds"}},
