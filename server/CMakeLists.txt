@@ -9,18 +9,27 @@ add_custom_command(
   COMMENT "Embedding schema migrations")
 
 # The analysis room (issue 31): pure functions of result tables — the paper's claims, the φ_ini
-# dependence — with no store, no HTTP and no engine: the report's route, dilatancy-claims on a
-# results file and the tests run the same code.
+# dependence, the adaptive sweeps' planner, a study's accuracy — with no store, no HTTP and no
+# clock; of the engine only its tables (result fields, parameters) and its cost model. The
+# routes, the command-line tools on a results file and the tests run the same code. The job
+# states, the grid's axes and the goal are vocabulary the server shares from here.
 add_library(dilatancy_analysis STATIC
   analysis/paper_claims.cpp
   analysis/phi_ini_dependence.cpp
+  analysis/refinement.cpp
+  analysis/refinement_json.cpp
+  analysis/results_file.cpp
+  analysis/study_analysis.cpp
+  analysis/study_knobs.cpp
 )
 target_include_directories(dilatancy_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/analysis)
-target_link_libraries(dilatancy_analysis PUBLIC nlohmann_json::nlohmann_json)
+target_link_libraries(dilatancy_analysis PUBLIC dilatancy_json nlohmann_json::nlohmann_json)
 
-# The claims checked on a results file, from the command line.
+# The claims, and the adaptive planner, on a results file, from the command line.
 add_executable(dilatancy-claims analysis/claims_cli.cpp)
 target_link_libraries(dilatancy-claims PRIVATE dilatancy_analysis dilatancy_command_line)
+add_executable(dilatancy-refine analysis/refine_cli.cpp)
+target_link_libraries(dilatancy-refine PRIVATE dilatancy_analysis dilatancy_command_line)
 
 # Everything but main(): the store, the service and the routes, for the server and its tests.
 add_library(dilatancy_service STATIC
@@ -31,10 +40,8 @@ add_library(dilatancy_service STATIC
   spec_values.cpp
   sweep_spec.cpp
   study_spec.cpp
-  study_analysis.cpp
   campaign_spec.cpp
   goal_spec.cpp
-  refinement.cpp
   service.cpp
   campaigns.cpp
   refinements.cpp

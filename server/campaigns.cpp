@@ -38,18 +38,7 @@ CampaignRows campaign_rows(Store& store, Id id, const std::string& phi0) {
   ResultFilter filter;
   filter.sweep = id;
   store.for_each_result(filter, [&](const ResultRecord& r) {
-    const auto number = [](const std::optional<double>& v) { return v.value_or(std::nan("")); };
-    ClaimResult row{r.job_id,
-                    r.pressure,
-                    r.gamma,
-                    r.mu,
-                    r.seed,
-                    number(r[DILATANCY_RESULT_FIELD("delta_phi")]),
-                    number(r[DILATANCY_RESULT_FIELD("delta_phi_err")]),
-                    number(r[DILATANCY_RESULT_FIELD("phi0")]),
-                    number(r[DILATANCY_RESULT_FIELD("storage_modulus")]),
-                    number(r[DILATANCY_RESULT_FIELD("stroboscopic_msd")]),
-                    number(r[DILATANCY_RESULT_FIELD("irreversible_fraction")])};
+    const ClaimResult row = claim_result(r.job_id, r.pressure, r.gamma, r.mu, r.seed, r.values);
     (row.gamma == 0 ? out.controls : out.rows).push_back(row);
   });
   if (phi0 == "unsheared") {

@@ -10,6 +10,7 @@
 #include "log_line.hpp"
 #include "records_json.hpp"
 #include "refinement.hpp"
+#include "refinement_json.hpp"
 #include "service.hpp"
 #include "spec_values.hpp"
 #include "sweep_spec.hpp"
@@ -61,10 +62,6 @@ RefinementDecisionRecord record_of(const Decision& d) {
     r.reason += ")";
   }
   return r;
-}
-
-Json optional_pair(const std::optional<std::pair<double, double>>& p) {
-  return p ? Json::array({p->first, p->second}) : Json(nullptr);
 }
 
 Json optional_number(const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); }
@@ -233,23 +230,7 @@ Json Service::refinement(Id id) {
   }
   out["rounds"] = rounds;
   Json curves = Json::array();
-  for (const CurveFeatures& c : locate_features(store_.refinement_facts(id).jobs, goal)) {
-    std::optional<double> gamma_c;
-    if (c.gamma_c_bracket) gamma_c = std::sqrt(c.gamma_c_bracket->first * c.gamma_c_bracket->second);
-    curves.push_back({{"pressure", c.pressure},
-                      {"mu", c.mu},
-                      {"points", c.points},
-                      {"gamma_c", optional_number(gamma_c)},
-                      {"gamma_c_bracket", optional_pair(c.gamma_c_bracket)},
-                      {"gamma_c_resolved", c.gamma_c_resolved},
-                      {"gamma_c_note", c.gamma_c_note},
-                      {"peak_gamma", optional_number(c.peak_gamma)},
-                      {"peak_bracket", optional_pair(c.peak_bracket)},
-                      {"delta_phi_max", optional_number(c.delta_phi_max)},
-                      {"delta_phi_max_se", optional_number(c.delta_phi_max_se)},
-                      {"peak_resolved", c.peak_resolved},
-                      {"peak_note", c.peak_note}});
-  }
+  for (const CurveFeatures& c : locate_features(store_.refinement_facts(id).jobs, goal)) curves.push_back(to_json(c));
   out["curves"] = curves;
   return out;
 }

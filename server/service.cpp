@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <map>
 #include <tuple>
 #include <vector>
@@ -40,45 +41,40 @@ Hold hold_of(Id job, const ObjectReader& b) {
   return Hold{job, b.text("worker_id", 200), static_cast<int>(b.exact_integer("attempt", 1, 1000000))};
 }
 
-// Only these progress fields are kept, each checked: the row is rewritten at every beat.
+// Only these progress fields are kept, each checked by the one strict reader: the row is
+// rewritten at every beat, and a key the worker does not send is refused, naming it.
 Json progress_of(const Json& p) {
+  const ObjectReader r(p, "progress", {"fraction", "cycle", "cycles_total", "phi", "phi_cycles", "phase",
+                                       "resumed_from", "resume_refused"});
   Json out = Json::object();
-  if (!p.is_object()) throw InvalidParameter("progress", "must be an object");
   for (const char* key : {"fraction", "cycle", "cycles_total", "phi"})
-    if (p.contains(key) && !p[key].is_null()) {  // null: not known yet (φ before growth ends)
-      if (!p[key].is_number() || !std::isfinite(p[key].get<double>()))
-        throw InvalidParameter(std::string("progress.") + key, "must be a finite number");
+    if (const auto v = r.nullable_number(key)) {  // null: not known yet (φ before growth ends)
+      if (!std::isfinite(*v)) throw InvalidParameter(r.field(key), "must be a finite number");
       out[key] = p[key];
     }
-  if (p.contains("phi_cycles") && !p["phi_cycles"].is_null()) {
-    const Json& cycles = p["phi_cycles"];
-    if (!cycles.is_array() || cycles.size() > 200000)
-      throw InvalidParameter("progress.phi_cycles", "must be an array of at most 200000 numbers");
-    for (const Json& v : cycles)
-      if (!v.is_number() || !std::isfinite(v.get<double>()))
-        throw InvalidParameter("progress.phi_cycles", "must hold finite numbers only");
-    out["phi_cycles"] = cycles;
+  if (const Json* cycles = r.find("phi_cycles"); cycles && !cycles->is_null()) {
+    r.finite_numbers("phi_cycles", 200000);
+    out["phi_cycles"] = *cycles;
   }
-  if (p.contains("phase")) {
-    if (!p["phase"].is_string() || p["phase"].get<std::string>().size() > 40)
-      throw InvalidParameter("progress.phase", "must be a short string");
-    out["phase"] = p["phase"];
+  if (const auto phase = r.optional_text("phase")) {
+    if (phase->size() > 40) throw InvalidParameter(r.field("phase"), "must be a string of at most 40 characters");
+    out["phase"] = *phase;
   }
   // Where a resumed attempt started (issue 16): {"step", "fraction", "position"} of the
   // checkpoint it went on from; or why the checkpoint it was handed was refused.
-  if (p.contains("resumed_from") && !p["resumed_from"].is_null()) {
-    const Json& r = p["resumed_from"];
-    if (!r.is_object() || !r.contains("step") || !r["step"].is_number_integer() ||
-        (r.contains("fraction") && !(r["fraction"].is_number() && std::isfinite(r["fraction"].get<double>()))) ||
-        (r.contains("position") && !(r["position"].is_string() && r["position"].get<std::string>().size() <= 200)) ||
-        r.size() > 3)
-      throw InvalidParameter("progress.resumed_from", "must be {\"step\": integer, \"fraction\": number, \"position\": string}");
-    out["resumed_from"] = r;
+  if (const Json* from = r.find("resumed_from"); from && !from->is_null()) {
+    const ObjectReader f(*from, r.field("resumed_from"), {"step", "fraction", "position"});
+    f.exact_integer("step", 0, std::numeric_limits<long long>::max());
+    if (const auto fraction = f.optional_number("fraction"); fraction && !std::isfinite(*fraction))
+      throw InvalidParameter(f.field("fraction"), "must be a finite number");
+    if (const auto position = f.optional_text("position"); position && position->size() > 200)
+      throw InvalidParameter(f.field("position"), "must be a string of at most 200 characters");
+    out["resumed_from"] = *from;
   }
-  if (p.contains("resume_refused") && !p["resume_refused"].is_null()) {
-    if (!p["resume_refused"].is_string() || p["resume_refused"].get<std::string>().size() > 1000)
-      throw InvalidParameter("progress.resume_refused", "must be a string of at most 1000 characters");
-    out["resume_refused"] = p["resume_refused"];
+  if (const Json* refused = r.find("resume_refused"); refused && !refused->is_null()) {
+    const auto why = r.optional_text("resume_refused");
+    if (why->size() > 1000) throw InvalidParameter(r.field("resume_refused"), "must be a string of at most 1000 characters");
+    out["resume_refused"] = *why;
   }
   return out;
 }

@@ -16,6 +16,7 @@
 
 #include "job_record.hpp"
 #include "job_state.hpp"
+#include "study_row.hpp"
 #include "refinement_record.hpp"
 #include "result_record.hpp"
 #include "sqlite.hpp"
@@ -40,20 +41,6 @@ struct StudyTag {
   std::string knob;             // a knob, or "preset"
   std::optional<double> value;  // the knob's value; none for a preset
   std::string preset;           // the preset's name for knob "preset"
-};
-
-// A study point's job as stored, with its result when done (study_analysis.hpp).
-struct StudyRow {
-  int reference = 0;
-  std::string knob;
-  std::optional<double> value;
-  std::string preset;
-  Id job_id = 0;
-  JobState state = JobState::queued;
-  std::string params_json;
-  double pressure = 0, gamma = 0, mu = 0;
-  std::int64_t seed = 0;
-  std::optional<double> delta_phi, delta_phi_err, cpu_time_s, wall_time_s;
 };
 
 struct SweepCreated {

@@ -14,21 +14,13 @@
 
 #include "dilatancy/params.hpp"
 #include "store.hpp"
+#include "study_knobs.hpp"
 
 namespace dilatancy::service {
 
 struct StudyReference {
   double pressure = 0, gamma = 0, mu = 0;
 };
-
-// The knobs a study varies, and which end of each is the accurate one (the reference of the
-// knob's errors): the smallest dt and Ω/2π, the largest N, cycle counts and number of seeds.
-struct StudyKnob {
-  const char* name;
-  bool accurate_is_smallest;
-};
-const std::vector<StudyKnob>& study_knobs();
-const StudyKnob* find_study_knob(std::string_view name);
 
 // Adds a job with parameters p (validated; errors name `field`) and returns its index among
 // the sweep's jobs, the same index for a job already added.
@@ -39,9 +31,5 @@ using AddStudyJob = std::function<std::size_t(const ProtocolParams& p, const std
 // "seeds" takes a count k (1 … k) or a list of counts, each count's point averaging seeds 1 … k.
 std::vector<StudyTag> expand_study(const nlohmann::json& study, const ProtocolParams& base,
                                    const std::vector<StudyReference>& references, const AddStudyJob& add);
-
-// The preset the others' errors are measured against: "reference_preset", else "paper" when
-// listed, else the last listed; nullopt when the study lists no presets.
-std::optional<std::string> study_reference_preset(const nlohmann::json& study);
 
 }  // namespace dilatancy::service

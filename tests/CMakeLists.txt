@@ -44,7 +44,7 @@ if(TARGET dilatancy_service)
   target_link_libraries(test_sweep_status PRIVATE dilatancy_service GTest::gtest_main)
   set_target_properties(test_sweep_status PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   gtest_discover_tests(test_sweep_status DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
-  # Adaptive sweeps' planner on synthetic δφ(γ) (server/refinement.hpp, issue 18).
+  # Adaptive sweeps' planner on synthetic δφ(γ) (server/analysis/refinement.hpp, issue 18).
   add_executable(test_refinement test_refinement.cpp)
   target_link_libraries(test_refinement PRIVATE dilatancy_service GTest::gtest_main)
   set_target_properties(test_refinement PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
@@ -215,6 +215,10 @@ if(DILATANCY_DUMP_PYTHON3 AND TARGET dilatancy-claims)
            COMMAND ${DILATANCY_DUMP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/analysis/test_claims_cli.py
                    --bin ${CMAKE_BINARY_DIR}/bin --source ${CMAKE_SOURCE_DIR})
   set_tests_properties(analysis.claims_cli PROPERTIES TIMEOUT 120)
+  add_test(NAME analysis.refine_cli
+           COMMAND ${DILATANCY_DUMP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/analysis/test_refine_cli.py
+                   --bin ${CMAKE_BINARY_DIR}/bin --source ${CMAKE_SOURCE_DIR})
+  set_tests_properties(analysis.refine_cli PROPERTIES TIMEOUT 120)
 endif()
 
 # The documentation (issue 32): the site builds with Debian's mkdocs under --strict (a broken

@@ -281,7 +281,7 @@ TEST(Dump, JsonRoundTripIsExact) {
   EXPECT_TRUE(j["contacts"][0].contains("wall"));
 }
 
-TEST(Dump, FrameFromJsonNamesWhatIsMissing) {
+TEST(Dump, FrameFromJsonNamesWhatIsMissingOrUnknown) {
   const ProtocolResult r = run_protocol(testing::one_fast_cycle(40, 0.5, 0.05));
   nlohmann::json j = json::dump_json(r.final_state, r.shear_effects, r.final_settings);
   auto refused = [](const nlohmann::json& bad) -> std::string {
@@ -302,6 +302,13 @@ TEST(Dump, FrameFromJsonNamesWhatIsMissing) {
   far["contacts"][0]["j"] = 100000;
   EXPECT_EQ(refused(far), "contacts[0].j");
   EXPECT_EQ(refused(nlohmann::json::array()), "snapshot");
+  // The one strict reader: a key dump_json does not write is refused, naming it.
+  nlohmann::json typo = j;
+  typo["walls"]["bottom"]["omgea"] = typo["walls"]["bottom"]["omega"];
+  EXPECT_EQ(refused(typo), "walls.bottom.omgea");
+  nlohmann::json extra = j;
+  extra["contacts"][0]["force"] = 1.0;
+  EXPECT_EQ(refused(extra), "contacts[0].force");
   nlohmann::json nulls = j;  // non-finite numbers are written as null and read back as NaN
   nulls["particles"]["fx"][0] = nullptr;
   EXPECT_TRUE(std::isnan(json::frame_from_json(nulls).disks[0].fx));

@@ -1,4 +1,4 @@
-// Sweeps that refine themselves (server/refinement.hpp, issue 18): the planner run to the end on
+// Sweeps that refine themselves (server/analysis/refinement.hpp, issue 18): the planner run to the end on
 // synthetic δφ(γ) curves whose onset of dilatancy and peak are known in closed form, each round's
 // jobs "run" by evaluating the curve. No server: the rounds the service plans are these.
 #include <gtest/gtest.h>

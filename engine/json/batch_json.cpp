@@ -1,23 +1,20 @@
 #include "batch_json.hpp"
 
+#include <algorithm>
+#include <cstdint>
+#include <limits>
 #include <string>
 
 #include "dilatancy/errors.hpp"
 #include "dilatancy/version.hpp"
 #include "engine_json.hpp"
+#include "object_reader.hpp"
 
 namespace dilatancy::json {
 
 namespace {
 
 using Json = nlohmann::json;
-
-std::int64_t whole_number(const Json& j, const char* key, const std::string& at, std::int64_t lo) {
-  const std::string field = at + key;
-  if (!j.contains(key) || !j[key].is_number_integer() || j[key].get<std::int64_t>() < lo)
-    throw InvalidParameter(field, "is required: an integer >= " + std::to_string(lo));
-  return j[key].get<std::int64_t>();
-}
 
 std::string message_of(const InvalidParameter& e) {
   const std::string what = e.what();
@@ -26,37 +23,41 @@ std::string message_of(const InvalidParameter& e) {
 
 }  // namespace
 
+// Read through the one strict reader (object_reader.hpp): a key the export does not write is
+// refused, naming it; ids and attempts come back as the server handed them out.
 Batch batch_from_json(const Json& j) {
   if (!j.is_object()) throw InvalidParameter("batch", "must be a JSON object (POST /api/offline/export writes one)");
-  if (!j.contains("format") || j["format"] != "dilatancy-batch")
-    throw InvalidParameter("format", "must be \"dilatancy-batch\"");
-  if (whole_number(j, "version", "", 1) != 1) throw InvalidParameter("version", "must be 1");
-  Batch b;
-  b.export_id = whole_number(j, "export_id", "", 1);
-  if (!j.contains("engine_version") || !j["engine_version"].is_string())
-    throw InvalidParameter("engine_version", "is required: a string");
-  b.engine_version = j["engine_version"].get<std::string>();
-  if (b.engine_version != build_info().version)
-    throw InvalidParameter("engine_version", "the batch is for engine " + b.engine_version + ", this is engine " +
+  const ObjectReader b(j, "", {"format", "version", "export_id", "created_at", "lease_expires", "engine_version", "jobs"},
+                       "batch");
+  const Json* format = b.find("format");
+  if (!format || *format != "dilatancy-batch") throw InvalidParameter("format", "must be \"dilatancy-batch\"");
+  b.exact_integer("version", 1, 1);  // the one format so far
+  Batch out;
+  out.export_id = b.exact_integer("export_id", 1, std::numeric_limits<std::int64_t>::max());
+  b.optional_number("created_at");
+  b.optional_number("lease_expires");
+  out.engine_version = b.text("engine_version", 200);
+  if (out.engine_version != build_info().version)
+    throw InvalidParameter("engine_version", "the batch is for engine " + out.engine_version + ", this is engine " +
                                                  build_info().version + "; the results would answer other jobs");
-  if (!j.contains("jobs") || !j["jobs"].is_array()) throw InvalidParameter("jobs", "is required: an array");
-  const Json& jobs = j["jobs"];
+  const Json& jobs = b.required("jobs", "is required: an array");
+  if (!jobs.is_array()) throw InvalidParameter("jobs", "must be an array");
   for (std::size_t i = 0; i < jobs.size(); ++i) {
-    const std::string at = "jobs[" + std::to_string(i) + "].";
-    const Json& job = jobs[i];
-    if (!job.is_object()) throw InvalidParameter("jobs[" + std::to_string(i) + "]", "must be an object");
-    BatchJob out;
-    out.job_id = whole_number(job, "job_id", at, 1);
-    out.attempt = whole_number(job, "attempt", at, 1);
-    if (!job.contains("params")) throw InvalidParameter(at + "params", "is required: an object of parameters");
+    const std::string at = "jobs[" + std::to_string(i) + "]";
+    const ObjectReader job(jobs[i], at, {"job_id", "attempt", "identity", "params"}, "batch");
+    BatchJob bj;
+    bj.job_id = job.exact_integer("job_id", 1, std::numeric_limits<std::int64_t>::max());
+    bj.attempt = job.exact_integer("attempt", 1, 1000000);
+    job.optional_text("identity");
+    const Json& params = job.required("params", "is required: an object of parameters");
     try {
-      out.params = protocol_params_from_json(job["params"]);
+      bj.params = protocol_params_from_json(params);
     } catch (const InvalidParameter& e) {
-      throw InvalidParameter(e.field() == "protocol" ? at + "params" : at + "params." + e.field(), message_of(e));
+      throw InvalidParameter(e.field() == "protocol" ? at + ".params" : at + ".params." + e.field(), message_of(e));
     }
-    b.jobs.push_back(std::move(out));
+    out.jobs.push_back(std::move(bj));
   }
-  return b;
+  return out;
 }
 
 Json batch_result_json(const BatchJob& job, const ProtocolResult& r, const std::string& host, double started_at,

@@ -367,6 +367,16 @@ Json to_json(const ProtocolResult& r) {
   return out;
 }
 
+const std::vector<std::string>& protocol_result_keys() {
+  static const std::vector<std::string> keys = [] {
+    std::vector<std::string> out;
+    const Json written = to_json(ProtocolResult{});  // kept alive: items() refers to it
+    for (const auto& item : written.items()) out.push_back(item.key());
+    return out;
+  }();
+  return keys;
+}
+
 Json to_json(const SceneResult& r) {
   Json samples = Json::array();
   for (const SceneSample& m : r.samples) {
@@ -467,17 +477,10 @@ Json dump_json(const State& s, const EffectSet& e, const StepSettings& settings)
 
 namespace {
 
-// Reading a dump back (frame_from_json): what the writers need, each missing or mistyped
-// value an InvalidParameter naming its path. Unknown keys are ignored (later versions may add).
-const Json& member(const Json& obj, const std::string& path, const char* key) {
-  if (!obj.is_object()) throw InvalidParameter(path, "must be an object");
-  const auto it = obj.find(key);
-  if (it == obj.end())
-    throw InvalidParameter(path.empty() ? key : path + "." + key, "missing (a dump written before it was kept?)");
-  return *it;
-}
-
-std::string join(const std::string& path, const char* key) { return path.empty() ? key : path + "." + key; }
+// Reading a dump back (frame_from_json) through the one strict reader (object_reader.hpp): each
+// object's keys are those dump_json writes, a key it does not is refused naming it; each
+// missing or mistyped value an InvalidParameter naming its path.
+constexpr const char* kMissing = "missing (a dump written before it was kept?)";
 
 // path[k], appended piecewise: "[" + to_string(…) trips a false -Wrestrict in GCC 12.
 std::string at_index(std::string path, std::size_t k) {
@@ -493,6 +496,14 @@ double dump_number(const Json& v, const std::string& path) {
   return v.get<double>();
 }
 
+double dump_number(const ObjectReader& r, const char* key) { return dump_number(r.required(key, kMissing), r.field(key)); }
+
+bool dump_boolean(const ObjectReader& r, const char* key) {
+  const Json& v = r.required(key, kMissing);
+  if (!v.is_boolean()) throw InvalidParameter(r.field(key), "must be true or false");
+  return v.get<bool>();
+}
+
 std::uint64_t dump_index(const Json& v, const std::string& path, std::uint64_t limit) {
   if (!v.is_number_unsigned()) throw InvalidParameter(path, "must be a non-negative integer");
   const std::uint64_t k = v.get<std::uint64_t>();
@@ -503,14 +514,17 @@ std::uint64_t dump_index(const Json& v, const std::string& path, std::uint64_t l
 // Columns of one group of disks (particles, walls.bottom, walls.top), appended to f.disks.
 void read_columns(const Json& obj, const std::string& path, DiskKind kind, const double* wall_diameter,
                   Frame& f) {
-  const Json& ids = member(obj, path, "id");
-  if (!ids.is_array()) throw InvalidParameter(join(path, "id"), "must be an array");
+  const ObjectReader r =
+      wall_diameter ? ObjectReader(obj, path, {"id", "x", "y", "vx", "vy", "omega", "fx", "fy", "torque"}, "snapshot")
+                    : ObjectReader(obj, path, {"id", "x", "y", "vx", "vy", "omega", "diameter", "fx", "fy", "torque"},
+                                   "snapshot");
+  const Json& ids = r.required("id", kMissing);
+  if (!ids.is_array()) throw InvalidParameter(r.field("id"), "must be an array");
   const std::size_t n = ids.size(), first = f.disks.size();
   auto column = [&](const char* key) -> const Json& {
-    const Json& c = member(obj, path, key);
+    const Json& c = r.required(key, kMissing);
     if (!c.is_array() || c.size() != n)
-      throw InvalidParameter(join(path, key), "must be an array as long as " + join(path, "id") + " (" +
-                                                  std::to_string(n) + ")");
+      throw InvalidParameter(r.field(key), "must be an array as long as " + r.field("id") + " (" + std::to_string(n) + ")");
     return c;
   };
   f.disks.resize(first + n);
@@ -518,7 +532,7 @@ void read_columns(const Json& obj, const std::string& path, DiskKind kind, const
     FrameDisk& d = f.disks[first + k];
     d.kind = kind;
     if (!ids[k].is_number_unsigned() || ids[k].get<std::uint64_t>() == 0)
-      throw InvalidParameter(at_index(join(path, "id"), k), "must be a positive integer");
+      throw InvalidParameter(at_index(r.field("id"), k), "must be a positive integer");
     d.id = ids[k].get<std::uint64_t>();
   }
   const std::pair<const char*, double FrameDisk::*> fields[] = {
@@ -528,61 +542,58 @@ void read_columns(const Json& obj, const std::string& path, DiskKind kind, const
   for (const auto& [key, field] : fields) {
     const Json& c = column(key);
     for (std::size_t k = 0; k < n; ++k)
-      f.disks[first + k].*field = dump_number(c[k], at_index(join(path, key), k));
+      f.disks[first + k].*field = dump_number(c[k], at_index(r.field(key), k));
   }
   if (wall_diameter) {
     for (std::size_t k = 0; k < n; ++k) f.disks[first + k].diameter = *wall_diameter;
   } else {
     const Json& c = column("diameter");
     for (std::size_t k = 0; k < n; ++k)
-      f.disks[first + k].diameter = dump_number(c[k], at_index(join(path, "diameter"), k));
+      f.disks[first + k].diameter = dump_number(c[k], at_index(r.field("diameter"), k));
   }
 }
 
 }  // namespace
 
 Frame frame_from_json(const Json& j) {
-  if (!j.is_object()) throw InvalidParameter("snapshot", "must be an object");
+  const ObjectReader top(j, "", {"step", "time", "box", "particles", "walls", "contacts"}, "snapshot");
   Frame f;
-  const Json& step = member(j, "", "step");
+  const Json& step = top.required("step", kMissing);
   if (!step.is_number_integer()) throw InvalidParameter("step", "must be an integer");
   f.step = step.get<long long>();
-  f.time = dump_number(member(j, "", "time"), "time");
-  const Json& box = member(j, "", "box");
-  f.lx = dump_number(member(box, "box", "lx"), "box.lx");
-  f.ly = dump_number(member(box, "box", "ly"), "box.ly");
-  const Json& py = member(box, "box", "periodic_y");
-  if (!py.is_boolean()) throw InvalidParameter("box.periodic_y", "must be true or false");
-  f.periodic_y = py.get<bool>();
-  read_columns(member(j, "", "particles"), "particles", DiskKind::bulk, nullptr, f);
+  f.time = dump_number(top, "time");
+  const ObjectReader box(top.required("box", kMissing), "box", {"lx", "ly", "periodic_y"}, "snapshot");
+  f.lx = dump_number(box, "lx");
+  f.ly = dump_number(box, "ly");
+  f.periodic_y = dump_boolean(box, "periodic_y");
+  read_columns(top.required("particles", kMissing), "particles", DiskKind::bulk, nullptr, f);
   const std::size_t nb = f.disks.size();
   std::size_t nw = 0;
-  if (j.contains("walls") && !j["walls"].is_null()) {
-    const Json& w = j["walls"];
+  if (const Json* w = top.find("walls"); w && !w->is_null()) {
+    const ObjectReader walls(*w, "walls", {"diameter", "y_bottom", "y_top", "bottom", "top"}, "snapshot");
     f.walls = true;
-    f.wall_diameter = dump_number(member(w, "walls", "diameter"), "walls.diameter");
-    f.y_bottom = dump_number(member(w, "walls", "y_bottom"), "walls.y_bottom");
-    f.y_top = dump_number(member(w, "walls", "y_top"), "walls.y_top");
-    read_columns(member(w, "walls", "bottom"), "walls.bottom", DiskKind::bottom_wall, &f.wall_diameter, f);
+    f.wall_diameter = dump_number(walls, "diameter");
+    f.y_bottom = dump_number(walls, "y_bottom");
+    f.y_top = dump_number(walls, "y_top");
+    read_columns(walls.required("bottom", kMissing), "walls.bottom", DiskKind::bottom_wall, &f.wall_diameter, f);
     nw = f.disks.size() - nb;
-    read_columns(member(w, "walls", "top"), "walls.top", DiskKind::top_wall, &f.wall_diameter, f);
+    read_columns(walls.required("top", kMissing), "walls.top", DiskKind::top_wall, &f.wall_diameter, f);
     if (f.disks.size() - nb - nw != nw)
       throw InvalidParameter("walls.top.id", "must be as long as walls.bottom.id (" + std::to_string(nw) + ")");
   }
-  const Json& contacts = member(j, "", "contacts");
+  const Json& contacts = top.required("contacts", kMissing);
   if (!contacts.is_array()) throw InvalidParameter("contacts", "must be an array");
   f.contacts.reserve(contacts.size());
   for (std::size_t k = 0; k < contacts.size(); ++k) {
     const std::string at = at_index("contacts", k);
-    const Json& c = contacts[k];
+    // "wall", "row" and "k" say where a wall contact's j lies; j says it already.
+    const ObjectReader c(contacts[k], at, {"i", "j", "normal", "tangential", "sliding", "wall", "row", "k"}, "snapshot");
     FrameContact fc;
-    fc.i = static_cast<std::uint32_t>(dump_index(member(c, at, "i"), at + ".i", f.disks.size()));
-    fc.j = static_cast<std::uint32_t>(dump_index(member(c, at, "j"), at + ".j", f.disks.size()));
-    fc.normal = dump_number(member(c, at, "normal"), at + ".normal");
-    fc.tangential = dump_number(member(c, at, "tangential"), at + ".tangential");
-    const Json& sl = member(c, at, "sliding");
-    if (!sl.is_boolean()) throw InvalidParameter(at + ".sliding", "must be true or false");
-    fc.sliding = sl.get<bool>();
+    fc.i = static_cast<std::uint32_t>(dump_index(c.required("i", kMissing), c.field("i"), f.disks.size()));
+    fc.j = static_cast<std::uint32_t>(dump_index(c.required("j", kMissing), c.field("j"), f.disks.size()));
+    fc.normal = dump_number(c, "normal");
+    fc.tangential = dump_number(c, "tangential");
+    fc.sliding = dump_boolean(c, "sliding");
     f.contacts.push_back(fc);
   }
   return f;

@@ -29,7 +29,9 @@
 #include <cstddef>
 #include <exception>
 #include <string_view>
+#include <string>
 #include <variant>
+#include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -59,6 +61,8 @@ SceneFile scene_file_from_json(const nlohmann::json& j);
 // Results. Numbers that are not finite are written as null, never as numbers.
 nlohmann::json to_json(const ProtocolResult& r);
 nlohmann::json to_json(const SceneResult& r);
+// The keys to_json(ProtocolResult) writes, for the strict reader of a reported result.
+const std::vector<std::string>& protocol_result_keys();
 
 // A frame of a state (dump.hpp's Frame; `dilatancy-run --dump`, the stored snapshot of a job),
 // every number as the engine has it (the shortest text that reads back as the same double):
@@ -81,7 +85,7 @@ nlohmann::json to_json(const SceneResult& r);
 nlohmann::json dump_json(const Frame& f);
 nlohmann::json dump_json(const State& s, const EffectSet& e, const StepSettings& settings);
 // The frame back from dump_json's object (a stored snapshot, for the LAMMPS and VTU writers).
-// Unknown keys are ignored; a missing or mistyped value is an InvalidParameter naming its path
+// A key dump_json does not write is refused, naming it; a missing or mistyped value is an InvalidParameter naming its path
 // ("particles.vx": a snapshot written before dumps carried velocities); null reads as NaN.
 Frame frame_from_json(const nlohmann::json& j);
 

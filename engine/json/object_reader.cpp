@@ -91,6 +91,33 @@ std::optional<double> ObjectReader::optional_number(std::string_view key) const 
   return number(key);
 }
 
+std::optional<double> ObjectReader::nullable_number(std::string_view key, bool required) const {
+  const Json* v = find(key);
+  if (!v) {
+    if (required) throw InvalidParameter(field(key), "is required: a number or null");
+    return std::nullopt;
+  }
+  if (v->is_null()) return std::nullopt;
+  if (!v->is_number()) throw InvalidParameter(field(key), "must be a number or null, got " + got(*v));
+  return v->get<double>();
+}
+
+std::vector<double> ObjectReader::finite_numbers(std::string_view key, std::size_t max_size) const {
+  const std::string expected = "an array of at most " + std::to_string(max_size) + " finite numbers";
+  const Json* v = find(key);
+  if (!v) throw InvalidParameter(field(key), "is required: " + expected);
+  if (!v->is_array() || v->size() > max_size)
+    throw InvalidParameter(field(key), "must be " + expected + ", got " + got(*v));
+  std::vector<double> out;
+  out.reserve(v->size());
+  for (const Json& x : *v) {
+    if (!x.is_number() || !std::isfinite(x.get<double>()))
+      throw InvalidParameter(field(key), "must be " + expected + ", got an element " + got(x));
+    out.push_back(x.get<double>());
+  }
+  return out;
+}
+
 long long ObjectReader::integer(std::string_view key, long long lo, long long hi) const {
   const Json* v = find(key);
   if (!v) throw InvalidParameter(field(key), "is required: " + range_text(lo, hi));

@@ -44,6 +44,11 @@ class ObjectReader {
   // the wrong type or outside its range throws.
   double number(std::string_view key) const;
   std::optional<double> optional_number(std::string_view key) const;
+  // A number or null (the engine writes a non-finite value as null); absent: nullopt, unless
+  // `required`. Null is nullopt too.
+  std::optional<double> nullable_number(std::string_view key, bool required = false) const;
+  // An array of numbers of at most max_size elements, each finite.
+  std::vector<double> finite_numbers(std::string_view key, std::size_t max_size) const;
   // An integer in [lo, hi]; a whole number written as a decimal counts (5.0 is 5).
   long long integer(std::string_view key, long long lo, long long hi) const;
   std::optional<long long> optional_integer(std::string_view key, long long lo, long long hi) const;

@@ -8,12 +8,8 @@
 //
 // Prints the analysis JSON (paper_claims.hpp), or with --summary one line per claim. Exit 0;
 // 2 on a bad line or an unreadable file, naming it; 1 on a row that is not a result.
-#include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
-#include <limits>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -22,46 +18,19 @@
 #include "command_line.hpp"
 #include "flag_values.hpp"
 #include "paper_claims.hpp"
+#include "results_file.hpp"
 
 namespace {
 
 namespace cl = dilatancy::command_line;
-using dilatancy::service::ClaimResult;
+namespace sv = dilatancy::service;
 using Json = nlohmann::json;
 
-double number(const Json& row, const char* key) {
-  const auto it = row.find(key);
-  if (it == row.end() || it->is_null()) return std::numeric_limits<double>::quiet_NaN();
-  if (!it->is_number()) throw std::runtime_error(std::string(key) + " is not a number: " + it->dump());
-  return it->get<double>();
-}
-
-std::vector<ClaimResult> read_rows(const Json& file) {
-  const Json& rows = file.is_object() && file.contains("results") ? file["results"] : file;
-  if (!rows.is_array()) throw std::runtime_error("expected an array of result rows, or {\"results\": [...]}");
-  std::vector<ClaimResult> out;
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    const Json& r = rows[i];
-    try {
-      if (!r.is_object()) throw std::runtime_error("not an object");
-      ClaimResult c;
-      c.job_id = r.contains("job_id") && r["job_id"].is_number_integer() ? r["job_id"].get<long long>() : 0;
-      c.pressure = number(r, "pressure");
-      c.gamma = number(r, "gamma");
-      c.mu = number(r, "mu");
-      c.seed = r.contains("seed") && r["seed"].is_number_integer() ? r["seed"].get<long long>() : 0;
-      c.delta_phi = number(r, "delta_phi");
-      c.delta_phi_err = number(r, "delta_phi_err");
-      c.phi0 = number(r, "phi0");
-      c.storage_modulus = number(r, "storage_modulus");
-      c.stroboscopic_msd = number(r, "stroboscopic_msd");
-      c.irreversible_fraction = number(r, "irreversible_fraction");
-      if (c.gamma == 0) continue;  // a control
-      out.push_back(c);
-    } catch (const std::exception& e) {
-      throw std::runtime_error("row " + std::to_string(i) + ": " + e.what());
-    }
-  }
+// The sheared rows: those at γ0,eff = 0 are the unsheared controls, not points of the grid.
+std::vector<sv::ClaimResult> claim_rows(const std::vector<sv::FileRow>& rows) {
+  std::vector<sv::ClaimResult> out;
+  for (const sv::FileRow& r : rows)
+    if (r.gamma != 0) out.push_back(sv::claim_result(r.job_id, r.pressure, r.gamma, r.mu, r.seed, r.values));
   return out;
 }
 
@@ -72,7 +41,7 @@ int main(int argc, char** argv) {
                "dilatancy-claims");
   cl::configure(app, "dilatancy-claims RESULTS.json [--z Z] [--min-seeds K] [--summary]");
   std::string path;
-  dilatancy::service::ClaimOptions options;
+  sv::ClaimOptions options;
   bool summary = false;
   app.add_option("results", path, "a campaign's results.json, or GET /api/results' page")->required();
   cl::add_number(app, "--z", options.z, {.min = 0, .max = 100, .min_exclusive = true},
@@ -90,20 +59,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "dilatancy-claims: %s\n", e.what());
     return 2;
   }
-  std::ifstream in(path);
-  if (!in) {
-    std::fprintf(stderr, "dilatancy-claims: results: cannot read %s\n", path.c_str());
-    return 2;
-  }
-  std::stringstream text;
-  text << in.rdbuf();
-  const Json file = Json::parse(text.str(), nullptr, false);
-  if (file.is_discarded()) {
-    std::fprintf(stderr, "dilatancy-claims: results: %s is not JSON\n", path.c_str());
-    return 2;
-  }
   try {
-    const Json analysis = dilatancy::service::analyse_claims(read_rows(file), options);
+    const Json analysis = sv::analyse_claims(claim_rows(sv::read_results_file(path)), options);
     if (!summary) {
       std::cout << analysis.dump(1) << "\n";
       return 0;
@@ -112,6 +69,9 @@ int main(int argc, char** argv) {
       std::cout << c["id"].get<int>() << " " << c["verdict"].get<std::string>() << ": "
                 << c["reason"].get<std::string>() << "\n";
     return 0;
+  } catch (const sv::UnreadableResults& e) {
+    std::fprintf(stderr, "dilatancy-claims: %s\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "dilatancy-claims: results: %s\n", e.what());
     return 1;

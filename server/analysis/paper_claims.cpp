@@ -1264,6 +1264,24 @@ Json note(const std::string& s) { return s.empty() ? Json(nullptr) : Json(s); }
 
 }  // namespace
 
+ClaimResult claim_result(long long job_id, double pressure, double gamma, double mu, long long seed,
+                         const ResultValues& values) {
+  const auto value = [&](std::size_t field) { return values[field].value_or(std::nan("")); };
+  ClaimResult c;
+  c.job_id = job_id;
+  c.pressure = pressure;
+  c.gamma = gamma;
+  c.mu = mu;
+  c.seed = seed;
+  c.delta_phi = value(DILATANCY_RESULT_FIELD("delta_phi"));
+  c.delta_phi_err = value(DILATANCY_RESULT_FIELD("delta_phi_err"));
+  c.phi0 = value(DILATANCY_RESULT_FIELD("phi0"));
+  c.storage_modulus = value(DILATANCY_RESULT_FIELD("storage_modulus"));
+  c.stroboscopic_msd = value(DILATANCY_RESULT_FIELD("stroboscopic_msd"));
+  c.irreversible_fraction = value(DILATANCY_RESULT_FIELD("irreversible_fraction"));
+  return c;
+}
+
 Json analyse_claims(const std::vector<ClaimResult>& results, const ClaimOptions& options) {
   if (!std::isfinite(options.z) || options.z <= 0)
     throw std::invalid_argument("claims: z must be a finite positive number");

@@ -4,11 +4,14 @@
 // The results are grouped into points (P̂, μ, γ0,eff) over seeds; each claim is a set of tests
 // on those points with the BETWEEN-seed standard error (a run's own error is 3-250x smaller than
 // the seed-to-seed scatter, so it cannot judge anything); each claim gets a verdict and the
-// numbers that decided it. Pure (the standard library and nlohmann/json only, no store, no I/O)
-// so a route, an offline report and the tests all run the same code.
+// numbers that decided it. Pure (no store, no I/O; of the engine only its table of result
+// fields) so a route, an offline report and the tests all run the same code.
 #include <limits>
-#include <nlohmann/json.hpp>
 #include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "dilatancy/result_fields.hpp"
 
 namespace dilatancy::service {
 
@@ -27,6 +30,11 @@ struct ClaimResult {
   double stroboscopic_msd = std::numeric_limits<double>::quiet_NaN();
   double irreversible_fraction = std::numeric_limits<double>::quiet_NaN();
 };
+
+// A job's row from its measured values, read through the table of result fields (a field the
+// table lacks does not compile); a null value is NaN.
+ClaimResult claim_result(long long job_id, double pressure, double gamma, double mu, long long seed,
+                         const ResultValues& values);
 
 struct ClaimOptions {
   double z = 2.0;     // significance: this many between-seed standard errors

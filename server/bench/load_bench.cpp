@@ -30,6 +30,7 @@
 
 #include "command_line.hpp"
 #include "dilatancy/version.hpp"
+#include "stand_in.hpp"
 #include "flag_values.hpp"
 #include "load_clients.hpp"
 
@@ -119,13 +120,8 @@ struct Config {
 Json measure(const Config& cfg, int port) {
   Samples samples;
   std::atomic<bool> stop{false};
-  const Json result = {{"kind", "stand-in"}, {"delta_phi", 1e-3},       {"delta_phi_err", 1e-4},
-                       {"phi0", 0.84},       {"storage_modulus", 0.01}, {"loss_modulus", 0.001}};
-  const Json provenance = {{"host", "bench"},
-                           {"started_at", 0.0},
-                           {"finished_at", 0.0},
-                           {"wall_time_s", 0.0},
-                           {"engine", {{"version", dilatancy::build_info().version}, {"git_commit", "bench"}, {"build_type", "bench"}}}};
+  const Json result = dilatancy::bench::stand_in_result();
+  const Json provenance = dilatancy::bench::stand_in_provenance();
   std::vector<std::thread> threads;
   for (int w = 0; w < cfg.workers; ++w)
     threads.emplace_back([&, w] {

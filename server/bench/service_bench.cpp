@@ -26,6 +26,7 @@
 
 #include "command_line.hpp"
 #include "dilatancy/version.hpp"
+#include "stand_in.hpp"
 #include "flag_values.hpp"
 
 extern char** environ;
@@ -144,13 +145,8 @@ int main(int argc, char** argv) {
     if (created["jobs"] != jobs) throw std::runtime_error("the sweep has " + created["jobs"].dump() + " jobs");
 
     // 2. Claim and complete every job, one worker on one keep-alive connection.
-    const Json result = {{"kind", "stand-in"},     {"delta_phi", 1e-3},       {"delta_phi_err", 1e-4},
-                         {"phi0", 0.84},           {"storage_modulus", 0.01}, {"loss_modulus", 0.001}};
-    const Json provenance = {{"host", "bench"},
-                             {"started_at", 0.0},
-                             {"finished_at", 0.0},
-                             {"wall_time_s", 0.0},
-                             {"engine", {{"version", dilatancy::build_info().version}, {"git_commit", "bench"}, {"build_type", "bench"}}}};
+    const Json result = dilatancy::bench::stand_in_result();
+    const Json provenance = dilatancy::bench::stand_in_provenance();
     std::vector<double> claim_ms, report_ms;
     t0 = Clock::now();
     for (int k = 0; k < jobs; ++k) {

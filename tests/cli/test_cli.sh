@@ -198,6 +198,11 @@ TABLE
     sed 's/"n": 64, "frequency"/"n": 63, "frequency"/' "$tmp/batch.json" > "$tmp/bad_n.json"
     refused_batch "jobs\[0\].params.n" --batch "$tmp/bad_n.json" --out "$tmp/out.json"
     refused_batch "--batch" --batch "$tmp/nonexistent.json" --out "$tmp/out.json"
+    # The strict reader: a key the export does not write, and an attempt written as a decimal.
+    sed 's/"attempt": 1,/"attempt": 1, "atempt": 2,/' "$tmp/batch.json" > "$tmp/typo.json"
+    refused_batch "jobs\[0\].atempt" --batch "$tmp/typo.json" --out "$tmp/out.json"
+    sed 's/"attempt": 2,/"attempt": 2.0,/' "$tmp/batch.json" > "$tmp/decimal.json"
+    refused_batch "jobs\[1\].attempt" --batch "$tmp/decimal.json" --out "$tmp/out.json"
     ;;
   presets)
     "$bin" --list-presets >"$tmp/presets.json" 2>"$tmp/stderr" || fail "--list-presets exit $?: $(cat "$tmp/stderr")"

@@ -307,6 +307,13 @@ async function run() {
     check(jobView.phiPoints === 3, `φ per cycle shows ${jobView.phiPoints} cycles, expected 1 + 2`);
     check(jobView.loop === job.result.series.strain.length && jobView.loop > 0, `the loop has ${jobView.loop} points of ${job.result.series.strain.length}`);
     check(jobView.delta && jobView.delta.includes('δφ'), `no δφ in the job view: ${jobView.delta}`);
+    // The result box lists every measured field of the server's table but δφ and its error.
+    const tableFields = (await api('GET', '/api/result-fields')).json.fields.map((f) => f.name);
+    await page.waitForFunction((n) => Number(document.getElementById('job-result')?.dataset.fields) === n,
+      tableFields.length - 2, { timeout: 20000, polling: 100 });
+    const listed = await page.evaluate(() => [...document.querySelectorAll('#job-result table.kv th span[title]')].map((s) => s.textContent));
+    check(JSON.stringify(listed) === JSON.stringify(tableFields.filter((f) => f !== 'delta_phi' && f !== 'delta_phi_err')),
+      `the job view lists ${listed.join(', ')}; the table has ${tableFields.join(', ')}`);
     await shot(page, 'job.png');
     await shot(page, 'snapshot.png', { locator: '#snapshot' });
 

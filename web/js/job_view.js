@@ -6,7 +6,7 @@ import { el, badge, num, kvTable, formatTime, throttle, plot, download } from '.
 import { formatDuration, splitSeries } from './sweepmath.js';
 import { drawSnapshot } from './snapshot.js';
 
-const view = { id: null, job: null, snapshotFor: null, live: null };
+const view = { id: null, job: null, snapshotFor: null, live: null, fields: null };
 const $ = (id) => document.getElementById(id);
 
 // The final snapshot in the formats standard tools read (GET /api/jobs/{id}/snapshot?format=,
@@ -67,6 +67,15 @@ function renderProgress(j) {
     el('p', { class: 'hint' }, `${p.phase ?? ''}${p.cycles_total ? `, cycle ${p.cycle ?? 0} of ${p.cycles_total}` : ''} · ${(100 * f).toFixed(1)} %${p.phi !== undefined && p.phi !== null ? ` · φ = ${num(p.phi, 6)}` : ''}`));
 }
 
+// Every measured quantity of the server's table (GET /api/result-fields, issue 31) but δφ and
+// its error, which head the box: a field the engine did not write (an older engine) shows —.
+function measuredRows(r) {
+  return (view.fields || [])
+    .filter((f) => f.name !== 'delta_phi' && f.name !== 'delta_phi_err')
+    .map((f) => [el('span', { title: f.meaning }, f.name),
+      r[f.name] === undefined || r[f.name] === null ? '—' : `${num(r[f.name], 5)}${f.unit ? ` ${f.unit}` : ''}`]);
+}
+
 function renderResult(j) {
   const box = $('job-result');
   const r = j.result;
@@ -74,16 +83,13 @@ function renderResult(j) {
     box.replaceChildren();
     return;
   }
+  box.dataset.fields = String(measuredRows(r).length);
   box.replaceChildren(
     el('p', { class: 'result-main', id: 'job-delta-phi' },
       'δφ = ', el('strong', {}, num(r.delta_phi, 5)), ' ± ', num(r.delta_phi_err, 3),
       el('span', { class: 'hint' }, r.delta_phi > 0 ? '  compaction' : r.delta_phi < 0 ? '  dilatancy' : '')),
     kvTable([
-      ['φ0', num(r.phi0, 7)],
-      ['G′, G″', `${num(r.storage_modulus, 4)}, ${num(r.loss_modulus, 4)}`],
-      // The stroboscopic displacement between Ωt = 2nπ (issue 31); absent from an older engine's.
-      ['stroboscopic ⟨Δr²⟩, not back', r.stroboscopic_msd === undefined ? '—'
-        : `${num(r.stroboscopic_msd, 3)} d0², ${num(100 * (r.irreversible_fraction ?? NaN), 3)} % of the disks past 0.01 d0`],
+      ...measuredRows(r),
       ['relaxation', r.relaxation ? `${r.relaxation.steps} steps, ${r.relaxation.converged ? 'converged' : 'NOT converged'}` : '—'],
       ['steps', String(r.steps ?? '—')],
       ['L0, wall disks', `${num(r.l0)}, ${r.wall_disks ?? '—'}`],
@@ -219,6 +225,11 @@ export function hideJob() {
 }
 
 export function initJobView() {
+  // The measured quantities the result box lists: the server's table, once.
+  api.resultFields().then((r) => {
+    view.fields = r.fields || [];
+    if (view.job) renderResult(view.job);
+  }).catch(() => {});
   events.on('job', (e) => {
     if (view.id === null || e.id !== view.id || !view.job) return;
     const j = { ...view.job, state: e.state, progress: e.progress ?? view.job.progress };

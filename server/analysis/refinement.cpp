@@ -24,7 +24,12 @@ std::string fmt(double v) {
   return buf;
 }
 
-std::string signed_fmt(double v) { return (v > 0 ? "+" : "") + fmt(v); }
+// Appended piecewise: "+" + fmt(v) trips a false -Wrestrict in GCC 12.
+std::string signed_fmt(double v) {
+  std::string out = v > 0 ? "+" : "";
+  out += fmt(v);
+  return out;
+}
 
 struct Point {
   double gamma = 0;

@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "store.hpp"
+#include "study_row.hpp"
 
 namespace dilatancy::service {
 

@@ -1,6 +1,6 @@
 #pragma once
 // Sweeps that refine themselves (issue 18, API.md "Adaptive sweeps"): given every job of a
-// sweep with a goal (goal_spec.hpp) and the δφ of those done, what to run next and why. Pure
+// sweep with a goal (goal.hpp) and the δφ of those done, what to run next and why. Pure
 // (the standard library only: no store, no JSON, no clock), so the server, the tests on
 // synthetic δφ(γ) and any offline replay plan alike.
 //
@@ -27,7 +27,7 @@
 #include <utility>
 #include <vector>
 
-#include "goal_spec.hpp"
+#include "goal.hpp"
 
 namespace dilatancy::service {
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <set>
@@ -11,7 +12,7 @@
 #include "dilatancy/cost_model.hpp"
 #include "engine_json.hpp"
 #include "grid_axes.hpp"
-#include "study_spec.hpp"
+#include "study_knobs.hpp"
 
 namespace dilatancy::service {
 
@@ -97,7 +98,7 @@ Json analyse_study(const std::vector<StudyRow>& rows, const Json& study) {
   using Key = std::tuple<int, std::string, double, std::string>;
   std::map<Key, Point> points;
   std::map<int, Json> references;
-  std::map<Id, const StudyRow*> distinct_jobs;
+  std::map<std::int64_t, const StudyRow*> distinct_jobs;
   for (const StudyRow& r : rows) {
     const Key key{r.reference, r.knob, r.value.value_or(0.0), r.preset};
     Point& p = points[key];
