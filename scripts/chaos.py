@@ -25,7 +25,8 @@ At the end of the chaos run it checks, and exits 1 on any violation:
   - the sweep is done, every job done, nothing failed, queued, running or cancelled;
   - every job has exactly one result: /api/results?sweep= has one row per job (no job id and no
     parameter point twice), /api/results holds one stored result per job, and the database file
-    (PRAGMA integrity_check, the results table, each job's result_id) agrees;
+    (PRAGMA integrity_check, the results table, each job's result_id, the counts kept per sweep
+    and state against a full count) agrees;
   - the results are bit-identical to the clean run's: the result rows' numbers and each job's
     full engine result (GET /api/jobs/{id}, less its wall time) compared as exact JSON tokens;
   - attempts are accounted for: every claim the workers logged ("claimed job J (attempt A)")
@@ -1186,6 +1187,14 @@ def check_database(db, jobs, violations):
             ).fetchone()[0]
             if orphan_results:
                 violations.add(f"database: {orphan_results} results no job points to")
+            # The counts kept incrementally (migration 008's triggers, issue 33) against a full
+            # count: after server kills mid-transaction they must still agree to the job.
+            full = {(r[0], r[1]): (r[2], r[3], r[4]) for r in con.execute(
+                "SELECT sweep_id, state, COUNT(*), SUM(reused), COUNT(estimated_s) FROM jobs GROUP BY sweep_id, state")}
+            kept = {(r[0], r[1]): (r[2], r[3], r[4]) for r in con.execute(
+                "SELECT sweep_id, state, jobs, reused, estimated FROM sweep_counts WHERE jobs <> 0")}
+            if full != kept:
+                violations.add(f"database: sweep_counts {kept} differ from the full count {full}")
             return {"integrity": ic[0][0] if ic else None, "results": n_results}
         finally:
             con.close()

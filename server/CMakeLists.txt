@@ -46,6 +46,7 @@ add_library(dilatancy_service STATIC
   campaigns.cpp
   refinements.cpp
   sweep_status.cpp
+  sweep_events.cpp
   records_json.cpp
   result_row.cpp
   offline.cpp
@@ -81,3 +82,9 @@ add_executable(dilatancy-load-bench bench/load_bench.cpp)
 target_link_libraries(dilatancy-load-bench PRIVATE dilatancy_engine dilatancy_command_line dilatancy_load_clients PkgConfig::HTTPLIB
                       nlohmann_json::nlohmann_json Threads::Threads)
 add_dependencies(dilatancy-load-bench dilatancy-server)
+
+# One server for a whole cluster (issue 33): N stand-in workers, a sweep of J jobs, V viewers.
+add_executable(dilatancy-cluster-bench bench/cluster_bench.cpp)
+target_link_libraries(dilatancy-cluster-bench PRIVATE dilatancy_engine dilatancy_command_line dilatancy_load_clients
+                      PkgConfig::HTTPLIB nlohmann_json::nlohmann_json Threads::Threads)
+add_dependencies(dilatancy-cluster-bench dilatancy-server)

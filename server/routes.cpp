@@ -502,9 +502,10 @@ std::vector<InstalledRoute> install_routes(httplib::Server& server, Service& ser
         static const std::string keepalive = ": keep-alive\n\n";
         return sink.write(keepalive.data(), keepalive.size());
       }
-      for (const std::string& e : batch.events)
-        if (!sink.write(e.data(), e.size())) return false;
-      return true;
+      // One write for the batch: a thousand streams, each a syscall per event, were the CPU's.
+      std::string out;
+      for (const std::string& e : batch.events) out += e;
+      return sink.write(out.data(), out.size());
     });
   });
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "api_error.hpp"
+#include "log_line.hpp"
 #include "dilatancy/checkpoint.hpp"
 #include "dilatancy/errors.hpp"
 #include "dilatancy/params.hpp"
@@ -104,7 +105,7 @@ std::string csv_number(const Json& v) {
 }  // namespace
 
 Service::Service(Store& store, EventHub& events, ServiceConfig config)
-    : store_(store), events_(events), config_(config) {}
+    : store_(store), events_(events), config_(config), sweep_events_([this](Id id) { publish_sweep_now(id); }) {}
 
 Json Service::health() {
   return {{"ok", true},
@@ -532,7 +533,7 @@ Json Service::report_result(Id job, const Json& body) {
     publish_changes(c.job_id, c.sweep_id);
     sweeps.push_back(c.sweep_id);
   }
-  store_.prune_checkpoints();  // the job and those of its identity are done
+  // The checkpoints of the jobs it made done went in the same commit (Store::store_result).
   refine_after(sweeps);
   return {{"stored", true}, {"duplicate", duplicate}};
 }
@@ -585,8 +586,15 @@ void Service::publish_changes(Id job_id, Id sweep_id) {
   publish_sweep(sweep_id);
 }
 
-void Service::publish_sweep(Id sweep_id) {
-  if (const auto s = summary(sweep_id, now_seconds())) events_.publish("sweep", sweep_event_json(*s));
+void Service::publish_sweep(Id sweep_id) { sweep_events_.changed(sweep_id); }
+
+void Service::publish_sweep_now(Id sweep_id) {
+  try {
+    if (const auto s = summary(sweep_id, now_seconds())) events_.publish("sweep", sweep_event_json(*s));
+  } catch (const std::exception& e) {
+    // The change is stored; its event is lost, the next change or a reload shows it.
+    log_line("sweep %lld: event not published: %s", static_cast<long long>(sweep_id), e.what());
+  }
 }
 
 }  // namespace dilatancy::service

@@ -13,6 +13,7 @@
 #include "events.hpp"
 #include "job_state.hpp"
 #include "store.hpp"
+#include "sweep_events.hpp"
 #include "sweep_spec.hpp"
 #include "sweep_status.hpp"
 
@@ -123,7 +124,8 @@ class Service {
  private:
   std::optional<SweepSummary> summary(Id id, double now);
   void publish_changes(Id job_id, Id sweep_id);
-  void publish_sweep(Id sweep_id);
+  void publish_sweep(Id sweep_id);      // marks it: its event follows within kSweepEventPeriod
+  void publish_sweep_now(Id sweep_id);  // computes and publishes it (sweep_events_'s thread)
   // Refinement: round 0 of a sweep with a goal, the budget it must fit, the status a summary
   // shows, and the rounds to plan once jobs of these sweeps ended (errors logged, not thrown).
   static RefinementRoundRecord initial_round(const SweepSpec& spec, double now);
@@ -137,6 +139,7 @@ class Service {
   ServiceConfig config_;
   PilotDefaults pilots_;
   std::mutex refine_mutex_;  // one planner at a time (the store keeps a round from landing twice anyway)
+  SweepEvents sweep_events_;  // last: its thread stops first, before what it reads goes
 };
 
 double now_seconds();  // Unix time

@@ -433,8 +433,9 @@ std::optional<SweepRecord> Store::sweep(Id id, double now) {
   s.description = row.text(7);
   s.tags_json = row.text(8);
   {
-    // Covered by the index jobs_by_sweep (sweep_id, state, reused): no table rows read.
-    auto st = db_.prepare("SELECT state, COUNT(*), SUM(reused) FROM jobs WHERE sweep_id = ?1 GROUP BY state");
+    // The counts kept per state as the jobs change (migration 008): a few rows, whatever the
+    // sweep's size.
+    auto st = db_.prepare("SELECT state, jobs, reused FROM sweep_counts WHERE sweep_id = ?1");
     st.bind(1, id);
     while (st.step()) {
       s.jobs.counts.of(state_at(st, 0)) = st.integer(1);
@@ -461,19 +462,35 @@ EtaFacts Store::eta_facts(Id id, double now, double lease_s) {
   w.step();
   f.workers = w.integer(0);
 
-  static const std::string left_sql =
+  // The work left: the queued jobs' from the counts kept per state (migration 008); the
+  // running ones', less what they have done, from their rows (at most one per worker); the
+  // longest left, an index seek per state (jobs_by_sweep_estimate).
+  {
+    auto queued = db_.prepare("SELECT jobs, estimated, estimated_s FROM sweep_counts WHERE sweep_id = ?1 AND state = " +
+                              sql_state(JobState::queued));
+    queued.bind(1, id);
+    if (queued.step()) {
+      f.left = queued.integer(0);
+      f.left_estimated = queued.integer(1);
+      f.left_estimated_s = std::max(0.0, queued.real(2));  // a running sum: no rounding below zero
+    }
+  }
+  static const std::string running_sql =
       "SELECT COUNT(*), COUNT(estimated_s),"
-      " SUM(estimated_s * (1.0 - CASE WHEN state = " + sql_state(JobState::running) + " THEN"
-      "   MIN(1.0, MAX(0.0, COALESCE(json_extract(progress, '$.fraction'), 0))) ELSE 0 END)),"
-      " MAX(estimated_s)"
-      " FROM jobs WHERE sweep_id = ?1 AND state IN " + unfinished();
-  auto left = db_.prepare(left_sql);
-  left.bind(1, id);
-  left.step();
-  f.left = left.integer(0);
-  f.left_estimated = left.integer(1);
-  f.left_estimated_s = left.real(2);  // SUM and MAX of no rows are NULL: 0
-  f.longest_left_s = left.real(3);
+      " SUM(estimated_s * (1.0 - MIN(1.0, MAX(0.0, COALESCE(json_extract(progress, '$.fraction'), 0)))))"
+      " FROM jobs WHERE sweep_id = ?1 AND state = " + sql_state(JobState::running);
+  auto running = db_.prepare(running_sql);
+  running.bind(1, id);
+  running.step();
+  f.left += running.integer(0);
+  f.left_estimated += running.integer(1);
+  f.left_estimated_s += running.real(2);  // SUM of no rows is NULL: 0
+  for (JobState state : {JobState::queued, JobState::running}) {
+    auto longest = db_.prepare("SELECT MAX(estimated_s) FROM jobs WHERE sweep_id = ?1 AND state = " + sql_state(state));
+    longest.bind(1, id);
+    longest.step();
+    f.longest_left_s = std::max(f.longest_left_s, longest.real(0));
+  }
 
   auto own = db_.prepare(
       "SELECT COUNT(*), AVG(wall_time_s), SUM(wall_time_s), SUM(estimated_s), COUNT(estimated_s) FROM"
@@ -569,7 +586,9 @@ JobPage Store::sweep_jobs(Id sweep, const std::optional<JobState>& state, int li
   if (state) st.bind(2, to_string(*state));
   JobPage page;
   while (st.step()) page.jobs.push_back(job_record(st));
-  auto count = db_.prepare("SELECT COUNT(*) FROM jobs" + where);
+  // The total from the counts kept per state (migration 008), not a count of the sweep's jobs.
+  auto count = db_.prepare(state ? "SELECT COALESCE(SUM(jobs), 0) FROM sweep_counts WHERE sweep_id = ?1 AND state = ?2"
+                                 : "SELECT COALESCE(SUM(jobs), 0) FROM sweep_counts WHERE sweep_id = ?1");
   count.bind(1, sweep);
   if (state) count.bind(2, to_string(*state));
   count.step();
@@ -697,14 +716,39 @@ HoldState Store::heartbeat(const Hold& h, const std::string& progress_json, doub
 
 std::vector<JobChange> Store::store_result(Id job_id, const ResultRecord& r, double now,
                                            bool* duplicate, bool* found) {
+  PendingResult p;
+  p.job_id = job_id;
+  p.row = &r;
+  p.now = now;
+  result_commits_.submit(p);  // returns once durable; a failure of the whole commit throws here
+  if (p.error) std::rethrow_exception(p.error);
+  *duplicate = p.duplicate;
+  *found = p.found;
+  return std::move(p.changed);
+}
+
+// One transaction, one fsync, for the results that arrived together; each in a savepoint of
+// its own, so that one that cannot be stored is rolled back alone.
+void Store::commit_results(const std::vector<PendingResult*>& batch) {
   std::lock_guard lock(mutex_);
   sql::Transaction tx(db_);
-  auto changed = store_result_in(job_id, r, now, duplicate, found);
-  // The checkpoints of the jobs it made done go with the same commit: no reader sees a done
-  // job that still holds one.
-  for (const JobChange& c : changed) db_.prepare("DELETE FROM checkpoints WHERE job_id = ?1").bind(1, c.job_id).run();
+  for (PendingResult* p : batch) {
+    db_.exec("SAVEPOINT result");
+    try {
+      p->changed = store_result_in(p->job_id, *p->row, p->now, &p->duplicate, &p->found);
+      // The checkpoints of the jobs it made done go with the same commit: no reader sees a
+      // done job that still holds one.
+      for (const JobChange& c : p->changed)
+        db_.prepare("DELETE FROM checkpoints WHERE job_id = ?1").bind(1, c.job_id).run();
+      db_.exec("RELEASE result");
+    } catch (...) {
+      p->error = std::current_exception();
+      p->changed.clear();
+      db_.exec("ROLLBACK TO result");
+      db_.exec("RELEASE result");
+    }
+  }
   tx.commit();
-  return changed;
 }
 
 std::vector<JobChange> Store::store_result_in(Id job_id, const ResultRecord& r, double now, bool* duplicate,
@@ -1043,8 +1087,9 @@ int Store::prune_checkpoints() {
   std::lock_guard lock(mutex_);
   sql::Transaction tx(db_, sql::Durability::crash_safe);
   static const std::string prune =
-      "DELETE FROM checkpoints WHERE job_id IN (SELECT c.job_id FROM checkpoints c JOIN jobs j ON j.id = c.job_id"
-      " WHERE j.state NOT IN " + unfinished() + ") RETURNING job_id";
+      // Over the checkpoints (a few), each job looked up by its key: not a scan of every job.
+      "DELETE FROM checkpoints WHERE (SELECT state FROM jobs WHERE id = checkpoints.job_id) NOT IN " + unfinished() +
+      " RETURNING job_id";
   auto st = db_.prepare(prune);
   int n = 0;
   while (st.step()) ++n;

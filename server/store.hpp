@@ -8,12 +8,14 @@
 // hands back as text.
 #include <array>
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "group_commit.hpp"
 #include "job_record.hpp"
 #include "job_state.hpp"
 #include "study_row.hpp"
@@ -158,7 +160,9 @@ class Store {
   HoldState heartbeat(const Hold& h, const std::string& progress_json, double lease_s,
                       double now, Id* sweep_id);
   // Stores the result once per identity and marks every job waiting on it done. Returns the
-  // jobs that changed; `duplicate` tells whether the identity already had a result.
+  // jobs that changed; `duplicate` tells whether the identity already had a result. Results
+  // arriving together share a transaction and its fsync (group_commit.hpp); each returns once
+  // its commit is durable, and one that fails (its own SQL error) fails alone.
   std::vector<JobChange> store_result(Id job_id, const ResultRecord& row, double now,
                                       bool* duplicate, bool* found);
   // A failed attempt: final (not retryable, or out of attempts) or back to the queue.
@@ -266,8 +270,20 @@ class Store {
   // At open: a column for each measured field of dilatancy/result_fields.hpp the results table lacks.
   void add_result_columns();
 
+  // A result waiting for its group's commit.
+  struct PendingResult {
+    Id job_id = 0;
+    const ResultRecord* row = nullptr;
+    double now = 0;
+    bool duplicate = false, found = false;
+    std::vector<JobChange> changed;
+    std::exception_ptr error;  // its own failure; the others of its batch are stored
+  };
+  void commit_results(const std::vector<PendingResult*>& batch);
+
   std::mutex mutex_;
   sql::Connection db_;
+  GroupCommit<PendingResult> result_commits_{[this](const std::vector<PendingResult*>& b) { commit_results(b); }};
 };
 
 }  // namespace dilatancy::service

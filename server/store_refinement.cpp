@@ -31,8 +31,9 @@ std::optional<RefinementRoundRecord> last_round_of(sql::Connection& db, Id sweep
   return round_at(st);
 }
 
+// From the counts kept per state (migration 008): no scan of the sweep's queued jobs.
 int active_jobs(sql::Connection& db, Id sweep) {
-  std::string sql = "SELECT COUNT(*) FROM jobs WHERE sweep_id = ?1 AND state IN ";
+  std::string sql = "SELECT COALESCE(SUM(jobs), 0) FROM sweep_counts WHERE sweep_id = ?1 AND state IN ";
   sql += store_sql::unfinished();
   auto st = db.prepare(sql);
   st.bind(1, sweep);

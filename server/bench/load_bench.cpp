@@ -30,11 +30,10 @@
 
 #include "command_line.hpp"
 #include "dilatancy/version.hpp"
+#include "bench_server.hpp"
 #include "stand_in.hpp"
 #include "flag_values.hpp"
 #include "load_clients.hpp"
-
-extern char** environ;
 
 namespace {
 
@@ -42,73 +41,11 @@ namespace cl = dilatancy::command_line;
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
-using dilatancy::load::percentile;
 
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-struct ServerProcess {
-  pid_t pid = -1;
-  int port = 0;
-  fs::path dir;
-
-  explicit ServerProcess(const std::string& bin) {
-    char tmpl[] = "/tmp/dilatancy-load-bench-XXXXXX";
-    if (!mkdtemp(tmpl)) throw std::runtime_error("mkdtemp failed");
-    dir = tmpl;
-    const std::string db = (dir / "bench.sqlite").string(), port_file = (dir / "port").string();
-    // The server's own defaults otherwise (limits included), so an older server runs too.
-    std::vector<std::string> args{bin, "--db", db, "--port", "0", "--port-file", port_file, "--workers", "0", "--quiet"};
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t io;
-    posix_spawn_file_actions_init(&io);
-    posix_spawn_file_actions_addopen(&io, 1, "/dev/null", O_WRONLY, 0);
-    const int rc = posix_spawn(&pid, bin.c_str(), &io, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&io);
-    if (rc != 0) throw std::runtime_error("cannot start " + bin);
-    for (int k = 0; k < 200 && port == 0; ++k) {
-      std::ifstream f(port_file);
-      if (!(f >> port)) port = 0;
-      if (port == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    if (port == 0) throw std::runtime_error("the server did not start");
-  }
-  ~ServerProcess() {
-    if (pid > 0) {
-      kill(pid, SIGTERM);
-      waitpid(pid, nullptr, 0);
-    }
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-};
-
-// Latencies by route, from many threads.
-class Samples {
- public:
-  void add(const std::string& route, double ms, bool ok) {
-    std::lock_guard lock(mutex_);
-    ms_[route].push_back(ms);
-    if (!ok) ++failed_[route];
-  }
-  Json summary() {
-    std::lock_guard lock(mutex_);
-    Json out = Json::object();
-    for (auto& [route, v] : ms_)
-      out[route] = {{"n", v.size()},
-                    {"p50_ms", percentile(v, 50)},
-                    {"p99_ms", percentile(v, 99)},
-                    {"max_ms", percentile(v, 100)},
-                    {"failed", failed_[route]}};
-    return out;
-  }
-
- private:
-  std::mutex mutex_;
-  std::map<std::string, std::vector<double>> ms_;
-  std::map<std::string, long long> failed_;
-};
+using dilatancy::bench::BenchServer;
+using dilatancy::bench::Samples;
 
 struct Config {
   std::string server_bin;
@@ -213,7 +150,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    ServerProcess server(cfg.server_bin);
+    BenchServer server(cfg.server_bin);
     httplib::Client c("127.0.0.1", server.port);
     // Far more jobs than the run can finish: the workers never run dry.
     const Json sweep = {{"name", "load-bench"},

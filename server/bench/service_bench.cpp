@@ -26,10 +26,9 @@
 
 #include "command_line.hpp"
 #include "dilatancy/version.hpp"
+#include "bench_server.hpp"
 #include "stand_in.hpp"
 #include "flag_values.hpp"
-
-extern char** environ;
 
 namespace {
 
@@ -40,42 +39,7 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-struct ServerProcess {
-  pid_t pid = -1;
-  int port = 0;
-  fs::path dir;
-
-  ServerProcess(const std::string& bin) {
-    char tmpl[] = "/tmp/dilatancy-bench-XXXXXX";
-    if (!mkdtemp(tmpl)) throw std::runtime_error("mkdtemp failed");
-    dir = tmpl;
-    const std::string db = (dir / "bench.sqlite").string(), port_file = (dir / "port").string();
-    std::vector<std::string> args{bin, "--db", db, "--port", "0", "--port-file", port_file, "--workers", "0", "--quiet"};
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t io;  // the server's "listening on" line would mix with our JSON
-    posix_spawn_file_actions_init(&io);
-    posix_spawn_file_actions_addopen(&io, 1, "/dev/null", O_WRONLY, 0);
-    const int rc = posix_spawn(&pid, bin.c_str(), &io, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&io);
-    if (rc != 0) throw std::runtime_error("cannot start " + bin);
-    for (int k = 0; k < 200 && port == 0; ++k) {  // at most 20 s
-      std::ifstream f(port_file);
-      if (!(f >> port)) port = 0;
-      if (port == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    if (port == 0) throw std::runtime_error("the server did not start");
-  }
-  ~ServerProcess() {
-    if (pid > 0) {
-      kill(pid, SIGTERM);
-      waitpid(pid, nullptr, 0);
-    }
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-};
+using dilatancy::bench::BenchServer;
 
 Json post(httplib::Client& c, const std::string& path, const Json& body, int expect) {
   auto r = c.Post(path, body.dump(), "application/json");
@@ -128,7 +92,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    ServerProcess server(server_bin);
+    BenchServer server(server_bin);
     httplib::Client c("127.0.0.1", server.port);
     c.set_read_timeout(120);
     Json out = {{"jobs", jobs}, {"engine", dilatancy::build_info().version}};

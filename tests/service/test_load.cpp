@@ -237,13 +237,31 @@ TEST_F(LoadTest, ReconnectingWithLastEventIdReplaysTheMissedEventsAndAStaleIdAsk
   EXPECT_EQ(event_ids(q), replay);
 
   // Twenty more events push the first ones out of the ring (16): that id gets a resync, and
-  // nothing follows it in the half second after.
+  // no replay follows it. The sweep's events are throttled (issue 33), so its last one may be
+  // published after the reconnect: a live event, newer than any the ring held before, which
+  // is allowed; a replay would be of older ones. The last heartbeat (0.95) marks "before".
+  std::atomic<bool> watching{false};
+  std::string before;
+  std::thread settled([&] {
+    before = read_events(server.port(), "", [&](const std::string& text) {
+      if (text.find(": dilatancy events") != std::string::npos) watching = true;
+      return text.find("\"fraction\":0.95") != std::string::npos;
+    }, 0);
+  });
+  struct Join settled_join{settled};
+  ASSERT_TRUE(wait_until([&] { return watching.load(); }, 60s)) << "the second watcher's stream did not open";
   for (int k = 0; k < 20; ++k)
-    server.api().post_ok(base + "/heartbeat",
-                         {{"worker_id", "w"}, {"attempt", claim["job"]["attempt"]}, {"progress", {{"fraction", 0.9}}}});
+    server.api().post_ok(base + "/heartbeat", {{"worker_id", "w"},
+                                               {"attempt", claim["job"]["attempt"]},
+                                               {"progress", {{"fraction", k == 19 ? 0.95 : 0.9}}}});
+  settled.join();
+  const auto seq = [](const std::string& id) { return std::stoull(id.substr(id.rfind('-') + 1)); };
+  const auto seen = event_ids(before);
+  ASSERT_FALSE(seen.empty()) << before;
   const std::string stale = read_events(server.port(), "Last-Event-ID: " + ids[0] + "\r\n", has_resync, 500);
   EXPECT_TRUE(has_resync(stale)) << stale;
-  EXPECT_TRUE(event_ids(stale).empty()) << "a resync is not followed by a partial replay";
+  for (const std::string& id : event_ids(stale))
+    EXPECT_GT(seq(id), seq(seen.back())) << "a resync is followed by a partial replay: " << stale;
   // An id from another server run (a restart) too.
   const std::string other_run = read_events(server.port(), "Last-Event-ID: 12ab-3\r\n", has_resync);
   EXPECT_TRUE(has_resync(other_run)) << other_run;
