@@ -18,10 +18,11 @@ EventHub::EventHub(std::size_t capacity) : capacity_(capacity) {
 }
 
 void EventHub::publish(const std::string& event, const nlohmann::json& data) {
+  const std::string body = "\nevent: " + event + "\ndata: " + data.dump() + "\n\n";  // outside the lock
   {
     std::lock_guard lock(mutex_);
     const std::uint64_t id = next_++;
-    ring_.push_back("id: " + id_text(id) + "\nevent: " + event + "\ndata: " + data.dump() + "\n\n");
+    ring_.push_back(std::make_shared<const std::string>("id: " + id_text(id) + body));
     if (ring_.size() > capacity_) ring_.pop_front();
   }
   changed_.notify_all();

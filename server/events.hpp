@@ -6,6 +6,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -15,8 +16,12 @@
 
 namespace dilatancy::service {
 
+// An event's text, shared by the ring and every reader's batch: a thousand streams copy a
+// pointer each, not the text (issue 33).
+using EventText = std::shared_ptr<const std::string>;
+
 struct EventBatch {
-  std::vector<std::string> events;  // SSE texts, each ending in a blank line
+  std::vector<EventText> events;  // SSE texts, each ending in a blank line
   bool resync = false;              // events were missed: the reader must reload its state
 };
 
@@ -50,7 +55,7 @@ class EventHub {
 
   std::mutex mutex_;
   std::condition_variable changed_;
-  std::deque<std::string> ring_;
+  std::deque<EventText> ring_;
   std::uint64_t next_ = 1;  // sequence number of the next event
   std::size_t capacity_;
   std::string run_;

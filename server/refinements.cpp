@@ -172,11 +172,26 @@ void Service::resume_refinements() {
   }
 }
 
+// Whether a sweep refines itself: it has a round 0, written with the sweep or never. Asked at
+// every result, so remembered: a thousand workers' results each taking the planner's lock to
+// find a plain sweep has no goal held them up by seconds (issue 33).
+bool Service::has_goal(Id sweep) {
+  {
+    std::lock_guard lock(goal_mutex_);
+    if (const auto it = has_goal_.find(sweep); it != has_goal_.end()) return it->second;
+  }
+  const bool goal = store_.last_round(sweep).has_value();
+  std::lock_guard lock(goal_mutex_);
+  has_goal_[sweep] = goal;
+  return goal;
+}
+
 void Service::refine_after(const std::vector<Id>& sweeps) {
   std::vector<Id> distinct = sweeps;
   std::sort(distinct.begin(), distinct.end());
   distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
   for (Id sweep : distinct) {
+    if (!has_goal(sweep)) continue;  // most sweeps: no lock, no query
     try {
       refine(sweep);
     } catch (const std::exception& e) {
@@ -197,6 +212,22 @@ std::optional<RefinementStatus> Service::refinement_status(Id sweep, const std::
   const Json spec = Json::parse(spec_json, nullptr, false);
   if (spec.is_object() && spec.contains("goal")) s.budget_cpu_s = parse_goal(spec["goal"]).budget_cpu_s;
   return s;
+}
+
+// The curves read only the done jobs' δφ, and a done job stays done with its result: equal
+// counts mean equal curves. Kept per sweep with the counts they were computed at, so that
+// viewers polling a 10^5-job sweep do not each recompute every curve from every job (issue 33).
+Json Service::refinement_curves(Id id, const JobCounts& counts, const Goal& goal) {
+  {
+    std::lock_guard lock(curves_mutex_);
+    const auto it = curves_.find(id);
+    if (it != curves_.end() && it->second.counts.by_state == counts.by_state) return it->second.curves;
+  }
+  Json curves = Json::array();
+  for (const CurveFeatures& c : locate_features(store_.refinement_facts(id).jobs, goal)) curves.push_back(to_json(c));
+  std::lock_guard lock(curves_mutex_);
+  curves_[id] = {counts, curves};
+  return curves;
 }
 
 Json Service::refinement(Id id) {
@@ -229,9 +260,7 @@ Json Service::refinement(Id id) {
                       {"decisions", decisions}});
   }
   out["rounds"] = rounds;
-  Json curves = Json::array();
-  for (const CurveFeatures& c : locate_features(store_.refinement_facts(id).jobs, goal)) curves.push_back(to_json(c));
-  out["curves"] = curves;
+  out["curves"] = refinement_curves(id, s->sweep.jobs.counts, goal);
   return out;
 }
 

@@ -504,7 +504,7 @@ std::vector<InstalledRoute> install_routes(httplib::Server& server, Service& ser
       }
       // One write for the batch: a thousand streams, each a syscall per event, were the CPU's.
       std::string out;
-      for (const std::string& e : batch.events) out += e;
+      for (const EventText& e : batch.events) out += *e;
       return sink.write(out.data(), out.size());
     });
   });

@@ -4,6 +4,7 @@
 // answers in records; their JSON is records_json.hpp's, a sweep's state and ETA
 // sweep_status.hpp's. Errors: InvalidParameter (400, its field) and ApiError (its status).
 #include <functional>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -133,12 +134,23 @@ class Service {
   double estimate_scale();  // the calibration above, 1 until there are enough results
   std::optional<RefinementStatus> refinement_status(Id sweep, const std::string& spec_json);
   void refine_after(const std::vector<Id>& sweeps);
+  bool has_goal(Id sweep);  // remembered per sweep: a sweep's goal never changes
+  // GET /api/sweeps/{id}/refinement's curves, recomputed only when the sweep's counts changed.
+  Json refinement_curves(Id id, const JobCounts& counts, const Goal& goal);
 
   Store& store_;
   EventHub& events_;
   ServiceConfig config_;
   PilotDefaults pilots_;
   std::mutex refine_mutex_;  // one planner at a time (the store keeps a round from landing twice anyway)
+  struct CachedCurves {
+    JobCounts counts;
+    Json curves;
+  };
+  std::mutex goal_mutex_;
+  std::map<Id, bool> has_goal_;
+  std::mutex curves_mutex_;
+  std::map<Id, CachedCurves> curves_;
   SweepEvents sweep_events_;  // last: its thread stops first, before what it reads goes
 };
 

@@ -224,6 +224,10 @@ Store::Store(const std::string& path) : db_(inspect_database_file(path)) {
   }
   db_.exec("PRAGMA journal_mode = WAL");
   db_.exec("PRAGMA foreign_keys = ON");
+  // SQLite's own page cache: 64 MiB, not the default 2 MiB, which a 10^5-job sweep's indexes
+  // outgrow, so that every claim and heartbeat read its pages back from the file (issue 33).
+  // The one connection keeps it valid between transactions.
+  db_.exec("PRAGMA cache_size = -65536");
   db_.exec("CREATE TABLE IF NOT EXISTS schema_migrations (version INTEGER PRIMARY KEY,"
            " name TEXT NOT NULL, applied_at REAL NOT NULL)");
   // Every migration not recorded yet, in number order, rather than those above the highest

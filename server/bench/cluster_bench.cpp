@@ -9,7 +9,7 @@
 //
 //   dilatancy-cluster-bench [--server-bin PATH] [--workers 1000] [--jobs 100000] [--viewers 500]
 //                           [--lease-s 3] [--job-s 2] [--fail 0.01] [--expire 0.002]
-//                           [--poll-s 5] [--results-rate 5] [--max-s 900]
+//                           [--idle-s 1] [--poll-s 5] [--results-rate 5] [--max-s 900]
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -49,6 +49,7 @@ struct Config {
   std::string server_bin;
   int workers = 1000, jobs = 100000, viewers = 500;
   double lease_s = 3, job_s = 2, fail = 0.01, expire = 0.002, poll_s = 5, results_rate = 5, max_s = 900;
+  double idle_s = 1;  // a worker's wait after a claim found nothing (dilatancy-worker --poll-s)
 };
 
 struct Shared {
@@ -90,7 +91,7 @@ void work(Shared& sh, int w) {
     auto r = post("claim", "/api/worker/claim",
                   {{"worker_id", id}, {"host", "cluster-bench"}, {"engine_version", dilatancy::build_info().version}});
     if (!r || r->status != 200) {
-      sleep_s(0.2 + 0.3 * u(rng));  // none queued now (or refused): as a worker backs off
+      sleep_s(cfg.idle_s * (0.8 + 0.4 * u(rng)));  // none queued now: dilatancy-worker --poll-s
       continue;
     }
     const Json job = Json::parse(r->body)["job"];
@@ -153,7 +154,7 @@ bool parse(Config& cfg, int argc, char** argv) {
   cl::configure(app,
                 "dilatancy-cluster-bench [--server-bin PATH] [--workers 1000] [--jobs 100000] [--viewers 500]\n"
                 "                               [--lease-s 3] [--job-s 2] [--fail 0.01] [--expire 0.002]\n"
-                "                               [--poll-s 5] [--results-rate 5] [--max-s 900]");
+                "                               [--idle-s 1] [--poll-s 5] [--results-rate 5] [--max-s 900]");
   app.add_option("--server-bin", cfg.server_bin, "the dilatancy-server to run (default: beside this program)")
       ->check(cl::file_name())
       ->type_name("PATH");
@@ -169,6 +170,8 @@ bool parse(Config& cfg, int argc, char** argv) {
   cl::add_number(app, "--fail", cfg.fail, {.min = 0, .max = 0.5}, "the fraction of attempts reported as a retryable failure");
   cl::add_number(app, "--expire", cfg.expire, {.min = 0, .max = 0.5},
                  "the fraction of attempts a worker abandons without a word (the lease expires)");
+  cl::add_number(app, "--idle-s", cfg.idle_s, {.min = 0.01, .max = 3600, .what = "a number of seconds"},
+                 "a worker's wait after a claim found nothing (dilatancy-worker --poll-s; drawn in [0.8, 1.2] times it)");
   cl::add_number(app, "--poll-s", cfg.poll_s, {.min = 0.1, .max = 3600, .what = "a number of seconds"},
                  "each viewer's period of GET /api/sweeps/{id}");
   cl::add_number(app, "--results-rate", cfg.results_rate, {.min = 0, .max = 10000},

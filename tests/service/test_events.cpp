@@ -25,7 +25,7 @@ TEST(EventHub, ReaderWithoutAnIdStartsAtTheNewestEvent) {
   hub.publish("job", {{"id", 2}});
   const auto batch = hub.wait(cursor, 0);
   ASSERT_EQ(batch.events.size(), 1u);
-  EXPECT_NE(batch.events[0].find("\"id\":2"), std::string::npos);
+  EXPECT_NE(batch.events[0]->find("\"id\":2"), std::string::npos);
 }
 
 TEST(EventHub, ReconnectWithLastEventIdReplaysWhatWasMissed) {
@@ -36,11 +36,11 @@ TEST(EventHub, ReconnectWithLastEventIdReplaysWhatWasMissed) {
   const auto seen = hub.wait(cursor, 0).events;
   ASSERT_EQ(seen.size(), 5u);
   // The reader saw up to k = 2, dropped, and comes back naming it.
-  std::uint64_t again = hub.start(id_in(seen[1]), resync);
+  std::uint64_t again = hub.start(id_in(*seen[1]), resync);
   EXPECT_FALSE(resync);
   const auto replay = hub.wait(again, 0).events;
   ASSERT_EQ(replay.size(), 3u);
-  for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(replay[i], seen[i + 2]);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(*replay[i], *seen[i + 2]);
 }
 
 TEST(EventHub, AnIdOlderThanTheRingOrFromAnotherRunAsksForAResync) {
@@ -48,7 +48,7 @@ TEST(EventHub, AnIdOlderThanTheRingOrFromAnotherRunAsksForAResync) {
   bool resync = false;
   std::uint64_t cursor = hub.start(std::nullopt, resync);
   hub.publish("job", {{"k", 0}});
-  const std::string oldest = id_in(hub.wait(cursor, 0).events.at(0));
+  const std::string oldest = id_in(*hub.wait(cursor, 0).events.at(0));
   for (int k = 1; k <= 40; ++k) hub.publish("job", {{"k", k}});  // the ring holds 16
   hub.start(oldest, resync);
   EXPECT_TRUE(resync) << "the events after " << oldest << " are gone";
