@@ -66,6 +66,19 @@ void bind_filter(sql::Statement& st, const ResultFilter& f) {
 }
 
 // Without a sweep: one row per stored result. With one: one row per done job of the sweep.
+// The result routes' order: the point, then the job. For one sweep, through its jobs' own copy
+// of the point (a result's point is its identity's, so the jobs' equals it), which the index
+// jobs_by_sweep_point holds in that order: a page of a 10^5-job sweep is read, not sorted.
+std::string results_order(const ResultFilter& f) {
+  return f.sweep ? " ORDER BY j.pressure, j.mu, j.gamma, j.seed, j.id" : " ORDER BY r.pressure, r.mu, r.gamma, r.seed, j.id";
+}
+
+// The filter names the sweep and nothing else: its count is the sweep's done jobs.
+bool sweep_only(const ResultFilter& f) {
+  return f.sweep && !f.pressure && !f.mu && !f.gamma && !f.gamma_min && !f.gamma_max && f.params.empty() && !f.preset &&
+         f.provenance.empty();
+}
+
 std::string results_from(const ResultFilter& f, bool with_sweep = false) {
   const std::string sweeps = with_sweep || f.preset ? " LEFT JOIN sweeps sw ON sw.id = j.sweep_id" : "";
   if (f.sweep)
@@ -228,6 +241,9 @@ Store::Store(const std::string& path) : db_(inspect_database_file(path)) {
   // outgrow, so that every claim and heartbeat read its pages back from the file (issue 33).
   // The one connection keeps it valid between transactions.
   db_.exec("PRAGMA cache_size = -65536");
+  // A transaction of 10^5 new jobs grows the WAL to some 200 MB; after a checkpoint it is cut
+  // back to this, not kept at its largest.
+  db_.exec("PRAGMA journal_size_limit = 67108864");
   db_.exec("CREATE TABLE IF NOT EXISTS schema_migrations (version INTEGER PRIMARY KEY,"
            " name TEXT NOT NULL, applied_at REAL NOT NULL)");
   // Every migration not recorded yet, in number order, rather than those above the highest
@@ -347,6 +363,13 @@ std::pair<int, int> Store::insert_jobs_in(Id sweep, int priority, const std::vec
     ++inserted;
     if (result) ++reused;
   }
+  // The sweep's counts (migration 008) recounted once, in the caller's transaction.
+  db_.prepare("DELETE FROM sweep_counts WHERE sweep_id = ?1").bind(1, sweep).run();
+  db_.prepare("INSERT INTO sweep_counts (sweep_id, state, jobs, reused, estimated, estimated_s)"
+              " SELECT sweep_id, state, COUNT(*), SUM(reused), COUNT(estimated_s), COALESCE(SUM(estimated_s), 0)"
+              " FROM jobs WHERE sweep_id = ?1 GROUP BY state")
+      .bind(1, sweep)
+      .run();
   return {inserted, reused};
 }
 
@@ -897,12 +920,19 @@ std::vector<JobChange> Store::expire_leases(double now) {
 ResultPage Store::results(const ResultFilter& f, int limit, int offset) {
   std::lock_guard lock(mutex_);
   const std::string from = results_from(f);
-  auto st = db_.prepare(result_columns() + from +
-                        " ORDER BY r.pressure, r.mu, r.gamma, r.seed, j.id LIMIT ?7 OFFSET ?8");
+  auto st = db_.prepare(result_columns() + from + results_order(f) + " LIMIT ?7 OFFSET ?8");
   bind_filter(st, f);
   st.bind(7, limit).bind(8, offset);
   ResultPage page;
   while (st.step()) page.results.push_back(result_record(st));
+  if (sweep_only(f)) {  // the counts kept per state (migration 008), not a join of every row
+    auto count = db_.prepare("SELECT COALESCE(SUM(jobs), 0) FROM sweep_counts WHERE sweep_id = ?1 AND state = " +
+                             sql_state(JobState::done));
+    count.bind(1, *f.sweep);
+    count.step();
+    page.total = count.integer(0);
+    return page;
+  }
   auto count = db_.prepare("SELECT COUNT(*)" + from);
   bind_filter(count, f);
   count.step();
@@ -912,8 +942,7 @@ ResultPage Store::results(const ResultFilter& f, int limit, int offset) {
 
 void Store::for_each_result(const ResultFilter& f, const std::function<void(const ResultRecord&)>& row) {
   std::lock_guard lock(mutex_);
-  auto st = db_.prepare(result_columns() + results_from(f) +
-                        " ORDER BY r.pressure, r.mu, r.gamma, r.seed, j.id");
+  auto st = db_.prepare(result_columns() + results_from(f) + results_order(f));
   bind_filter(st, f);
   while (st.step()) row(result_record(st));
 }
@@ -924,7 +953,7 @@ void Store::for_each_result_with_provenance(
   std::lock_guard lock(mutex_);
   auto st = db_.prepare(result_columns() + ", j.params, " + kPresetOfSweep +
                         ", r.git_commit, r.build_type, r.host, r.worker_id, r.started_at, r.wall_time_s" +
-                        results_from(f, true) + " ORDER BY r.pressure, r.mu, r.gamma, r.seed, j.id");
+                        results_from(f, true) + results_order(f));
   bind_filter(st, f);
   constexpr int c = kResultColumnCount;  // j.params, then the origin
   while (st.step()) {
@@ -939,8 +968,7 @@ void Store::for_each_result_with_params(const ResultFilter& f,
   std::lock_guard lock(mutex_);
   // j.params comes after result_columns(). Without `sweep`, j is the job that
   // computed the result: its params are the result's identity (less the engine version).
-  auto st = db_.prepare(result_columns() + ", j.params" + results_from(f) +
-                        " ORDER BY r.pressure, r.mu, r.gamma, r.seed, j.id");
+  auto st = db_.prepare(result_columns() + ", j.params" + results_from(f) + results_order(f));
   bind_filter(st, f);
   while (st.step()) row(result_record(st), st.text(kResultColumnCount));
 }

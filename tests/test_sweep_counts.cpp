@@ -120,11 +120,12 @@ TEST(SweepCounts, AnOlderDatabaseGetsItsCountsAtOpen) {
   {
     sql::Connection c(tmp.db());  // back to version 7: no counts table, no triggers
     c.exec("DROP TABLE sweep_counts");
-    for (const char* t : {"insert", "update", "delete"}) c.exec(std::string("DROP TRIGGER sweep_counts_") + t);
+    for (const char* t : {"update", "delete"}) c.exec(std::string("DROP TRIGGER sweep_counts_") + t);
     c.exec("DELETE FROM schema_migrations WHERE version = 8");
     c.exec("CREATE INDEX jobs_by_sweep ON jobs (sweep_id, state, reused)");
     c.exec("DROP INDEX jobs_by_sweep_estimate");
     c.exec("DROP INDEX jobs_by_sweep_id");
+    c.exec("DROP INDEX jobs_by_sweep_point");
   }
   Store store(tmp.db());
   EXPECT_COUNTS_AGREE(tmp.db(), "migrating an older database");

@@ -10,6 +10,7 @@
 //   dilatancy-cluster-bench [--server-bin PATH] [--workers 1000] [--jobs 100000] [--viewers 500]
 //                           [--lease-s 3] [--job-s 2] [--fail 0.01] [--expire 0.002]
 //                           [--idle-s 1] [--poll-s 5] [--results-rate 5] [--max-s 900]
+//                           [--page server/bench/page_open.mjs]
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -47,6 +48,7 @@ double s_since(Clock::time_point t0) { return std::chrono::duration<double>(Cloc
 
 struct Config {
   std::string server_bin;
+  std::string page;  // page_open.mjs: the sweep view opened in Chromium half-way through
   int workers = 1000, jobs = 100000, viewers = 500;
   double lease_s = 3, job_s = 2, fail = 0.01, expire = 0.002, poll_s = 5, results_rate = 5, max_s = 900;
   double idle_s = 1;  // a worker's wait after a claim found nothing (dilatancy-worker --poll-s)
@@ -158,6 +160,11 @@ bool parse(Config& cfg, int argc, char** argv) {
   app.add_option("--server-bin", cfg.server_bin, "the dilatancy-server to run (default: beside this program)")
       ->check(cl::file_name())
       ->type_name("PATH");
+  app.add_option("--page", cfg.page,
+                 "server/bench/page_open.mjs: open the sweep view in Chromium (node, playwright-core) once half "
+                 "the jobs are done, and time it")
+      ->check(cl::file_name())
+      ->type_name("SCRIPT");
   cl::add_number(app, "--workers", cfg.workers, {.min = 1, .max = 5000, .integer = true}, "stand-in workers");
   cl::add_number(app, "--jobs", cfg.jobs, {.min = 10, .max = 1000000, .integer = true},
                  "jobs in the sweep, a multiple of 10 (10 pressures)");
@@ -228,6 +235,17 @@ int main(int argc, char** argv) {
     });
 
     // Every second: the sweep's counts, from its own view (a monitor, not a measured viewer).
+    // Half-way: one viewer opens the page (its own process: node and Chromium).
+    std::string page_line;
+    std::thread page_viewer;
+    const auto open_page = [&] {
+      const std::string command = "node " + cfg.page + " " + std::to_string(server.port) + " " + std::to_string(sweep_id) + " 2>&1";
+      if (FILE* p = popen(command.c_str(), "r")) {
+        char buf[4096];
+        while (fgets(buf, sizeof buf, p)) page_line += buf;
+        pclose(p);
+      }
+    };
     auto monitor = client(server.port);
     long long done = 0, final_jobs = 0, best_per_s = 0, first_done_at_ms = -1;
     double last_done_s = 0;
@@ -242,12 +260,19 @@ int main(int argc, char** argv) {
       if (now_done > done) last_done_s = s_since(started);
       if (first_done_at_ms < 0 && now_done > 0) first_done_at_ms = static_cast<long long>(1000 * s_since(started));
       done = now_done;
+      if (!cfg.page.empty() && !page_viewer.joinable() && done * 2 >= jobs) page_viewer = std::thread(open_page);
       final_jobs = done + counts.value("failed", 0LL) + counts.value("cancelled", 0LL);
       if (final_jobs >= jobs) break;
     }
     const double elapsed_s = s_since(started);
+    if (page_viewer.joinable()) page_viewer.join();
     sh.stop = true;
     for (auto& t : threads) t.join();
+    Json page = nullptr;
+    if (!page_line.empty()) {
+      page = Json::parse(page_line.substr(page_line.rfind('{')), nullptr, false);
+      if (page.is_discarded()) page = page_line;  // what it said instead
+    }
     const auto sc = streams.counts();
 
     // Exactly once: every job done, one stored result per job's identity, as many as jobs.
@@ -275,6 +300,7 @@ int main(int argc, char** argv) {
         {"streams", {{"open", sc.streaming}, {"refused", sc.refused}, {"events", sc.events}}},
         {"server_peak_rss_mib", server.peak_rss_mib()},
         {"database_bytes_per_job", server.database_bytes() / static_cast<double>(jobs)},
+        {"page", page},
         {"exactly_once", exactly_once}};
     std::printf("%s\n", out.dump(2).c_str());
     if (!exactly_once) {
