@@ -920,11 +920,24 @@ std::vector<JobChange> Store::expire_leases(double now) {
 ResultPage Store::results(const ResultFilter& f, int limit, int offset) {
   std::lock_guard lock(mutex_);
   const std::string from = results_from(f);
-  auto st = db_.prepare(result_columns() + from + results_order(f) + " LIMIT ?7 OFFSET ?8");
-  bind_filter(st, f);
-  st.bind(7, limit).bind(8, offset);
   ResultPage page;
-  while (st.step()) page.results.push_back(result_record(st));
+  if (sweep_only(f)) {
+    // The page's jobs picked from the index jobs_by_sweep_point alone (the rows skipped by the
+    // offset are index entries, not joins), then only those joined to their results: a page
+    // deep into a 10^5-job sweep costs milliseconds, not the store's lock for 100 ms.
+    static const std::string page_sql =
+        result_columns() + " FROM (SELECT id FROM jobs WHERE sweep_id = ?1 AND state = " + sql_state(JobState::done) +
+        "   ORDER BY pressure, mu, gamma, seed, id LIMIT ?2 OFFSET ?3) p"
+        " JOIN jobs j ON j.id = p.id JOIN results r ON r.id = j.result_id" + results_order(f);
+    auto st = db_.prepare(page_sql);
+    st.bind(1, *f.sweep).bind(2, limit).bind(3, offset);
+    while (st.step()) page.results.push_back(result_record(st));
+  } else {
+    auto st = db_.prepare(result_columns() + from + results_order(f) + " LIMIT ?7 OFFSET ?8");
+    bind_filter(st, f);
+    st.bind(7, limit).bind(8, offset);
+    while (st.step()) page.results.push_back(result_record(st));
+  }
   if (sweep_only(f)) {  // the counts kept per state (migration 008), not a join of every row
     auto count = db_.prepare("SELECT COALESCE(SUM(jobs), 0) FROM sweep_counts WHERE sweep_id = ?1 AND state = " +
                              sql_state(JobState::done));
