@@ -7,8 +7,10 @@
 # cpp-httplib (store.hpp only lends it the NewJob struct).
 add_library(dilatancy_fuzz_sweep_spec STATIC ${CMAKE_SOURCE_DIR}/server/sweep_spec.cpp
             ${CMAKE_SOURCE_DIR}/server/spec_values.cpp ${CMAKE_SOURCE_DIR}/server/study_spec.cpp
-            ${CMAKE_SOURCE_DIR}/server/goal_spec.cpp)
-target_include_directories(dilatancy_fuzz_sweep_spec PUBLIC ${CMAKE_SOURCE_DIR}/server)
+            ${CMAKE_SOURCE_DIR}/server/goal_spec.cpp ${CMAKE_SOURCE_DIR}/server/analysis/study_knobs.cpp)
+# The vocabulary the parsers share with the analysis room (job states, the goal, study knobs).
+target_include_directories(dilatancy_fuzz_sweep_spec PUBLIC ${CMAKE_SOURCE_DIR}/server
+                           ${CMAKE_SOURCE_DIR}/server/analysis)
 target_link_libraries(dilatancy_fuzz_sweep_spec PUBLIC dilatancy_json)
 
 foreach(t fuzz_scene fuzz_sweep)
